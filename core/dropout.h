@@ -1,0 +1,61 @@
+// Dropout with a counter-based mask, as torch.nn.Dropout(p) in distribution (not in bits):
+// in training an element is kept with probability 1 − p and scaled by 1 / (1 − p), else zeroed;
+// in evaluation (or p = 0) it is the identity.
+//
+//   x (any shape) -> y (same shape)
+//
+// The mask is a pure function of (seed, step, layer stream, invocation, element index):
+//   keep_i = counter_uniform(key, i) >= p,  key = hash(seed, step, stream, invocation)
+// so re-running a step (after a checkpoint restore, or to debug) reproduces it exactly, and no
+// random state is carried. The stream is a hash of the layer's name, so two dropout layers never
+// share masks; `invocation` separates several calls of one layer in a step (a shared module run
+// per agent). Ranks wanting different masks give different seeds.
+// Backward recomputes the mask from the cached key instead of storing it.
+#pragma once
+
+#include "core/tensor.h"
+
+#include <cstdint>
+#include <string>
+
+namespace up {
+
+struct DropoutConfig {
+  float p = 0.0f;  // probability of zeroing an element, in [0, 1]
+};
+
+// What every dropout layer of a model needs to know about the current step.
+struct DropoutStep {
+  uint64_t seed = 0;
+  uint64_t step = 0;
+  bool training = false;
+};
+
+struct DropoutCache {
+  bool active = false;  // false: forward was the identity
+  uint64_t key = 0;     // the mask's hash key
+  Shape shape;          // the forward shape
+};
+
+class Dropout {
+ public:
+  Dropout() = default;
+  Dropout(const std::string& name, DropoutConfig config);
+
+  Tensor forward(const Tensor& x, const DropoutStep& step, DropoutCache* cache,
+                 uint64_t invocation = 0) const;
+  // dy -> dx = dy ⊙ mask / (1 − p)
+  Tensor backward(const Tensor& dy, const DropoutCache& cache) const;
+
+  const DropoutConfig& config() const { return config_; }
+
+ private:
+  // y = x ⊙ keep / (1 − p), in place.
+  void apply_mask(Tensor& values, uint64_t key) const;
+
+  std::string name_;
+  DropoutConfig config_;
+  uint64_t stream_ = 0;  // FNV-1a hash of name_
+};
+
+}  // namespace up

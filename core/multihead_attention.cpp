@@ -1,0 +1,206 @@
+#include "core/multihead_attention.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <utility>
+
+namespace up {
+
+namespace {
+
+using RowMatrixMap = Eigen::Map<RowMatrix>;
+
+// The (L, S) attention-weight matrix of batch element b, head h inside a (B, H, L, S) tensor.
+RowMatrixMap head_weights(Tensor& weights, int64_t b, int64_t h) {
+  const int64_t heads = weights.dim(1), length = weights.dim(2), keys = weights.dim(3);
+  return RowMatrixMap(weights.data() + (b * heads + h) * length * keys, length, keys);
+}
+
+Eigen::Map<const RowMatrix> head_weights(const Tensor& weights, int64_t b, int64_t h) {
+  const int64_t heads = weights.dim(1), length = weights.dim(2), keys = weights.dim(3);
+  return Eigen::Map<const RowMatrix>(weights.data() + (b * heads + h) * length * keys, length, keys);
+}
+
+// Softmax over each row of scores, with ignored keys (mask[s] != 0) given weight 0. When every
+// key is ignored the whole matrix becomes 0 (the documented fully-masked choice).
+void masked_softmax_rows(RowMatrixMap scores, const uint8_t* ignore) {
+  const Eigen::Index keys = scores.cols();
+  bool any_key = ignore == nullptr;
+  for (Eigen::Index s = 0; ignore && s < keys; ++s) any_key = any_key || ignore[s] == 0;
+  if (!any_key) {
+    scores.setZero();
+    return;
+  }
+  for (Eigen::Index r = 0; r < scores.rows(); ++r) {
+    auto row = scores.row(r);
+    float max = -std::numeric_limits<float>::infinity();
+    for (Eigen::Index s = 0; s < keys; ++s)
+      if (!ignore || !ignore[s]) max = std::max(max, row[s]);
+    float sum = 0.0f;
+    for (Eigen::Index s = 0; s < keys; ++s) {
+      row[s] = (ignore && ignore[s]) ? 0.0f : std::exp(row[s] - max);
+      sum += row[s];
+    }
+    row /= sum;
+  }
+}
+
+}  // namespace
+
+MultiheadAttention::MultiheadAttention(ParameterStore& store, const std::string& prefix,
+                                       MultiheadAttentionConfig config, Rng& rng)
+    : name_(prefix), config_(config) {
+  const int64_t d = config.embed_dim;
+  if (d <= 0 || config.num_heads <= 0 || d % config.num_heads != 0)
+    throw std::invalid_argument(prefix + ": embed_dim " + std::to_string(d) +
+                                " must be a positive multiple of num_heads " +
+                                std::to_string(config.num_heads));
+  in_proj_weight_ = store.declare(prefix + ".in_proj_weight", {3 * d, d});
+  in_proj_bias_ = store.declare(prefix + ".in_proj_bias", {3 * d});
+  const float xavier = std::sqrt(6.0f / static_cast<float>(d + 3 * d));
+  for (float& w : in_proj_weight_.value_vector()) w = rng.uniform(-xavier, xavier);
+  out_proj_ = Linear(store, prefix + ".out_proj", {.in_features = d, .out_features = d}, rng);
+  out_proj_.bias().value_vector().setZero();
+  dropout_ = Dropout(prefix + ".dropout", {.p = config.dropout});
+}
+
+void MultiheadAttention::check_inputs(const Tensor& query, const Tensor& key, const Tensor& value,
+                                      const Mask& key_padding_mask) const {
+  const int64_t d = config_.embed_dim;
+  check_shape(query, {-1, -1, d}, name_, "query");
+  check_shape(key, {query.dim(0), -1, d}, name_, "key");
+  check_shape(value, key.shape(), name_, "value");
+  if (!key_padding_mask.empty())
+    check_mask_shape(key_padding_mask, {key.dim(0), key.dim(1)}, name_ + " key_padding_mask");
+}
+
+Tensor MultiheadAttention::project(const Tensor& x, int part) const {
+  const int64_t d = config_.embed_dim;
+  Tensor projected(x.shape());
+  // projected = x W_part^T + b_part
+  projected.matrix().noalias() =
+      x.matrix() * in_proj_weight_.value_matrix().middleRows(part * d, d).transpose();
+  projected.matrix().rowwise() += in_proj_bias_.value_vector().segment(part * d, d).transpose();
+  return projected;
+}
+
+Tensor MultiheadAttention::forward(const Tensor& query, const Tensor& key, const Tensor& value,
+                                   const Mask& key_padding_mask, const DropoutStep& step,
+                                   MultiheadAttentionCache* cache) const {
+  check_inputs(query, key, value, key_padding_mask);
+  const int64_t batch = query.dim(0), length = query.dim(1), keys = key.dim(1);
+  const int64_t heads = config_.num_heads, e = config_.embed_dim / heads;
+  const float scale = 1.0f / std::sqrt(static_cast<float>(e));
+  Tensor q = project(query, 0), k = project(key, 1), v = project(value, 2);
+  const ConstMatrixMap qm = std::as_const(q).matrix();  // (B·L, D)
+  const ConstMatrixMap km = std::as_const(k).matrix();  // (B·S, D)
+
+  Tensor weights({batch, heads, length, keys});  // (B, H, L, S)
+  for (int64_t b = 0; b < batch; ++b) {
+    const uint8_t* ignore =
+        key_padding_mask.empty() ? nullptr : key_padding_mask.ignore.data() + b * keys;
+    for (int64_t h = 0; h < heads; ++h) {
+      RowMatrixMap p = head_weights(weights, b, h);
+      // scores = q_h k_h^T / sqrt(E)
+      p.noalias() = scale * qm.block(b * length, h * e, length, e) *
+                    km.block(b * keys, h * e, keys, e).transpose();
+      masked_softmax_rows(p, ignore);
+    }
+  }
+  DropoutCache dropout_cache;
+  Tensor dropped = dropout_.forward(weights, step, &dropout_cache);
+  const Tensor& used = dropout_cache.active ? dropped : weights;
+
+  Tensor context({batch, length, config_.embed_dim});  // (B, L, D)
+  MatrixMap cm = context.matrix();
+  const ConstMatrixMap vm = std::as_const(v).matrix();  // (B·S, D)
+  for (int64_t b = 0; b < batch; ++b)
+    for (int64_t h = 0; h < heads; ++h)
+      // context_h = P_h v_h
+      cm.block(b * length, h * e, length, e).noalias() =
+          head_weights(used, b, h) * vm.block(b * keys, h * e, keys, e);
+
+  Tensor y = out_proj_.forward(context, cache ? &cache->out_proj : nullptr);
+  if (cache) {
+    cache->query = query;
+    cache->key = key;
+    cache->value = value;
+    cache->q = std::move(q);
+    cache->k = std::move(k);
+    cache->v = std::move(v);
+    cache->dropped_weights = dropout_cache.active ? std::move(dropped) : Tensor();
+    cache->weights = std::move(weights);
+    cache->dropout = dropout_cache;
+  }
+  return y;
+}
+
+Tensor MultiheadAttention::project_backward(const Tensor& d_projected, const Tensor& x, int part,
+                                            bool need_input_grad) const {
+  const int64_t d = config_.embed_dim;
+  const ConstMatrixMap g = d_projected.matrix();  // (rows, D)
+  // dW_part += dproj^T x ; db_part += Σ_rows dproj
+  if (in_proj_weight_.requires_grad())
+    in_proj_weight_.grad_matrix().middleRows(part * d, d).noalias() += g.transpose() * x.matrix();
+  if (in_proj_bias_.requires_grad())
+    in_proj_bias_.grad_vector().segment(part * d, d) += g.colwise().sum().transpose();
+  if (!need_input_grad) return Tensor();
+  // dx = dproj W_part
+  Tensor dx(x.shape());
+  dx.matrix().noalias() = g * in_proj_weight_.value_matrix().middleRows(part * d, d);
+  return dx;
+}
+
+MultiheadAttentionGrads MultiheadAttention::backward(const Tensor& dy,
+                                                     const MultiheadAttentionCache& cache,
+                                                     bool need_input_grad) const {
+  check_shape(dy, cache.query.shape(), name_, "dy");
+  const int64_t batch = cache.query.dim(0), length = cache.query.dim(1), keys = cache.key.dim(1);
+  const int64_t heads = config_.num_heads, e = config_.embed_dim / heads;
+  const float scale = 1.0f / std::sqrt(static_cast<float>(e));
+  const bool need_projection_grads = need_input_grad || in_proj_weight_.requires_grad() ||
+                                     in_proj_bias_.requires_grad();
+
+  MultiheadAttentionGrads grads;
+  Tensor d_context = out_proj_.backward(dy, cache.out_proj, need_projection_grads);
+  if (!need_projection_grads) return grads;
+
+  const Tensor& used = cache.dropout.active ? cache.dropped_weights : cache.weights;
+  const ConstMatrixMap qm = cache.q.matrix(), km = cache.k.matrix(), vm = cache.v.matrix();
+  const ConstMatrixMap dcm = std::as_const(d_context).matrix();  // (B·L, D)
+  Tensor dq(cache.q.shape()), dk(cache.k.shape()), dv(cache.v.shape());
+  MatrixMap dqm = dq.matrix(), dkm = dk.matrix(), dvm = dv.matrix();
+  Tensor d_used(cache.weights.shape());  // (B, H, L, S) d dropout(P)
+  for (int64_t b = 0; b < batch; ++b)
+    for (int64_t h = 0; h < heads; ++h) {
+      const auto d_context_h = dcm.block(b * length, h * e, length, e);
+      // context_h = P̃ v_h :  dP̃ = dcontext_h v_h^T ;  dv_h = P̃^T dcontext_h
+      head_weights(d_used, b, h).noalias() =
+          d_context_h * vm.block(b * keys, h * e, keys, e).transpose();
+      dvm.block(b * keys, h * e, keys, e).noalias() =
+          head_weights(used, b, h).transpose() * d_context_h;
+    }
+  Tensor d_weights = dropout_.backward(d_used, cache.dropout);
+  for (int64_t b = 0; b < batch; ++b)
+    for (int64_t h = 0; h < heads; ++h) {
+      const auto p = head_weights(cache.weights, b, h);
+      RowMatrixMap ds = head_weights(d_weights, b, h);
+      // P = softmax(scores): dscores = P ⊙ (dP − rowsum(dP ⊙ P)); 0 at ignored keys (P = 0)
+      const Eigen::VectorXf dot = (ds.array() * p.array()).rowwise().sum();
+      ds.array() = p.array() * (ds.array().colwise() - dot.array());
+      // scores = scale q_h k_h^T :  dq_h = scale dscores k_h ;  dk_h = scale dscores^T q_h
+      dqm.block(b * length, h * e, length, e).noalias() =
+          scale * ds * km.block(b * keys, h * e, keys, e);
+      dkm.block(b * keys, h * e, keys, e).noalias() =
+          scale * ds.transpose() * qm.block(b * length, h * e, length, e);
+    }
+  grads.query = project_backward(dq, cache.query, 0, need_input_grad);
+  grads.key = project_backward(dk, cache.key, 1, need_input_grad);
+  grads.value = project_backward(dv, cache.value, 2, need_input_grad);
+  if (in_proj_weight_.requires_grad()) in_proj_weight_.gradient_ready();
+  if (in_proj_bias_.requires_grad()) in_proj_bias_.gradient_ready();
+  return grads;
+}
+
+}  // namespace up
