@@ -1,0 +1,170 @@
+#include "storage/safetensors.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
+namespace up::storage {
+namespace {
+
+using nlohmann::json;
+
+constexpr uint64_t kMaxHeaderBytes = 100ull << 20;  // the reference library's own limit
+
+[[noreturn]] void fail(const std::filesystem::path& path, const std::string& why) {
+  throw std::runtime_error("safetensors " + path.string() + ": " + why);
+}
+
+std::string build_header(const TensorMap& tensors, const Metadata& metadata) {
+  json header = json::object();
+  uint64_t offset = 0;
+  for (const auto& [name, tensor] : tensors) {
+    const uint64_t bytes = static_cast<uint64_t>(tensor.numel()) * sizeof(float);
+    header[name] = {{"dtype", "F32"}, {"shape", tensor.shape()}, {"data_offsets", {offset, offset + bytes}}};
+    offset += bytes;
+  }
+  if (!metadata.empty()) header["__metadata__"] = metadata;
+  std::string text = header.dump();
+  text.append((8 - text.size() % 8) % 8, ' ');  // align the data section to 8 bytes
+  return text;
+}
+
+Tensor parse_tensor(const std::filesystem::path& path, const std::string& name, const json& entry,
+                    const std::vector<char>& data) {
+  if (!entry.is_object() || !entry.contains("dtype") || !entry.contains("shape") ||
+      !entry.contains("data_offsets"))
+    fail(path, "tensor '" + name + "' lacks dtype, shape or data_offsets");
+  if (entry["dtype"] != "F32")
+    fail(path, "tensor '" + name + "' has dtype " + entry["dtype"].dump() + "; only F32 is supported");
+  Shape shape;
+  for (const json& extent : entry["shape"]) {
+    if (!extent.is_number_integer() || extent.get<int64_t>() < 0)
+      fail(path, "tensor '" + name + "' has a bad shape " + entry["shape"].dump());
+    shape.push_back(extent.get<int64_t>());
+  }
+  const json& offsets = entry["data_offsets"];
+  if (!offsets.is_array() || offsets.size() != 2 || !offsets[0].is_number_unsigned() ||
+      !offsets[1].is_number_unsigned())
+    fail(path, "tensor '" + name + "' has bad data_offsets " + offsets.dump());
+  const uint64_t begin = offsets[0], end = offsets[1];
+  if (begin > end || end > data.size())
+    fail(path, "tensor '" + name + "' data_offsets " + offsets.dump() + " exceed the " +
+                   std::to_string(data.size()) + "-byte data section");
+  int64_t numel = 1;
+  for (int64_t extent : shape) {
+    if (extent != 0 && numel > (int64_t{1} << 40) / extent) fail(path, "tensor '" + name + "' is too large");
+    numel *= extent;
+  }
+  if (end - begin != static_cast<uint64_t>(numel) * sizeof(float))
+    fail(path, "tensor '" + name + "' holds " + std::to_string(end - begin) + " bytes, shape " +
+                   shape_string(shape) + " needs " + std::to_string(numel * sizeof(float)));
+  std::vector<float> values(static_cast<size_t>(numel));
+  if (numel > 0) std::memcpy(values.data(), data.data() + begin, end - begin);
+  return Tensor(std::move(shape), std::move(values));
+}
+
+}  // namespace
+
+void write_safetensors(const std::filesystem::path& path, const TensorMap& tensors,
+                       const Metadata& metadata) {
+  const std::string header = build_header(tensors, metadata);
+  const std::filesystem::path temporary = path.string() + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    if (!out) fail(path, "cannot open " + temporary.string() + " for writing");
+    const uint64_t header_size = header.size();  // little-endian on every supported target
+    out.write(reinterpret_cast<const char*>(&header_size), sizeof header_size);
+    out.write(header.data(), static_cast<std::streamsize>(header.size()));
+    for (const auto& [name, tensor] : tensors)
+      out.write(reinterpret_cast<const char*>(tensor.data()),
+                static_cast<std::streamsize>(tensor.numel() * sizeof(float)));
+    out.flush();
+    if (!out) fail(path, "write failed");
+  }
+  std::filesystem::rename(temporary, path);
+}
+
+SafetensorsFile read_safetensors(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) fail(path, "cannot open for reading");
+  const uint64_t file_size = static_cast<uint64_t>(in.tellg());
+  in.seekg(0);
+  uint64_t header_size = 0;
+  if (file_size < sizeof header_size) fail(path, "file of " + std::to_string(file_size) + " bytes is truncated");
+  in.read(reinterpret_cast<char*>(&header_size), sizeof header_size);
+  if (header_size > kMaxHeaderBytes || header_size > file_size - sizeof header_size)
+    fail(path, "header size " + std::to_string(header_size) + " exceeds the file (" +
+                   std::to_string(file_size) + " bytes)");
+  std::string header_text(header_size, '\0');
+  in.read(header_text.data(), static_cast<std::streamsize>(header_size));
+  std::vector<char> data(file_size - sizeof header_size - header_size);
+  in.read(data.data(), static_cast<std::streamsize>(data.size()));
+  if (!in) fail(path, "read failed");
+
+  json header;
+  try {
+    header = json::parse(header_text);
+  } catch (const json::parse_error& e) {
+    fail(path, std::string("header is not valid JSON: ") + e.what());
+  }
+  if (!header.is_object()) fail(path, "header is not a JSON object");
+  SafetensorsFile file;
+  for (const auto& [name, entry] : header.items()) {
+    if (name == "__metadata__") {
+      for (const auto& [key, value] : entry.items()) {
+        if (!value.is_string()) fail(path, "metadata '" + key + "' is not a string");
+        file.metadata[key] = value.get<std::string>();
+      }
+      continue;
+    }
+    file.tensors.emplace(name, parse_tensor(path, name, entry, data));
+  }
+  return file;
+}
+
+TensorMap parameters_to_tensors(const ParameterStore& store) {
+  TensorMap tensors;
+  for (const ParameterInfo& info : store.infos()) {
+    const float* begin = store.values().data() + info.offset;
+    tensors.emplace(info.name, Tensor(info.shape, std::vector<float>(begin, begin + info.numel)));
+  }
+  return tensors;
+}
+
+void tensors_to_parameters(const TensorMap& tensors, ParameterStore& store, bool strict) {
+  for (const ParameterInfo& info : store.infos()) {
+    auto it = tensors.find(info.name);
+    if (it == tensors.end()) throw std::runtime_error("parameter '" + info.name + "' is missing");
+    if (it->second.shape() != info.shape)
+      throw std::runtime_error("parameter '" + info.name + "' has shape " +
+                               shape_string(it->second.shape()) + ", the model expects " +
+                               shape_string(info.shape));
+    std::copy(it->second.data(), it->second.data() + info.numel, store.values().data() + info.offset);
+  }
+  if (!strict) return;
+  for (const auto& [name, tensor] : tensors) {
+    try {
+      store.find(name);
+    } catch (const std::out_of_range&) {
+      throw std::runtime_error("tensor '" + name + "' is not a parameter of the model");
+    }
+  }
+}
+
+void export_parameters(const std::filesystem::path& path, const ParameterStore& store) {
+  write_safetensors(path, parameters_to_tensors(store), {{"format", "pt"}});
+}
+
+void import_parameters(const std::filesystem::path& path, ParameterStore& store, bool strict) {
+  const SafetensorsFile file = read_safetensors(path);
+  try {
+    tensors_to_parameters(file.tensors, store, strict);
+  } catch (const std::runtime_error& e) {
+    fail(path, e.what());
+  }
+}
+
+}  // namespace up::storage
