@@ -14,6 +14,14 @@ void check_same_shape(const Tensor& dy, const Tensor& y, const char* where) {
                                 " does not match the forward shape " + shape_string(y.shape()));
 }
 
+// y = kernel(x) row by row; the cache keeps y.
+Tensor rowwise_forward(const Tensor& x, void (*kernel)(Eigen::Ref<RowMatrix>), SoftmaxCache* cache) {
+  Tensor y = x;
+  kernel(y.matrix());
+  if (cache) cache->output = y;
+  return y;
+}
+
 }  // namespace
 
 void softmax_rows_inplace(Eigen::Ref<RowMatrix> rows) {
@@ -35,10 +43,7 @@ void log_softmax_rows_inplace(Eigen::Ref<RowMatrix> rows) {
 }
 
 Tensor softmax_forward(const Tensor& x, SoftmaxCache* cache) {
-  Tensor y = x;
-  softmax_rows_inplace(y.matrix());
-  if (cache) cache->output = y;
-  return y;
+  return rowwise_forward(x, softmax_rows_inplace, cache);
 }
 
 Tensor softmax_backward(const Tensor& dy, const SoftmaxCache& cache) {
@@ -53,10 +58,7 @@ Tensor softmax_backward(const Tensor& dy, const SoftmaxCache& cache) {
 }
 
 Tensor log_softmax_forward(const Tensor& x, SoftmaxCache* cache) {
-  Tensor y = x;
-  log_softmax_rows_inplace(y.matrix());
-  if (cache) cache->output = y;
-  return y;
+  return rowwise_forward(x, log_softmax_rows_inplace, cache);
 }
 
 Tensor log_softmax_backward(const Tensor& dy, const SoftmaxCache& cache) {

@@ -75,34 +75,37 @@ const std::string& Golden::metadata(const std::string& key) const {
   return it->second;
 }
 
-int64_t Golden::metadata_int(const std::string& key) const {
-  const std::string& text = metadata(key);
+namespace {
+
+// Parses the whole text with parse (std::stoll / std::stod style) or throws naming file and key.
+template <typename Number, typename Parse>
+Number parse_metadata(const fs::path& path, const std::string& key, const std::string& text,
+                      Parse parse, const char* kind) {
   size_t used = 0;
-  int64_t value = 0;
+  Number value{};
   try {
-    value = std::stoll(text, &used);
+    value = parse(text, &used);
   } catch (const std::exception&) {
     used = 0;
   }
   if (used != text.size() || text.empty())
-    throw std::runtime_error(path_.string() + ": metadata '" + key + "' = '" + text +
-                             "' is not an integer");
+    throw std::runtime_error(path.string() + ": metadata '" + key + "' = '" + text + "' is not " +
+                             kind);
   return value;
 }
 
+}  // namespace
+
+int64_t Golden::metadata_int(const std::string& key) const {
+  return parse_metadata<int64_t>(
+      path_, key, metadata(key),
+      [](const std::string& t, size_t* used) { return std::stoll(t, used); }, "an integer");
+}
+
 double Golden::metadata_double(const std::string& key) const {
-  const std::string& text = metadata(key);
-  size_t used = 0;
-  double value = 0.0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || text.empty())
-    throw std::runtime_error(path_.string() + ": metadata '" + key + "' = '" + text +
-                             "' is not a number");
-  return value;
+  return parse_metadata<double>(
+      path_, key, metadata(key),
+      [](const std::string& t, size_t* used) { return std::stod(t, used); }, "a number");
 }
 
 void Golden::load_parameters(ParameterStore& store, const std::string& prefix) const {

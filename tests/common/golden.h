@@ -44,6 +44,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -103,6 +104,8 @@ struct ParityCase {
   std::string name;                                            // the gtest parameter name
   std::function<void(const std::filesystem::path& dir)> check; // EXPECTs against dir's files
 };
+// gtest prints a test parameter with PrintTo: show the case's name, not its bytes.
+inline void PrintTo(const ParityCase& c, std::ostream* os) { *os << c.name; }
 
 // True when /usr/bin/python3 can import torch.
 bool torch_importable();

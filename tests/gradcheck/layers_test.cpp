@@ -44,28 +44,21 @@ INSTANTIATE_TEST_SUITE_P(All, ActivationGradcheck,
                                            Activation::kSigmoid, Activation::kTanh),
                          [](const auto& info) { return std::string(activation_name(info.param)); });
 
-TEST(SoftmaxGradcheck, Softmax) {
-  Tensor x = random_tensor({2, 3, 5}, 4, -2.0f, 2.0f);
-  SoftmaxCache cache;
-  GradcheckCase c{.name = "softmax",
-                  .inputs = {&x},
-                  .forward = [&] { return softmax_forward(x, &cache); },
-                  .backward = [&](const Tensor& dy) {
-                    return std::vector<Tensor>{softmax_backward(dy, cache)};
-                  }};
-  EXPECT_TRUE(check_gradients(c));
-}
-
-TEST(SoftmaxGradcheck, LogSoftmax) {
-  Tensor x = random_tensor({4, 6}, 5, -2.0f, 2.0f);
-  SoftmaxCache cache;
-  GradcheckCase c{.name = "log_softmax",
-                  .inputs = {&x},
-                  .forward = [&] { return log_softmax_forward(x, &cache); },
-                  .backward = [&](const Tensor& dy) {
-                    return std::vector<Tensor>{log_softmax_backward(dy, cache)};
-                  }};
-  EXPECT_TRUE(check_gradients(c));
+TEST(SoftmaxGradcheck, SoftmaxAndLogSoftmax) {
+  for (const bool log : {false, true}) {
+    Tensor x = random_tensor({2, 3, 5}, 4, -2.0f, 2.0f);
+    SoftmaxCache cache;
+    GradcheckCase c{.name = log ? "log_softmax" : "softmax",
+                    .inputs = {&x},
+                    .forward = [&] {
+                      return log ? log_softmax_forward(x, &cache) : softmax_forward(x, &cache);
+                    },
+                    .backward = [&](const Tensor& dy) {
+                      return std::vector<Tensor>{log ? log_softmax_backward(dy, cache)
+                                                     : softmax_backward(dy, cache)};
+                    }};
+    EXPECT_TRUE(check_gradients(c));
+  }
 }
 
 TEST(LayerNormGradcheck, InputWeightAndBias) {

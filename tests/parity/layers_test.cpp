@@ -47,31 +47,29 @@ void check_linear(const fs::path& dir) {
   EXPECT_TRUE(compare_parameter_grads(store, "fc", golden));
 }
 
+// A parameter-free x -> y case: forward with a cache, backward from grad_output.y.
+template <typename Cache, typename Forward, typename Backward>
+void check_unary(const fs::path& dir, const std::string& name, Forward forward, Backward backward) {
+  const Golden golden = load_case(dir, name);
+  Cache cache;
+  EXPECT_TRUE(compare("y", forward(golden.input("x"), &cache), golden.output("y"), kOutputTolerance));
+  EXPECT_TRUE(compare("dx", backward(golden.grad_output("y"), cache), golden.grad_input("x"),
+                      kGradientTolerance));
+}
+
 void check_activation(const fs::path& dir, Activation kind) {
-  const Golden golden = load_case(dir, "activation_" + std::string(activation_name(kind)));
-  ActivationCache cache;
-  EXPECT_TRUE(compare("y", activation_forward(kind, golden.input("x"), &cache), golden.output("y"),
-                      kOutputTolerance));
-  EXPECT_TRUE(compare("dx", activation_backward(kind, golden.grad_output("y"), cache),
-                      golden.grad_input("x"), kGradientTolerance));
+  check_unary<ActivationCache>(
+      dir, "activation_" + std::string(activation_name(kind)),
+      [kind](const Tensor& x, ActivationCache* c) { return activation_forward(kind, x, c); },
+      [kind](const Tensor& dy, const ActivationCache& c) { return activation_backward(kind, dy, c); });
 }
 
 void check_softmax(const fs::path& dir) {
-  const Golden golden = load_case(dir, "softmax");
-  SoftmaxCache cache;
-  EXPECT_TRUE(compare("y", softmax_forward(golden.input("x"), &cache), golden.output("y"),
-                      kOutputTolerance));
-  EXPECT_TRUE(compare("dx", softmax_backward(golden.grad_output("y"), cache),
-                      golden.grad_input("x"), kGradientTolerance));
+  check_unary<SoftmaxCache>(dir, "softmax", softmax_forward, softmax_backward);
 }
 
 void check_log_softmax(const fs::path& dir) {
-  const Golden golden = load_case(dir, "log_softmax");
-  SoftmaxCache cache;
-  EXPECT_TRUE(compare("y", log_softmax_forward(golden.input("x"), &cache), golden.output("y"),
-                      kOutputTolerance));
-  EXPECT_TRUE(compare("dx", log_softmax_backward(golden.grad_output("y"), cache),
-                      golden.grad_input("x"), kGradientTolerance));
+  check_unary<SoftmaxCache>(dir, "log_softmax", log_softmax_forward, log_softmax_backward);
 }
 
 void check_layer_norm(const fs::path& dir) {

@@ -113,18 +113,10 @@ ACTIVATIONS = {
 }
 
 
-def activation_case(name, module):
-    case = Case("activation_" + name, 2)
-    x = as_input(uniform((3, 7), case.generator, -3.0, 3.0))
-    case.put("input", "x", x)
-    case.backward({"y": module(x)})
-    case.put("grad_input", "x", x.grad)
-    return case
-
-
-def softmax_case(name, module):
-    case = Case(name, 3)
-    x = as_input(uniform((2, 3, 5), case.generator, -3.0, 3.0))
+def unary_case(name, module, shape, seed):
+    """A parameter-free x -> y case (activations, softmax, log-softmax)."""
+    case = Case(name, seed)
+    x = as_input(uniform(shape, case.generator, -3.0, 3.0))
     case.put("input", "x", x)
     case.backward({"y": module(x)})
     case.put("grad_input", "x", x.grad)
@@ -305,9 +297,9 @@ def gmm_loss_case():
 def all_cases():
     yield linear_case()
     for name, module in ACTIVATIONS.items():
-        yield activation_case(name, module)
-    yield softmax_case("softmax", torch.nn.Softmax(dim=-1))
-    yield softmax_case("log_softmax", torch.nn.LogSoftmax(dim=-1))
+        yield unary_case("activation_" + name, module, (3, 7), seed=2)
+    yield unary_case("softmax", torch.nn.Softmax(dim=-1), (2, 3, 5), seed=3)
+    yield unary_case("log_softmax", torch.nn.LogSoftmax(dim=-1), (2, 3, 5), seed=3)
     yield layer_norm_case()
     yield embedding_case()
     yield attention_case("attention_cross", batch=2, queries=3, keys=5, self_attention=False,
