@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace up {
 
@@ -49,11 +50,16 @@ std::string_view activation_name(Activation kind) {
 }
 
 Tensor activation_forward(Activation kind, const Tensor& x, ActivationCache* cache) {
-  Tensor y(x.shape());
-  const float* in = x.data();
+  return activation_forward(kind, Tensor(x), cache);
+}
+
+Tensor activation_forward(Activation kind, Tensor&& x, ActivationCache* cache) {
+  const bool keeps_input = kind == Activation::kGelu && cache;
+  Tensor y = keeps_input ? Tensor(x.shape()) : std::move(x);
+  const float* in = keeps_input ? x.data() : y.data();
   float* out = y.data();
-  for (int64_t i = 0; i < x.numel(); ++i) out[i] = apply(kind, in[i]);
-  if (cache) cache->saved = kind == Activation::kGelu ? x : y;
+  for (int64_t i = 0; i < y.numel(); ++i) out[i] = apply(kind, in[i]);
+  if (cache) cache->saved = keeps_input ? std::move(x) : y;
   return y;
 }
 

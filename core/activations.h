@@ -25,8 +25,10 @@ struct ActivationCache {
   Tensor saved;  // (same shape as x) x for GELU, y for the others
 };
 
-// cache may be null when no backward will follow.
+// cache may be null when no backward will follow. The rvalue overload moves x into the cache
+// (GELU) or computes in place (the others), so a temporary input is never copied.
 Tensor activation_forward(Activation kind, const Tensor& x, ActivationCache* cache);
+Tensor activation_forward(Activation kind, Tensor&& x, ActivationCache* cache);
 // dy (shape of x) -> dx (shape of x).
 Tensor activation_backward(Activation kind, const Tensor& dy, const ActivationCache& cache);
 

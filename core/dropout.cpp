@@ -31,23 +31,32 @@ void Dropout::apply_mask(Tensor& values, uint64_t key) const {
     v[i] = counter_uniform(key, static_cast<uint64_t>(i)) >= p ? v[i] * scale : 0.0f;
 }
 
-Tensor Dropout::forward(const Tensor& x, const DropoutStep& step, DropoutCache* cache,
-                        uint64_t invocation) const {
-  const bool active = step.training && config_.p > 0.0f;
+void Dropout::forward_inplace(Tensor& x, const DropoutStep& step, DropoutCache* cache,
+                              uint64_t invocation) const {
+  const bool is_active = active(step);
   const uint64_t key =
       splitmix64(step.seed ^ splitmix64(step.step ^ splitmix64(stream_ ^ splitmix64(invocation))));
+  if (is_active) apply_mask(x, key);
+  if (cache) *cache = DropoutCache{.active = is_active, .key = key, .shape = x.shape()};
+}
+
+void Dropout::backward_inplace(Tensor& dy, const DropoutCache& cache) const {
+  if (dy.shape() != cache.shape)
+    throw std::invalid_argument(name_ + ": dy " + shape_string(dy.shape()) +
+                                " does not match the forward shape " + shape_string(cache.shape));
+  if (cache.active) apply_mask(dy, cache.key);
+}
+
+Tensor Dropout::forward(const Tensor& x, const DropoutStep& step, DropoutCache* cache,
+                        uint64_t invocation) const {
   Tensor y = x;
-  if (active) apply_mask(y, key);
-  if (cache) *cache = DropoutCache{.active = active, .key = key, .shape = x.shape()};
+  forward_inplace(y, step, cache, invocation);
   return y;
 }
 
 Tensor Dropout::backward(const Tensor& dy, const DropoutCache& cache) const {
-  if (dy.shape() != cache.shape)
-    throw std::invalid_argument(name_ + ": dy " + shape_string(dy.shape()) +
-                                " does not match the forward shape " + shape_string(cache.shape));
   Tensor dx = dy;
-  if (cache.active) apply_mask(dx, cache.key);
+  backward_inplace(dx, cache);
   return dx;
 }
 

@@ -46,7 +46,13 @@ class Dropout {
                  uint64_t invocation = 0) const;
   // dy -> dx = dy ⊙ mask / (1 − p)
   Tensor backward(const Tensor& dy, const DropoutCache& cache) const;
+  // The same in place: no copy at all when the layer is inactive (evaluation or p = 0).
+  void forward_inplace(Tensor& x, const DropoutStep& step, DropoutCache* cache,
+                       uint64_t invocation = 0) const;
+  void backward_inplace(Tensor& dy, const DropoutCache& cache) const;
 
+  // True when forward would change its input (training with p > 0).
+  bool active(const DropoutStep& step) const { return step.training && config_.p > 0.0f; }
   const DropoutConfig& config() const { return config_; }
 
  private:

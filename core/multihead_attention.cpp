@@ -109,7 +109,11 @@ Tensor MultiheadAttention::forward(const Tensor& query, const Tensor& key, const
     }
   }
   DropoutCache dropout_cache;
-  Tensor dropped = dropout_.forward(weights, step, &dropout_cache);
+  Tensor dropped;  // dropout(P), only when dropout is active: P itself is kept for backward
+  if (dropout_.active(step))
+    dropped = dropout_.forward(weights, step, &dropout_cache);
+  else
+    dropout_.forward_inplace(weights, step, &dropout_cache);  // the identity; fills the cache
   const Tensor& used = dropout_cache.active ? dropped : weights;
 
   Tensor context({batch, length, config_.embed_dim});  // (B, L, D)
@@ -123,9 +127,10 @@ Tensor MultiheadAttention::forward(const Tensor& query, const Tensor& key, const
 
   Tensor y = out_proj_.forward(context, cache ? &cache->out_proj : nullptr);
   if (cache) {
+    cache->self_attention = &key == &query && &value == &query;
     cache->query = query;
-    cache->key = key;
-    cache->value = value;
+    cache->key = cache->self_attention ? Tensor() : key;
+    cache->value = cache->self_attention ? Tensor() : value;
     cache->q = std::move(q);
     cache->k = std::move(k);
     cache->v = std::move(v);
@@ -156,7 +161,9 @@ MultiheadAttentionGrads MultiheadAttention::backward(const Tensor& dy,
                                                      const MultiheadAttentionCache& cache,
                                                      bool need_input_grad) const {
   check_shape(dy, cache.query.shape(), name_, "dy");
-  const int64_t batch = cache.query.dim(0), length = cache.query.dim(1), keys = cache.key.dim(1);
+  const Tensor& key_input = cache.self_attention ? cache.query : cache.key;
+  const Tensor& value_input = cache.self_attention ? cache.query : cache.value;
+  const int64_t batch = cache.query.dim(0), length = cache.query.dim(1), keys = key_input.dim(1);
   const int64_t heads = config_.num_heads, e = config_.embed_dim / heads;
   const float scale = 1.0f / std::sqrt(static_cast<float>(e));
   const bool need_projection_grads = need_input_grad || in_proj_weight_.requires_grad() ||
@@ -171,7 +178,7 @@ MultiheadAttentionGrads MultiheadAttention::backward(const Tensor& dy,
   const ConstMatrixMap dcm = std::as_const(d_context).matrix();  // (B·L, D)
   Tensor dq(cache.q.shape()), dk(cache.k.shape()), dv(cache.v.shape());
   MatrixMap dqm = dq.matrix(), dkm = dk.matrix(), dvm = dv.matrix();
-  Tensor d_used(cache.weights.shape());  // (B, H, L, S) d dropout(P)
+  Tensor d_used(cache.weights.shape());  // (B, H, L, S) d dropout(P), then dP, then dscores
   for (int64_t b = 0; b < batch; ++b)
     for (int64_t h = 0; h < heads; ++h) {
       const auto d_context_h = dcm.block(b * length, h * e, length, e);
@@ -181,11 +188,11 @@ MultiheadAttentionGrads MultiheadAttention::backward(const Tensor& dy,
       dvm.block(b * keys, h * e, keys, e).noalias() =
           head_weights(used, b, h).transpose() * d_context_h;
     }
-  Tensor d_weights = dropout_.backward(d_used, cache.dropout);
+  dropout_.backward_inplace(d_used, cache.dropout);  // now dP
   for (int64_t b = 0; b < batch; ++b)
     for (int64_t h = 0; h < heads; ++h) {
       const auto p = head_weights(cache.weights, b, h);
-      RowMatrixMap ds = head_weights(d_weights, b, h);
+      RowMatrixMap ds = head_weights(d_used, b, h);
       // P = softmax(scores): dscores = P ⊙ (dP − rowsum(dP ⊙ P)); 0 at ignored keys (P = 0)
       const Eigen::VectorXf dot = (ds.array() * p.array()).rowwise().sum();
       ds.array() = p.array() * (ds.array().colwise() - dot.array());
@@ -196,8 +203,8 @@ MultiheadAttentionGrads MultiheadAttention::backward(const Tensor& dy,
           scale * ds.transpose() * qm.block(b * length, h * e, length, e);
     }
   grads.query = project_backward(dq, cache.query, 0, need_input_grad);
-  grads.key = project_backward(dk, cache.key, 1, need_input_grad);
-  grads.value = project_backward(dv, cache.value, 2, need_input_grad);
+  grads.key = project_backward(dk, key_input, 1, need_input_grad);
+  grads.value = project_backward(dv, value_input, 2, need_input_grad);
   if (in_proj_weight_.requires_grad()) in_proj_weight_.gradient_ready();
   if (in_proj_bias_.requires_grad()) in_proj_bias_.gradient_ready();
   return grads;

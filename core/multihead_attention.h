@@ -38,6 +38,7 @@ struct MultiheadAttentionConfig {
 };
 
 struct MultiheadAttentionCache {
+  bool self_attention = false;  // query, key and value were one tensor: only query is kept
   Tensor query, key, value;  // (B, L, D), (B, S, D), (B, S, D) the forward inputs
   Tensor q, k, v;            // (B, L, D), (B, S, D), (B, S, D) the projections
   Tensor weights;            // (B, H, L, S) softmax attention weights P (0 at ignored keys)
@@ -59,7 +60,8 @@ class MultiheadAttention {
   Tensor forward(const Tensor& query, const Tensor& key, const Tensor& value,
                  const Mask& key_padding_mask, const DropoutStep& step,
                  MultiheadAttentionCache* cache) const;
-  // dy (B, L, D). Self-attention callers (query = key = value) sum the three input gradients.
+  // Passing the same tensor object as query, key and value marks self-attention: it is cached
+  // once. dy (B, L, D). Self-attention callers sum the three input gradients.
   MultiheadAttentionGrads backward(const Tensor& dy, const MultiheadAttentionCache& cache,
                                    bool need_input_grad) const;
 

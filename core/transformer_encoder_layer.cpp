@@ -32,15 +32,16 @@ Tensor TransformerEncoderLayer::forward(const Tensor& x, const Mask& key_padding
   TransformerEncoderLayerCache local;
   TransformerEncoderLayerCache& c = cache ? *cache : local;
   // a = x + dropout1(self_attn(x)); x1 = norm1(a)
-  Tensor a = dropout1_.forward(self_attn_.forward(x, x, x, key_padding_mask, step, &c.self_attn),
-                               step, &c.dropout1);
+  Tensor a = self_attn_.forward(x, x, x, key_padding_mask, step, &c.self_attn);
+  dropout1_.forward_inplace(a, step, &c.dropout1);
   add_into(a, x);
   Tensor x1 = norm1_.forward(a, &c.norm1);
   // f = linear2(dropout(gelu(linear1(x1)))); y = norm2(x1 + dropout2(f))
   Tensor hidden = activation_forward(Activation::kGelu, linear1_.forward(x1, &c.linear1),
                                      &c.activation);
-  Tensor f = linear2_.forward(dropout_.forward(hidden, step, &c.dropout), &c.linear2);
-  Tensor s = dropout2_.forward(f, step, &c.dropout2);
+  dropout_.forward_inplace(hidden, step, &c.dropout);
+  Tensor s = linear2_.forward(hidden, &c.linear2);
+  dropout2_.forward_inplace(s, step, &c.dropout2);
   add_into(s, x1);
   return norm2_.forward(s, &c.norm2);
 }
@@ -49,15 +50,18 @@ Tensor TransformerEncoderLayer::backward(const Tensor& dy, const TransformerEnco
                                          bool need_input_grad) const {
   // y = norm2(s), s = x1 + dropout2(f)
   Tensor ds = norm2_.backward(dy, c.norm2, true);
-  Tensor d_hidden = dropout_.backward(
-      linear2_.backward(dropout2_.backward(ds, c.dropout2), c.linear2, true), c.dropout);
+  Tensor df = ds;
+  dropout2_.backward_inplace(df, c.dropout2);
+  Tensor d_hidden = linear2_.backward(df, c.linear2, true);
+  dropout_.backward_inplace(d_hidden, c.dropout);
   Tensor dx1 = linear1_.backward(activation_backward(Activation::kGelu, d_hidden, c.activation),
                                  c.linear1, true);
   add_into(dx1, ds);
   // x1 = norm1(a), a = x + dropout1(self_attn(x, x, x))
   Tensor da = norm1_.backward(dx1, c.norm1, true);
-  MultiheadAttentionGrads attn =
-      self_attn_.backward(dropout1_.backward(da, c.dropout1), c.self_attn, need_input_grad);
+  Tensor d_attention = da;
+  dropout1_.backward_inplace(d_attention, c.dropout1);
+  MultiheadAttentionGrads attn = self_attn_.backward(d_attention, c.self_attn, need_input_grad);
   if (!need_input_grad) return Tensor();
   add_into(da, attn.query);
   add_into(da, attn.key);

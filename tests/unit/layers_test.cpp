@@ -2,6 +2,7 @@
 // statistics, the defined fully-masked attention row, frozen modules, closed forms of the GMM
 // loss, and bad input (shape errors naming the layer and both shapes, bad indices).
 #include "core/activations.h"
+#include "core/allocation_policy.h"
 #include "core/dropout.h"
 #include "core/embedding.h"
 #include "core/gmm_loss.h"
@@ -295,6 +296,14 @@ TEST(GmmLoss, ShapeErrorsNameTheArgument) {
   });
   EXPECT_TRUE(contains(what, "gmm_loss") && contains(what, "scores") && contains(what, "(2, 3, 5)"))
       << what;
+}
+
+TEST(AllocationPolicy, GlibcAcceptsTheSettings) {
+#if defined(__GLIBC__)
+  EXPECT_TRUE(keep_freed_memory_for_reuse());
+#else
+  EXPECT_FALSE(keep_freed_memory_for_reuse());
+#endif
 }
 
 }  // namespace
