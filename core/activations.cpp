@@ -1,5 +1,7 @@
 #include "core/activations.h"
 
+#include <unsupported/Eigen/SpecialFunctions>  // vectorised erf for GELU
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -15,23 +17,22 @@ constexpr float kInvSqrt2Pi = 0.39894228040143268f;
 float apply(Activation kind, float x) {
   switch (kind) {
     case Activation::kRelu: return x > 0.0f ? x : 0.0f;
-    case Activation::kGelu: return 0.5f * x * (1.0f + std::erf(x * kInvSqrt2));
     case Activation::kElu: return x > 0.0f ? x : std::expm1(x);
     case Activation::kSigmoid: return 1.0f / (1.0f + std::exp(-x));
     case Activation::kTanh: return std::tanh(x);
+    case Activation::kGelu: break;  // vectorised in activation_forward
   }
   return x;
 }
 
-// Derivative from the saved value s (x for GELU, y otherwise).
+// Derivative from the saved output s (GELU is vectorised separately).
 float derivative(Activation kind, float s) {
   switch (kind) {
     case Activation::kRelu: return s > 0.0f ? 1.0f : 0.0f;
-    case Activation::kGelu:
-      return 0.5f * (1.0f + std::erf(s * kInvSqrt2)) + s * kInvSqrt2Pi * std::exp(-0.5f * s * s);
     case Activation::kElu: return s > 0.0f ? 1.0f : s + 1.0f;
     case Activation::kSigmoid: return s * (1.0f - s);
     case Activation::kTanh: return 1.0f - s * s;
+    case Activation::kGelu: break;  // vectorised in activation_backward
   }
   return 1.0f;
 }
@@ -56,9 +57,14 @@ Tensor activation_forward(Activation kind, const Tensor& x, ActivationCache* cac
 Tensor activation_forward(Activation kind, Tensor&& x, ActivationCache* cache) {
   const bool keeps_input = kind == Activation::kGelu && cache;
   Tensor y = keeps_input ? Tensor(x.shape()) : std::move(x);
-  const float* in = keeps_input ? x.data() : y.data();
-  float* out = y.data();
-  for (int64_t i = 0; i < y.numel(); ++i) out[i] = apply(kind, in[i]);
+  if (kind == Activation::kGelu) {
+    // y = ½ x (1 + erf(x / √2)), vectorised (GELU dominates the FFN's element-wise cost)
+    const auto in = (keeps_input ? x : y).vector().array();
+    y.vector().array() = 0.5f * in * (1.0f + (in * kInvSqrt2).erf());
+  } else {
+    float* out = y.data();
+    for (int64_t i = 0; i < y.numel(); ++i) out[i] = apply(kind, out[i]);
+  }
   if (cache) cache->saved = keeps_input ? std::move(x) : y;
   return y;
 }
@@ -70,6 +76,14 @@ Tensor activation_backward(Activation kind, const Tensor& dy, const ActivationCa
                                 shape_string(cache.saved.shape()));
   // dx = dy * f'(x)
   Tensor dx(dy.shape());
+  if (kind == Activation::kGelu) {
+    // f'(x) = Φ(x) + x φ(x), vectorised
+    const auto x = cache.saved.vector().array();
+    dx.vector().array() = dy.vector().array() *
+                          (0.5f * (1.0f + (x * kInvSqrt2).erf()) +
+                           x * kInvSqrt2Pi * (-0.5f * x.square()).exp());
+    return dx;
+  }
   const float* saved = cache.saved.data();
   const float* g = dy.data();
   float* out = dx.data();
