@@ -10,7 +10,7 @@ void add_into(Tensor& total, const Tensor& part) { total.vector() += part.vector
 
 TransformerEncoderLayer::TransformerEncoderLayer(ParameterStore& store, const std::string& prefix,
                                                  TransformerEncoderLayerConfig config, Rng& rng)
-    : name_(prefix), config_(config) {
+    : name_(prefix), store_(&store), config_(config) {
   const int64_t d = config.d_model, f = config.dim_feedforward;
   self_attn_ = MultiheadAttention(store, prefix + ".self_attn",
                                   {.embed_dim = d, .num_heads = config.num_heads,
@@ -48,6 +48,7 @@ Tensor TransformerEncoderLayer::forward(const Tensor& x, const Mask& key_padding
 
 Tensor TransformerEncoderLayer::backward(const Tensor& dy, const TransformerEncoderLayerCache& c,
                                          bool need_input_grad) const {
+  if (!need_input_grad && !store_->any_trainable(name_)) return Tensor();
   // y = norm2(s), s = x1 + dropout2(f)
   Tensor ds = norm2_.backward(dy, c.norm2, true);
   Tensor df = ds;

@@ -46,7 +46,8 @@ class TransformerEncoderLayer {
 
   Tensor forward(const Tensor& x, const Mask& key_padding_mask, const DropoutStep& step,
                  TransformerEncoderLayerCache* cache) const;
-  // dy (B, T, D) -> dx (B, T, D), or an empty tensor when need_input_grad is false.
+  // dy (B, T, D) -> dx (B, T, D), or an empty tensor when need_input_grad is false. A frozen
+  // layer asked for no input gradient returns at once, without any backward work.
   Tensor backward(const Tensor& dy, const TransformerEncoderLayerCache& cache,
                   bool need_input_grad) const;
 
@@ -54,6 +55,7 @@ class TransformerEncoderLayer {
 
  private:
   std::string name_;
+  const ParameterStore* store_ = nullptr;
   TransformerEncoderLayerConfig config_;
   MultiheadAttention self_attn_;
   Linear linear1_, linear2_;

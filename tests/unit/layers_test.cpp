@@ -138,6 +138,21 @@ TEST(MultiheadAttention, FrozenWithoutInputGradsDoesNoWork) {
   EXPECT_EQ(ready_calls, 0);
 }
 
+TEST(TransformerEncoderLayer, FrozenWithoutInputGradsReturnsAtOnce) {
+  ParameterStore store;
+  Rng rng(1);
+  TransformerEncoderLayer layer(store, "gftm.enc",
+                                {.d_model = 4, .num_heads = 2, .dim_feedforward = 8}, rng);
+  store.set_frozen("gftm", true);
+  const Tensor x = random_tensor({1, 3, 4}, 3);
+  TransformerEncoderLayerCache cache;
+  layer.forward(x, Mask(), {}, &cache);
+  // A wrongly shaped dy would throw if any backward work were attempted.
+  EXPECT_TRUE(layer.backward(Tensor({7}), cache, false).empty());
+  for (float g : store.grads()) EXPECT_EQ(g, 0.0f);
+  EXPECT_THROW(layer.backward(Tensor({7}), cache, true), std::invalid_argument);
+}
+
 TEST(MultiheadAttention, ReportsEveryTrainableParameterReady) {
   ParameterStore store;
   Rng rng(1);
