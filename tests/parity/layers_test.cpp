@@ -47,12 +47,13 @@ void check_linear(const fs::path& dir) {
   EXPECT_TRUE(compare_parameter_grads(store, "fc", golden));
 }
 
-// A parameter-free x -> y case: forward with a cache, backward from grad_output.y.
+// A parameter-free x -> y case: forward(golden, cache) on input.x (plus whatever else the case
+// reads from its golden), backward from grad_output.y, compared with output.y and grad_input.x.
 template <typename Cache, typename Forward, typename Backward>
 void check_unary(const fs::path& dir, const std::string& name, Forward forward, Backward backward) {
   const Golden golden = load_case(dir, name);
   Cache cache;
-  EXPECT_TRUE(compare("y", forward(golden.input("x"), &cache), golden.output("y"), kOutputTolerance));
+  EXPECT_TRUE(compare("y", forward(golden, &cache), golden.output("y"), kOutputTolerance));
   EXPECT_TRUE(compare("dx", backward(golden.grad_output("y"), cache), golden.grad_input("x"),
                       kGradientTolerance));
 }
@@ -60,16 +61,24 @@ void check_unary(const fs::path& dir, const std::string& name, Forward forward, 
 void check_activation(const fs::path& dir, Activation kind) {
   check_unary<ActivationCache>(
       dir, "activation_" + std::string(activation_name(kind)),
-      [kind](const Tensor& x, ActivationCache* c) { return activation_forward(kind, x, c); },
+      [kind](const Golden& g, ActivationCache* c) {
+        return activation_forward(kind, g.input("x"), c);
+      },
       [kind](const Tensor& dy, const ActivationCache& c) { return activation_backward(kind, dy, c); });
 }
 
 void check_softmax(const fs::path& dir) {
-  check_unary<SoftmaxCache>(dir, "softmax", softmax_forward, softmax_backward);
+  check_unary<SoftmaxCache>(
+      dir, "softmax",
+      [](const Golden& g, SoftmaxCache* c) { return softmax_forward(g.input("x"), c); },
+      softmax_backward);
 }
 
 void check_log_softmax(const fs::path& dir) {
-  check_unary<SoftmaxCache>(dir, "log_softmax", log_softmax_forward, log_softmax_backward);
+  check_unary<SoftmaxCache>(
+      dir, "log_softmax",
+      [](const Golden& g, SoftmaxCache* c) { return log_softmax_forward(g.input("x"), c); },
+      log_softmax_backward);
 }
 
 void check_layer_norm(const fs::path& dir) {
@@ -149,21 +158,21 @@ void check_encoder_layer(const fs::path& dir) {
 }
 
 void check_max_pool(const fs::path& dir) {
-  const Golden golden = load_case(dir, "max_pool");
-  MaxPoolCache cache;
-  const Tensor y = max_pool_forward(golden.input("x"), 1, golden.input_mask("mask"), &cache);
-  EXPECT_TRUE(compare("y", y, golden.output("y"), kOutputTolerance));
-  EXPECT_TRUE(compare("dx", max_pool_backward(golden.grad_output("y"), cache),
-                      golden.grad_input("x"), kGradientTolerance));
+  check_unary<MaxPoolCache>(
+      dir, "max_pool",
+      [](const Golden& g, MaxPoolCache* c) {
+        return max_pool_forward(g.input("x"), 1, g.input_mask("mask"), c);
+      },
+      max_pool_backward);
 }
 
 void check_mean_pool(const fs::path& dir) {
-  const Golden golden = load_case(dir, "mean_pool");
-  MeanPoolCache cache;
-  const Tensor y = mean_pool_forward(golden.input("x"), 1, golden.input_mask("mask"), &cache);
-  EXPECT_TRUE(compare("y", y, golden.output("y"), kOutputTolerance));
-  EXPECT_TRUE(compare("dx", mean_pool_backward(golden.grad_output("y"), cache),
-                      golden.grad_input("x"), kGradientTolerance));
+  check_unary<MeanPoolCache>(
+      dir, "mean_pool",
+      [](const Golden& g, MeanPoolCache* c) {
+        return mean_pool_forward(g.input("x"), 1, g.input_mask("mask"), c);
+      },
+      mean_pool_backward);
 }
 
 void check_tensor_ops(const fs::path& dir) {

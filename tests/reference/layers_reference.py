@@ -90,11 +90,15 @@ class Case:
 # Cases
 # ------------------------------------------------------------------------------------------------
 
-def linear_case():
-    case = Case("linear", 1)
-    module = torch.nn.Linear(5, 3)
-    case.metadata.update(in_features=5, out_features=3)
-    x = as_input(uniform((2, 4, 5), case.generator))
+def module_case(name, seed, make_module, shape, low=-1.0, high=1.0, randomise=False,
+                **metadata):
+    """One torch.nn module on one input x: weights, y, dx and every weight gradient."""
+    case = Case(name, seed)
+    module = make_module()
+    case.metadata.update(metadata)
+    if randomise:
+        case.randomise_parameters(module)
+    x = as_input(uniform(shape, case.generator, low, high))
     case.put_parameters(module)
     module.double()
     case.put("input", "x", x)
@@ -120,21 +124,6 @@ def unary_case(name, module, shape, seed):
     case.put("input", "x", x)
     case.backward({"y": module(x)})
     case.put("grad_input", "x", x.grad)
-    return case
-
-
-def layer_norm_case():
-    case = Case("layer_norm", 4)
-    module = torch.nn.LayerNorm(6)
-    case.metadata.update(features=6)
-    case.randomise_parameters(module)
-    x = as_input(uniform((2, 3, 6), case.generator, -2.0, 2.0))
-    case.put_parameters(module)
-    module.double()
-    case.put("input", "x", x)
-    case.backward({"y": module(x)})
-    case.put("grad_input", "x", x.grad)
-    case.put_parameter_grads(module)
     return case
 
 
@@ -295,12 +284,14 @@ def gmm_loss_case():
 
 
 def all_cases():
-    yield linear_case()
+    yield module_case("linear", 1, lambda: torch.nn.Linear(5, 3), (2, 4, 5),
+                      in_features=5, out_features=3)
     for name, module in ACTIVATIONS.items():
         yield unary_case("activation_" + name, module, (3, 7), seed=2)
     yield unary_case("softmax", torch.nn.Softmax(dim=-1), (2, 3, 5), seed=3)
     yield unary_case("log_softmax", torch.nn.LogSoftmax(dim=-1), (2, 3, 5), seed=3)
-    yield layer_norm_case()
+    yield module_case("layer_norm", 4, lambda: torch.nn.LayerNorm(6), (2, 3, 6), -2.0, 2.0,
+                      randomise=True, features=6)
     yield embedding_case()
     yield attention_case("attention_cross", batch=2, queries=3, keys=5, self_attention=False,
                          ignored=[(0, 1), (1, 3), (1, 4)])
