@@ -1,5 +1,7 @@
 #include "core/multihead_attention.h"
 
+#include "core/softmax.h"
+
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -22,27 +24,29 @@ Eigen::Map<const RowMatrix> head_weights(const Tensor& weights, int64_t b, int64
   return Eigen::Map<const RowMatrix>(weights.data() + (b * heads + h) * length * keys, length, keys);
 }
 
-// Softmax over each row of scores, with ignored keys (mask[s] != 0) given weight 0. When every
-// key is ignored the whole matrix becomes 0 (the documented fully-masked choice).
-void masked_softmax_rows(RowMatrixMap scores, const uint8_t* ignore) {
-  const Eigen::Index keys = scores.cols();
-  bool any_key = ignore == nullptr;
-  for (Eigen::Index s = 0; ignore && s < keys; ++s) any_key = any_key || ignore[s] == 0;
-  if (!any_key) {
+using KeyRow = Eigen::Array<float, 1, Eigen::Dynamic>;
+
+// (S) 1 for a key batch element b uses, 0 for an ignored one.
+KeyRow kept_keys(const Mask& key_padding_mask, int64_t b, int64_t keys) {
+  KeyRow keep(keys);
+  for (int64_t s = 0; s < keys; ++s)
+    keep[s] = key_padding_mask.ignored(b * keys + s) ? 0.0f : 1.0f;
+  return keep;
+}
+
+// Softmax over each row of scores with ignored keys (keep = 0) given weight exactly 0. When
+// every key is ignored the whole matrix becomes 0 (the documented fully-masked choice).
+void masked_softmax_rows(RowMatrixMap scores, const KeyRow& keep) {
+  if (keep.sum() == 0.0f) {
     scores.setZero();
     return;
   }
+  const auto use = keep > 0.5f;
   for (Eigen::Index r = 0; r < scores.rows(); ++r) {
-    auto row = scores.row(r);
-    float max = -std::numeric_limits<float>::infinity();
-    for (Eigen::Index s = 0; s < keys; ++s)
-      if (!ignore || !ignore[s]) max = std::max(max, row[s]);
-    float sum = 0.0f;
-    for (Eigen::Index s = 0; s < keys; ++s) {
-      row[s] = (ignore && ignore[s]) ? 0.0f : std::exp(row[s] - max);
-      sum += row[s];
-    }
-    row /= sum;
+    auto row = scores.row(r).array();
+    const float max = use.select(row, -std::numeric_limits<float>::infinity()).maxCoeff();
+    row = use.select(row - max, 0.0f).exp() * keep;  // exp of ≤ 0 only: no overflow
+    row /= row.sum();
   }
 }
 
@@ -98,14 +102,17 @@ Tensor MultiheadAttention::forward(const Tensor& query, const Tensor& key, const
 
   Tensor weights({batch, heads, length, keys});  // (B, H, L, S)
   for (int64_t b = 0; b < batch; ++b) {
-    const uint8_t* ignore =
-        key_padding_mask.empty() ? nullptr : key_padding_mask.ignore.data() + b * keys;
+    const bool masked = !key_padding_mask.empty();
+    const KeyRow keep = masked ? kept_keys(key_padding_mask, b, keys) : KeyRow();
     for (int64_t h = 0; h < heads; ++h) {
       RowMatrixMap p = head_weights(weights, b, h);
       // scores = q_h k_h^T / sqrt(E)
       p.noalias() = scale * qm.block(b * length, h * e, length, e) *
                     km.block(b * keys, h * e, keys, e).transpose();
-      masked_softmax_rows(p, ignore);
+      if (masked)
+        masked_softmax_rows(p, keep);
+      else
+        softmax_rows_inplace(p);
     }
   }
   DropoutCache dropout_cache;
