@@ -31,11 +31,10 @@ void Dropout::apply_mask(Tensor& values, uint64_t key) const {
     v[i] = counter_uniform(key, static_cast<uint64_t>(i)) >= p ? v[i] * scale : 0.0f;
 }
 
-void Dropout::forward_inplace(Tensor& x, const DropoutStep& step, DropoutCache* cache,
-                              uint64_t invocation) const {
+void Dropout::forward_inplace(Tensor& x, const DropoutStep& step, DropoutCache* cache) const {
   const bool is_active = active(step);
-  const uint64_t key =
-      splitmix64(step.seed ^ splitmix64(step.step ^ splitmix64(stream_ ^ splitmix64(invocation))));
+  const uint64_t call = splitmix64(stream_ ^ splitmix64(step.invocation));  // layer and call
+  const uint64_t key = splitmix64(step.seed ^ splitmix64(step.step ^ call));
   if (is_active) apply_mask(x, key);
   if (cache) *cache = DropoutCache{.active = is_active, .key = key, .shape = x.shape()};
 }
@@ -47,10 +46,9 @@ void Dropout::backward_inplace(Tensor& dy, const DropoutCache& cache) const {
   if (cache.active) apply_mask(dy, cache.key);
 }
 
-Tensor Dropout::forward(const Tensor& x, const DropoutStep& step, DropoutCache* cache,
-                        uint64_t invocation) const {
+Tensor Dropout::forward(const Tensor& x, const DropoutStep& step, DropoutCache* cache) const {
   Tensor y = x;
-  forward_inplace(y, step, cache, invocation);
+  forward_inplace(y, step, cache);
   return y;
 }
 

@@ -9,7 +9,7 @@
 // so re-running a step (after a checkpoint restore, or to debug) reproduces it exactly, and no
 // random state is carried. The stream is a hash of the layer's name, so two dropout layers never
 // share masks; `invocation` separates several calls of one layer in a step (a shared module run
-// per agent). Ranks wanting different masks give different seeds.
+// per agent: the caller passes a copy of the step with invocation = agent index down the module). Ranks wanting different masks give different seeds.
 // Backward recomputes the mask from the cached key instead of storing it.
 #pragma once
 
@@ -29,6 +29,7 @@ struct DropoutStep {
   uint64_t seed = 0;
   uint64_t step = 0;
   bool training = false;
+  uint64_t invocation = 0;  // distinct per call of a shared module within one step
 };
 
 struct DropoutCache {
@@ -42,13 +43,11 @@ class Dropout {
   Dropout() = default;
   Dropout(const std::string& name, DropoutConfig config);
 
-  Tensor forward(const Tensor& x, const DropoutStep& step, DropoutCache* cache,
-                 uint64_t invocation = 0) const;
+  Tensor forward(const Tensor& x, const DropoutStep& step, DropoutCache* cache) const;
   // dy -> dx = dy ⊙ mask / (1 − p)
   Tensor backward(const Tensor& dy, const DropoutCache& cache) const;
   // The same in place: no copy at all when the layer is inactive (evaluation or p = 0).
-  void forward_inplace(Tensor& x, const DropoutStep& step, DropoutCache* cache,
-                       uint64_t invocation = 0) const;
+  void forward_inplace(Tensor& x, const DropoutStep& step, DropoutCache* cache) const;
   void backward_inplace(Tensor& dy, const DropoutCache& cache) const;
 
   // True when forward would change its input (training with p > 0).

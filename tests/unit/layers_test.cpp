@@ -63,7 +63,9 @@ TEST(Dropout, StepLayerNameAndInvocationChangeTheMask) {
   const auto base = a.forward(x, step, nullptr).values();
   EXPECT_NE(base, a.forward(x, next, nullptr).values());
   EXPECT_NE(base, b.forward(x, step, nullptr).values());
-  EXPECT_NE(base, a.forward(x, step, nullptr, 1).values());
+  DropoutStep second_call = step;
+  second_call.invocation = 1;
+  EXPECT_NE(base, a.forward(x, second_call, nullptr).values());
 }
 
 TEST(Dropout, KeepsOneMinusPAndScalesTheSurvivors) {
