@@ -134,10 +134,11 @@ Tensor MultiheadAttention::forward(const Tensor& query, const Tensor& key, const
 
   Tensor y = out_proj_.forward(context, cache ? &cache->out_proj : nullptr);
   if (cache) {
-    cache->self_attention = &key == &query && &value == &query;
+    cache->key_is_query = &key == &query;
+    cache->value_is_key = &value == &key;
     cache->query = query;
-    cache->key = cache->self_attention ? Tensor() : key;
-    cache->value = cache->self_attention ? Tensor() : value;
+    cache->key = cache->key_is_query ? Tensor() : key;
+    cache->value = cache->value_is_key ? Tensor() : value;
     cache->q = std::move(q);
     cache->k = std::move(k);
     cache->v = std::move(v);
@@ -168,8 +169,8 @@ MultiheadAttentionGrads MultiheadAttention::backward(const Tensor& dy,
                                                      const MultiheadAttentionCache& cache,
                                                      bool need_input_grad) const {
   check_shape(dy, cache.query.shape(), name_, "dy");
-  const Tensor& key_input = cache.self_attention ? cache.query : cache.key;
-  const Tensor& value_input = cache.self_attention ? cache.query : cache.value;
+  const Tensor& key_input = cache.key_is_query ? cache.query : cache.key;
+  const Tensor& value_input = cache.value_is_key ? key_input : cache.value;
   const int64_t batch = cache.query.dim(0), length = cache.query.dim(1), keys = key_input.dim(1);
   const int64_t heads = config_.num_heads, e = config_.embed_dim / heads;
   const float scale = 1.0f / std::sqrt(static_cast<float>(e));

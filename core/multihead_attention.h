@@ -38,7 +38,9 @@ struct MultiheadAttentionConfig {
 };
 
 struct MultiheadAttentionCache {
-  bool self_attention = false;  // query, key and value were one tensor: only query is kept
+  // Inputs passed as one tensor object are cached once: key empty when it was the query
+  // (self-attention), value empty when it was the key (cross-attention to one memory).
+  bool key_is_query = false, value_is_key = false;
   Tensor query, key, value;  // (B, L, D), (B, S, D), (B, S, D) the forward inputs
   Tensor q, k, v;            // (B, L, D), (B, S, D), (B, S, D) the projections
   Tensor weights;            // (B, H, L, S) softmax attention weights P (0 at ignored keys)
@@ -60,8 +62,8 @@ class MultiheadAttention {
   Tensor forward(const Tensor& query, const Tensor& key, const Tensor& value,
                  const Mask& key_padding_mask, const DropoutStep& step,
                  MultiheadAttentionCache* cache) const;
-  // Passing the same tensor object as query, key and value marks self-attention: it is cached
-  // once. dy (B, L, D). Self-attention callers sum the three input gradients.
+  // Passing the same tensor object twice (self-attention x, x, x; cross-attention q, m, m)
+  // caches it once. dy (B, L, D). Callers sum the gradients of inputs that were one tensor.
   MultiheadAttentionGrads backward(const Tensor& dy, const MultiheadAttentionCache& cache,
                                    bool need_input_grad) const;
 

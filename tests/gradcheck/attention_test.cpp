@@ -73,6 +73,25 @@ TEST(MultiheadAttentionGradcheck, SelfAttentionFullyMaskedElementAndDropout) {
   EXPECT_TRUE(check_gradients(c));
 }
 
+TEST(MultiheadAttentionGradcheck, CrossAttentionToOneMemory) {
+  ParameterStore store;
+  Rng rng(39);
+  MultiheadAttention attention(store, "attn", {.embed_dim = 4, .num_heads = 2}, rng);
+  randomise_biases(store, 70);
+  Tensor query = random_tensor({2, 3, 4}, 71), memory = random_tensor({2, 5, 4}, 72);
+  MultiheadAttentionCache cache;
+  GradcheckCase c{.name = "MultiheadAttention key = value",
+                  .inputs = {&query, &memory},
+                  .store = &store,
+                  .forward = [&] { return attention.forward(query, memory, memory, Mask(), {}, &cache); },
+                  .backward = [&](const Tensor& dy) {
+                    MultiheadAttentionGrads g = attention.backward(dy, cache, true);
+                    g.key.vector() += g.value.vector();
+                    return std::vector<Tensor>{g.query, g.key};
+                  }};
+  EXPECT_TRUE(check_gradients(c));
+}
+
 TEST(TransformerEncoderLayerGradcheck, PostNormWithMaskAndDropout) {
   ParameterStore store;
   Rng rng(37);
