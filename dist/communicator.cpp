@@ -70,13 +70,16 @@ Communicator::Communicator(Mode mode) {
   thread_multiple_ = provided == MPI_THREAD_MULTIPLE;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
   MPI_Comm_size(MPI_COMM_WORLD, &size_);
+  MPI_Comm_dup(MPI_COMM_WORLD, &progress_comm_);
 }
 
 Communicator::~Communicator() {
-  if (!owns_mpi_) return;
+  if (!uses_mpi_) return;
   int finalised = 0;
   MPI_Finalized(&finalised);
-  if (!finalised) MPI_Finalize();
+  if (finalised) return;
+  if (progress_comm_ != MPI_COMM_NULL) MPI_Comm_free(&progress_comm_);
+  if (owns_mpi_) MPI_Finalize();
 }
 
 void Communicator::barrier() const {
@@ -89,6 +92,12 @@ Request Communicator::iallreduce(std::span<float> data, ReduceOp op) const {
   MPI_Iallreduce(MPI_IN_PLACE, data.data(), checked_count(data.size(), "iallreduce"), MPI_FLOAT,
                  mpi_op(op), MPI_COMM_WORLD, &request);
   return Request(request);
+}
+
+void Communicator::drive_progress() const {
+  if (!uses_mpi_) return;
+  int flag = 0;
+  MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, progress_comm_, &flag, MPI_STATUS_IGNORE);
 }
 
 void Communicator::abort(int code, const std::string& message) const {

@@ -136,6 +136,11 @@ class Communicator {
                  MPI_COMM_WORLD);
   }
 
+  // Lets MPI advance pending non-blocking collectives without touching their requests (an
+  // MPI_Iprobe on a private duplicate of the world). Safe from a second thread when
+  // thread_multiple(); this is what dist/progress_thread.h calls.
+  void drive_progress() const;
+
   // Ends every rank of the job (MPI_Abort) after printing `message` to stderr; never returns.
   // Safe to call from any thread. In single-process mode it exits the process with `code`.
   [[noreturn]] void abort(int code, const std::string& message) const;
@@ -153,6 +158,7 @@ class Communicator {
   bool uses_mpi_ = false;
   bool owns_mpi_ = false;  // false when MPI was initialised before us: then we do not finalise
   bool thread_multiple_ = false;
+  MPI_Comm progress_comm_ = MPI_COMM_NULL;  // only probed, never sent on
 };
 
 // True when the environment says this process was started by an MPI launcher.

@@ -1,0 +1,191 @@
+// Bucketed overlapped all-reduce (dist/gradient_sync.h) against closed forms, under 2 ranks.
+#include "dist/gradient_sync.h"
+#include "tests/mpi/test_world.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <thread>
+#include <vector>
+
+namespace up::dist {
+namespace {
+
+using up::testing::test_world;
+
+// Parameters of odd sizes; "frozen.w" is frozen. Declaration order = forward order.
+ParameterStore odd_store() {
+  ParameterStore store;
+  for (auto [name, shape] : std::vector<std::pair<const char*, Shape>>{
+           {"a.w", {1}}, {"a.b", {3}}, {"frozen.w", {5, 3}}, {"b.w", {17, 59}}, {"b.b", {17}},
+           {"c.w", {1001}}, {"c.b", {7}}})
+    store.declare(name, shape);
+  store.set_frozen("frozen", true);
+  return store;
+}
+
+// grad[i] of parameter id on rank r = (r + 1) * (id + 1) + i % 11; frozen grads are -1.
+void fill_grads(ParameterStore& store, int rank) {
+  for (int id = 0; id < store.count(); ++id) {
+    float* g = store.grad(id);
+    for (int64_t i = 0; i < store.info(id).numel; ++i)
+      g[i] = store.is_frozen(id) ? -1.0f : static_cast<float>((rank + 1) * (id + 1) + i % 11);
+  }
+}
+
+// Backward in reverse declaration order, with a little "compute" between layers.
+void report_all_ready(ParameterStore& store, std::chrono::microseconds compute) {
+  for (int id = store.count() - 1; id >= 0; --id) {
+    if (compute.count() > 0) std::this_thread::sleep_for(compute);
+    if (!store.is_frozen(id)) store.gradient_ready(id);
+  }
+}
+
+void expect_sum_over_ranks(const ParameterStore& store, int world, float scale) {
+  const float ranks_sum = static_cast<float>(world * (world + 1) / 2);
+  for (int id = 0; id < store.count(); ++id) {
+    const float* g = store.grads().data() + store.info(id).offset;
+    for (int64_t i = 0; i < store.info(id).numel; ++i) {
+      const float expected = store.is_frozen(id)
+                                 ? -1.0f
+                                 : scale * (ranks_sum * static_cast<float>(id + 1) +
+                                            static_cast<float>(world * (i % 11)));
+      ASSERT_FLOAT_EQ(g[i], expected) << store.info(id).name << "[" << i << "]";
+    }
+  }
+}
+
+TEST(GradientSync, SumOfOddSizesInManyBucketsLeavesFrozenAlone) {
+  const Communicator& world = test_world();
+  for (int64_t bucket_bytes : {int64_t{4}, int64_t{100}, int64_t{5000}, int64_t{1} << 20}) {
+    ParameterStore store = odd_store();
+    GradientSync sync(world, store, {.bucket_bytes = bucket_bytes});
+    for (int step = 0; step < 3; ++step) {
+      sync.begin_backward();
+      fill_grads(store, world.rank());
+      report_all_ready(store, std::chrono::microseconds(0));
+      const SyncAgreement agreement = sync.finish(1.0f, 1.0f);
+      EXPECT_TRUE(agreement.all_finite());
+      expect_sum_over_ranks(store, world.size(), 1.0f);
+      EXPECT_EQ(sync.stats().late_buckets, 0);
+    }
+    // The plan: frozen excluded, reverse order, every trainable parameter in exactly one bucket.
+    const BucketPlan& plan = sync.plan();
+    EXPECT_EQ(plan.numel, store.trainable_numel());
+    EXPECT_EQ(plan.bucket_of[2], -1);
+    EXPECT_EQ(plan.buckets.front().parameter_ids.front(), store.count() - 1);
+    if (bucket_bytes == 4) {
+      EXPECT_EQ(plan.buckets.size(), 6u);
+    }
+    if (bucket_bytes == int64_t{1} << 20) {
+      EXPECT_EQ(plan.buckets.size(), 1u);
+    }
+  }
+}
+
+TEST(GradientSync, DefaultScaleIsOneOverWorldSize) {
+  const Communicator& world = test_world();
+  ParameterStore store = odd_store();
+  GradientSync sync(world, store, {.bucket_bytes = 100});
+  sync.begin_backward();
+  fill_grads(store, world.rank());
+  report_all_ready(store, std::chrono::microseconds(0));
+  sync.finish(0.0f);
+  expect_sum_over_ranks(store, world.size(), 1.0f / static_cast<float>(world.size()));
+}
+
+TEST(GradientSync, BucketsStartAndProgressDuringBackward) {
+  const Communicator& world = test_world();
+  ParameterStore store = odd_store();
+  GradientSync overlapped(world, store, {.bucket_bytes = 100, .progress_interval = std::chrono::microseconds(100)});
+  int best_completed = 0;
+  for (int step = 0; step < 6; ++step) {  // step 0 learns how often each parameter reports
+    world.barrier();  // start backward together, as the previous step's reduction does in training
+    overlapped.begin_backward();
+    fill_grads(store, world.rank());
+    report_all_ready(store, std::chrono::microseconds(1000));
+    overlapped.finish(0.0f, 1.0f);
+    expect_sum_over_ranks(store, world.size(), 1.0f);
+    const GradientSyncStats& stats = overlapped.stats();
+    if (step == 0) {
+      EXPECT_EQ(stats.started_during_backward, 0);  // learning step: all start in finish()
+      continue;
+    }
+    EXPECT_EQ(stats.started_during_backward, stats.buckets);
+    best_completed = std::max(best_completed, stats.completed_before_finish);
+  }
+  std::printf("rank %d: %d buckets, all started during backward, best step had %d reduced before finish\n",
+              world.rank(), overlapped.stats().buckets, best_completed);
+  // The first buckets had a millisecond of "compute" per later layer to finish their reduction
+  // in; a scheduling hiccup may spoil a step, but not all five.
+  EXPECT_GE(best_completed, overlapped.stats().buckets - 1);
+}
+
+TEST(GradientSync, WithoutOverlapEveryBucketStartsInFinish) {
+  const Communicator& world = test_world();
+  ParameterStore store = odd_store();
+  GradientSync sync(world, store, {.bucket_bytes = 100, .overlap = false});
+  for (int step = 0; step < 2; ++step) {
+    sync.begin_backward();
+    fill_grads(store, world.rank());
+    report_all_ready(store, std::chrono::microseconds(0));
+    sync.finish(0.0f, 1.0f);
+  }
+  EXPECT_EQ(sync.stats().started_during_backward, 0);
+  EXPECT_EQ(sync.stats().completed_before_finish, 0);
+  expect_sum_over_ranks(store, world.size(), 1.0f);
+}
+
+TEST(GradientSync, GradientArrivingAfterItsBucketStartedIsReReduced) {
+  const Communicator& world = test_world();
+  ParameterStore store = odd_store();
+  GradientSync sync(world, store, {.bucket_bytes = 4});
+  const int last = store.count() - 1;  // "c.b", the first bucket to start
+  for (int step = 0; step < 3; ++step) {
+    sync.begin_backward();
+    fill_grads(store, world.rank());
+    if (step == 1 && world.rank() == 1) {
+      // Rank 1 reports c.b, then accumulates into it again (a layer used twice) and reports again.
+      store.gradient_ready(last);
+      for (int64_t i = 0; i < store.info(last).numel; ++i) store.grad(last)[i] += 100.0f;
+    }
+    report_all_ready(store, std::chrono::microseconds(0));
+    sync.finish(0.0f, 1.0f);
+    const float extra = step == 1 ? 100.0f : 0.0f;
+    const float ranks_sum = static_cast<float>(world.size() * (world.size() + 1) / 2);
+    for (int64_t i = 0; i < store.info(last).numel; ++i)
+      ASSERT_FLOAT_EQ(store.grad(last)[i], ranks_sum * static_cast<float>(last + 1) +
+                                               static_cast<float>(world.size() * (i % 11)) + extra);
+    EXPECT_EQ(sync.stats().late_buckets, step == 1 ? 1 : 0) << "step " << step;
+  }
+}
+
+TEST(GradientSync, NonFiniteLossAndGradientAreAgreedByAllRanks) {
+  const Communicator& world = test_world();
+  ParameterStore store = odd_store();
+  GradientSync sync(world, store, {.bucket_bytes = 100});
+  sync.begin_backward();
+  fill_grads(store, world.rank());
+  if (world.rank() == 0) store.grad(0)[0] = std::numeric_limits<float>::infinity();
+  report_all_ready(store, std::chrono::microseconds(0));
+  const float loss = world.rank() == 1 ? std::nanf("") : 1.0f;
+  const SyncAgreement agreement = sync.finish(loss, 1.0f);
+  EXPECT_FALSE(agreement.all_finite());
+  EXPECT_EQ(agreement.ranks_with_non_finite_loss, std::vector<int>{1});
+  EXPECT_EQ(agreement.ranks_with_non_finite_gradient, std::vector<int>{0});
+  EXPECT_FALSE(agreement.reduced_gradient_finite);
+}
+
+TEST(GradientSync, RanksWithDifferentFrozenSetsAreRefused) {
+  const Communicator& world = test_world();
+  ParameterStore store = odd_store();
+  if (world.rank() == 1) store.set_frozen("b", true);
+  GradientSync sync(world, store, {.bucket_bytes = 100});
+  EXPECT_THROW(sync.begin_backward(), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace up::dist
