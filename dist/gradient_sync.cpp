@@ -78,6 +78,7 @@ void GradientSync::reset_step_state() {
 // ---------------------------------------------------------------------------------------------
 void GradientSync::on_gradient_ready(int id) {
   if (!in_backward_) return;  // a backward outside a synchronised step (e.g. a gradient check)
+  if (comm_.size() == 1) return;  // nothing to overlap with
   const int b = plan_.bucket_of.at(static_cast<size_t>(id));
   if (b < 0) return;  // frozen
   int& arrived = arrivals_[static_cast<size_t>(id)];
@@ -139,6 +140,7 @@ SyncAgreement GradientSync::finish(float local_loss, float scale) {
   if (!in_backward_) throw std::logic_error("GradientSync::finish called without begin_backward");
   in_backward_ = false;
   const auto t0 = Clock::now();
+  if (comm_.size() == 1) return finish_alone(local_loss, scale, t0);
   for (int b = 0; b < next_to_start_; ++b)
     stats_.completed_before_finish += state_[static_cast<size_t>(b)].request.test() ? 1 : 0;
   while (next_to_start_ < static_cast<int>(state_.size())) start_bucket(next_to_start_++);
@@ -167,6 +169,28 @@ SyncAgreement GradientSync::finish(float local_loss, float scale) {
     if (status[n_buckets + static_cast<size_t>(world + r)])
       agreement.ranks_with_non_finite_gradient.push_back(r);
   }
+  stats_.finish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return agreement;
+}
+
+// A world of one: no copies and no reduction, only the finiteness checks and the scale.
+SyncAgreement GradientSync::finish_alone(float local_loss, float scale,
+                                         std::chrono::steady_clock::time_point t0) {
+  SyncAgreement agreement;
+  if (!std::isfinite(local_loss)) agreement.ranks_with_non_finite_loss.push_back(0);
+  if (scale <= 0.0f) scale = 1.0f;
+  bool finite = true;
+  for (const GradientBucket& bucket : plan_.buckets) {
+    for (int id : bucket.parameter_ids) {
+      float* grad = store_.grad(id);
+      const int64_t n = store_.info(id).numel;
+      if (scale != 1.0f)
+        for (int64_t i = 0; i < n; ++i) grad[i] *= scale;
+      finite &= all_finite(grad, n);
+    }
+  }
+  if (!finite) agreement.ranks_with_non_finite_gradient.push_back(0);
+  agreement.reduced_gradient_finite = finite;
   stats_.finish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return agreement;
 }

@@ -21,6 +21,7 @@
 //   writes scale * SUM over ranks back into the gradient block (scale = 1 / world size by
 //   default, so the result is the gradient of the mean loss over the global batch).
 //
+// In a world of one there is nothing to reduce: finish() only checks finiteness and scales.
 // Frozen parameters' gradients are never touched. Not thread-safe: call from the training thread.
 #pragma once
 
@@ -97,6 +98,7 @@ class GradientSync {
   void test_outstanding();
   void relearn_expected_arrivals();
   std::vector<int32_t> agree_on_status(float local_loss);
+  SyncAgreement finish_alone(float local_loss, float scale, std::chrono::steady_clock::time_point t0);
 
   const Communicator& comm_;
   ParameterStore& store_;

@@ -1,9 +1,11 @@
 // Without mpirun the communicator is a world of one that never calls MPI: collectives are the
 // identity and the training code needs no second path.
 #include "dist/communicator.h"
+#include "dist/data_parallel.h"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <vector>
 
 namespace up::dist {
@@ -29,6 +31,29 @@ TEST(SingleProcessCommunicator, IsAWorldOfOneWithIdentityCollectives) {
   EXPECT_EQ(gathered, data);
   world.barrier();
   EXPECT_THROW(world.broadcast(std::span<float>(data), 1), std::invalid_argument);
+}
+
+TEST(SingleProcessCommunicator, DataParallelInAWorldOfOneLeavesGradientsAndAgreesOnNan) {
+  Communicator world;
+  ParameterStore store;
+  ParamRef w = store.declare("m.w", {2, 3});
+  ParamRef frozen = store.declare("f.w", {4});
+  store.set_frozen("f", true);
+  DataParallel dp(world, store);
+  dp.begin_step(0);
+  for (int i = 0; i < 6; ++i) w.grad()[i] = static_cast<float>(i) - 2.5f;
+  frozen.grad()[0] = std::nanf("");  // frozen gradients are not looked at
+  w.gradient_ready();
+  StepOutcome outcome = dp.finish_gradients(0.5f);
+  EXPECT_TRUE(outcome.apply) << outcome.reason;
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(w.grad()[i], static_cast<float>(i) - 2.5f);
+  dp.end_step();
+  dp.begin_step(1);
+  outcome = dp.finish_gradients(std::nanf(""));
+  EXPECT_FALSE(outcome.apply);
+  EXPECT_NE(outcome.reason.find("non-finite loss on rank(s) 0"), std::string::npos) << outcome.reason;
+  EXPECT_EQ(dp.skipped_steps(), 1);
+  dp.end_step();
 }
 
 }  // namespace
