@@ -1,0 +1,164 @@
+#include "core/gru.h"
+
+#include <utility>
+
+namespace up {
+
+namespace {
+
+using ArrayMap = Eigen::Map<Eigen::ArrayXf>;
+using ConstArrayMap = Eigen::Map<const Eigen::ArrayXf>;
+
+// One step's gate math for B rows, fused:
+//   gates (B, 3H) in: x W_ih^T + b_ih; out: activated r, z, n
+//   hidden_proj (B, 3H) h_{t-1} W_hh^T + b_hh;  h_prev (B, H) or null at t = 0
+//   hidden_n (B, H) out: the h-part of n's pre-activation;  h (B, H) out
+void gru_cell_forward(int64_t batch, int64_t H, float* gates, const float* hidden_proj, const float* h_prev,
+                      float* hidden_n, float* h) {
+  for (int64_t b = 0; b < batch; ++b) {
+    float* a = gates + b * 3 * H;
+    const float* p = hidden_proj + b * 3 * H;
+    ArrayMap reset_update(a, 2 * H), n(a + 2 * H, H), z(a + H, H), r(a, H);
+    reset_update = (reset_update + ConstArrayMap(p, 2 * H)).logistic();
+    ArrayMap hn(hidden_n + b * H, H);
+    hn = ConstArrayMap(p + 2 * H, H);
+    n = (n + r * hn).tanh();
+    ArrayMap hb(h + b * H, H);
+    if (h_prev)
+      hb = (1.0f - z) * n + z * ConstArrayMap(h_prev + b * H, H);
+    else
+      hb = (1.0f - z) * n;
+  }
+}
+
+// The same step backwards. dh = output_grad + hidden_carry;
+//   dz = dh ⊙ (h_{t-1} − n)   dn = dh ⊙ (1 − z)   da_n = dn ⊙ (1 − n²)   dr = da_n ⊙ hidden_n
+//   input_gate_grads  (B, 3H) = (dr ⊙ r(1−r), dz ⊙ z(1−z), da_n)
+//   hidden_gate_grads (B, 3H) = (dr ⊙ r(1−r), dz ⊙ z(1−z), da_n ⊙ r)
+// and hidden_carry (B, H) becomes the direct part dh ⊙ z of dL/dh_{t-1} (the caller adds the
+// recurrent part hidden_gate_grads W_hh).
+void gru_cell_backward(int64_t batch, int64_t H, const float* gates, const float* hidden_n, const float* h_prev,
+                       const float* output_grad, float* hidden_carry, float* input_gate_grads,
+                       float* hidden_gate_grads) {
+  for (int64_t b = 0; b < batch; ++b) {
+    const float* a = gates + b * 3 * H;
+    ConstArrayMap r(a, H), z(a + H, H), n(a + 2 * H, H);
+    ArrayMap carry(hidden_carry + b * H, H);
+    const Eigen::ArrayXf dh = ConstArrayMap(output_grad + b * H, H) + carry;
+    const Eigen::ArrayXf da_n = dh * (1.0f - z) * (1.0f - n.square());
+    float* dx = input_gate_grads + b * 3 * H;
+    float* dhh = hidden_gate_grads + b * 3 * H;
+    ArrayMap(dx, H) = da_n * ConstArrayMap(hidden_n + b * H, H) * r * (1.0f - r);
+    if (h_prev)
+      ArrayMap(dx + H, H) = dh * (ConstArrayMap(h_prev + b * H, H) - n) * z * (1.0f - z);
+    else
+      ArrayMap(dx + H, H) = -dh * n * z * (1.0f - z);
+    ArrayMap(dx + 2 * H, H) = da_n;
+    ArrayMap(dhh, 2 * H) = ConstArrayMap(dx, 2 * H);
+    ArrayMap(dhh + 2 * H, H) = da_n * r;
+    carry = dh * z;
+  }
+}
+
+}  // namespace
+
+Gru::Gru(ParameterStore& store, const std::string& prefix, GruConfig config, Rng& rng)
+    : name_(prefix),
+      config_(config),
+      layers_(declare_recurrent_layers(store, prefix, config.input_size, config.hidden_size,
+                                       config.num_layers, 3, rng)) {}
+
+Tensor Gru::forward(const Tensor& x, GruCache* cache) const {
+  check_shape(x, {-1, -1, config_.input_size}, name_, "x");
+  GruCache local;
+  GruCache& c = cache ? *cache : local;
+  c.input = swap_leading_axes(x, name_);
+  c.layers.resize(layers_.size());
+  for (size_t l = 0; l < layers_.size(); ++l)
+    forward_layer(layers_[l], l == 0 ? c.input : c.layers[l - 1].hidden, c.layers[l], c);
+  return swap_leading_axes(c.layers.back().hidden, name_);
+}
+
+void Gru::forward_layer(const LayerParams& p, const Tensor& input, GruLayerCache& layer, GruCache& s) const {
+  const int64_t T = input.dim(0), B = input.dim(1), H = config_.hidden_size;
+  reuse_or_allocate(layer.gates, {T, B, 3 * H});
+  reuse_or_allocate(layer.hidden_n, {T, B, H});
+  reuse_or_allocate(layer.hidden, {T, B, H});
+  reuse_or_allocate(s.step_hidden_proj, {B, 3 * H});
+  layer.gates.matrix().noalias() = input.matrix() * p.weight_ih.value_matrix().transpose();
+  layer.gates.matrix().rowwise() += p.bias_ih.value_vector().transpose();
+  const auto w_hh = p.weight_hh.value_matrix();
+  for (int64_t t = 0; t < T; ++t) {
+    auto proj = s.step_hidden_proj.matrix();
+    if (t > 0)
+      proj.noalias() = row_block(layer.hidden, (t - 1) * B, B) * w_hh.transpose();
+    else
+      proj.setZero();
+    proj.rowwise() += p.bias_hh.value_vector().transpose();
+    gru_cell_forward(B, H, layer.gates.data() + t * B * 3 * H, s.step_hidden_proj.data(),
+                     t > 0 ? layer.hidden.data() + (t - 1) * B * H : nullptr, layer.hidden_n.data() + t * B * H,
+                     layer.hidden.data() + t * B * H);
+  }
+}
+
+Tensor Gru::backward(const Tensor& dy, GruCache& cache, bool need_input_grad) const {
+  if (cache.layers.size() != layers_.size()) throw std::logic_error(name_ + ": backward without a forward cache");
+  const Tensor& top = cache.layers.back().hidden;
+  check_shape(dy, {top.dim(1), top.dim(0), config_.hidden_size}, name_, "dy");
+  const int lowest = lowest_layer_needing_backward(layers_, need_input_grad);
+  if (lowest >= static_cast<int>(layers_.size())) return Tensor();
+  cache.output_grad = swap_leading_axes(dy, name_);
+  Tensor input_grad;
+  for (int l = static_cast<int>(layers_.size()) - 1; l >= lowest; --l) {
+    const size_t li = static_cast<size_t>(l);
+    const Tensor& input = l == 0 ? cache.input : cache.layers[li - 1].hidden;
+    const bool want_input_grad = l > lowest || need_input_grad;
+    backward_layer(layers_[li], input, cache.layers[li], cache, want_input_grad ? &input_grad : nullptr);
+    if (want_input_grad) std::swap(cache.output_grad, input_grad);
+  }
+  if (!need_input_grad) return Tensor();
+  return swap_leading_axes(cache.output_grad, name_);
+}
+
+void Gru::backward_layer(const LayerParams& p, const Tensor& input, const GruLayerCache& layer, GruCache& s,
+                         Tensor* input_grad) const {
+  const int64_t T = layer.hidden.dim(0), B = layer.hidden.dim(1), H = config_.hidden_size;
+  reuse_or_allocate(s.input_gate_grads, {T, B, 3 * H});
+  reuse_or_allocate(s.hidden_gate_grads, {T, B, 3 * H});
+  reuse_or_allocate(s.hidden_carry, {B, H});
+  s.hidden_carry.fill(0.0f);
+  const auto w_hh = p.weight_hh.value_matrix();
+  for (int64_t t = T - 1; t >= 0; --t) {
+    gru_cell_backward(B, H, layer.gates.data() + t * B * 3 * H, layer.hidden_n.data() + t * B * H,
+                      t > 0 ? layer.hidden.data() + (t - 1) * B * H : nullptr, s.output_grad.data() + t * B * H,
+                      s.hidden_carry.data(), s.input_gate_grads.data() + t * B * 3 * H,
+                      s.hidden_gate_grads.data() + t * B * 3 * H);
+    // dL/dh_{t-1} = dh ⊙ z + dgh_t W_hh (h_{-1} is the constant zero state: not needed)
+    if (t > 0) s.hidden_carry.matrix().noalias() += row_block(s.hidden_gate_grads, t * B, B) * w_hh;
+    ++backward_time_steps_;
+  }
+  // dW_hh += Σ_{t≥1} dgh_t^T h_{t-1}   dW_ih += Σ_t dgx_t^T x_t   biases: column sums
+  if (p.weight_hh.requires_grad()) {
+    if (T > 1)
+      p.weight_hh.grad_matrix().noalias() +=
+          row_block(s.hidden_gate_grads, B, (T - 1) * B).transpose() * row_block(layer.hidden, 0, (T - 1) * B);
+    p.weight_hh.gradient_ready();
+  }
+  if (p.weight_ih.requires_grad()) {
+    p.weight_ih.grad_matrix().noalias() += s.input_gate_grads.matrix().transpose() * input.matrix();
+    p.weight_ih.gradient_ready();
+  }
+  if (p.bias_ih.requires_grad()) {
+    p.bias_ih.grad_vector() += s.input_gate_grads.matrix().colwise().sum().transpose();
+    p.bias_ih.gradient_ready();
+  }
+  if (p.bias_hh.requires_grad()) {
+    p.bias_hh.grad_vector() += s.hidden_gate_grads.matrix().colwise().sum().transpose();
+    p.bias_hh.gradient_ready();
+  }
+  if (!input_grad) return;
+  reuse_or_allocate(*input_grad, input.shape());
+  input_grad->matrix().noalias() = s.input_gate_grads.matrix() * p.weight_ih.value_matrix();
+}
+
+}  // namespace up

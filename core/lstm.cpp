@@ -1,0 +1,161 @@
+#include "core/lstm.h"
+
+
+#include <cmath>
+#include <utility>
+
+namespace up {
+
+namespace {
+
+using ArrayMap = Eigen::Map<Eigen::ArrayXf>;
+using ConstArrayMap = Eigen::Map<const Eigen::ArrayXf>;
+
+// One step's gate math for B rows, fused:
+//   gates (B, 4H) pre-activations in, activations out; c_prev (B, H) or null for t = 0;
+//   c, c_tanh, h (B, H) out.
+void lstm_cell_forward(int64_t batch, int64_t H, float* gates, const float* c_prev, float* c,
+                       float* c_tanh, float* h) {
+  for (int64_t b = 0; b < batch; ++b) {
+    float* a = gates + b * 4 * H;
+    ArrayMap input_forget(a, 2 * H), cand(a + 2 * H, H), out(a + 3 * H, H);
+    input_forget = input_forget.logistic();
+    cand = cand.tanh();
+    out = out.logistic();
+    ArrayMap i(a, H), f(a + H, H), cb(c + b * H, H), tb(c_tanh + b * H, H), hb(h + b * H, H);
+    if (c_prev)
+      cb = f * ConstArrayMap(c_prev + b * H, H) + i * cand;
+    else
+      cb = i * cand;
+    tb = cb.tanh();
+    hb = out * tb;
+  }
+}
+
+// The same step backwards. dh = output_grad + hidden_carry; writes the pre-activation gradients
+// gate_grads (B, 4H) and replaces cell_carry (B, H) by dL/dc_{t-1}.
+//   do = dh ⊙ tanh(c)        dc = dh ⊙ o ⊙ (1 − tanh²c) + cell_carry
+//   di = dc ⊙ g  df = dc ⊙ c_{t-1}  dg = dc ⊙ i  dc_{t-1} = dc ⊙ f
+//   da = (di ⊙ i(1−i), df ⊙ f(1−f), dg ⊙ (1−g²), do ⊙ o(1−o))
+void lstm_cell_backward(int64_t batch, int64_t H, const float* gates, const float* c_prev,
+                        const float* c_tanh, const float* output_grad, const float* hidden_carry,
+                        float* cell_carry, float* gate_grads) {
+  for (int64_t b = 0; b < batch; ++b) {
+    const float* a = gates + b * 4 * H;
+    ConstArrayMap i(a, H), f(a + H, H), g(a + 2 * H, H), o(a + 3 * H, H);
+    ConstArrayMap tc(c_tanh + b * H, H);
+    const Eigen::ArrayXf dh = ConstArrayMap(output_grad + b * H, H) + ConstArrayMap(hidden_carry + b * H, H);
+    ArrayMap carry(cell_carry + b * H, H);
+    const Eigen::ArrayXf dc = dh * o * (1.0f - tc.square()) + carry;
+    float* d = gate_grads + b * 4 * H;
+    ArrayMap(d, H) = dc * g * i * (1.0f - i);
+    if (c_prev)
+      ArrayMap(d + H, H) = dc * ConstArrayMap(c_prev + b * H, H) * f * (1.0f - f);
+    else
+      ArrayMap(d + H, H).setZero();
+    ArrayMap(d + 2 * H, H) = dc * i * (1.0f - g.square());
+    ArrayMap(d + 3 * H, H) = dh * tc * o * (1.0f - o);
+    carry = dc * f;
+  }
+}
+
+}  // namespace
+
+Lstm::Lstm(ParameterStore& store, const std::string& prefix, LstmConfig config, Rng& rng)
+    : name_(prefix),
+      config_(config),
+      layers_(declare_recurrent_layers(store, prefix, config.input_size, config.hidden_size,
+                                       config.num_layers, 4, rng)) {}
+
+Tensor Lstm::forward(const Tensor& x, LstmCache* cache) const {
+  check_shape(x, {-1, -1, config_.input_size}, name_, "x");
+  LstmCache local;
+  LstmCache& c = cache ? *cache : local;
+  c.input = swap_leading_axes(x, name_);
+  c.layers.resize(layers_.size());
+  for (size_t l = 0; l < layers_.size(); ++l)
+    forward_layer(layers_[l], l == 0 ? c.input : c.layers[l - 1].hidden, c.layers[l]);
+  return swap_leading_axes(c.layers.back().hidden, name_);
+}
+
+void Lstm::forward_layer(const LayerParams& p, const Tensor& input, LstmLayerCache& layer) const {
+  const int64_t T = input.dim(0), B = input.dim(1), H = config_.hidden_size;
+  reuse_or_allocate(layer.gates, {T, B, 4 * H});
+  reuse_or_allocate(layer.cell, {T, B, H});
+  reuse_or_allocate(layer.cell_tanh, {T, B, H});
+  reuse_or_allocate(layer.hidden, {T, B, H});
+  // a = x W_ih^T + (b_ih + b_hh) for every step at once; the recurrent term is added per step.
+  layer.gates.matrix().noalias() = input.matrix() * p.weight_ih.value_matrix().transpose();
+  layer.gates.matrix().rowwise() += (p.bias_ih.value_vector() + p.bias_hh.value_vector()).transpose();
+  const auto w_hh = p.weight_hh.value_matrix();
+  for (int64_t t = 0; t < T; ++t) {
+    if (t > 0) row_block(layer.gates, t * B, B).noalias() += row_block(layer.hidden, (t - 1) * B, B) * w_hh.transpose();
+    lstm_cell_forward(B, H, layer.gates.data() + t * B * 4 * H,
+                      t > 0 ? layer.cell.data() + (t - 1) * B * H : nullptr, layer.cell.data() + t * B * H,
+                      layer.cell_tanh.data() + t * B * H, layer.hidden.data() + t * B * H);
+  }
+}
+
+Tensor Lstm::backward(const Tensor& dy, LstmCache& cache, bool need_input_grad) const {
+  if (cache.layers.size() != layers_.size())
+    throw std::logic_error(name_ + ": backward without a forward cache");
+  const Tensor& top = cache.layers.back().hidden;
+  check_shape(dy, {top.dim(1), top.dim(0), config_.hidden_size}, name_, "dy");
+  const int lowest = lowest_layer_needing_backward(layers_, need_input_grad);
+  if (lowest >= static_cast<int>(layers_.size())) return Tensor();
+  cache.output_grad = swap_leading_axes(dy, name_);
+  Tensor input_grad;
+  for (int l = static_cast<int>(layers_.size()) - 1; l >= lowest; --l) {
+    const Tensor& input = l == 0 ? cache.input : cache.layers[static_cast<size_t>(l) - 1].hidden;
+    const bool want_input_grad = l > lowest || need_input_grad;
+    backward_layer(layers_[static_cast<size_t>(l)], input, cache.layers[static_cast<size_t>(l)], cache,
+                   want_input_grad ? &input_grad : nullptr);
+    if (want_input_grad) std::swap(cache.output_grad, input_grad);
+  }
+  if (!need_input_grad) return Tensor();
+  return swap_leading_axes(cache.output_grad, name_);
+}
+
+void Lstm::backward_layer(const LayerParams& p, const Tensor& input, const LstmLayerCache& layer,
+                          LstmCache& s, Tensor* input_grad) const {
+  const int64_t T = layer.hidden.dim(0), B = layer.hidden.dim(1), H = config_.hidden_size;
+  reuse_or_allocate(s.gate_grads, {T, B, 4 * H});
+  reuse_or_allocate(s.hidden_carry, {B, H});
+  reuse_or_allocate(s.cell_carry, {B, H});
+  s.hidden_carry.fill(0.0f);
+  s.cell_carry.fill(0.0f);
+  const auto w_hh = p.weight_hh.value_matrix();
+  for (int64_t t = T - 1; t >= 0; --t) {
+    lstm_cell_backward(B, H, layer.gates.data() + t * B * 4 * H,
+                       t > 0 ? layer.cell.data() + (t - 1) * B * H : nullptr,
+                       layer.cell_tanh.data() + t * B * H, s.output_grad.data() + t * B * H,
+                       s.hidden_carry.data(), s.cell_carry.data(), s.gate_grads.data() + t * B * 4 * H);
+    // dL/dh_{t-1} = da_t W_hh (not needed for h_{-1}, which is the constant zero state)
+    if (t > 0) s.hidden_carry.matrix().noalias() = row_block(s.gate_grads, t * B, B) * w_hh;
+    ++backward_time_steps_;
+  }
+  // Weight gradients of all steps at once: dW_ih += Σ_t da_t^T x_t, dW_hh += Σ_{t≥1} da_t^T h_{t-1}.
+  if (p.weight_hh.requires_grad()) {
+    if (T > 1)
+      p.weight_hh.grad_matrix().noalias() +=
+          row_block(s.gate_grads, B, (T - 1) * B).transpose() * row_block(layer.hidden, 0, (T - 1) * B);
+    p.weight_hh.gradient_ready();
+  }
+  if (p.weight_ih.requires_grad()) {
+    p.weight_ih.grad_matrix().noalias() += s.gate_grads.matrix().transpose() * input.matrix();
+    p.weight_ih.gradient_ready();
+  }
+  if (p.bias_ih.requires_grad() || p.bias_hh.requires_grad()) {
+    const Eigen::VectorXf gate_grad_sum = s.gate_grads.matrix().colwise().sum().transpose();  // (4H)
+    for (const ParamRef& bias : {p.bias_ih, p.bias_hh}) {
+      if (!bias.requires_grad()) continue;
+      bias.grad_vector() += gate_grad_sum;
+      bias.gradient_ready();
+    }
+  }
+  if (!input_grad) return;
+  reuse_or_allocate(*input_grad, input.shape());
+  input_grad->matrix().noalias() = s.gate_grads.matrix() * p.weight_ih.value_matrix();
+}
+
+}  // namespace up
