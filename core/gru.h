@@ -55,6 +55,8 @@ class Gru {
 
   const GruConfig& config() const { return config_; }
   int64_t backward_time_steps() const { return backward_time_steps_; }
+  // True when some layer is trainable (a backward without input gradient would do work).
+  bool backward_needed() const { return lowest_layer_needing_backward(layers_, false) < static_cast<int>(layers_.size()); }
 
  private:
   using LayerParams = RecurrentLayerParams;  // weight_ih (3H, I_l), weight_hh (3H, H), biases (3H)

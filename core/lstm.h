@@ -61,6 +61,8 @@ class Lstm {
   const LstmConfig& config() const { return config_; }
   // Time steps back-propagated since construction (a frozen, input-grad-free LSTM adds none).
   int64_t backward_time_steps() const { return backward_time_steps_; }
+  // True when some layer is trainable (a backward without input gradient would do work).
+  bool backward_needed() const { return lowest_layer_needing_backward(layers_, false) < static_cast<int>(layers_.size()); }
 
  private:
   using LayerParams = RecurrentLayerParams;  // weight_ih (4H, I_l), weight_hh (4H, H), biases (4H)
