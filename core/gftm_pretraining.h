@@ -1,0 +1,38 @@
+// One GFTM pre-training model (phase I): the GFTM, its head, their caches, and the step
+// forward → L_Plan → backward that the phase-I trainer and `uniplanner bench gftm` both run.
+// The caches live here and are reused, so a step allocates only its small per-call tensors.
+#pragma once
+
+#include "core/gftm.h"
+
+#include <cstdint>
+
+namespace up {
+
+class GftmPretrainingModel {
+ public:
+  GftmPretrainingModel(ParameterStore& store, GftmConfig config, Rng& rng);
+
+  // history (B, T, 5), future (B, 80, 3): forward, L_Plan, backward (gradients accumulate into
+  // the store; the caller zeroes them). Returns the loss; a non-finite loss throws naming `step`
+  // before any gradient is written.
+  float forward_backward(const Tensor& history, const Tensor& future, int64_t step);
+  // The predicted future (B, 80, 3) without caching (evaluation).
+  Tensor predict(const Tensor& history) const;
+
+  const Gftm& gftm() const { return gftm_; }
+  const GftmHead& head() const { return head_; }
+
+ private:
+  Gftm gftm_;
+  GftmHead head_;
+  GftmCache gftm_cache_;
+  GftmHeadCache head_cache_;
+  PlanLossCache loss_cache_;
+};
+
+// GEMM floating-point operations of one pre-training step (forward + backward, no input
+// gradient into the history) for batch B and T history steps: the figure behind GFLOP/s.
+double gftm_step_flops(const GftmConfig& config, int64_t batch, int64_t history_steps);
+
+}  // namespace up

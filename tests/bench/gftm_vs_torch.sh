@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# GFTM pre-training step, native vs PyTorch, same sizes and threads, run side by side:
+#   tests/bench/gftm_vs_torch.sh [--batch B] [--hidden D] [--steps N] [--threads T]
+# Prints both runs' figures, then speedup_vs_torch=<native samples/s ÷ torch samples/s> last.
+# The machine may be shared: run it twice and read the ratio, not the absolute figures.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+batch=1000 hidden=256 steps=5 threads=1
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --batch) batch=$2; shift 2 ;;
+    --hidden) hidden=$2; shift 2 ;;
+    --steps) steps=$2; shift 2 ;;
+    --threads) threads=$2; shift 2 ;;
+    *) echo "unknown option $1" >&2; exit 2 ;;
+  esac
+done
+bin=${UNIPLANNER_BIN:-build/uniplanner}
+
+echo "== native: $bin bench gftm"
+native=$("$bin" bench gftm --batch "$batch" --hidden "$hidden" --steps "$steps" --threads "$threads")
+echo "$native"
+
+echo "== torch $(/usr/bin/python3 -c 'import torch; print(torch.__version__)')"
+torch_out=$(OMP_NUM_THREADS=$threads MKL_NUM_THREADS=$threads OPENBLAS_NUM_THREADS=$threads /usr/bin/python3 - "$batch" "$hidden" "$steps" "$threads" <<'PY'
+import sys, time
+import torch
+batch, hidden, steps, threads = (int(v) for v in sys.argv[1:5])
+torch.set_num_threads(threads)
+torch.manual_seed(0)
+
+class Gftm(torch.nn.Module):  # uniplanner.md §3, as core/gftm.h
+    def __init__(self, d):
+        super().__init__()
+        self.lstm = torch.nn.LSTM(5, d, batch_first=True)
+        self.gru = torch.nn.GRU(5, d, batch_first=True)
+        self.fusion = torch.nn.Linear(2 * d, d)
+        self.head = torch.nn.Sequential(torch.nn.Linear(d, 2 * d), torch.nn.ReLU(), torch.nn.Linear(2 * d, 240))
+    def forward(self, history):
+        lstm = self.lstm(history)[0].max(dim=1).values
+        gru = self.gru(history)[0].max(dim=1).values
+        prior = torch.relu(self.fusion(torch.cat([lstm, gru], dim=-1)))
+        return self.head(prior).reshape(-1, 80, 3)
+
+model = Gftm(hidden)
+optimiser = torch.optim.AdamW(model.parameters(), lr=2e-3)
+huber = torch.nn.SmoothL1Loss()
+history = torch.randn(batch, 20, 5)
+future = torch.randn(batch, 80, 3) * 2
+def step():
+    optimiser.zero_grad()
+    predicted = model(history)
+    loss = huber(predicted[..., :2], future[..., :2]) + huber(predicted[..., 2], future[..., 2])
+    loss.backward()
+    optimiser.step()
+    return loss.item()
+step()  # warm-up, as the native run
+start = time.perf_counter()
+for _ in range(steps):
+    step()
+seconds = (time.perf_counter() - start) / steps
+B, T, I, H, O = batch, 20, 5, hidden, 240  # the same GEMM count as core/gftm_pretraining.cpp
+branch = lambda G: 2 * B * T * G * H * (I + H) + 2 * B * T * G * H * (2 * H + I)
+flops = branch(4) + branch(3) + 3 * 2 * B * (2 * H * H + H * 2 * H + 2 * H * O)
+print(f"seconds_per_step={seconds:.6f}")
+print(f"gflops={flops * 1e-9 / seconds:.2f}")
+print(f"samples_per_s={batch / seconds:.1f}")
+PY
+)
+echo "$torch_out"
+
+value() { echo "$1" | sed -n "s/^$2=//p" | tail -1; }
+native_sps=$(value "$native" samples_per_s)
+torch_sps=$(value "$torch_out" samples_per_s)
+echo "native_gflops=$(value "$native" gflops) torch_gflops=$(value "$torch_out" gflops)"
+echo "speedup_vs_torch=$(python3 -c "print(f'{$native_sps / $torch_sps:.2f}')")"
