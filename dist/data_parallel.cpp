@@ -15,9 +15,7 @@ std::string describe_non_finite(const SyncAgreement& agreement, int64_t step) {
   std::string text = "step " + std::to_string(step) + ":";
   if (!agreement.ranks_with_non_finite_loss.empty())
     text += " non-finite loss on rank(s) " + rank_list(agreement.ranks_with_non_finite_loss) + ";";
-  if (!agreement.ranks_with_non_finite_gradient.empty())
-    text += " non-finite gradient on rank(s) " + rank_list(agreement.ranks_with_non_finite_gradient) + ";";
-  if (!agreement.reduced_gradient_finite) text += " the reduced gradient is not finite;";
+  if (!agreement.reduced_gradient_finite) text += " non-finite gradient (after the all-reduce);";
   return text;
 }
 }  // namespace
@@ -39,14 +37,21 @@ void DataParallel::begin_step(int64_t step) {
 
 StepOutcome DataParallel::finish_gradients(float local_loss) {
   if (watchdog_) watchdog_->set_phase("gradient all-reduce", true);
-  const SyncAgreement agreement = sync_.finish(local_loss);
-  if (watchdog_) watchdog_->set_phase("optimizer", false);
   StepOutcome outcome;
-  outcome.sync = sync_.stats();
-  if (agreement.all_finite()) return outcome;
-  outcome.reason = describe_non_finite(agreement, step_);
-  if (config_.on_non_finite == NonFinitePolicy::stop)
-    throw NonFiniteStepError(outcome.reason + " stopping (policy: stop)");
+  try {
+    const SyncAgreement agreement = sync_.finish(local_loss);
+    outcome.sync = sync_.stats();
+    if (agreement.all_finite()) {
+      if (watchdog_) watchdog_->set_phase("optimizer", false);
+      return outcome;
+    }
+    outcome.reason = describe_non_finite(agreement, step_);
+    if (config_.on_non_finite == NonFinitePolicy::stop)
+      throw NonFiniteStepError(outcome.reason + " stopping (policy: stop)");
+  } catch (const LateGradientError& e) {  // agreed by every rank, like a non-finite step
+    outcome.reason = "step " + std::to_string(step_) + ": " + e.what() + ";";
+  }
+  if (watchdog_) watchdog_->set_phase("optimizer", false);
   outcome.apply = false;
   outcome.reason += " step skipped on every rank";
   ++skipped_steps_;

@@ -13,6 +13,7 @@
 // by all ranks, so no rank is left waiting in a collective:
 // * a non-finite loss or gradient on any rank -> every rank skips the step (outcome.apply false)
 //   or every rank throws NonFiniteStepError (policy stop);
+// * a gradient written after its bucket started (dist/gradient_sync.h) -> every rank skips;
 // * parameters that differ across ranks at a checksum step -> every rank throws
 //   RanksDivergedError (dist/parameter_agreement.h);
 // * a step that takes longer than step_timeout_seconds -> MPI_Abort of the whole job, with a

@@ -3,8 +3,10 @@
 // Trainable parameters are taken in REVERSE declaration order (backward finishes the last layers
 // first) and packed greedily: a bucket is closed once it holds at least bucket_bytes of gradient,
 // so a parameter is never split and one larger than bucket_bytes is a bucket of its own. Frozen
-// parameters are in no bucket. The plan is a pure function of (store layout, frozen flags,
-// bucket_bytes), so every rank builds the same plan; layout_fingerprint() lets ranks prove it.
+// parameters are in no bucket, and a bucket never spans one: every bucket is one contiguous
+// range of the gradient block, so it is all-reduced in place, without packing. The plan is a
+// pure function of (store layout, frozen flags, bucket_bytes), so every rank builds the same
+// plan; layout_fingerprint() lets ranks prove it.
 #pragma once
 
 #include "core/parameter_store.h"
@@ -16,7 +18,8 @@ namespace up::dist {
 
 struct GradientBucket {
   std::vector<int> parameter_ids;  // in reverse declaration order
-  int64_t numel = 0;               // sum of the parameters' numel
+  int64_t offset = 0;              // first element in the gradient block
+  int64_t numel = 0;               // sum of the parameters' numel: the range's length
 };
 
 struct BucketPlan {

@@ -10,12 +10,6 @@ namespace up::dist {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-
-bool all_finite(const float* values, int64_t n) {
-  bool finite = true;
-  for (int64_t i = 0; i < n; ++i) finite &= std::isfinite(values[i]);
-  return finite;
-}
 }  // namespace
 
 GradientSync::GradientSync(const Communicator& comm, ParameterStore& store, GradientSyncConfig config)
@@ -43,8 +37,6 @@ void GradientSync::rebuild_plan() {
         " buckets, " + std::to_string(plan_.numel) +
         " trainable elements); every rank must declare the same parameters and freeze the same modules");
   state_ = std::vector<BucketState>(plan_.buckets.size());
-  for (size_t b = 0; b < state_.size(); ++b)
-    state_[b].buffer.assign(static_cast<size_t>(plan_.buckets[b].numel), 0.0f);
   expected_arrivals_.assign(static_cast<size_t>(store_.count()), 0);
   learning_arrivals_ = true;
 }
@@ -63,7 +55,6 @@ void GradientSync::reset_step_state() {
   for (size_t b = 0; b < state_.size(); ++b) {
     BucketState& s = state_[b];
     s.started = s.late = false;
-    s.local_finite = true;
     s.waiting = 0;
     for (int id : plan_.buckets[b].parameter_ids)
       s.waiting += expected_arrivals_[static_cast<size_t>(id)] > 0 ? 1 : 0;
@@ -105,21 +96,14 @@ void GradientSync::start_ready_buckets() {
 
 void GradientSync::start_bucket(int index) {
   BucketState& s = state_[static_cast<size_t>(index)];
-  pack(index);
-  s.request = comm_.iallreduce(std::span<float>(s.buffer), ReduceOp::sum);
+  s.request = comm_.iallreduce(range(index), ReduceOp::sum);
   s.started = true;
   progress_.set_active(true);
 }
 
-void GradientSync::pack(int index) {
-  BucketState& s = state_[static_cast<size_t>(index)];
-  float* out = s.buffer.data();
-  for (int id : plan_.buckets[static_cast<size_t>(index)].parameter_ids) {
-    const int64_t n = store_.info(id).numel;
-    std::memcpy(out, store_.grad(id), static_cast<size_t>(n) * sizeof(float));
-    out += n;
-  }
-  s.local_finite = all_finite(s.buffer.data(), static_cast<int64_t>(s.buffer.size()));
+std::span<float> GradientSync::range(int index) {
+  const GradientBucket& bucket = plan_.buckets[static_cast<size_t>(index)];
+  return store_.grads().subspan(static_cast<size_t>(bucket.offset), static_cast<size_t>(bucket.numel));
 }
 
 void GradientSync::test_outstanding() {
@@ -149,28 +133,35 @@ SyncAgreement GradientSync::finish(float local_loss, float scale) {
 
   const std::vector<int32_t> status = agree_on_status(local_loss);
   const size_t n_buckets = state_.size();
-  const int world = comm_.size();
-  for (size_t b = 0; b < n_buckets; ++b) {
-    if (status[b] == 0) continue;
-    ++stats_.late_buckets;  // agreed by every rank, so every rank re-reduces it, in order
-    pack(static_cast<int>(b));
-    comm_.allreduce(std::span<float>(state_[b].buffer), ReduceOp::sum);
-  }
-  if (learning_arrivals_ || stats_.late_buckets > 0) relearn_expected_arrivals();
+  if (learning_arrivals_) relearn_expected_arrivals();
+  if (std::any_of(status.begin(), status.begin() + static_cast<std::ptrdiff_t>(n_buckets),
+                  [](int32_t late) { return late != 0; }))
+    throw_late(status);
 
-  if (scale <= 0.0f) scale = 1.0f / static_cast<float>(world);
+  if (scale <= 0.0f) scale = 1.0f / static_cast<float>(comm_.size());
   SyncAgreement agreement;
   for (size_t b = 0; b < n_buckets; ++b) {
-    agreement.reduced_gradient_finite &= unpack(static_cast<int>(b), scale);
-    stats_.reduced_bytes += static_cast<int64_t>(state_[b].buffer.size() * sizeof(float));
+    agreement.reduced_gradient_finite &= scale_in_place(static_cast<int>(b), scale);
+    stats_.reduced_bytes += plan_.buckets[b].numel * static_cast<int64_t>(sizeof(float));
   }
-  for (int r = 0; r < world; ++r) {
+  for (int r = 0; r < comm_.size(); ++r)
     if (status[n_buckets + static_cast<size_t>(r)]) agreement.ranks_with_non_finite_loss.push_back(r);
-    if (status[n_buckets + static_cast<size_t>(world + r)])
-      agreement.ranks_with_non_finite_gradient.push_back(r);
-  }
   stats_.finish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return agreement;
+}
+
+void GradientSync::throw_late(const std::vector<int32_t>& status) {
+  relearn_expected_arrivals();  // the next step starts those buckets only after the last report
+  std::string names;
+  for (size_t b = 0; b < state_.size(); ++b) {
+    if (status[b] == 0) continue;
+    for (int id : plan_.buckets[b].parameter_ids)
+      names += (names.empty() ? "'" : ", '") + store_.info(id).name + "'";
+  }
+  throw LateGradientError(
+      "GradientSync: a gradient was written after its bucket's all-reduce had started (bucket of " +
+      names + "; the step's gradients are unusable, skip it). A layer must call gradient_ready "
+      "once per parameter, after its last accumulation in the step");
 }
 
 // A world of one: no copies and no reduction, only the finiteness checks and the scale.
@@ -179,37 +170,20 @@ SyncAgreement GradientSync::finish_alone(float local_loss, float scale,
   SyncAgreement agreement;
   if (!std::isfinite(local_loss)) agreement.ranks_with_non_finite_loss.push_back(0);
   if (scale <= 0.0f) scale = 1.0f;
-  bool finite = true;
-  for (const GradientBucket& bucket : plan_.buckets) {
-    for (int id : bucket.parameter_ids) {
-      float* grad = store_.grad(id);
-      const int64_t n = store_.info(id).numel;
-      if (scale != 1.0f)
-        for (int64_t i = 0; i < n; ++i) grad[i] *= scale;
-      finite &= all_finite(grad, n);
-    }
-  }
-  if (!finite) agreement.ranks_with_non_finite_gradient.push_back(0);
-  agreement.reduced_gradient_finite = finite;
+  for (size_t b = 0; b < plan_.buckets.size(); ++b)
+    agreement.reduced_gradient_finite &= scale_in_place(static_cast<int>(b), scale);
   stats_.finish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return agreement;
 }
 
-// status (buckets + 2 * world), MAX over ranks:
-//   [b]                 1 when bucket b was late on some rank
-//   [buckets + r]       1 when rank r's loss is not finite
-//   [buckets + world+r] 1 when rank r's local gradients were not finite
+// status (buckets + world), MAX over ranks:
+//   [b]            1 when bucket b was written after its start on some rank
+//   [buckets + r]  1 when rank r's loss is not finite
 std::vector<int32_t> GradientSync::agree_on_status(float local_loss) {
   const size_t n_buckets = state_.size();
-  const int world = comm_.size(), me = comm_.rank();
-  std::vector<int32_t> status(n_buckets + 2 * static_cast<size_t>(world), 0);
-  bool local_gradients_finite = true;
-  for (size_t b = 0; b < n_buckets; ++b) {
-    status[b] = state_[b].late ? 1 : 0;
-    local_gradients_finite &= state_[b].local_finite;
-  }
-  status[n_buckets + static_cast<size_t>(me)] = std::isfinite(local_loss) ? 0 : 1;
-  status[n_buckets + static_cast<size_t>(world + me)] = local_gradients_finite ? 0 : 1;
+  std::vector<int32_t> status(n_buckets + static_cast<size_t>(comm_.size()), 0);
+  for (size_t b = 0; b < n_buckets; ++b) status[b] = state_[b].late ? 1 : 0;
+  status[n_buckets + static_cast<size_t>(comm_.rank())] = std::isfinite(local_loss) ? 0 : 1;
   comm_.allreduce(std::span<int32_t>(status), ReduceOp::max);
   return status;
 }
@@ -219,16 +193,18 @@ void GradientSync::relearn_expected_arrivals() {
   learning_arrivals_ = false;
 }
 
-bool GradientSync::unpack(int index, float scale) {
-  const std::vector<float>& buffer = state_[static_cast<size_t>(index)].buffer;
-  const float* in = buffer.data();
-  for (int id : plan_.buckets[static_cast<size_t>(index)].parameter_ids) {
-    const int64_t n = store_.info(id).numel;
-    float* grad = store_.grad(id);
-    for (int64_t i = 0; i < n; ++i) grad[i] = scale * in[i];
-    in += n;
+bool GradientSync::scale_in_place(int index, float scale) {
+  const std::span<float> grads = range(index);
+  bool finite = true;
+  if (scale == 1.0f) {
+    for (float g : grads) finite &= std::isfinite(g);
+  } else {
+    for (float& g : grads) {
+      g *= scale;
+      finite &= std::isfinite(g);
+    }
   }
-  return all_finite(buffer.data(), static_cast<int64_t>(buffer.size()));
+  return finite;
 }
 
 }  // namespace up::dist

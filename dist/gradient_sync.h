@@ -3,9 +3,9 @@
 // Per step:  begin_backward()  ->  backward (layers call gradient_ready(id))  ->  finish(...)
 //
 // * The trainable gradients are grouped into buckets (dist/gradient_buckets.h, reverse layer
-//   order, frozen parameters excluded). When every parameter of a bucket has reported ready, the
-//   bucket's gradients are copied into its own buffer and an MPI_Iallreduce(SUM) is started, so
-//   communication overlaps with the rest of backward.
+//   order, frozen parameters excluded); each bucket is one contiguous range of the gradient
+//   block. When every parameter of a bucket has reported ready, an in-place MPI_Iallreduce(SUM)
+//   of its range is started, so communication overlaps with the rest of backward.
 // * Buckets are started strictly in bucket-index order on every rank (a bucket that becomes ready
 //   early waits for its predecessors), which is what keeps ranks matched: MPI pairs collectives by
 //   issue order. The plan's fingerprint is compared across ranks whenever the plan is (re)built.
@@ -15,11 +15,12 @@
 //   how many buckets completed before finish() was called: the measured overlap.
 // * How often a parameter reports ready per step is learned on the first step after the plan is
 //   built (that step starts every bucket in finish()). A parameter that reports again after its
-//   bucket was started makes the bucket "late": finish() then re-reduces it from the gradient
-//   block (which was only copied, never reduced in place), on every rank, and relearns.
+//   bucket has started was written while MPI was reducing it: finish() then throws
+//   LateGradientError on every rank (the step's gradients are unusable) and relearns, so the
+//   next step is correct. Layers report a parameter once, at the end of its last accumulation.
 // * finish() waits, agrees with every rank on a few status flags in one small all-reduce, and
-//   writes scale * SUM over ranks back into the gradient block (scale = 1 / world size by
-//   default, so the result is the gradient of the mean loss over the global batch).
+//   scales the SUM in place by `scale` (1 / world size by default, so the result is the
+//   gradient of the mean loss over the global batch), checking finiteness in the same pass.
 //
 // In a world of one there is nothing to reduce: finish() only checks finiteness and scales.
 // Frozen parameters' gradients are never touched. Not thread-safe: call from the training thread.
@@ -32,6 +33,8 @@
 
 #include <chrono>
 #include <cstdint>
+#include <span>
+#include <stdexcept>
 #include <vector>
 
 namespace up::dist {
@@ -44,22 +47,25 @@ struct GradientSyncConfig {
 
 // What the ranks agreed on in finish(): identical on every rank.
 struct SyncAgreement {
-  std::vector<int> ranks_with_non_finite_loss;      // from finish()'s local_loss argument
-  std::vector<int> ranks_with_non_finite_gradient;  // local gradients before the reduction
-  bool reduced_gradient_finite = true;              // the scaled SUM written back
-  bool all_finite() const {
-    return ranks_with_non_finite_loss.empty() && ranks_with_non_finite_gradient.empty() &&
-           reduced_gradient_finite;
-  }
+  std::vector<int> ranks_with_non_finite_loss;  // from finish()'s local_loss argument
+  // The reduced gradient: a NaN or Inf on any rank makes the SUM non-finite on every rank.
+  bool reduced_gradient_finite = true;
+  bool all_finite() const { return ranks_with_non_finite_loss.empty() && reduced_gradient_finite; }
 };
 
 struct GradientSyncStats {
   int buckets = 0;
   int started_during_backward = 0;  // buckets whose all-reduce began inside a gradient_ready hook
   int completed_before_finish = 0;  // buckets already reduced when finish() was entered
-  int late_buckets = 0;             // re-reduced because a gradient arrived after its start
   int64_t reduced_bytes = 0;
   double finish_seconds = 0.0;      // time finish() blocked the step: the exposed communication
+};
+
+// Thrown by finish() on every rank when some rank's parameter reported gradient_ready again after
+// its bucket's all-reduce had started.
+class LateGradientError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 class GradientSync {
@@ -80,11 +86,9 @@ class GradientSync {
 
  private:
   struct BucketState {
-    std::vector<float> buffer;  // (numel) packed gradients, reduced in place
-    int waiting = 0;            // parameters of the bucket still expected to report ready
+    int waiting = 0;  // parameters of the bucket still expected to report ready
     bool started = false;
     bool late = false;
-    bool local_finite = true;   // the packed local gradients were all finite
     Request request;
   };
 
@@ -93,8 +97,9 @@ class GradientSync {
   void reset_step_state();
   void start_ready_buckets();  // in index order, while the next bucket is ready
   void start_bucket(int index);
-  void pack(int index);
-  bool unpack(int index, float scale);  // returns whether the written values are all finite
+  std::span<float> range(int index);
+  bool scale_in_place(int index, float scale);  // returns whether the values are all finite
+  [[noreturn]] void throw_late(const std::vector<int32_t>& status);
   void test_outstanding();
   void relearn_expected_arrivals();
   std::vector<int32_t> agree_on_status(float local_loss);

@@ -2,8 +2,16 @@
 // fusion, head, L_Plan, backward, AdamW) on random data, timed after warm-up steps.
 // Prints the configuration, seconds per step, GFLOP/s (core/gftm_pretraining.h's count) and
 // samples_per_s= last. tests/bench/gftm_vs_torch.sh runs it beside the same step in PyTorch.
+//
+// Under mpirun it is data-parallel (dist/data_parallel.h): every rank trains on its own --batch
+// samples, the gradients are all-reduced in buckets overlapped with backward, and samples_per_s
+// is the GLOBAL rate (world x batch / the slowest rank's seconds per step). It then also prints
+// exposed_comm_fraction= (time a step waited in the gradient sync / step time, mean over ranks)
+// and allreduce_efficiency= (dist/sync_benchmark.h). tests/bench/scaling.sh compares 1 and 2 ranks.
 #include "core/adamw.h"
 #include "core/gftm_pretraining.h"
+#include "dist/data_parallel.h"
+#include "dist/sync_benchmark.h"
 #include "launch/bench_registry.h"
 
 #include <Eigen/Core>
@@ -21,6 +29,10 @@ struct GftmBenchOptions {
   int64_t steps = 5;
   int64_t warmup = 1;
   int threads = 1;
+  double bucket_mb = 1.0;   // gradient bucket size
+  bool no_overlap = false;  // start every bucket after backward (the no-overlap baseline)
+  int64_t progress_us = 100;
+  int sync_rounds = 20;     // rounds of the allreduce-efficiency measurement
 };
 
 Tensor random_normal(Shape shape, Rng& rng, float scale) {
@@ -29,45 +41,92 @@ Tensor random_normal(Shape shape, Rng& rng, float scale) {
   return t;
 }
 
+dist::DataParallelConfig data_parallel_config(const GftmBenchOptions& o) {
+  dist::DataParallelConfig config;
+  config.sync = {.bucket_bytes = static_cast<int64_t>(o.bucket_mb * 1024.0 * 1024.0),
+                 .overlap = !o.no_overlap,
+                 .progress_interval = std::chrono::microseconds(o.progress_us)};
+  return config;
+}
+
+// The figures only a data-parallel run has: bucket layout, exposed communication, efficiency.
+void print_sync_figures(const dist::Communicator& comm, ParameterStore& store, const GftmBenchOptions& o,
+                        double sync_seconds, double step_seconds) {
+  const double exposed = comm.allreduce(sync_seconds / step_seconds, dist::ReduceOp::sum) / comm.size();
+  const dist::SyncBandwidth bandwidth =
+      dist::measure_sync_bandwidth(comm, store, data_parallel_config(o).sync, o.sync_rounds);
+  if (!comm.is_root()) return;
+  std::printf("buckets=%d gradient_bytes=%lld overlap=%d progress_us=%lld\n", bandwidth.buckets,
+              static_cast<long long>(bandwidth.bytes), o.no_overlap ? 0 : 1, static_cast<long long>(o.progress_us));
+  std::printf("sync_seconds=%.6f raw_allreduce_seconds=%.6f (median of %d rounds each, side by side)\n",
+              bandwidth.trainer_seconds, bandwidth.raw_seconds, o.sync_rounds);
+  std::printf("exposed_comm_fraction=%.4f\n", exposed);
+  std::printf("allreduce_efficiency=%.3f\n", bandwidth.efficiency());
+}
+
 int run_gftm_bench(const GftmBenchOptions& o) {
+  dist::Communicator comm;
   Eigen::setNbThreads(o.threads);
   const GftmConfig config{.hidden = o.hidden};
   ParameterStore store;
   Rng rng(42);
   GftmPretrainingModel model(store, config, rng);
   AdamW adamw(store, {.lr = 2e-3f});
-  const Tensor history = random_normal({o.batch, 20, config.history_features}, rng, 1.0f);
-  const Tensor future = random_normal({o.batch, config.future_steps, config.future_features}, rng, 2.0f);
+  Rng data_rng(43, static_cast<uint64_t>(comm.rank()));  // every rank its own samples
+  const Tensor history = random_normal({o.batch, 20, config.history_features}, data_rng, 1.0f);
+  const Tensor future = random_normal({o.batch, config.future_steps, config.future_features}, data_rng, 2.0f);
+  dist::DataParallel dp(comm, store, data_parallel_config(o));
+  dp.broadcast_parameters();
   using Clock = std::chrono::steady_clock;
   Clock::time_point start = Clock::now();
   float loss = 0.0f;
+  double sync_seconds = 0.0;  // time the timed steps waited in finish_gradients
   for (int64_t step = 0; step < o.warmup + o.steps; ++step) {
-    if (step == o.warmup) start = Clock::now();
-    store.zero_grad();
+    if (step == o.warmup) {
+      comm.barrier();
+      start = Clock::now();
+      sync_seconds = 0.0;
+    }
+    dp.begin_step(step);
     loss = model.forward_backward(history, future, step);
-    adamw.step();
+    const dist::StepOutcome outcome = dp.finish_gradients(loss);
+    sync_seconds += outcome.sync.finish_seconds;
+    if (outcome.apply) adamw.step();
+    dp.end_step();
   }
-  const double seconds = std::chrono::duration<double>(Clock::now() - start).count() / static_cast<double>(o.steps);
+  const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+  const double seconds = comm.allreduce(elapsed, dist::ReduceOp::max) / static_cast<double>(o.steps);
+  const double global_batch = static_cast<double>(o.batch * comm.size());
+  if (comm.size() > 1) print_sync_figures(comm, store, o, sync_seconds, elapsed);
+  if (!comm.is_root()) return 0;
   const double flops = gftm_step_flops(config, o.batch, 20);
   std::printf("bench=gftm batch=%lld hidden=%lld steps=%lld threads=%d eigen_threads=%d parameters=%lld\n",
               static_cast<long long>(o.batch), static_cast<long long>(o.hidden), static_cast<long long>(o.steps),
               o.threads, Eigen::nbThreads(), static_cast<long long>(store.numel()));
+  std::printf("world_size=%d global_batch=%.0f\n", comm.size(), global_batch);
   std::printf("last_loss=%.6f\n", static_cast<double>(loss));
   std::printf("seconds_per_step=%.6f\n", seconds);
   std::printf("gflop_per_step=%.3f\n", flops * 1e-9);
-  std::printf("gflops=%.2f\n", flops * 1e-9 / seconds);
-  std::printf("samples_per_s=%.1f\n", static_cast<double>(o.batch) / seconds);
+  std::printf("gflops=%.2f\n", flops * 1e-9 / seconds);  // per rank
+  std::printf("samples_per_s=%.1f\n", global_batch / seconds);
   return 0;
 }
 
 BenchRegistrar registrar("gftm", "GFTM pre-training step: LSTM+GRU, fusion, head, L_Plan, backward, AdamW",
                          [](CLI::App& app) {
                            auto o = std::make_shared<GftmBenchOptions>();
-                           app.add_option("--batch", o->batch, "samples per step")->check(CLI::PositiveNumber);
+                           app.add_option("--batch", o->batch, "samples per step (per rank under mpirun)")->check(CLI::PositiveNumber);
                            app.add_option("--hidden", o->hidden, "d, the GFTM width")->check(CLI::PositiveNumber);
                            app.add_option("--steps", o->steps, "timed steps")->check(CLI::PositiveNumber);
                            app.add_option("--warmup", o->warmup, "untimed steps first")->check(CLI::NonNegativeNumber);
                            app.add_option("--threads", o->threads, "Eigen threads")->check(CLI::PositiveNumber);
+                           app.add_option("--bucket-mb", o->bucket_mb, "data-parallel gradient bucket size (MiB)")
+                               ->check(CLI::PositiveNumber);
+                           app.add_flag("--no-overlap", o->no_overlap, "all-reduce only after backward (baseline)");
+                           app.add_option("--progress-us", o->progress_us, "MPI progress-thread interval, 0 = off")
+                               ->check(CLI::NonNegativeNumber);
+                           app.add_option("--sync-rounds", o->sync_rounds, "rounds of the allreduce-efficiency measurement")
+                               ->check(CLI::PositiveNumber);
                            return CommandRunner([o] { return run_gftm_bench(*o); });
                          });
 

@@ -71,7 +71,6 @@ TEST(GradientSync, SumOfOddSizesInManyBucketsLeavesFrozenAlone) {
       const SyncAgreement agreement = sync.finish(1.0f, 1.0f);
       EXPECT_TRUE(agreement.all_finite());
       expect_sum_over_ranks(store, world.size(), 1.0f);
-      EXPECT_EQ(sync.stats().late_buckets, 0);
     }
     // The plan: frozen excluded, reverse order, every trainable parameter in exactly one bucket.
     const BucketPlan& plan = sync.plan();
@@ -82,7 +81,7 @@ TEST(GradientSync, SumOfOddSizesInManyBucketsLeavesFrozenAlone) {
       EXPECT_EQ(plan.buckets.size(), 6u);
     }
     if (bucket_bytes == int64_t{1} << 20) {
-      EXPECT_EQ(plan.buckets.size(), 1u);
+      EXPECT_EQ(plan.buckets.size(), 2u);  // split only by the frozen parameter
     }
   }
 }
@@ -140,12 +139,12 @@ TEST(GradientSync, WithoutOverlapEveryBucketStartsInFinish) {
   expect_sum_over_ranks(store, world.size(), 1.0f);
 }
 
-TEST(GradientSync, GradientArrivingAfterItsBucketStartedIsReReduced) {
+TEST(GradientSync, GradientWrittenAfterItsBucketStartedIsRefusedOnEveryRankThenRelearned) {
   const Communicator& world = test_world();
   ParameterStore store = odd_store();
   GradientSync sync(world, store, {.bucket_bytes = 4});
   const int last = store.count() - 1;  // "c.b", the first bucket to start
-  for (int step = 0; step < 3; ++step) {
+  for (int step = 0; step < 4; ++step) {
     sync.begin_backward();
     fill_grads(store, world.rank());
     if (step == 1 && world.rank() == 1) {
@@ -154,14 +153,34 @@ TEST(GradientSync, GradientArrivingAfterItsBucketStartedIsReReduced) {
       for (int64_t i = 0; i < store.info(last).numel; ++i) store.grad(last)[i] += 100.0f;
     }
     report_all_ready(store, std::chrono::microseconds(0));
-    sync.finish(0.0f, 1.0f);
-    const float extra = step == 1 ? 100.0f : 0.0f;
-    const float ranks_sum = static_cast<float>(world.size() * (world.size() + 1) / 2);
-    for (int64_t i = 0; i < store.info(last).numel; ++i)
-      ASSERT_FLOAT_EQ(store.grad(last)[i], ranks_sum * static_cast<float>(last + 1) +
-                                               static_cast<float>(world.size() * (i % 11)) + extra);
-    EXPECT_EQ(sync.stats().late_buckets, step == 1 ? 1 : 0) << "step " << step;
+    if (step == 1) {
+      try {
+        sync.finish(0.0f, 1.0f);
+        ADD_FAILURE() << "rank " << world.rank() << ": the late gradient was not agreed";
+      } catch (const LateGradientError& e) {
+        EXPECT_NE(std::string(e.what()).find("'c.b'"), std::string::npos) << e.what();
+      }
+      continue;
+    }
+    sync.finish(0.0f, 1.0f);  // steps 2, 3: rank 1 waits for a second report that never comes
+    expect_sum_over_ranks(store, world.size(), 1.0f);  // and so starts c.b in finish(): correct
   }
+}
+
+TEST(GradientSync, FrozenParameterSplitsBucketsIntoContiguousRanges) {
+  ParameterStore store = odd_store();  // "frozen.w" (id 2) sits between a.b and b.w
+  const BucketPlan plan = plan_gradient_buckets(store, int64_t{1} << 20);
+  ASSERT_EQ(plan.buckets.size(), 2u);  // {c.b, c.w, b.b, b.w} and {a.b, a.w}
+  for (const GradientBucket& bucket : plan.buckets) {
+    int64_t covered = 0;
+    for (int id : bucket.parameter_ids) {
+      EXPECT_GE(store.info(id).offset, bucket.offset);
+      EXPECT_LE(store.info(id).offset + store.info(id).numel, bucket.offset + bucket.numel);
+      covered += store.info(id).numel;
+    }
+    EXPECT_EQ(covered, bucket.numel);
+  }
+  EXPECT_EQ(plan.buckets[1].offset, 0);
 }
 
 TEST(GradientSync, NonFiniteLossAndGradientAreAgreedByAllRanks) {
@@ -176,8 +195,7 @@ TEST(GradientSync, NonFiniteLossAndGradientAreAgreedByAllRanks) {
   const SyncAgreement agreement = sync.finish(loss, 1.0f);
   EXPECT_FALSE(agreement.all_finite());
   EXPECT_EQ(agreement.ranks_with_non_finite_loss, std::vector<int>{1});
-  EXPECT_EQ(agreement.ranks_with_non_finite_gradient, std::vector<int>{0});
-  EXPECT_FALSE(agreement.reduced_gradient_finite);
+  EXPECT_FALSE(agreement.reduced_gradient_finite);  // rank 0's Inf is in every rank's SUM
 }
 
 TEST(GradientSync, RanksWithDifferentFrozenSetsAreRefused) {
