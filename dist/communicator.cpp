@@ -73,24 +73,37 @@ Communicator::Communicator(Mode mode) {
   MPI_Comm_dup(MPI_COMM_WORLD, &progress_comm_);
 }
 
+Communicator::Communicator(Duplicate, const Communicator& of)
+    : rank_(of.rank_), size_(of.size_), uses_mpi_(of.uses_mpi_), thread_multiple_(of.thread_multiple_) {
+  if (!uses_mpi_) return;
+  MPI_Comm_dup(of.comm_, &comm_);
+  owns_comm_ = true;
+  MPI_Comm_dup(of.comm_, &progress_comm_);
+}
+
+std::unique_ptr<Communicator> Communicator::duplicate() const {
+  return std::unique_ptr<Communicator>(new Communicator(Duplicate{}, *this));
+}
+
 Communicator::~Communicator() {
   if (!uses_mpi_) return;
   int finalised = 0;
   MPI_Finalized(&finalised);
   if (finalised) return;
   if (progress_comm_ != MPI_COMM_NULL) MPI_Comm_free(&progress_comm_);
+  if (owns_comm_) MPI_Comm_free(&comm_);
   if (owns_mpi_) MPI_Finalize();
 }
 
 void Communicator::barrier() const {
-  if (uses_mpi_) MPI_Barrier(MPI_COMM_WORLD);
+  if (uses_mpi_) MPI_Barrier(comm_);
 }
 
 Request Communicator::iallreduce(std::span<float> data, ReduceOp op) const {
   if (!uses_mpi_ || data.empty()) return Request();
   MPI_Request request = MPI_REQUEST_NULL;
   MPI_Iallreduce(MPI_IN_PLACE, data.data(), checked_count(data.size(), "iallreduce"), MPI_FLOAT,
-                 mpi_op(op), MPI_COMM_WORLD, &request);
+                 mpi_op(op), comm_, &request);
   return Request(request);
 }
 

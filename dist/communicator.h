@@ -12,13 +12,17 @@
 // job instead of leaving ranks waiting. Size mismatches are checked before any MPI call and
 // throw std::invalid_argument naming the collective.
 //
-// What it is not: no sub-communicators, no fault tolerance (Open MPI 4.1 has no ULFM), no tags.
+// duplicate() gives a second communicator over the same ranks (MPI_Comm_dup) whose collectives
+// never match this one's: a background thread may reduce on it while the training thread runs
+// its own collectives. What it is not: no sub-communicators, no fault tolerance (Open MPI 4.1 has
+// no ULFM), no tags.
 #pragma once
 
 #include <mpi.h>
 
 #include <algorithm>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -73,6 +77,9 @@ class Communicator {
   Communicator(const Communicator&) = delete;
   Communicator& operator=(const Communicator&) = delete;
 
+  // Same ranks, separate collective stream. In single-process mode another world of one.
+  std::unique_ptr<Communicator> duplicate() const;
+
   int rank() const { return rank_; }
   int size() const { return size_; }
   bool is_root() const { return rank_ == 0; }
@@ -87,7 +94,7 @@ class Communicator {
     check_root(root, "broadcast");
     if (!uses_mpi_ || data.empty()) return;
     MPI_Bcast(data.data(), checked_count(data.size(), "broadcast"), mpi_datatype<T>(), root,
-              MPI_COMM_WORLD);
+              comm_);
   }
 
   // In place: every rank ends with op over all ranks' `data`.
@@ -95,7 +102,7 @@ class Communicator {
   void allreduce(std::span<T> data, ReduceOp op) const {
     if (!uses_mpi_ || data.empty()) return;
     MPI_Allreduce(MPI_IN_PLACE, data.data(), checked_count(data.size(), "allreduce"),
-                  mpi_datatype<T>(), mpi_op(op), MPI_COMM_WORLD);
+                  mpi_datatype<T>(), mpi_op(op), comm_);
   }
 
   template <typename T>
@@ -118,7 +125,7 @@ class Communicator {
     if (!uses_mpi_) return copy_elements(send, received);
     MPI_Allgather(send.data(), checked_count(send.size(), "allgather"), mpi_datatype<T>(),
                   received.data(), checked_count(send.size(), "allgather"), mpi_datatype<T>(),
-                  MPI_COMM_WORLD);
+                  comm_);
   }
 
   // send (size * n) -> received (size * n): block r of `send` goes to rank r, block r of
@@ -133,7 +140,7 @@ class Communicator {
     if (!uses_mpi_) return copy_elements(send, received);
     const int block = checked_count(send.size() / static_cast<size_t>(size_), "alltoall");
     MPI_Alltoall(send.data(), block, mpi_datatype<T>(), received.data(), block, mpi_datatype<T>(),
-                 MPI_COMM_WORLD);
+                 comm_);
   }
 
   // Lets MPI advance pending non-blocking collectives without touching their requests (an
@@ -146,6 +153,8 @@ class Communicator {
   [[noreturn]] void abort(int code, const std::string& message) const;
 
  private:
+  struct Duplicate {};
+  Communicator(Duplicate, const Communicator& of);
   static int checked_count(size_t count, const char* what);
   void check_root(int root, const char* what) const;
   template <typename T>
@@ -158,7 +167,9 @@ class Communicator {
   bool uses_mpi_ = false;
   bool owns_mpi_ = false;  // false when MPI was initialised before us: then we do not finalise
   bool thread_multiple_ = false;
+  MPI_Comm comm_ = MPI_COMM_WORLD;           // every collective runs here
   MPI_Comm progress_comm_ = MPI_COMM_NULL;  // only probed, never sent on
+  bool owns_comm_ = false;                  // comm_ is a duplicate we must free
 };
 
 // True when the environment says this process was started by an MPI launcher.

@@ -13,7 +13,8 @@ using Clock = std::chrono::steady_clock;
 }  // namespace
 
 GradientSync::GradientSync(const Communicator& comm, ParameterStore& store, GradientSyncConfig config)
-    : comm_(comm), store_(store), config_(config), progress_(comm, config.progress_interval) {
+    : comm_(comm), store_(store), config_(config) {
+  if (comm_.size() > 1) reducer_ = make_bucket_reducer(comm_, config_.engine, config_.progress_interval);
   store_.set_gradient_ready_callback([this](int id) { on_gradient_ready(id); });
 }
 
@@ -85,7 +86,7 @@ void GradientSync::on_gradient_ready(int id) {
     start_ready_buckets();
     stats_.started_during_backward += next_to_start_ - before;
   }
-  test_outstanding();
+  reducer_->poll();
 }
 
 void GradientSync::start_ready_buckets() {
@@ -96,25 +97,13 @@ void GradientSync::start_ready_buckets() {
 
 void GradientSync::start_bucket(int index) {
   BucketState& s = state_[static_cast<size_t>(index)];
-  s.request = comm_.iallreduce(range(index), ReduceOp::sum);
+  reducer_->start(range(index));
   s.started = true;
-  progress_.set_active(true);
 }
 
 std::span<float> GradientSync::range(int index) {
   const GradientBucket& bucket = plan_.buckets[static_cast<size_t>(index)];
   return store_.grads().subspan(static_cast<size_t>(bucket.offset), static_cast<size_t>(bucket.numel));
-}
-
-void GradientSync::test_outstanding() {
-  // One MPI_Test drives Open MPI's progress engine for every pending collective; testing the
-  // oldest unfinished request is enough and keeps the hook cheap.
-  for (int b = 0; b < next_to_start_; ++b) {
-    BucketState& s = state_[static_cast<size_t>(b)];
-    if (s.request.done()) continue;
-    s.request.test();
-    return;
-  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -125,11 +114,9 @@ SyncAgreement GradientSync::finish(float local_loss, float scale) {
   in_backward_ = false;
   const auto t0 = Clock::now();
   if (comm_.size() == 1) return finish_alone(local_loss, scale, t0);
-  for (int b = 0; b < next_to_start_; ++b)
-    stats_.completed_before_finish += state_[static_cast<size_t>(b)].request.test() ? 1 : 0;
+  stats_.completed_before_finish = reducer_->completed();
   while (next_to_start_ < static_cast<int>(state_.size())) start_bucket(next_to_start_++);
-  for (BucketState& s : state_) s.request.wait();
-  progress_.set_active(false);
+  reducer_->wait_all();
 
   const std::vector<int32_t> status = agree_on_status(local_loss);
   const size_t n_buckets = state_.size();

@@ -4,15 +4,15 @@
 //
 // * The trainable gradients are grouped into buckets (dist/gradient_buckets.h, reverse layer
 //   order, frozen parameters excluded); each bucket is one contiguous range of the gradient
-//   block. When every parameter of a bucket has reported ready, an in-place MPI_Iallreduce(SUM)
-//   of its range is started, so communication overlaps with the rest of backward.
+//   block. When every parameter of a bucket has reported ready, the in-place SUM of its range is
+//   started on a BucketReducer (dist/bucket_reducer.h: a reduction thread by default, or
+//   MPI_Iallreduce), so communication overlaps with the rest of backward.
 // * Buckets are started strictly in bucket-index order on every rank (a bucket that becomes ready
 //   early waits for its predecessors), which is what keeps ranks matched: MPI pairs collectives by
 //   issue order. The plan's fingerprint is compared across ranks whenever the plan is (re)built.
-// * Progress: Open MPI advances non-blocking collectives only inside MPI calls. Every
-//   gradient_ready hook tests the oldest outstanding request, and while buckets are in flight a
-//   progress thread (dist/progress_thread.h) polls MPI every progress_interval. stats() reports
-//   how many buckets completed before finish() was called: the measured overlap.
+// * Progress: the reduction thread is inside MPI while it reduces; the nonblocking engine is
+//   polled from every gradient_ready hook and by a progress thread. stats() reports how many
+//   buckets completed before finish() was called: the measured overlap.
 // * How often a parameter reports ready per step is learned on the first step after the plan is
 //   built (that step starts every bucket in finish()). A parameter that reports again after its
 //   bucket has started was written while MPI was reducing it: finish() then throws
@@ -29,10 +29,11 @@
 #include "core/parameter_store.h"
 #include "dist/communicator.h"
 #include "dist/gradient_buckets.h"
-#include "dist/progress_thread.h"
+#include "dist/bucket_reducer.h"
 
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <stdexcept>
 #include <vector>
@@ -42,7 +43,8 @@ namespace up::dist {
 struct GradientSyncConfig {
   int64_t bucket_bytes = int64_t{1} << 20;  // 1 MiB: the first-bucket size of PyTorch DDP
   bool overlap = true;  // false: start every bucket in finish() (the no-overlap baseline)
-  std::chrono::microseconds progress_interval{100};  // 0: progress from the hooks only
+  ReductionEngine engine = ReductionEngine::reduction_thread;
+  std::chrono::microseconds progress_interval{100};  // nonblocking engine: 0 = hooks only
 };
 
 // What the ranks agreed on in finish(): identical on every rank.
@@ -89,7 +91,6 @@ class GradientSync {
     int waiting = 0;  // parameters of the bucket still expected to report ready
     bool started = false;
     bool late = false;
-    Request request;
   };
 
   void on_gradient_ready(int id);
@@ -100,7 +101,6 @@ class GradientSync {
   std::span<float> range(int index);
   bool scale_in_place(int index, float scale);  // returns whether the values are all finite
   [[noreturn]] void throw_late(const std::vector<int32_t>& status);
-  void test_outstanding();
   void relearn_expected_arrivals();
   std::vector<int32_t> agree_on_status(float local_loss);
   SyncAgreement finish_alone(float local_loss, float scale, std::chrono::steady_clock::time_point t0);
@@ -117,7 +117,7 @@ class GradientSync {
   bool in_backward_ = false;
   int next_to_start_ = 0;
   GradientSyncStats stats_;
-  ProgressThread progress_;
+  std::unique_ptr<BucketReducer> reducer_;  // null in a world of one
 };
 
 }  // namespace up::dist

@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <string>
 
 namespace up::launch {
 namespace {
@@ -31,6 +32,7 @@ struct GftmBenchOptions {
   int threads = 1;
   double bucket_mb = 1.0;   // gradient bucket size
   bool no_overlap = false;  // start every bucket after backward (the no-overlap baseline)
+  std::string engine = "thread";  // dist/bucket_reducer.h: thread | nonblocking
   int64_t progress_us = 100;
   int sync_rounds = 20;     // rounds of the allreduce-efficiency measurement
 };
@@ -45,6 +47,8 @@ dist::DataParallelConfig data_parallel_config(const GftmBenchOptions& o) {
   dist::DataParallelConfig config;
   config.sync = {.bucket_bytes = static_cast<int64_t>(o.bucket_mb * 1024.0 * 1024.0),
                  .overlap = !o.no_overlap,
+                 .engine = o.engine == "nonblocking" ? dist::ReductionEngine::nonblocking
+                                                     : dist::ReductionEngine::reduction_thread,
                  .progress_interval = std::chrono::microseconds(o.progress_us)};
   return config;
 }
@@ -56,8 +60,8 @@ void print_sync_figures(const dist::Communicator& comm, ParameterStore& store, c
   const dist::SyncBandwidth bandwidth =
       dist::measure_sync_bandwidth(comm, store, data_parallel_config(o).sync, o.sync_rounds);
   if (!comm.is_root()) return;
-  std::printf("buckets=%d gradient_bytes=%lld overlap=%d progress_us=%lld\n", bandwidth.buckets,
-              static_cast<long long>(bandwidth.bytes), o.no_overlap ? 0 : 1, static_cast<long long>(o.progress_us));
+  std::printf("buckets=%d gradient_bytes=%lld overlap=%d engine=%s\n", bandwidth.buckets,
+              static_cast<long long>(bandwidth.bytes), o.no_overlap ? 0 : 1, o.engine.c_str());
   std::printf("sync_seconds=%.6f raw_allreduce_seconds=%.6f (median of %d rounds each, side by side)\n",
               bandwidth.trainer_seconds, bandwidth.raw_seconds, o.sync_rounds);
   std::printf("exposed_comm_fraction=%.4f\n", exposed);
@@ -123,7 +127,9 @@ BenchRegistrar registrar("gftm", "GFTM pre-training step: LSTM+GRU, fusion, head
                            app.add_option("--bucket-mb", o->bucket_mb, "data-parallel gradient bucket size (MiB)")
                                ->check(CLI::PositiveNumber);
                            app.add_flag("--no-overlap", o->no_overlap, "all-reduce only after backward (baseline)");
-                           app.add_option("--progress-us", o->progress_us, "MPI progress-thread interval, 0 = off")
+                           app.add_option("--engine", o->engine, "gradient reduction engine")
+                               ->check(CLI::IsMember({"thread", "nonblocking"}));
+                           app.add_option("--progress-us", o->progress_us, "nonblocking engine: progress-thread interval, 0 = off")
                                ->check(CLI::NonNegativeNumber);
                            app.add_option("--sync-rounds", o->sync_rounds, "rounds of the allreduce-efficiency measurement")
                                ->check(CLI::PositiveNumber);

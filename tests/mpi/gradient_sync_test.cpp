@@ -62,8 +62,9 @@ void expect_sum_over_ranks(const ParameterStore& store, int world, float scale) 
 TEST(GradientSync, SumOfOddSizesInManyBucketsLeavesFrozenAlone) {
   const Communicator& world = test_world();
   for (int64_t bucket_bytes : {int64_t{4}, int64_t{100}, int64_t{5000}, int64_t{1} << 20}) {
+   for (ReductionEngine engine : {ReductionEngine::reduction_thread, ReductionEngine::nonblocking}) {
     ParameterStore store = odd_store();
-    GradientSync sync(world, store, {.bucket_bytes = bucket_bytes});
+    GradientSync sync(world, store, {.bucket_bytes = bucket_bytes, .engine = engine});
     for (int step = 0; step < 3; ++step) {
       sync.begin_backward();
       fill_grads(store, world.rank());
@@ -83,6 +84,7 @@ TEST(GradientSync, SumOfOddSizesInManyBucketsLeavesFrozenAlone) {
     if (bucket_bytes == int64_t{1} << 20) {
       EXPECT_EQ(plan.buckets.size(), 2u);  // split only by the frozen parameter
     }
+   }
   }
 }
 
@@ -97,10 +99,10 @@ TEST(GradientSync, DefaultScaleIsOneOverWorldSize) {
   expect_sum_over_ranks(store, world.size(), 1.0f / static_cast<float>(world.size()));
 }
 
-TEST(GradientSync, BucketsStartAndProgressDuringBackward) {
+void expect_reductions_complete_during_backward(ReductionEngine engine, const char* name) {
   const Communicator& world = test_world();
   ParameterStore store = odd_store();
-  GradientSync overlapped(world, store, {.bucket_bytes = 100, .progress_interval = std::chrono::microseconds(100)});
+  GradientSync overlapped(world, store, {.bucket_bytes = 100, .engine = engine});
   int best_completed = 0;
   for (int step = 0; step < 6; ++step) {  // step 0 learns how often each parameter reports
     world.barrier();  // start backward together, as the previous step's reduction does in training
@@ -117,11 +119,19 @@ TEST(GradientSync, BucketsStartAndProgressDuringBackward) {
     EXPECT_EQ(stats.started_during_backward, stats.buckets);
     best_completed = std::max(best_completed, stats.completed_before_finish);
   }
-  std::printf("rank %d: %d buckets, all started during backward, best step had %d reduced before finish\n",
-              world.rank(), overlapped.stats().buckets, best_completed);
+  std::printf("%s, rank %d: %d buckets, all started during backward, best step had %d reduced before finish\n",
+              name, world.rank(), overlapped.stats().buckets, best_completed);
   // The first buckets had a millisecond of "compute" per later layer to finish their reduction
   // in; a scheduling hiccup may spoil a step, but not all five.
-  EXPECT_GE(best_completed, overlapped.stats().buckets - 1);
+  EXPECT_GE(best_completed, overlapped.stats().buckets - 1) << name;
+}
+
+TEST(GradientSync, ReductionThreadCompletesBucketsDuringBackward) {
+  expect_reductions_complete_during_backward(ReductionEngine::reduction_thread, "reduction thread");
+}
+
+TEST(GradientSync, NonblockingEngineCompletesBucketsDuringBackward) {
+  expect_reductions_complete_during_backward(ReductionEngine::nonblocking, "nonblocking");
 }
 
 TEST(GradientSync, WithoutOverlapEveryBucketStartsInFinish) {
