@@ -9,6 +9,9 @@
 #                            (target >= 0.90), measured side by side inside the 2-rank run
 # and, for context, the no-overlap run's exposed fraction. A benchmark, not a test: it asserts
 # nothing. The machine is shared (see the load average printed first): 2 ranks need both cores.
+# mpirun runs with mpi_yield_when_idle=1: a rank waiting in MPI yields its core instead of
+# spinning, which on a machine with more runnable processes than cores is what keeps a waiting
+# rank from starving the rank it waits for (without it a 3.4 MB all-reduce took 30-70 ms here).
 #
 #   tests/bench/scaling.sh                       defaults below
 #   BATCH=250 STEPS=4 ROUNDS=3 tests/bench/scaling.sh
@@ -23,7 +26,8 @@ ROUNDS=${ROUNDS:-3}
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 [[ -x $BIN ]] || { echo "build $BIN first: cmake --build build --target uniplanner"; exit 1; }
 
-bench_args=(bench gftm --batch "$BATCH" --hidden "$HIDDEN" --steps "$STEPS" --warmup "$WARMUP" --threads 1)
+mpi_args=(-np 2 --bind-to none --mca mpi_yield_when_idle 1)
+bench_args=(bench gftm --batch "$BATCH" --hidden "$HIDDEN" --steps "$STEPS" --warmup "$WARMUP" --threads 1 --sync-rounds "${SYNC_ROUNDS:-60}")
 field() { sed -n "s/^$1=//p" <<<"$2" | tail -1; }
 median() { python3 -c 'import sys,statistics; print(statistics.median(float(x) for x in sys.argv[1:]))' "$@"; }
 
@@ -32,8 +36,8 @@ echo "config: batch per rank $BATCH, hidden $HIDDEN, $STEPS timed steps after $W
 one=() two=() exposed=() efficiency=() exposed_no_overlap=()
 for round in $(seq "$ROUNDS"); do
   out1=$("$BIN" "${bench_args[@]}")
-  out2=$(mpirun -np 2 --bind-to none "$BIN" "${bench_args[@]}")
-  out3=$(mpirun -np 2 --bind-to none "$BIN" "${bench_args[@]}" --no-overlap)
+  out2=$(mpirun "${mpi_args[@]}" "$BIN" "${bench_args[@]}")
+  out3=$(mpirun "${mpi_args[@]}" "$BIN" "${bench_args[@]}" --no-overlap)
   one+=("$(field samples_per_s "$out1")")
   two+=("$(field samples_per_s "$out2")")
   exposed+=("$(field exposed_comm_fraction "$out2")")
