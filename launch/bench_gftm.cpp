@@ -8,6 +8,8 @@
 // is the GLOBAL rate (world x batch / the slowest rank's seconds per step). It then also prints
 // exposed_comm_fraction= (time a step waited in the gradient sync / step time, mean over ranks)
 // and allreduce_efficiency= (dist/sync_benchmark.h). tests/bench/scaling.sh compares 1 and 2 ranks.
+// With --split-wait a timed barrier before the sync first absorbs the ranks' compute imbalance
+// (imbalance_fraction=), so exposed_comm_fraction= is then the communication alone.
 #include "core/adamw.h"
 #include "core/gftm_pretraining.h"
 #include "dist/data_parallel.h"
@@ -35,6 +37,7 @@ struct GftmBenchOptions {
   std::string engine = "thread";  // dist/bucket_reducer.h: thread | nonblocking
   int64_t progress_us = 100;
   int sync_rounds = 20;     // rounds of the allreduce-efficiency measurement
+  bool split_wait = false;  // time a barrier before the sync: imbalance apart from communication
 };
 
 Tensor random_normal(Shape shape, Rng& rng, float scale) {
@@ -55,8 +58,12 @@ dist::DataParallelConfig data_parallel_config(const GftmBenchOptions& o) {
 
 // The figures only a data-parallel run has: bucket layout, exposed communication, efficiency.
 void print_sync_figures(const dist::Communicator& comm, ParameterStore& store, const GftmBenchOptions& o,
-                        double sync_seconds, double step_seconds) {
-  const double exposed = comm.allreduce(sync_seconds / step_seconds, dist::ReduceOp::sum) / comm.size();
+                        double sync_seconds, double imbalance_seconds, double step_seconds) {
+  const auto mean_fraction = [&](double seconds) {
+    return comm.allreduce(seconds / step_seconds, dist::ReduceOp::sum) / comm.size();
+  };
+  const double exposed = mean_fraction(sync_seconds);
+  const double imbalance = mean_fraction(imbalance_seconds);
   const dist::SyncBandwidth bandwidth =
       dist::measure_sync_bandwidth(comm, store, data_parallel_config(o).sync, o.sync_rounds);
   if (!comm.is_root()) return;
@@ -64,6 +71,7 @@ void print_sync_figures(const dist::Communicator& comm, ParameterStore& store, c
               static_cast<long long>(bandwidth.bytes), o.no_overlap ? 0 : 1, o.engine.c_str());
   std::printf("sync_seconds=%.6f raw_allreduce_seconds=%.6f (median of %d rounds each, side by side)\n",
               bandwidth.trainer_seconds, bandwidth.raw_seconds, o.sync_rounds);
+  if (o.split_wait) std::printf("imbalance_fraction=%.4f\n", imbalance);
   std::printf("exposed_comm_fraction=%.4f\n", exposed);
   std::printf("allreduce_efficiency=%.3f\n", bandwidth.efficiency());
 }
@@ -84,15 +92,21 @@ int run_gftm_bench(const GftmBenchOptions& o) {
   using Clock = std::chrono::steady_clock;
   Clock::time_point start = Clock::now();
   float loss = 0.0f;
-  double sync_seconds = 0.0;  // time the timed steps waited in finish_gradients
+  double sync_seconds = 0.0;       // time the timed steps waited in finish_gradients
+  double imbalance_seconds = 0.0;  // --split-wait: time in the barrier before it
   for (int64_t step = 0; step < o.warmup + o.steps; ++step) {
     if (step == o.warmup) {
       comm.barrier();
       start = Clock::now();
-      sync_seconds = 0.0;
+      sync_seconds = imbalance_seconds = 0.0;
     }
     dp.begin_step(step);
     loss = model.forward_backward(history, future, step);
+    if (o.split_wait) {
+      const Clock::time_point arrived = Clock::now();
+      comm.barrier();
+      imbalance_seconds += std::chrono::duration<double>(Clock::now() - arrived).count();
+    }
     const dist::StepOutcome outcome = dp.finish_gradients(loss);
     sync_seconds += outcome.sync.finish_seconds;
     if (outcome.apply) adamw.step();
@@ -101,7 +115,7 @@ int run_gftm_bench(const GftmBenchOptions& o) {
   const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
   const double seconds = comm.allreduce(elapsed, dist::ReduceOp::max) / static_cast<double>(o.steps);
   const double global_batch = static_cast<double>(o.batch * comm.size());
-  if (comm.size() > 1) print_sync_figures(comm, store, o, sync_seconds, elapsed);
+  if (comm.size() > 1) print_sync_figures(comm, store, o, sync_seconds, imbalance_seconds, elapsed);
   if (!comm.is_root()) return 0;
   const double flops = gftm_step_flops(config, o.batch, 20);
   std::printf("bench=gftm batch=%lld hidden=%lld steps=%lld threads=%d eigen_threads=%d parameters=%lld\n",
@@ -131,6 +145,8 @@ BenchRegistrar registrar("gftm", "GFTM pre-training step: LSTM+GRU, fusion, head
                                ->check(CLI::IsMember({"thread", "nonblocking"}));
                            app.add_option("--progress-us", o->progress_us, "nonblocking engine: progress-thread interval, 0 = off")
                                ->check(CLI::NonNegativeNumber);
+                           app.add_flag("--split-wait", o->split_wait,
+                                        "barrier before the sync: report compute imbalance apart from communication");
                            app.add_option("--sync-rounds", o->sync_rounds, "rounds of the allreduce-efficiency measurement")
                                ->check(CLI::PositiveNumber);
                            return CommandRunner([o] { return run_gftm_bench(*o); });

@@ -4,7 +4,9 @@
 # Prints, from runs interleaved side by side (1 rank, 2 ranks, 2 ranks without overlap, repeated
 # ROUNDS times; medians), with the SAME per-rank batch:
 #   scaling_2v1=             global samples/s of 2 ranks / samples/s of 1 rank (target >= 1.9)
-#   exposed_comm_fraction=   time a 2-rank step waits on communication / step time (target <= 0.03)
+#   exposed_comm_fraction=   time a 2-rank step waits on communication / step time (target <= 0.03);
+#                            the runs use --split-wait, so a timed barrier before the sync absorbs
+#                            the ranks' compute imbalance first (printed as imbalance_fraction=)
 #   allreduce_efficiency=    trainer gradient-sync bandwidth / raw MPI_Allreduce of the same bytes
 #                            (target >= 0.90), measured side by side inside the 2-rank run
 # and, for context, the no-overlap run's exposed fraction. A benchmark, not a test: it asserts
@@ -33,18 +35,19 @@ median() { python3 -c 'import sys,statistics; print(statistics.median(float(x) f
 
 echo "machine: $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg) (shared by other work)"
 echo "config: batch per rank $BATCH, hidden $HIDDEN, $STEPS timed steps after $WARMUP, $ROUNDS rounds"
-one=() two=() exposed=() efficiency=() exposed_no_overlap=()
+one=() two=() exposed=() imbalance=() efficiency=() exposed_no_overlap=()
 for round in $(seq "$ROUNDS"); do
   out1=$("$BIN" "${bench_args[@]}")
-  out2=$(mpirun "${mpi_args[@]}" "$BIN" "${bench_args[@]}")
-  out3=$(mpirun "${mpi_args[@]}" "$BIN" "${bench_args[@]}" --no-overlap)
+  out2=$(mpirun "${mpi_args[@]}" "$BIN" "${bench_args[@]}" --split-wait)
+  out3=$(mpirun "${mpi_args[@]}" "$BIN" "${bench_args[@]}" --split-wait --no-overlap)
   one+=("$(field samples_per_s "$out1")")
   two+=("$(field samples_per_s "$out2")")
   exposed+=("$(field exposed_comm_fraction "$out2")")
+  imbalance+=("$(field imbalance_fraction "$out2")")
   efficiency+=("$(field allreduce_efficiency "$out2")")
   exposed_no_overlap+=("$(field exposed_comm_fraction "$out3")")
   echo "round $round: 1 rank ${one[-1]} samples/s | 2 ranks ${two[-1]} samples/s," \
-       "exposed ${exposed[-1]}, efficiency ${efficiency[-1]} | no overlap: exposed ${exposed_no_overlap[-1]}"
+       "exposed ${exposed[-1]}, imbalance ${imbalance[-1]}, efficiency ${efficiency[-1]} | no overlap: exposed ${exposed_no_overlap[-1]}"
 done
 echo "2-rank run details (last round):"
 grep -E "^(world_size|buckets|gradient_bytes|seconds_per_step|sync_|raw_allreduce)" <<<"$out2" | sed 's/^/  /'
@@ -52,6 +55,7 @@ s1=$(median "${one[@]}"); s2=$(median "${two[@]}")
 echo "samples_per_s_1rank=$s1"
 echo "samples_per_s_2ranks=$s2"
 echo "exposed_comm_fraction_no_overlap=$(median "${exposed_no_overlap[@]}")"
+echo "imbalance_fraction=$(median "${imbalance[@]}")"
 python3 -c "print(f'scaling_2v1={$s2 / $s1:.3f}')"
 echo "exposed_comm_fraction=$(median "${exposed[@]}")"
 echo "allreduce_efficiency=$(median "${efficiency[@]}")"
