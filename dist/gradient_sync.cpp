@@ -116,9 +116,11 @@ SyncAgreement GradientSync::finish(float local_loss, float scale) {
   if (comm_.size() == 1) return finish_alone(local_loss, scale, t0);
   stats_.completed_before_finish = reducer_->completed();
   while (next_to_start_ < static_cast<int>(state_.size())) start_bucket(next_to_start_++);
+  // Every status flag is known now: agree on them while the last buckets are still reducing
+  // (the engines reduce on their own communicator), so the step pays one latency, not two.
+  const std::vector<int32_t> status = agree_on_status(local_loss);
   reducer_->wait_all();
 
-  const std::vector<int32_t> status = agree_on_status(local_loss);
   const size_t n_buckets = state_.size();
   if (learning_arrivals_) relearn_expected_arrivals();
   if (std::any_of(status.begin(), status.begin() + static_cast<std::ptrdiff_t>(n_buckets),

@@ -3,10 +3,10 @@
 namespace up::dist {
 
 NonblockingReducer::NonblockingReducer(const Communicator& comm, std::chrono::microseconds progress_interval)
-    : comm_(comm), progress_(comm, progress_interval) {}
+    : channel_(comm.duplicate()), progress_(*channel_, progress_interval) {}
 
 void NonblockingReducer::start(std::span<float> gradients) {
-  requests_.push_back(comm_.iallreduce(gradients, ReduceOp::sum));
+  requests_.push_back(channel_->iallreduce(gradients, ReduceOp::sum));
   progress_.set_active(true);
 }
 

@@ -1,7 +1,8 @@
 // The nonblocking engine of dist/bucket_reducer.h: MPI_Iallreduce per bucket (Open MPI 4.1's
 // libnbc), advanced by poll() (an MPI_Test of the oldest request, from the gradient_ready hooks)
 // and by a progress thread that polls MPI every progress_interval while buckets are in flight.
-// Open MPI has no asynchronous progress of its own ("OMPI progress: no" in ompi_info).
+// Open MPI has no asynchronous progress of its own ("OMPI progress: no" in ompi_info). The
+// reductions run on a duplicate communicator, like the reduction thread's.
 #pragma once
 
 #include "dist/bucket_reducer.h"
@@ -21,8 +22,8 @@ class NonblockingReducer final : public BucketReducer {
   void wait_all() override;
 
  private:
-  const Communicator& comm_;
-  std::vector<Request> requests_;  // in start order
+  std::unique_ptr<Communicator> channel_;  // a duplicate: never pairs with the caller's collectives
+  std::vector<Request> requests_;          // in start order
   ProgressThread progress_;
 };
 
