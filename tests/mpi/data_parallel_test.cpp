@@ -54,10 +54,12 @@ double max_abs(std::span<const float> values) {
   return m;
 }
 
-TEST(DataParallel, TwoRanksEqualOneProcessOnTheGlobalBatchAfter20Steps) {
+void expect_two_ranks_equal_one_process(ReductionEngine engine) {
   const Communicator& world = test_world();
+  DataParallelConfig config = many_buckets();
+  config.sync.engine = engine;
   // Rank 1 starts from different weights: broadcast_parameters must replace them with rank 0's.
-  Replica replica(world, world.rank() == 0 ? kInitSeed : kInitSeed + 99, many_buckets());
+  Replica replica(world, world.rank() == 0 ? kInitSeed : kInitSeed + 99, config);
   replica.dp.broadcast_parameters();
 
   ParameterStore reference_store;  // one process, the whole global batch, no communication
@@ -88,6 +90,14 @@ TEST(DataParallel, TwoRanksEqualOneProcessOnTheGlobalBatchAfter20Steps) {
     moved = std::max(moved, static_cast<double>(std::fabs(initial.values()[i] - replica.store.values()[i])));
   EXPECT_GT(moved, 1e-2);
   EXPECT_NO_THROW(replica.dp.check_parameters());
+}
+
+TEST(DataParallel, TwoRanksEqualOneProcessOnTheGlobalBatchAfter20Steps) {
+  expect_two_ranks_equal_one_process(ReductionEngine::reduction_thread);
+}
+
+TEST(DataParallel, TwoRanksEqualOneProcessWithTheNonblockingEngine) {
+  expect_two_ranks_equal_one_process(ReductionEngine::nonblocking);
 }
 
 TEST(DataParallel, DeliberateDivergenceIsDetectedOnEveryRank) {
