@@ -1,5 +1,7 @@
 #include "core/gftm.h"
 
+#include "core/recurrent_common.h"
+
 #include <algorithm>
 #include <stdexcept>
 
@@ -8,24 +10,20 @@ namespace up {
 // ---------------------------------------------------------------------------------------------
 // Max over time
 // ---------------------------------------------------------------------------------------------
-Tensor max_over_time_forward(const Tensor& x, TimeMaxCache* cache) {
-  check_shape(x, {-1, -1, -1}, "max_over_time", "x");
-  const int64_t B = x.dim(0), T = x.dim(1), D = x.dim(2);
-  if (T == 0) throw std::invalid_argument("max_over_time: empty time axis in " + shape_string(x.shape()));
-  Tensor y({B, D});
-  std::vector<int32_t> argmax(static_cast<size_t>(B * D), 0);
-  for (int64_t b = 0; b < B; ++b) {
-    float* yb = y.data() + b * D;
-    int32_t* ab = argmax.data() + b * D;
-    std::copy_n(x.data() + b * T * D, D, yb);
-    for (int64_t t = 1; t < T; ++t) {
-      const float* xt = x.data() + (b * T + t) * D;
-      for (int64_t d = 0; d < D; ++d)
-        if (xt[d] > yb[d]) {
-          yb[d] = xt[d];
-          ab[d] = static_cast<int32_t>(t);
-        }
-    }
+Tensor max_over_steps_forward(const Tensor& x, StepMaxCache* cache) {
+  check_shape(x, {-1, -1, -1}, "max_over_steps", "x");
+  const int64_t T = x.dim(0), BD = x.dim(1) * x.dim(2);
+  if (T == 0) throw std::invalid_argument("max_over_steps: no steps in " + shape_string(x.shape()));
+  Tensor y({x.dim(1), x.dim(2)});
+  std::vector<int32_t> argmax(static_cast<size_t>(BD), 0);
+  std::copy_n(x.data(), BD, y.data());
+  for (int64_t t = 1; t < T; ++t) {
+    const float* xt = x.data() + t * BD;
+    for (int64_t k = 0; k < BD; ++k)
+      if (xt[k] > y[k]) {
+        y[k] = xt[k];
+        argmax[static_cast<size_t>(k)] = static_cast<int32_t>(t);
+      }
   }
   if (cache) {
     cache->input_shape = x.shape();
@@ -34,14 +32,12 @@ Tensor max_over_time_forward(const Tensor& x, TimeMaxCache* cache) {
   return y;
 }
 
-Tensor max_over_time_backward(const Tensor& dy, const TimeMaxCache& cache) {
-  const int64_t B = cache.input_shape[0], T = cache.input_shape[1], D = cache.input_shape[2];
-  check_shape(dy, {B, D}, "max_over_time", "dy");
-  Tensor dx(cache.input_shape);
-  for (int64_t b = 0; b < B; ++b)
-    for (int64_t d = 0; d < D; ++d)
-      dx[(b * T + cache.argmax[static_cast<size_t>(b * D + d)]) * D + d] = dy[b * D + d];
-  return dx;
+void max_over_steps_backward(const Tensor& dy, const StepMaxCache& cache, Tensor& dx) {
+  check_shape(dy, {cache.input_shape[1], cache.input_shape[2]}, "max_over_steps", "dy");
+  reuse_or_allocate(dx, cache.input_shape);
+  dx.fill(0.0f);
+  const int64_t BD = dy.numel();
+  for (int64_t k = 0; k < BD; ++k) dx[cache.argmax[static_cast<size_t>(k)] * BD + k] = dy[k];
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -73,8 +69,8 @@ Tensor Gftm::forward(const Tensor& history, GftmCache* cache) const {
   const int64_t B = history.dim(0), d = config_.hidden;
   GftmCache local;
   GftmCache& c = cache ? *cache : local;
-  const Tensor lstm_max = max_over_time_forward(lstm_.forward(history, &c.lstm), &c.lstm_max);  // (B, d)
-  const Tensor gru_max = max_over_time_forward(gru_.forward(history, &c.gru), &c.gru_max);      // (B, d)
+  const Tensor lstm_max = max_over_steps_forward(lstm_.forward_time_major(history, c.lstm), &c.lstm_max);  // (B, d)
+  const Tensor gru_max = max_over_steps_forward(gru_.forward_time_major(history, c.gru), &c.gru_max);      // (B, d)
   Tensor joined({B, 2 * d});
   joined.matrix().leftCols(d) = lstm_max.matrix();
   joined.matrix().rightCols(d) = gru_max.matrix();
@@ -95,8 +91,10 @@ void Gftm::backward(const Tensor& dprior, GftmCache& cache) const {
   Tensor dlstm({B, d}), dgru({B, d});
   dlstm.matrix() = djoined.matrix().leftCols(d);
   dgru.matrix() = djoined.matrix().rightCols(d);
-  lstm_.backward(max_over_time_backward(dlstm, cache.lstm_max), cache.lstm, false);
-  gru_.backward(max_over_time_backward(dgru, cache.gru_max), cache.gru, false);
+  max_over_steps_backward(dlstm, cache.lstm_max, cache.branch_grad);
+  lstm_.backward_time_major(cache.branch_grad, cache.lstm, false);
+  max_over_steps_backward(dgru, cache.gru_max, cache.branch_grad);
+  gru_.backward_time_major(cache.branch_grad, cache.gru, false);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -29,18 +29,21 @@ struct GftmConfig {
   int64_t future_features = 3;   // x, y, ψ
 };
 
-// Max over the time axis of a (B, T, D) sequence, remembering where each maximum was.
-struct TimeMaxCache {
-  Shape input_shape;             // (B, T, D)
-  std::vector<int32_t> argmax;   // (B, D) the time step of each maximum
+// Max over the steps of a time-major (T, B, D) sequence, remembering where each maximum was
+// (the first one on ties, as torch.max). The branches' outputs stay time-major: no layout copy.
+struct StepMaxCache {
+  Shape input_shape;             // (T, B, D)
+  std::vector<int32_t> argmax;   // (B, D) the step of each maximum
 };
-Tensor max_over_time_forward(const Tensor& x, TimeMaxCache* cache);        // (B, T, D) -> (B, D)
-Tensor max_over_time_backward(const Tensor& dy, const TimeMaxCache& cache); // (B, D) -> (B, T, D)
+Tensor max_over_steps_forward(const Tensor& x, StepMaxCache* cache);  // (T, B, D) -> (B, D)
+// dy (B, D) -> dx (T, B, D), written into dx's buffer (reused when its shape matches).
+void max_over_steps_backward(const Tensor& dy, const StepMaxCache& cache, Tensor& dx);
 
 struct GftmCache {
   LstmCache lstm;
   GruCache gru;
-  TimeMaxCache lstm_max, gru_max;
+  StepMaxCache lstm_max, gru_max;
+  Tensor branch_grad;  // (T, B, d) dL/dh of one branch, reused by both
   LinearCache fusion;
   Tensor prior;  // (B, d) ReLU output, its sign is the ReLU mask
 };

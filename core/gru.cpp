@@ -69,14 +69,17 @@ Gru::Gru(ParameterStore& store, const std::string& prefix, GruConfig config, Rng
                                        config.num_layers, 3, rng)) {}
 
 Tensor Gru::forward(const Tensor& x, GruCache* cache) const {
-  check_shape(x, {-1, -1, config_.input_size}, name_, "x");
   GruCache local;
-  GruCache& c = cache ? *cache : local;
-  c.input = swap_leading_axes(x, name_);
+  return swap_leading_axes(forward_time_major(x, cache ? *cache : local), name_);
+}
+
+const Tensor& Gru::forward_time_major(const Tensor& x, GruCache& c) const {
+  check_shape(x, {-1, -1, config_.input_size}, name_, "x");
+  swap_leading_axes_into(x, c.input, name_);
   c.layers.resize(layers_.size());
   for (size_t l = 0; l < layers_.size(); ++l)
     forward_layer(layers_[l], l == 0 ? c.input : c.layers[l - 1].hidden, c.layers[l], c);
-  return swap_leading_axes(c.layers.back().hidden, name_);
+  return c.layers.back().hidden;
 }
 
 void Gru::forward_layer(const LayerParams& p, const Tensor& input, GruLayerCache& layer, GruCache& s) const {
@@ -103,25 +106,27 @@ void Gru::forward_layer(const LayerParams& p, const Tensor& input, GruLayerCache
 
 Tensor Gru::backward(const Tensor& dy, GruCache& cache, bool need_input_grad) const {
   if (cache.layers.size() != layers_.size()) throw std::logic_error(name_ + ": backward without a forward cache");
-  const Tensor& top = cache.layers.back().hidden;
+  const Tensor& top = cache.layers.back().hidden;  // (T, B, H)
   check_shape(dy, {top.dim(1), top.dim(0), config_.hidden_size}, name_, "dy");
-  const int lowest = lowest_layer_needing_backward(layers_, need_input_grad);
-  if (lowest >= static_cast<int>(layers_.size())) return Tensor();
-  cache.output_grad = swap_leading_axes(dy, name_);
-  Tensor input_grad;
-  for (int l = static_cast<int>(layers_.size()) - 1; l >= lowest; --l) {
-    const size_t li = static_cast<size_t>(l);
-    const Tensor& input = l == 0 ? cache.input : cache.layers[li - 1].hidden;
-    const bool want_input_grad = l > lowest || need_input_grad;
-    backward_layer(layers_[li], input, cache.layers[li], cache, want_input_grad ? &input_grad : nullptr);
-    if (want_input_grad) std::swap(cache.output_grad, input_grad);
-  }
-  if (!need_input_grad) return Tensor();
-  return swap_leading_axes(cache.output_grad, name_);
+  if (!backward_needed() && !need_input_grad) return Tensor();
+  swap_leading_axes_into(dy, cache.output_grad, name_);
+  return backward_time_major(cache.output_grad, cache, need_input_grad);
 }
 
-void Gru::backward_layer(const LayerParams& p, const Tensor& input, const GruLayerCache& layer, GruCache& s,
-                         Tensor* input_grad) const {
+Tensor Gru::backward_time_major(const Tensor& dy, GruCache& cache, bool need_input_grad) const {
+  if (cache.layers.size() != layers_.size()) throw std::logic_error(name_ + ": backward without a forward cache");
+  const Tensor& top = cache.layers.back().hidden;
+  check_shape(dy, top.shape(), name_, "dy (time-major)");
+  const Tensor* dx = backward_through_layers(
+      layers_, dy, need_input_grad, cache.between_layers, [&](size_t l, const Tensor& output_grad, Tensor* input_grad) {
+        const Tensor& input = l == 0 ? cache.input : cache.layers[l - 1].hidden;
+        backward_layer(layers_[l], input, cache.layers[l], output_grad, cache, input_grad);
+      });
+  return dx ? swap_leading_axes(*dx, name_) : Tensor();
+}
+
+void Gru::backward_layer(const LayerParams& p, const Tensor& input, const GruLayerCache& layer,
+                          const Tensor& output_grad, GruCache& s, Tensor* input_grad) const {
   const int64_t T = layer.hidden.dim(0), B = layer.hidden.dim(1), H = config_.hidden_size;
   reuse_or_allocate(s.input_gate_grads, {T, B, 3 * H});
   reuse_or_allocate(s.hidden_gate_grads, {T, B, 3 * H});
@@ -130,7 +135,7 @@ void Gru::backward_layer(const LayerParams& p, const Tensor& input, const GruLay
   const auto w_hh = p.weight_hh.value_matrix();
   for (int64_t t = T - 1; t >= 0; --t) {
     gru_cell_backward(B, H, layer.gates.data() + t * B * 3 * H, layer.hidden_n.data() + t * B * H,
-                      t > 0 ? layer.hidden.data() + (t - 1) * B * H : nullptr, s.output_grad.data() + t * B * H,
+                      t > 0 ? layer.hidden.data() + (t - 1) * B * H : nullptr, output_grad.data() + t * B * H,
                       s.hidden_carry.data(), s.input_gate_grads.data() + t * B * 3 * H,
                       s.hidden_gate_grads.data() + t * B * 3 * H);
     // dL/dh_{t-1} = dh ⊙ z + dgh_t W_hh (h_{-1} is the constant zero state: not needed)

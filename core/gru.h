@@ -40,7 +40,8 @@ struct GruCache {
   Tensor step_hidden_proj;  // (B, 3H)    h_{t-1} W_hh^T + b_hh of the current step
   Tensor input_gate_grads;  // (T, B, 3H) dL/d(x W_ih^T + b_ih)
   Tensor hidden_gate_grads; // (T, B, 3H) dL/d(h W_hh^T + b_hh)
-  Tensor output_grad;       // (T, B, H)  dL/dh_t from above
+  Tensor output_grad;       // (T, B, H)  dy, time-major (the batch-first entry point)
+  Tensor between_layers[2]; // (T, B, H)  dL/dh of the layer below, ping-pong
   Tensor hidden_carry;      // (B, H)     dL/dh_{t-1} through the recurrence
 };
 
@@ -53,6 +54,11 @@ class Gru {
   // dy (B, T, H) -> dx (B, T, I) or empty; same contract as Lstm::backward.
   Tensor backward(const Tensor& dy, GruCache& cache, bool need_input_grad) const;
 
+  // The same without the layout copies, for callers that work time-major (GFTM pools over time):
+  // x (B, T, I) -> the top layer's h (T, B, H), held by the cache; dy (T, B, H) -> dx (B, T, I).
+  const Tensor& forward_time_major(const Tensor& x, GruCache& cache) const;
+  Tensor backward_time_major(const Tensor& dy, GruCache& cache, bool need_input_grad) const;
+
   const GruConfig& config() const { return config_; }
   int64_t backward_time_steps() const { return backward_time_steps_; }
   // True when some layer is trainable (a backward without input gradient would do work).
@@ -62,7 +68,7 @@ class Gru {
   using LayerParams = RecurrentLayerParams;  // weight_ih (3H, I_l), weight_hh (3H, H), biases (3H)
   void forward_layer(const LayerParams& p, const Tensor& input, GruLayerCache& layer, GruCache& scratch) const;
   void backward_layer(const LayerParams& p, const Tensor& input, const GruLayerCache& layer,
-                      GruCache& scratch, Tensor* input_grad) const;
+                      const Tensor& output_grad, GruCache& scratch, Tensor* input_grad) const;
 
   std::string name_;
   GruConfig config_;

@@ -68,14 +68,17 @@ Lstm::Lstm(ParameterStore& store, const std::string& prefix, LstmConfig config, 
                                        config.num_layers, 4, rng)) {}
 
 Tensor Lstm::forward(const Tensor& x, LstmCache* cache) const {
-  check_shape(x, {-1, -1, config_.input_size}, name_, "x");
   LstmCache local;
-  LstmCache& c = cache ? *cache : local;
-  c.input = swap_leading_axes(x, name_);
+  return swap_leading_axes(forward_time_major(x, cache ? *cache : local), name_);
+}
+
+const Tensor& Lstm::forward_time_major(const Tensor& x, LstmCache& c) const {
+  check_shape(x, {-1, -1, config_.input_size}, name_, "x");
+  swap_leading_axes_into(x, c.input, name_);
   c.layers.resize(layers_.size());
   for (size_t l = 0; l < layers_.size(); ++l)
     forward_layer(layers_[l], l == 0 ? c.input : c.layers[l - 1].hidden, c.layers[l]);
-  return swap_leading_axes(c.layers.back().hidden, name_);
+  return c.layers.back().hidden;
 }
 
 void Lstm::forward_layer(const LayerParams& p, const Tensor& input, LstmLayerCache& layer) const {
@@ -97,27 +100,28 @@ void Lstm::forward_layer(const LayerParams& p, const Tensor& input, LstmLayerCac
 }
 
 Tensor Lstm::backward(const Tensor& dy, LstmCache& cache, bool need_input_grad) const {
-  if (cache.layers.size() != layers_.size())
-    throw std::logic_error(name_ + ": backward without a forward cache");
-  const Tensor& top = cache.layers.back().hidden;
+  if (cache.layers.size() != layers_.size()) throw std::logic_error(name_ + ": backward without a forward cache");
+  const Tensor& top = cache.layers.back().hidden;  // (T, B, H)
   check_shape(dy, {top.dim(1), top.dim(0), config_.hidden_size}, name_, "dy");
-  const int lowest = lowest_layer_needing_backward(layers_, need_input_grad);
-  if (lowest >= static_cast<int>(layers_.size())) return Tensor();
-  cache.output_grad = swap_leading_axes(dy, name_);
-  Tensor input_grad;
-  for (int l = static_cast<int>(layers_.size()) - 1; l >= lowest; --l) {
-    const Tensor& input = l == 0 ? cache.input : cache.layers[static_cast<size_t>(l) - 1].hidden;
-    const bool want_input_grad = l > lowest || need_input_grad;
-    backward_layer(layers_[static_cast<size_t>(l)], input, cache.layers[static_cast<size_t>(l)], cache,
-                   want_input_grad ? &input_grad : nullptr);
-    if (want_input_grad) std::swap(cache.output_grad, input_grad);
-  }
-  if (!need_input_grad) return Tensor();
-  return swap_leading_axes(cache.output_grad, name_);
+  if (!backward_needed() && !need_input_grad) return Tensor();
+  swap_leading_axes_into(dy, cache.output_grad, name_);
+  return backward_time_major(cache.output_grad, cache, need_input_grad);
+}
+
+Tensor Lstm::backward_time_major(const Tensor& dy, LstmCache& cache, bool need_input_grad) const {
+  if (cache.layers.size() != layers_.size()) throw std::logic_error(name_ + ": backward without a forward cache");
+  const Tensor& top = cache.layers.back().hidden;
+  check_shape(dy, top.shape(), name_, "dy (time-major)");
+  const Tensor* dx = backward_through_layers(
+      layers_, dy, need_input_grad, cache.between_layers, [&](size_t l, const Tensor& output_grad, Tensor* input_grad) {
+        const Tensor& input = l == 0 ? cache.input : cache.layers[l - 1].hidden;
+        backward_layer(layers_[l], input, cache.layers[l], output_grad, cache, input_grad);
+      });
+  return dx ? swap_leading_axes(*dx, name_) : Tensor();
 }
 
 void Lstm::backward_layer(const LayerParams& p, const Tensor& input, const LstmLayerCache& layer,
-                          LstmCache& s, Tensor* input_grad) const {
+                          const Tensor& output_grad, LstmCache& s, Tensor* input_grad) const {
   const int64_t T = layer.hidden.dim(0), B = layer.hidden.dim(1), H = config_.hidden_size;
   reuse_or_allocate(s.gate_grads, {T, B, 4 * H});
   reuse_or_allocate(s.hidden_carry, {B, H});
@@ -128,7 +132,7 @@ void Lstm::backward_layer(const LayerParams& p, const Tensor& input, const LstmL
   for (int64_t t = T - 1; t >= 0; --t) {
     lstm_cell_backward(B, H, layer.gates.data() + t * B * 4 * H,
                        t > 0 ? layer.cell.data() + (t - 1) * B * H : nullptr,
-                       layer.cell_tanh.data() + t * B * H, s.output_grad.data() + t * B * H,
+                       layer.cell_tanh.data() + t * B * H, output_grad.data() + t * B * H,
                        s.hidden_carry.data(), s.cell_carry.data(), s.gate_grads.data() + t * B * 4 * H);
     // dL/dh_{t-1} = da_t W_hh (not needed for h_{-1}, which is the constant zero state)
     if (t > 0) s.hidden_carry.matrix().noalias() = row_block(s.gate_grads, t * B, B) * w_hh;

@@ -40,10 +40,11 @@ struct LstmCache {
   Tensor input;  // (T, B, I) x, time-major
   std::vector<LstmLayerCache> layers;
   // Backward scratch, reused between calls.
-  Tensor gate_grads;   // (T, B, 4H) dL/da_t of the layer being back-propagated
-  Tensor output_grad;  // (T, B, H)  dL/dh_t from above (time-major)
-  Tensor hidden_carry; // (B, H)     dL/dh_{t-1} through the recurrence
-  Tensor cell_carry;   // (B, H)     dL/dc_{t-1}
+  Tensor gate_grads;         // (T, B, 4H)  dL/da_t of the layer being back-propagated
+  Tensor output_grad;        // (T, B, H)   dy, time-major (the batch-first entry point)
+  Tensor between_layers[2];  // (T, B, H)   dL/dh of the layer below, ping-pong
+  Tensor hidden_carry;       // (B, H)      dL/dh_{t-1} through the recurrence
+  Tensor cell_carry;         // (B, H)      dL/dc_{t-1}
 };
 
 class Lstm {
@@ -58,6 +59,11 @@ class Lstm {
   // and no input gradient is wanted. The cache's scratch buffers are reused.
   Tensor backward(const Tensor& dy, LstmCache& cache, bool need_input_grad) const;
 
+  // The same without the layout copies, for callers that work time-major (GFTM pools over time):
+  // x (B, T, I) -> the top layer's h (T, B, H), held by the cache; dy (T, B, H) -> dx (B, T, I).
+  const Tensor& forward_time_major(const Tensor& x, LstmCache& cache) const;
+  Tensor backward_time_major(const Tensor& dy, LstmCache& cache, bool need_input_grad) const;
+
   const LstmConfig& config() const { return config_; }
   // Time steps back-propagated since construction (a frozen, input-grad-free LSTM adds none).
   int64_t backward_time_steps() const { return backward_time_steps_; }
@@ -68,9 +74,9 @@ class Lstm {
   using LayerParams = RecurrentLayerParams;  // weight_ih (4H, I_l), weight_hh (4H, H), biases (4H)
   // input (T, B, I_l) -> layer's buffers.
   void forward_layer(const LayerParams& p, const Tensor& input, LstmLayerCache& layer) const;
-  // scratch.output_grad (T, B, H) -> *input_grad (T, B, I_l) when input_grad is not null.
+  // output_grad (T, B, H) -> *input_grad (T, B, I_l) when input_grad is not null.
   void backward_layer(const LayerParams& p, const Tensor& input, const LstmLayerCache& layer,
-                      LstmCache& scratch, Tensor* input_grad) const;
+                      const Tensor& output_grad, LstmCache& scratch, Tensor* input_grad) const;
 
   std::string name_;
   LstmConfig config_;

@@ -45,15 +45,20 @@ int lowest_layer_needing_backward(const std::vector<RecurrentLayerParams>& layer
 }
 
 Tensor swap_leading_axes(const Tensor& x, std::string_view where) {
+  Tensor out;
+  swap_leading_axes_into(x, out, where);
+  return out;
+}
+
+void swap_leading_axes_into(const Tensor& x, Tensor& out, std::string_view where) {
   if (x.rank() != 3)
     throw std::invalid_argument(std::string(where) + ": expected a (B, T, F) sequence, got " +
                                 shape_string(x.shape()));
   const int64_t a = x.dim(0), b = x.dim(1), f = x.dim(2);
-  Tensor out({b, a, f});
+  reuse_or_allocate(out, {b, a, f});
   for (int64_t i = 0; i < a; ++i)
     for (int64_t j = 0; j < b; ++j)
       std::copy_n(x.data() + (i * b + j) * f, f, out.data() + (j * a + i) * f);
-  return out;
 }
 
 MatrixMap row_block(Tensor& t, int64_t first_row, int64_t rows) {

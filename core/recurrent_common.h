@@ -36,8 +36,28 @@ std::vector<RecurrentLayerParams> declare_recurrent_layers(ParameterStore& store
 // lowest trainable layer; layers.size() when nothing needs a backward pass at all.
 int lowest_layer_needing_backward(const std::vector<RecurrentLayerParams>& layers, bool need_input_grad);
 
+// The multi-layer backward both layers share: from the top layer down to the lowest one that
+// needs it, calls backward_layer(l, output_grad (T, B, H), input_grad or null) where input_grad
+// (T, B, I_l) is one of the two ping-pong buffers and becomes layer l-1's output_grad. Returns
+// the input gradient of layer 0 (time-major) when need_input_grad, else null.
+template <typename BackwardLayer>
+const Tensor* backward_through_layers(const std::vector<RecurrentLayerParams>& layers, const Tensor& top_output_grad,
+                                      bool need_input_grad, Tensor (&between_layers)[2],
+                                      BackwardLayer&& backward_layer) {
+  const int lowest = lowest_layer_needing_backward(layers, need_input_grad);
+  const Tensor* output_grad = &top_output_grad;
+  for (int l = static_cast<int>(layers.size()) - 1; l >= lowest; --l) {
+    Tensor* input_grad = (l > lowest || need_input_grad) ? &between_layers[l % 2] : nullptr;
+    backward_layer(static_cast<size_t>(l), *output_grad, input_grad);
+    output_grad = input_grad;
+  }
+  return need_input_grad ? output_grad : nullptr;
+}
+
 // (A, B, F) -> (B, A, F): batch-first <-> time-major. Throws unless the tensor has rank 3.
 Tensor swap_leading_axes(const Tensor& x, std::string_view where);
+// The same into `out`, reusing its buffer when the shape already matches.
+void swap_leading_axes_into(const Tensor& x, Tensor& out, std::string_view where);
 
 // The (rows, cols) row-major block of `t` that starts at row `first_row` (t viewed as a matrix).
 // Used for "time steps a..b" of a time-major (T, B, F) buffer: first_row = a * B.

@@ -1,4 +1,4 @@
-// Gradient checks of SmoothL1, L_Plan, max over time and the whole GFTM pre-training model
+// Gradient checks of SmoothL1, L_Plan, max over steps and the whole GFTM pre-training model
 // (GFTM + head + L_Plan), plus the frozen-GFTM contract: no backward work at all.
 #include "core/gftm.h"
 #include "tests/common/gradcheck.h"
@@ -36,17 +36,21 @@ TEST(PlanLossGradcheck, PositionAndHeading) {
   EXPECT_TRUE(testing::check_gradients(c));
 }
 
-TEST(MaxOverTimeGradcheck, RoutesToTheMaximum) {
+TEST(MaxOverStepsGradcheck, RoutesToTheMaximum) {
   // Distinct values 0.05 apart (a permutation of a grid): no two are within the checker's ε, so
   // no central difference straddles a change of the maximum.
-  Tensor x({2, 5, 3});
+  Tensor x({5, 2, 3});
   for (int64_t k = 0; k < x.numel(); ++k) x[k] = static_cast<float>((k * 7) % 30) * 0.05f - 0.75f;
-  TimeMaxCache cache;
+  StepMaxCache cache;
   testing::GradcheckCase c{
-      .name = "max over time",
+      .name = "max over steps",
       .inputs = {&x},
-      .forward = [&] { return max_over_time_forward(x, &cache); },
-      .backward = [&](const Tensor& dy) { return std::vector<Tensor>{max_over_time_backward(dy, cache)}; }};
+      .forward = [&] { return max_over_steps_forward(x, &cache); },
+      .backward = [&](const Tensor& dy) {
+        Tensor dx;
+        max_over_steps_backward(dy, cache, dx);
+        return std::vector<Tensor>{dx};
+      }};
   EXPECT_TRUE(testing::check_gradients(c));
 }
 
