@@ -3,6 +3,7 @@
 #include "core/recurrent_common.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace up {
@@ -20,7 +21,7 @@ Tensor max_over_steps_forward(const Tensor& x, StepMaxCache* cache) {
   for (int64_t t = 1; t < T; ++t) {
     const float* xt = x.data() + t * BD;
     for (int64_t k = 0; k < BD; ++k)
-      if (xt[k] > y[k]) {
+      if (xt[k] > y[k] || (std::isnan(xt[k]) && !std::isnan(y[k]))) {  // NaN wins, as in torch.max
         y[k] = xt[k];
         argmax[static_cast<size_t>(k)] = static_cast<int32_t>(t);
       }

@@ -30,7 +30,7 @@ struct GftmConfig {
 };
 
 // Max over the steps of a time-major (T, B, D) sequence, remembering where each maximum was
-// (the first one on ties, as torch.max). The branches' outputs stay time-major: no layout copy.
+// (the first one on ties; a NaN counts as the largest, so it propagates, as in torch.max). The branches' outputs stay time-major: no layout copy.
 struct StepMaxCache {
   Shape input_shape;             // (T, B, D)
   std::vector<int32_t> argmax;   // (B, D) the step of each maximum

@@ -43,20 +43,20 @@ void gru_cell_backward(int64_t batch, int64_t H, const float* gates, const float
   for (int64_t b = 0; b < batch; ++b) {
     const float* a = gates + b * 3 * H;
     ConstArrayMap r(a, H), z(a + H, H), n(a + 2 * H, H);
-    ArrayMap carry(hidden_carry + b * H, H);
-    const Eigen::ArrayXf dh = ConstArrayMap(output_grad + b * H, H) + carry;
-    const Eigen::ArrayXf da_n = dh * (1.0f - z) * (1.0f - n.square());
+    ConstArrayMap dy(output_grad + b * H, H);
+    ArrayMap carry(hidden_carry + b * H, H);  // dh = dy + carry; replaced by dh ⊙ z at the end
     float* dx = input_gate_grads + b * 3 * H;
     float* dhh = hidden_gate_grads + b * 3 * H;
+    ArrayMap da_n(dx + 2 * H, H);
+    da_n = (dy + carry) * (1.0f - z) * (1.0f - n.square());
     ArrayMap(dx, H) = da_n * ConstArrayMap(hidden_n + b * H, H) * r * (1.0f - r);
     if (h_prev)
-      ArrayMap(dx + H, H) = dh * (ConstArrayMap(h_prev + b * H, H) - n) * z * (1.0f - z);
+      ArrayMap(dx + H, H) = (dy + carry) * (ConstArrayMap(h_prev + b * H, H) - n) * z * (1.0f - z);
     else
-      ArrayMap(dx + H, H) = -dh * n * z * (1.0f - z);
-    ArrayMap(dx + 2 * H, H) = da_n;
+      ArrayMap(dx + H, H) = -(dy + carry) * n * z * (1.0f - z);
     ArrayMap(dhh, 2 * H) = ConstArrayMap(dx, 2 * H);
     ArrayMap(dhh + 2 * H, H) = da_n * r;
-    carry = dh * z;
+    carry = (dy + carry) * z;
   }
 }
 

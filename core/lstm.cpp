@@ -44,18 +44,18 @@ void lstm_cell_backward(int64_t batch, int64_t H, const float* gates, const floa
     const float* a = gates + b * 4 * H;
     ConstArrayMap i(a, H), f(a + H, H), g(a + 2 * H, H), o(a + 3 * H, H);
     ConstArrayMap tc(c_tanh + b * H, H);
-    const Eigen::ArrayXf dh = ConstArrayMap(output_grad + b * H, H) + ConstArrayMap(hidden_carry + b * H, H);
-    ArrayMap carry(cell_carry + b * H, H);
-    const Eigen::ArrayXf dc = dh * o * (1.0f - tc.square()) + carry;
+    ConstArrayMap dy(output_grad + b * H, H), dh_carry(hidden_carry + b * H, H);  // dh = dy + dh_carry
+    ArrayMap dc(cell_carry + b * H, H);  // holds the carry in, dc, then dc ⊙ f: no temporaries
     float* d = gate_grads + b * 4 * H;
+    ArrayMap(d + 3 * H, H) = (dy + dh_carry) * tc * o * (1.0f - o);
+    dc += (dy + dh_carry) * o * (1.0f - tc.square());
     ArrayMap(d, H) = dc * g * i * (1.0f - i);
     if (c_prev)
       ArrayMap(d + H, H) = dc * ConstArrayMap(c_prev + b * H, H) * f * (1.0f - f);
     else
       ArrayMap(d + H, H).setZero();
     ArrayMap(d + 2 * H, H) = dc * i * (1.0f - g.square());
-    ArrayMap(d + 3 * H, H) = dh * tc * o * (1.0f - o);
-    carry = dc * f;
+    dc *= f;
   }
 }
 

@@ -1,28 +1,30 @@
 #!/usr/bin/env bash
 # GFTM pre-training step, native vs PyTorch, same sizes and threads, run side by side:
 #   tests/bench/gftm_vs_torch.sh [--batch B] [--hidden D] [--steps N] [--threads T]
-# Prints both runs' figures, then speedup_vs_torch=<native samples/s ÷ torch samples/s> last.
-# The machine may be shared: run it twice and read the ratio, not the absolute figures.
+# The two run alternately, --rounds times (default 2); the best samples/s of each side counts, so
+# a noisy neighbour hurts both alike. Prints every run's figures, then
+# speedup_vs_torch=<best native samples/s ÷ best torch samples/s> last.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-batch=1000 hidden=256 steps=5 threads=1
+batch=1000 hidden=256 steps=5 threads=1 rounds=2
 while [ $# -gt 0 ]; do
   case "$1" in
     --batch) batch=$2; shift 2 ;;
     --hidden) hidden=$2; shift 2 ;;
     --steps) steps=$2; shift 2 ;;
     --threads) threads=$2; shift 2 ;;
+    --rounds) rounds=$2; shift 2 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
 bin=${UNIPLANNER_BIN:-build/uniplanner}
 
-echo "== native: $bin bench gftm"
-native=$("$bin" bench gftm --batch "$batch" --hidden "$hidden" --steps "$steps" --threads "$threads")
-echo "$native"
+run_native() {
+  "$bin" bench gftm --batch "$batch" --hidden "$hidden" --steps "$steps" --threads "$threads"
+}
 
-echo "== torch $(/usr/bin/python3 -c 'import torch; print(torch.__version__)')"
-torch_out=$(OMP_NUM_THREADS=$threads MKL_NUM_THREADS=$threads OPENBLAS_NUM_THREADS=$threads /usr/bin/python3 - "$batch" "$hidden" "$steps" "$threads" <<'PY'
+run_torch() {
+  OMP_NUM_THREADS=$threads MKL_NUM_THREADS=$threads OPENBLAS_NUM_THREADS=$threads /usr/bin/python3 - "$batch" "$hidden" "$steps" "$threads" <<'PY'
 import sys, time
 import torch
 batch, hidden, steps, threads = (int(v) for v in sys.argv[1:5])
@@ -66,11 +68,20 @@ print(f"seconds_per_step={seconds:.6f}")
 print(f"gflops={flops * 1e-9 / seconds:.2f}")
 print(f"samples_per_s={batch / seconds:.1f}")
 PY
-)
-echo "$torch_out"
+}
 
 value() { echo "$1" | sed -n "s/^$2=//p" | tail -1; }
-native_sps=$(value "$native" samples_per_s)
-torch_sps=$(value "$torch_out" samples_per_s)
-echo "native_gflops=$(value "$native" gflops) torch_gflops=$(value "$torch_out" gflops)"
-echo "speedup_vs_torch=$(python3 -c "print(f'{$native_sps / $torch_sps:.2f}')")"
+best() { python3 -c "import sys; print(max(float(v) for v in sys.argv[1:]))" "$@"; }
+native_sps=() torch_sps=() native_gflops=() torch_gflops=()
+echo "torch $(/usr/bin/python3 -c 'import torch; print(torch.__version__)'), batch=$batch hidden=$hidden steps=$steps threads=$threads rounds=$rounds"
+for round in $(seq "$rounds"); do
+  echo "== round $round: native ($bin bench gftm)"
+  out=$(run_native); echo "$out"
+  native_sps+=("$(value "$out" samples_per_s)"); native_gflops+=("$(value "$out" gflops)")
+  echo "== round $round: torch"
+  out=$(run_torch); echo "$out"
+  torch_sps+=("$(value "$out" samples_per_s)"); torch_gflops+=("$(value "$out" gflops)")
+done
+echo "native_gflops=$(best "${native_gflops[@]}") torch_gflops=$(best "${torch_gflops[@]}")"
+echo "native_samples_per_s=$(best "${native_sps[@]}") torch_samples_per_s=$(best "${torch_sps[@]}")"
+echo "speedup_vs_torch=$(python3 -c "print(f'{$(best "${native_sps[@]}") / $(best "${torch_sps[@]}"):.2f}')")"
