@@ -3,6 +3,7 @@
 // Prints the configuration, seconds per step, GFLOP/s (core/gftm_pretraining.h's count) and
 // samples_per_s= last. tests/bench/gftm_vs_torch.sh runs it beside the same step in PyTorch.
 #include "core/adamw.h"
+#include "core/allocation_policy.h"
 #include "core/gftm_pretraining.h"
 #include "launch/bench_registry.h"
 
@@ -30,6 +31,7 @@ Tensor random_normal(Shape shape, Rng& rng, float scale) {
 }
 
 int run_gftm_bench(const GftmBenchOptions& o) {
+  keep_freed_memory_for_reuse();  // per-step tensors reuse warm pages (core/allocation_policy.h)
   Eigen::setNbThreads(o.threads);
   const GftmConfig config{.hidden = o.hidden};
   ParameterStore store;
