@@ -63,26 +63,9 @@ void gru_cell_backward(int64_t batch, int64_t H, const float* gates, const float
 }  // namespace
 
 Gru::Gru(ParameterStore& store, const std::string& prefix, GruConfig config, Rng& rng)
-    : name_(prefix),
-      config_(config),
-      layers_(declare_recurrent_layers(store, prefix, config.input_size, config.hidden_size,
-                                       config.num_layers, 3, rng)) {}
+    : RecurrentLayer(store, prefix, config, 3, rng) {}
 
-Tensor Gru::forward(const Tensor& x, GruCache* cache) const {
-  GruCache local;
-  return swap_leading_axes(forward_time_major(x, cache ? *cache : local), name_);
-}
-
-const Tensor& Gru::forward_time_major(const Tensor& x, GruCache& c) const {
-  check_shape(x, {-1, -1, config_.input_size}, name_, "x");
-  swap_leading_axes_into(x, c.input, name_);
-  c.layers.resize(layers_.size());
-  for (size_t l = 0; l < layers_.size(); ++l)
-    forward_layer(layers_[l], l == 0 ? c.input : c.layers[l - 1].hidden, c.layers[l], c);
-  return c.layers.back().hidden;
-}
-
-void Gru::forward_layer(const LayerParams& p, const Tensor& input, GruLayerCache& layer, GruCache& s) const {
+void Gru::forward_layer(const RecurrentLayerParams& p, const Tensor& input, GruLayerCache& layer, GruCache& s) const {
   const int64_t T = input.dim(0), B = input.dim(1), H = config_.hidden_size;
   reuse_or_allocate(layer.gates, {T, B, 3 * H});
   reuse_or_allocate(layer.hidden_n, {T, B, H});
@@ -104,28 +87,7 @@ void Gru::forward_layer(const LayerParams& p, const Tensor& input, GruLayerCache
   }
 }
 
-Tensor Gru::backward(const Tensor& dy, GruCache& cache, bool need_input_grad) const {
-  if (cache.layers.size() != layers_.size()) throw std::logic_error(name_ + ": backward without a forward cache");
-  const Tensor& top = cache.layers.back().hidden;  // (T, B, H)
-  check_shape(dy, {top.dim(1), top.dim(0), config_.hidden_size}, name_, "dy");
-  if (!backward_needed() && !need_input_grad) return Tensor();
-  swap_leading_axes_into(dy, cache.output_grad, name_);
-  return backward_time_major(cache.output_grad, cache, need_input_grad);
-}
-
-Tensor Gru::backward_time_major(const Tensor& dy, GruCache& cache, bool need_input_grad) const {
-  if (cache.layers.size() != layers_.size()) throw std::logic_error(name_ + ": backward without a forward cache");
-  const Tensor& top = cache.layers.back().hidden;
-  check_shape(dy, top.shape(), name_, "dy (time-major)");
-  const Tensor* dx = backward_through_layers(
-      layers_, dy, need_input_grad, cache.between_layers, [&](size_t l, const Tensor& output_grad, Tensor* input_grad) {
-        const Tensor& input = l == 0 ? cache.input : cache.layers[l - 1].hidden;
-        backward_layer(layers_[l], input, cache.layers[l], output_grad, cache, input_grad);
-      });
-  return dx ? swap_leading_axes(*dx, name_) : Tensor();
-}
-
-void Gru::backward_layer(const LayerParams& p, const Tensor& input, const GruLayerCache& layer,
+void Gru::backward_layer(const RecurrentLayerParams& p, const Tensor& input, const GruLayerCache& layer,
                           const Tensor& output_grad, GruCache& s, Tensor* input_grad) const {
   const int64_t T = layer.hidden.dim(0), B = layer.hidden.dim(1), H = config_.hidden_size;
   reuse_or_allocate(s.input_gate_grads, {T, B, 3 * H});
@@ -140,7 +102,6 @@ void Gru::backward_layer(const LayerParams& p, const Tensor& input, const GruLay
                       s.hidden_gate_grads.data() + t * B * 3 * H);
     // dL/dh_{t-1} = dh ⊙ z + dgh_t W_hh (h_{-1} is the constant zero state: not needed)
     if (t > 0) s.hidden_carry.matrix().noalias() += row_block(s.hidden_gate_grads, t * B, B) * w_hh;
-    ++backward_time_steps_;
   }
   // dW_hh += Σ_{t≥1} dgh_t^T h_{t-1}   dW_ih += Σ_t dgx_t^T x_t   biases: column sums
   if (p.weight_hh.requires_grad()) {

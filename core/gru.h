@@ -14,18 +14,14 @@
 // and one fused gate pass per step, one weight-gradient GEMM per matrix, time-major buffers.
 #pragma once
 
-#include "core/recurrent_common.h"
+#include "core/recurrent_layer.h"
 
 #include <string>
 #include <vector>
 
 namespace up {
 
-struct GruConfig {
-  int64_t input_size = 0;
-  int64_t hidden_size = 0;
-  int64_t num_layers = 1;
-};
+using GruConfig = RecurrentConfig;
 
 struct GruLayerCache {  // time-major; layer l's input is layer l-1's hidden
   Tensor gates;          // (T, B, 3H) activated r, z, n
@@ -45,35 +41,18 @@ struct GruCache {
   Tensor hidden_carry;      // (B, H)     dL/dh_{t-1} through the recurrence
 };
 
-class Gru {
+class Gru : public RecurrentLayer<Gru, GruCache> {
  public:
   Gru() = default;
   Gru(ParameterStore& store, const std::string& prefix, GruConfig config, Rng& rng);
-
-  Tensor forward(const Tensor& x, GruCache* cache) const;
-  // dy (B, T, H) -> dx (B, T, I) or empty; same contract as Lstm::backward.
-  Tensor backward(const Tensor& dy, GruCache& cache, bool need_input_grad) const;
-
-  // The same without the layout copies, for callers that work time-major (GFTM pools over time):
-  // x (B, T, I) -> the top layer's h (T, B, H), held by the cache; dy (T, B, H) -> dx (B, T, I).
-  const Tensor& forward_time_major(const Tensor& x, GruCache& cache) const;
-  Tensor backward_time_major(const Tensor& dy, GruCache& cache, bool need_input_grad) const;
-
-  const GruConfig& config() const { return config_; }
-  int64_t backward_time_steps() const { return backward_time_steps_; }
-  // True when some layer is trainable (a backward without input gradient would do work).
-  bool backward_needed() const { return lowest_layer_needing_backward(layers_, false) < static_cast<int>(layers_.size()); }
+  // forward, backward, forward_time_major, backward_time_major: core/recurrent_layer.h
 
  private:
-  using LayerParams = RecurrentLayerParams;  // weight_ih (3H, I_l), weight_hh (3H, H), biases (3H)
-  void forward_layer(const LayerParams& p, const Tensor& input, GruLayerCache& layer, GruCache& scratch) const;
-  void backward_layer(const LayerParams& p, const Tensor& input, const GruLayerCache& layer,
+  friend class RecurrentLayer<Gru, GruCache>;
+  // input (T, B, I_l) -> the layer's buffers. weight_ih (3H, I_l), weight_hh (3H, H), biases (3H).
+  void forward_layer(const RecurrentLayerParams& p, const Tensor& input, GruLayerCache& layer, GruCache& scratch) const;
+  void backward_layer(const RecurrentLayerParams& p, const Tensor& input, const GruLayerCache& layer,
                       const Tensor& output_grad, GruCache& scratch, Tensor* input_grad) const;
-
-  std::string name_;
-  GruConfig config_;
-  std::vector<LayerParams> layers_;
-  mutable int64_t backward_time_steps_ = 0;
 };
 
 }  // namespace up

@@ -62,26 +62,9 @@ void lstm_cell_backward(int64_t batch, int64_t H, const float* gates, const floa
 }  // namespace
 
 Lstm::Lstm(ParameterStore& store, const std::string& prefix, LstmConfig config, Rng& rng)
-    : name_(prefix),
-      config_(config),
-      layers_(declare_recurrent_layers(store, prefix, config.input_size, config.hidden_size,
-                                       config.num_layers, 4, rng)) {}
+    : RecurrentLayer(store, prefix, config, 4, rng) {}
 
-Tensor Lstm::forward(const Tensor& x, LstmCache* cache) const {
-  LstmCache local;
-  return swap_leading_axes(forward_time_major(x, cache ? *cache : local), name_);
-}
-
-const Tensor& Lstm::forward_time_major(const Tensor& x, LstmCache& c) const {
-  check_shape(x, {-1, -1, config_.input_size}, name_, "x");
-  swap_leading_axes_into(x, c.input, name_);
-  c.layers.resize(layers_.size());
-  for (size_t l = 0; l < layers_.size(); ++l)
-    forward_layer(layers_[l], l == 0 ? c.input : c.layers[l - 1].hidden, c.layers[l]);
-  return c.layers.back().hidden;
-}
-
-void Lstm::forward_layer(const LayerParams& p, const Tensor& input, LstmLayerCache& layer) const {
+void Lstm::forward_layer(const RecurrentLayerParams& p, const Tensor& input, LstmLayerCache& layer, LstmCache&) const {
   const int64_t T = input.dim(0), B = input.dim(1), H = config_.hidden_size;
   reuse_or_allocate(layer.gates, {T, B, 4 * H});
   reuse_or_allocate(layer.cell, {T, B, H});
@@ -99,28 +82,7 @@ void Lstm::forward_layer(const LayerParams& p, const Tensor& input, LstmLayerCac
   }
 }
 
-Tensor Lstm::backward(const Tensor& dy, LstmCache& cache, bool need_input_grad) const {
-  if (cache.layers.size() != layers_.size()) throw std::logic_error(name_ + ": backward without a forward cache");
-  const Tensor& top = cache.layers.back().hidden;  // (T, B, H)
-  check_shape(dy, {top.dim(1), top.dim(0), config_.hidden_size}, name_, "dy");
-  if (!backward_needed() && !need_input_grad) return Tensor();
-  swap_leading_axes_into(dy, cache.output_grad, name_);
-  return backward_time_major(cache.output_grad, cache, need_input_grad);
-}
-
-Tensor Lstm::backward_time_major(const Tensor& dy, LstmCache& cache, bool need_input_grad) const {
-  if (cache.layers.size() != layers_.size()) throw std::logic_error(name_ + ": backward without a forward cache");
-  const Tensor& top = cache.layers.back().hidden;
-  check_shape(dy, top.shape(), name_, "dy (time-major)");
-  const Tensor* dx = backward_through_layers(
-      layers_, dy, need_input_grad, cache.between_layers, [&](size_t l, const Tensor& output_grad, Tensor* input_grad) {
-        const Tensor& input = l == 0 ? cache.input : cache.layers[l - 1].hidden;
-        backward_layer(layers_[l], input, cache.layers[l], output_grad, cache, input_grad);
-      });
-  return dx ? swap_leading_axes(*dx, name_) : Tensor();
-}
-
-void Lstm::backward_layer(const LayerParams& p, const Tensor& input, const LstmLayerCache& layer,
+void Lstm::backward_layer(const RecurrentLayerParams& p, const Tensor& input, const LstmLayerCache& layer,
                           const Tensor& output_grad, LstmCache& s, Tensor* input_grad) const {
   const int64_t T = layer.hidden.dim(0), B = layer.hidden.dim(1), H = config_.hidden_size;
   reuse_or_allocate(s.gate_grads, {T, B, 4 * H});
@@ -136,7 +98,6 @@ void Lstm::backward_layer(const LayerParams& p, const Tensor& input, const LstmL
                        s.hidden_carry.data(), s.cell_carry.data(), s.gate_grads.data() + t * B * 4 * H);
     // dL/dh_{t-1} = da_t W_hh (not needed for h_{-1}, which is the constant zero state)
     if (t > 0) s.hidden_carry.matrix().noalias() = row_block(s.gate_grads, t * B, B) * w_hh;
-    ++backward_time_steps_;
   }
   // Weight gradients of all steps at once: dW_ih += Σ_t da_t^T x_t, dW_hh += Σ_{t≥1} da_t^T h_{t-1}.
   if (p.weight_hh.requires_grad()) {

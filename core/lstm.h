@@ -16,18 +16,14 @@
 // and live in the cache, so a training loop that reuses its cache allocates nothing per step.
 #pragma once
 
-#include "core/recurrent_common.h"
+#include "core/recurrent_layer.h"
 
 #include <string>
 #include <vector>
 
 namespace up {
 
-struct LstmConfig {
-  int64_t input_size = 0;
-  int64_t hidden_size = 0;
-  int64_t num_layers = 1;
-};
+using LstmConfig = RecurrentConfig;
 
 struct LstmLayerCache {  // every buffer time-major; layer l's input is layer l-1's hidden
   Tensor gates;      // (T, B, 4H)  activated gates i, f, g, o
@@ -47,41 +43,19 @@ struct LstmCache {
   Tensor cell_carry;         // (B, H)      dL/dc_{t-1}
 };
 
-class Lstm {
+class Lstm : public RecurrentLayer<Lstm, LstmCache> {
  public:
   Lstm() = default;
   Lstm(ParameterStore& store, const std::string& prefix, LstmConfig config, Rng& rng);
-
-  // cache may be null for inference.
-  Tensor forward(const Tensor& x, LstmCache* cache) const;
-  // dy (B, T, H) -> dx (B, T, I), or an empty tensor when need_input_grad is false. Accumulates
-  // the parameter gradients of trainable layers; does nothing at all when no layer is trainable
-  // and no input gradient is wanted. The cache's scratch buffers are reused.
-  Tensor backward(const Tensor& dy, LstmCache& cache, bool need_input_grad) const;
-
-  // The same without the layout copies, for callers that work time-major (GFTM pools over time):
-  // x (B, T, I) -> the top layer's h (T, B, H), held by the cache; dy (T, B, H) -> dx (B, T, I).
-  const Tensor& forward_time_major(const Tensor& x, LstmCache& cache) const;
-  Tensor backward_time_major(const Tensor& dy, LstmCache& cache, bool need_input_grad) const;
-
-  const LstmConfig& config() const { return config_; }
-  // Time steps back-propagated since construction (a frozen, input-grad-free LSTM adds none).
-  int64_t backward_time_steps() const { return backward_time_steps_; }
-  // True when some layer is trainable (a backward without input gradient would do work).
-  bool backward_needed() const { return lowest_layer_needing_backward(layers_, false) < static_cast<int>(layers_.size()); }
+  // forward, backward, forward_time_major, backward_time_major: core/recurrent_layer.h
 
  private:
-  using LayerParams = RecurrentLayerParams;  // weight_ih (4H, I_l), weight_hh (4H, H), biases (4H)
-  // input (T, B, I_l) -> layer's buffers.
-  void forward_layer(const LayerParams& p, const Tensor& input, LstmLayerCache& layer) const;
+  friend class RecurrentLayer<Lstm, LstmCache>;
+  // input (T, B, I_l) -> the layer's buffers. weight_ih (4H, I_l), weight_hh (4H, H), biases (4H).
+  void forward_layer(const RecurrentLayerParams& p, const Tensor& input, LstmLayerCache& layer, LstmCache& scratch) const;
   // output_grad (T, B, H) -> *input_grad (T, B, I_l) when input_grad is not null.
-  void backward_layer(const LayerParams& p, const Tensor& input, const LstmLayerCache& layer,
+  void backward_layer(const RecurrentLayerParams& p, const Tensor& input, const LstmLayerCache& layer,
                       const Tensor& output_grad, LstmCache& scratch, Tensor* input_grad) const;
-
-  std::string name_;
-  LstmConfig config_;
-  std::vector<LayerParams> layers_;
-  mutable int64_t backward_time_steps_ = 0;
 };
 
 }  // namespace up
