@@ -24,6 +24,13 @@ void zero_all(ParameterStore& store) {
   for (float& v : store.values()) v = 0.0f;
 }
 
+// Every LSTM parameter zero except W_ig = identity (input size = H): g_t = tanh(x_t).
+void only_candidate_identity(ParameterStore& store, int64_t H) {
+  zero_all(store);
+  float* w_ih = store.find("lstm.weight_ih_l0").value();  // (4H, H); rows 2H..3H are g
+  for (int64_t k = 0; k < H; ++k) w_ih[(2 * H + k) * H + k] = 1.0f;
+}
+
 TEST(LstmGates, InputGateClosedGivesZeroOutput) {
   // i = 0  =>  c_t = f c_{t-1} + 0 = 0 for all t  =>  h = 0, whatever the other weights are.
   ParameterStore store;
@@ -53,9 +60,7 @@ TEST(LstmGates, OpenGatesIntegrateTheCandidate) {
   ParameterStore store;
   Rng rng(1);
   Lstm lstm(store, "lstm", {.input_size = H, .hidden_size = H}, rng);
-  zero_all(store);
-  float* w_ih = store.find("lstm.weight_ih_l0").value();  // (4H, H); rows 2H..3H are g
-  for (int64_t k = 0; k < H; ++k) w_ih[(2 * H + k) * H + k] = 1.0f;
+  only_candidate_identity(store, H);
   for (int gate : {0, 1, 3}) set_gate_bias(store, "lstm.bias_ih_l0", gate, H, kSaturate);
   const Tensor x = testing::random_tensor({2, 4, H}, 3);
   const Tensor y = lstm.forward(x, nullptr);
@@ -76,9 +81,7 @@ TEST(LstmGates, HalfOpenForgetGateDecaysTheCell) {
   ParameterStore store;
   Rng rng(1);
   Lstm lstm(store, "lstm", {.input_size = H, .hidden_size = H}, rng);
-  zero_all(store);
-  float* w_ih = store.find("lstm.weight_ih_l0").value();
-  for (int64_t k = 0; k < H; ++k) w_ih[(2 * H + k) * H + k] = 1.0f;
+  only_candidate_identity(store, H);
   const Tensor x = testing::random_tensor({1, 6, H}, 4, -2.0f, 2.0f);
   const Tensor y = lstm.forward(x, nullptr);
   for (int64_t k = 0; k < H; ++k) {
