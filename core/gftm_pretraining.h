@@ -6,6 +6,8 @@
 #include "core/gftm.h"
 
 #include <cstdint>
+#include <memory>
+#include <vector>
 
 namespace up {
 
@@ -29,6 +31,27 @@ class GftmPretrainingModel {
   GftmCache gftm_cache_;
   GftmHeadCache head_cache_;
   PlanLossCache loss_cache_;
+};
+
+// The same step on `threads` threads: the batch is split into contiguous shards, each run by its
+// own replica (a private parameter store whose values are copied from `store` at every step), and
+// the shard gradients are summed into `store` weighted by shard size, so the result equals the
+// one-model step up to float rounding (L_Plan is a mean over samples). Frozen flags follow
+// `store`. With threads = 1 it runs the one model directly. With more, store's gradient_ready
+// callbacks fire during shard 0's backward, before the merge: data-parallel runs over MPI use one
+// thread per rank instead.
+class ThreadedGftmPretraining {
+ public:
+  ThreadedGftmPretraining(ParameterStore& store, GftmConfig config, Rng& rng, int threads);
+  ~ThreadedGftmPretraining();
+  float forward_backward(const Tensor& history, const Tensor& future, int64_t step);
+  int threads() const { return static_cast<int>(replicas_.size()) + 1; }
+
+ private:
+  struct Replica;
+  ParameterStore& store_;
+  GftmPretrainingModel model_;                       // shard 0, on store_ itself
+  std::vector<std::unique_ptr<Replica>> replicas_;   // shards 1..threads-1
 };
 
 // GEMM floating-point operations of one pre-training step (forward + backward, no input

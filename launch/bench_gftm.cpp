@@ -1,6 +1,7 @@
 // `uniplanner bench gftm`: the GFTM pre-training step (LSTM + GRU over 20 steps, max over time,
 // fusion, head, L_Plan, backward, AdamW) on random data, timed after warm-up steps.
-// Prints the configuration, seconds per step, GFLOP/s (core/gftm_pretraining.h's count) and
+// --threads T splits each batch over T threads (core/gftm_pretraining.h); each runs Eigen on one
+// core. Prints the configuration, seconds per step, GFLOP/s (core/gftm_pretraining.h's count) and
 // samples_per_s= last. tests/bench/gftm_vs_torch.sh runs it beside the same step in PyTorch.
 #include "core/adamw.h"
 #include "core/allocation_policy.h"
@@ -32,11 +33,10 @@ Tensor random_normal(Shape shape, Rng& rng, float scale) {
 
 int run_gftm_bench(const GftmBenchOptions& o) {
   keep_freed_memory_for_reuse();  // per-step tensors reuse warm pages (core/allocation_policy.h)
-  Eigen::setNbThreads(o.threads);
   const GftmConfig config{.hidden = o.hidden};
   ParameterStore store;
   Rng rng(42);
-  GftmPretrainingModel model(store, config, rng);
+  ThreadedGftmPretraining model(store, config, rng, o.threads);  // one batch shard per thread
   AdamW adamw(store, {.lr = 2e-3f});
   const Tensor history = random_normal({o.batch, 20, config.history_features}, rng, 1.0f);
   const Tensor future = random_normal({o.batch, config.future_steps, config.future_features}, rng, 2.0f);
@@ -51,9 +51,9 @@ int run_gftm_bench(const GftmBenchOptions& o) {
   }
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count() / static_cast<double>(o.steps);
   const double flops = gftm_step_flops(config, o.batch, 20);
-  std::printf("bench=gftm batch=%lld hidden=%lld steps=%lld threads=%d eigen_threads=%d parameters=%lld\n",
+  std::printf("bench=gftm batch=%lld hidden=%lld steps=%lld threads=%d parameters=%lld simd=%s\n",
               static_cast<long long>(o.batch), static_cast<long long>(o.hidden), static_cast<long long>(o.steps),
-              o.threads, Eigen::nbThreads(), static_cast<long long>(store.numel()));
+              model.threads(), static_cast<long long>(store.numel()), Eigen::SimdInstructionSetsInUse());
   std::printf("last_loss=%.6f\n", static_cast<double>(loss));
   std::printf("seconds_per_step=%.6f\n", seconds);
   std::printf("gflop_per_step=%.3f\n", flops * 1e-9);
@@ -69,7 +69,7 @@ BenchRegistrar registrar("gftm", "GFTM pre-training step: LSTM+GRU, fusion, head
                            app.add_option("--hidden", o->hidden, "d, the GFTM width")->check(CLI::PositiveNumber);
                            app.add_option("--steps", o->steps, "timed steps")->check(CLI::PositiveNumber);
                            app.add_option("--warmup", o->warmup, "untimed steps first")->check(CLI::NonNegativeNumber);
-                           app.add_option("--threads", o->threads, "Eigen threads")->check(CLI::PositiveNumber);
+                           app.add_option("--threads", o->threads, "threads, each running one shard of the batch")->check(CLI::PositiveNumber);
                            return CommandRunner([o] { return run_gftm_bench(*o); });
                          });
 
