@@ -44,41 +44,27 @@ void lstm_cell_backward(int64_t batch, int64_t H, const float* gates, const floa
     const float* a = gates + b * 4 * H;
     ConstArrayMap i(a, H), f(a + H, H), g(a + 2 * H, H), o(a + 3 * H, H);
     ConstArrayMap tc(c_tanh + b * H, H);
-    const Eigen::ArrayXf dh = ConstArrayMap(output_grad + b * H, H) + ConstArrayMap(hidden_carry + b * H, H);
-    ArrayMap carry(cell_carry + b * H, H);
-    const Eigen::ArrayXf dc = dh * o * (1.0f - tc.square()) + carry;
+    ConstArrayMap dy(output_grad + b * H, H), dh_carry(hidden_carry + b * H, H);  // dh = dy + dh_carry
+    ArrayMap dc(cell_carry + b * H, H);  // holds the carry in, dc, then dc ⊙ f: no temporaries
     float* d = gate_grads + b * 4 * H;
+    ArrayMap(d + 3 * H, H) = (dy + dh_carry) * tc * o * (1.0f - o);
+    dc += (dy + dh_carry) * o * (1.0f - tc.square());
     ArrayMap(d, H) = dc * g * i * (1.0f - i);
     if (c_prev)
       ArrayMap(d + H, H) = dc * ConstArrayMap(c_prev + b * H, H) * f * (1.0f - f);
     else
       ArrayMap(d + H, H).setZero();
     ArrayMap(d + 2 * H, H) = dc * i * (1.0f - g.square());
-    ArrayMap(d + 3 * H, H) = dh * tc * o * (1.0f - o);
-    carry = dc * f;
+    dc *= f;
   }
 }
 
 }  // namespace
 
 Lstm::Lstm(ParameterStore& store, const std::string& prefix, LstmConfig config, Rng& rng)
-    : name_(prefix),
-      config_(config),
-      layers_(declare_recurrent_layers(store, prefix, config.input_size, config.hidden_size,
-                                       config.num_layers, 4, rng)) {}
+    : RecurrentLayer(store, prefix, config, 4, rng) {}
 
-Tensor Lstm::forward(const Tensor& x, LstmCache* cache) const {
-  check_shape(x, {-1, -1, config_.input_size}, name_, "x");
-  LstmCache local;
-  LstmCache& c = cache ? *cache : local;
-  c.input = swap_leading_axes(x, name_);
-  c.layers.resize(layers_.size());
-  for (size_t l = 0; l < layers_.size(); ++l)
-    forward_layer(layers_[l], l == 0 ? c.input : c.layers[l - 1].hidden, c.layers[l]);
-  return swap_leading_axes(c.layers.back().hidden, name_);
-}
-
-void Lstm::forward_layer(const LayerParams& p, const Tensor& input, LstmLayerCache& layer) const {
+void Lstm::forward_layer(const RecurrentLayerParams& p, const Tensor& input, LstmLayerCache& layer, LstmCache&) const {
   const int64_t T = input.dim(0), B = input.dim(1), H = config_.hidden_size;
   reuse_or_allocate(layer.gates, {T, B, 4 * H});
   reuse_or_allocate(layer.cell, {T, B, H});
@@ -96,28 +82,8 @@ void Lstm::forward_layer(const LayerParams& p, const Tensor& input, LstmLayerCac
   }
 }
 
-Tensor Lstm::backward(const Tensor& dy, LstmCache& cache, bool need_input_grad) const {
-  if (cache.layers.size() != layers_.size())
-    throw std::logic_error(name_ + ": backward without a forward cache");
-  const Tensor& top = cache.layers.back().hidden;
-  check_shape(dy, {top.dim(1), top.dim(0), config_.hidden_size}, name_, "dy");
-  const int lowest = lowest_layer_needing_backward(layers_, need_input_grad);
-  if (lowest >= static_cast<int>(layers_.size())) return Tensor();
-  cache.output_grad = swap_leading_axes(dy, name_);
-  Tensor input_grad;
-  for (int l = static_cast<int>(layers_.size()) - 1; l >= lowest; --l) {
-    const Tensor& input = l == 0 ? cache.input : cache.layers[static_cast<size_t>(l) - 1].hidden;
-    const bool want_input_grad = l > lowest || need_input_grad;
-    backward_layer(layers_[static_cast<size_t>(l)], input, cache.layers[static_cast<size_t>(l)], cache,
-                   want_input_grad ? &input_grad : nullptr);
-    if (want_input_grad) std::swap(cache.output_grad, input_grad);
-  }
-  if (!need_input_grad) return Tensor();
-  return swap_leading_axes(cache.output_grad, name_);
-}
-
-void Lstm::backward_layer(const LayerParams& p, const Tensor& input, const LstmLayerCache& layer,
-                          LstmCache& s, Tensor* input_grad) const {
+void Lstm::backward_layer(const RecurrentLayerParams& p, const Tensor& input, const LstmLayerCache& layer,
+                          const Tensor& output_grad, LstmCache& s, Tensor* input_grad) const {
   const int64_t T = layer.hidden.dim(0), B = layer.hidden.dim(1), H = config_.hidden_size;
   reuse_or_allocate(s.gate_grads, {T, B, 4 * H});
   reuse_or_allocate(s.hidden_carry, {B, H});
@@ -128,11 +94,10 @@ void Lstm::backward_layer(const LayerParams& p, const Tensor& input, const LstmL
   for (int64_t t = T - 1; t >= 0; --t) {
     lstm_cell_backward(B, H, layer.gates.data() + t * B * 4 * H,
                        t > 0 ? layer.cell.data() + (t - 1) * B * H : nullptr,
-                       layer.cell_tanh.data() + t * B * H, s.output_grad.data() + t * B * H,
+                       layer.cell_tanh.data() + t * B * H, output_grad.data() + t * B * H,
                        s.hidden_carry.data(), s.cell_carry.data(), s.gate_grads.data() + t * B * 4 * H);
     // dL/dh_{t-1} = da_t W_hh (not needed for h_{-1}, which is the constant zero state)
     if (t > 0) s.hidden_carry.matrix().noalias() = row_block(s.gate_grads, t * B, B) * w_hh;
-    ++backward_time_steps_;
   }
   // Weight gradients of all steps at once: dW_ih += Σ_t da_t^T x_t, dW_hh += Σ_{t≥1} da_t^T h_{t-1}.
   if (p.weight_hh.requires_grad()) {

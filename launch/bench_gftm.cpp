@@ -1,6 +1,7 @@
 // `uniplanner bench gftm`: the GFTM pre-training step (LSTM + GRU over 20 steps, max over time,
 // fusion, head, L_Plan, backward, AdamW) on random data, timed after warm-up steps.
-// Prints the configuration, seconds per step, GFLOP/s (core/gftm_pretraining.h's count) and
+// --threads T splits each batch over T threads (core/gftm_pretraining.h); each runs Eigen on one
+// core. Prints the configuration, seconds per step, GFLOP/s (core/gftm_pretraining.h's count) and
 // samples_per_s= last. tests/bench/gftm_vs_torch.sh runs it beside the same step in PyTorch.
 //
 // Under mpirun it is data-parallel (dist/data_parallel.h): every rank trains on its own --batch
@@ -11,6 +12,7 @@
 // With --split-wait a timed barrier before the sync first absorbs the ranks' compute imbalance
 // (imbalance_fraction=), so exposed_comm_fraction= is then the communication alone.
 #include "core/adamw.h"
+#include "core/allocation_policy.h"
 #include "core/gftm_pretraining.h"
 #include "dist/data_parallel.h"
 #include "dist/sync_benchmark.h"
@@ -21,6 +23,7 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 namespace up::launch {
@@ -78,11 +81,16 @@ void print_sync_figures(const dist::Communicator& comm, ParameterStore& store, c
 
 int run_gftm_bench(const GftmBenchOptions& o) {
   dist::Communicator comm;
-  Eigen::setNbThreads(o.threads);
+  // Threads' shards report gradient_ready before their merge, which a bucket all-reduce would
+  // race with (core/gftm_pretraining.h): data-parallel runs use one thread per rank.
+  if (comm.size() > 1 && o.threads > 1)
+    throw std::invalid_argument("bench gftm: --threads > 1 cannot be combined with mpirun; "
+                                "start one rank per core instead");
+  keep_freed_memory_for_reuse();  // per-step tensors reuse warm pages (core/allocation_policy.h)
   const GftmConfig config{.hidden = o.hidden};
   ParameterStore store;
   Rng rng(42);
-  GftmPretrainingModel model(store, config, rng);
+  ThreadedGftmPretraining model(store, config, rng, o.threads);  // one batch shard per thread
   AdamW adamw(store, {.lr = 2e-3f});
   Rng data_rng(43, static_cast<uint64_t>(comm.rank()));  // every rank its own samples
   const Tensor history = random_normal({o.batch, 20, config.history_features}, data_rng, 1.0f);
@@ -118,9 +126,9 @@ int run_gftm_bench(const GftmBenchOptions& o) {
   if (comm.size() > 1) print_sync_figures(comm, store, o, sync_seconds, imbalance_seconds, elapsed);
   if (!comm.is_root()) return 0;
   const double flops = gftm_step_flops(config, o.batch, 20);
-  std::printf("bench=gftm batch=%lld hidden=%lld steps=%lld threads=%d eigen_threads=%d parameters=%lld\n",
+  std::printf("bench=gftm batch=%lld hidden=%lld steps=%lld threads=%d parameters=%lld simd=%s\n",
               static_cast<long long>(o.batch), static_cast<long long>(o.hidden), static_cast<long long>(o.steps),
-              o.threads, Eigen::nbThreads(), static_cast<long long>(store.numel()));
+              model.threads(), static_cast<long long>(store.numel()), Eigen::SimdInstructionSetsInUse());
   std::printf("world_size=%d global_batch=%.0f\n", comm.size(), global_batch);
   std::printf("last_loss=%.6f\n", static_cast<double>(loss));
   std::printf("seconds_per_step=%.6f\n", seconds);
@@ -137,7 +145,7 @@ BenchRegistrar registrar("gftm", "GFTM pre-training step: LSTM+GRU, fusion, head
                            app.add_option("--hidden", o->hidden, "d, the GFTM width")->check(CLI::PositiveNumber);
                            app.add_option("--steps", o->steps, "timed steps")->check(CLI::PositiveNumber);
                            app.add_option("--warmup", o->warmup, "untimed steps first")->check(CLI::NonNegativeNumber);
-                           app.add_option("--threads", o->threads, "Eigen threads")->check(CLI::PositiveNumber);
+                           app.add_option("--threads", o->threads, "threads, each running one shard of the batch")->check(CLI::PositiveNumber);
                            app.add_option("--bucket-mb", o->bucket_mb, "data-parallel gradient bucket size (MiB)")
                                ->check(CLI::PositiveNumber);
                            app.add_flag("--no-overlap", o->no_overlap, "all-reduce only after backward (baseline)");
