@@ -1,0 +1,123 @@
+// Bucketed, overlapped gradient all-reduce over the ParameterStore's contiguous gradient block.
+//
+// Per step:  begin_backward()  ->  backward (layers call gradient_ready(id))  ->  finish(...)
+//
+// * The trainable gradients are grouped into buckets (dist/gradient_buckets.h, reverse layer
+//   order, frozen parameters excluded); each bucket is one contiguous range of the gradient
+//   block. When every parameter of a bucket has reported ready, the in-place SUM of its range is
+//   started on a BucketReducer (dist/bucket_reducer.h: a reduction thread by default, or
+//   MPI_Iallreduce), so communication overlaps with the rest of backward.
+// * Buckets are started strictly in bucket-index order on every rank (a bucket that becomes ready
+//   early waits for its predecessors), which is what keeps ranks matched: MPI pairs collectives by
+//   issue order. The plan's fingerprint is compared across ranks whenever the plan is (re)built.
+// * Progress: the reduction thread is inside MPI while it reduces; the nonblocking engine is
+//   polled from every gradient_ready hook and by a progress thread. stats() reports how many
+//   buckets completed before finish() was called: the measured overlap.
+// * How often a parameter reports ready per step is learned on the first step after the plan is
+//   built (that step starts every bucket in finish()). A parameter that reports again after its
+//   bucket has started was written while MPI was reducing it: finish() then throws
+//   LateGradientError on every rank (the step's gradients are unusable) and relearns, so the
+//   next step is correct. Layers report a parameter once, at the end of its last accumulation.
+// * finish() waits, agrees with every rank on a few status flags in one small all-reduce, and
+//   scales the SUM in place by `scale` (1 / world size by default, so the result is the
+//   gradient of the mean loss over the global batch), checking finiteness in the same pass.
+//
+// In a world of one there is nothing to reduce: finish() only checks finiteness and scales.
+// Frozen parameters' gradients are never touched. Not thread-safe: call from the training thread.
+#pragma once
+
+#include "core/parameter_store.h"
+#include "dist/communicator.h"
+#include "dist/gradient_buckets.h"
+#include "dist/bucket_reducer.h"
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <stdexcept>
+#include <vector>
+
+namespace up::dist {
+
+struct GradientSyncConfig {
+  int64_t bucket_bytes = int64_t{1} << 20;  // 1 MiB: the first-bucket size of PyTorch DDP
+  bool overlap = true;  // false: start every bucket in finish() (the no-overlap baseline)
+  ReductionEngine engine = ReductionEngine::reduction_thread;
+  std::chrono::microseconds progress_interval{100};  // nonblocking engine: 0 = hooks only
+};
+
+// What the ranks agreed on in finish(): identical on every rank.
+struct SyncAgreement {
+  std::vector<int> ranks_with_non_finite_loss;  // from finish()'s local_loss argument
+  // The reduced gradient: a NaN or Inf on any rank makes the SUM non-finite on every rank.
+  bool reduced_gradient_finite = true;
+  bool all_finite() const { return ranks_with_non_finite_loss.empty() && reduced_gradient_finite; }
+};
+
+struct GradientSyncStats {
+  int buckets = 0;
+  int started_during_backward = 0;  // buckets whose all-reduce began inside a gradient_ready hook
+  int completed_before_finish = 0;  // buckets already reduced when finish() was entered
+  int64_t reduced_bytes = 0;
+  double finish_seconds = 0.0;      // time finish() blocked the step: the exposed communication
+};
+
+// Thrown by finish() on every rank when some rank's parameter reported gradient_ready again after
+// its bucket's all-reduce had started.
+class LateGradientError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class GradientSync {
+ public:
+  GradientSync(const Communicator& comm, ParameterStore& store, GradientSyncConfig config = {});
+  ~GradientSync();  // uninstalls the gradient_ready hook
+  GradientSync(const GradientSync&) = delete;
+  GradientSync& operator=(const GradientSync&) = delete;
+
+  // Call before backward, after zero_grad. Rebuilds the plan if the frozen set changed.
+  void begin_backward();
+  // Call after backward on every rank. local_loss is only checked for finiteness.
+  // scale <= 0 means 1 / world size.
+  SyncAgreement finish(float local_loss, float scale = 0.0f);
+
+  const BucketPlan& plan() const { return plan_; }
+  const GradientSyncStats& stats() const { return stats_; }  // of the last finished step
+
+ private:
+  struct BucketState {
+    int waiting = 0;  // parameters of the bucket still expected to report ready
+    bool started = false;
+    bool late = false;
+  };
+
+  void on_gradient_ready(int id);
+  void rebuild_plan();
+  void reset_step_state();
+  void start_ready_buckets();  // in index order, while the next bucket is ready
+  void start_bucket(int index);
+  std::span<float> range(int index);
+  bool scale_in_place(int index, float scale);  // returns whether the values are all finite
+  [[noreturn]] void throw_late(const std::vector<int32_t>& status);
+  void relearn_expected_arrivals();
+  std::vector<int32_t> agree_on_status(float local_loss);
+  SyncAgreement finish_alone(float local_loss, float scale, std::chrono::steady_clock::time_point t0);
+
+  const Communicator& comm_;
+  ParameterStore& store_;
+  GradientSyncConfig config_;
+  BucketPlan plan_;
+  std::vector<bool> frozen_at_plan_;    // (store.count()) frozen flags the plan was built from
+  std::vector<BucketState> state_;      // (buckets)
+  std::vector<int> expected_arrivals_;  // (store.count()) gradient_ready calls per step
+  std::vector<int> arrivals_;           // (store.count()) this step's calls so far
+  bool learning_arrivals_ = true;
+  bool in_backward_ = false;
+  int next_to_start_ = 0;
+  GradientSyncStats stats_;
+  std::unique_ptr<BucketReducer> reducer_;  // null in a world of one
+};
+
+}  // namespace up::dist
