@@ -7,12 +7,12 @@
 // The moments have the store's layout (numel), so a checkpoint saves them as two blobs.
 #pragma once
 
-#include "core/parameter_store.h"
-#include "core/trainable_ranges.h"
-
 #include <cstdint>
 #include <span>
 #include <vector>
+
+#include "core/parameter_store.h"
+#include "core/trainable_ranges.h"
 
 namespace up {
 

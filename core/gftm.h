@@ -12,13 +12,13 @@
 // single step: lstm().backward_time_steps() and gru()'s stay put).
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include "core/gru.h"
 #include "core/linear.h"
 #include "core/lstm.h"
 #include "core/smooth_l1.h"
-
-#include <cstdint>
-#include <vector>
 
 namespace up {
 
@@ -26,14 +26,15 @@ struct GftmConfig {
   int64_t history_features = 5;  // x, y, ψ, v, ω
   int64_t hidden = 256;          // d
   int64_t future_steps = 80;
-  int64_t future_features = 3;   // x, y, ψ
+  int64_t future_features = 3;  // x, y, ψ
 };
 
 // Max over the steps of a time-major (T, B, D) sequence, remembering where each maximum was
-// (the first one on ties; a NaN counts as the largest, so it propagates, as in torch.max). The branches' outputs stay time-major: no layout copy.
+// (the first one on ties; a NaN counts as the largest, so it propagates, as in torch.max). The branches'
+// outputs stay time-major: no layout copy.
 struct StepMaxCache {
-  Shape input_shape;             // (T, B, D)
-  std::vector<int32_t> argmax;   // (B, D) the step of each maximum
+  Shape input_shape;            // (T, B, D)
+  std::vector<int32_t> argmax;  // (B, D) the step of each maximum
 };
 Tensor max_over_steps_forward(const Tensor& x, StepMaxCache* cache);  // (T, B, D) -> (B, D)
 // dy (B, D) -> dx (T, B, D), written into dx's buffer (reused when its shape matches).

@@ -44,7 +44,8 @@ struct ThreadedGftmPretraining::Replica {
   std::exception_ptr failure;  // set by the replica's thread, read after the join
 };
 
-ThreadedGftmPretraining::ThreadedGftmPretraining(ParameterStore& store, GftmConfig config, Rng& rng, int threads)
+ThreadedGftmPretraining::ThreadedGftmPretraining(ParameterStore& store, GftmConfig config, Rng& rng,
+                                                 int threads)
     : store_(store), model_(store, config, rng) {
   if (threads < 1) throw std::invalid_argument("ThreadedGftmPretraining: threads must be >= 1");
   for (int r = 1; r < threads; ++r) {
@@ -61,8 +62,8 @@ float ThreadedGftmPretraining::forward_backward(const Tensor& history, const Ten
   if (replicas_.empty()) return model_.forward_backward(history, future, step);
   const int64_t batch = history.dim(0), shards = threads();
   if (batch < shards)
-    throw std::invalid_argument("ThreadedGftmPretraining: batch " + std::to_string(batch) + " is smaller than " +
-                                std::to_string(shards) + " threads");
+    throw std::invalid_argument("ThreadedGftmPretraining: batch " + std::to_string(batch) +
+                                " is smaller than " + std::to_string(shards) + " threads");
   auto shard_begin = [&](int64_t r) { return r * batch / shards; };
   std::vector<std::thread> workers;
   for (size_t r = 0; r < replicas_.size(); ++r) {
@@ -70,7 +71,8 @@ float ThreadedGftmPretraining::forward_backward(const Tensor& history, const Ten
     std::copy(store_.values().begin(), store_.values().end(), replica.store.values().begin());
     for (const ParameterInfo& info : store_.infos()) replica.store.set_frozen(info.name, info.frozen);
     replica.store.zero_grad();
-    const int64_t begin = shard_begin(static_cast<int64_t>(r) + 1), end = shard_begin(static_cast<int64_t>(r) + 2);
+    const int64_t begin = shard_begin(static_cast<int64_t>(r) + 1),
+                  end = shard_begin(static_cast<int64_t>(r) + 2);
     replica.failure = nullptr;
     workers.emplace_back([&replica, &history, &future, begin, end, step] {
       try {
@@ -87,7 +89,8 @@ float ThreadedGftmPretraining::forward_backward(const Tensor& history, const Ten
   float loss0 = 0.0f;
   std::exception_ptr failure;
   try {
-    loss0 = model_.forward_backward(leading_rows(history, 0, shard_begin(1)), leading_rows(future, 0, shard_begin(1)), step);
+    loss0 = model_.forward_backward(leading_rows(history, 0, shard_begin(1)),
+                                    leading_rows(future, 0, shard_begin(1)), step);
   } catch (...) {
     failure = std::current_exception();
   }

@@ -3,11 +3,11 @@
 // The caches live here and are reused, so a step allocates only its small per-call tensors.
 #pragma once
 
-#include "core/gftm.h"
-
 #include <cstdint>
 #include <memory>
 #include <vector>
+
+#include "core/gftm.h"
 
 namespace up {
 
@@ -50,8 +50,8 @@ class ThreadedGftmPretraining {
  private:
   struct Replica;
   ParameterStore& store_;
-  GftmPretrainingModel model_;                       // shard 0, on store_ itself
-  std::vector<std::unique_ptr<Replica>> replicas_;   // shards 1..threads-1
+  GftmPretrainingModel model_;                      // shard 0, on store_ itself
+  std::vector<std::unique_ptr<Replica>> replicas_;  // shards 1..threads-1
 };
 
 // GEMM floating-point operations of one pre-training step (forward + backward, no input

@@ -1,9 +1,9 @@
 #include "core/gradient_clipping.h"
 
-#include "core/trainable_ranges.h"
-
 #include <cmath>
 #include <stdexcept>
+
+#include "core/trainable_ranges.h"
 
 namespace up {
 

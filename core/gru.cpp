@@ -37,9 +37,9 @@ void gru_cell_forward(int64_t batch, int64_t H, float* gates, const float* hidde
 //   hidden_gate_grads (B, 3H) = (dr ⊙ r(1−r), dz ⊙ z(1−z), da_n ⊙ r)
 // and hidden_carry (B, H) becomes the direct part dh ⊙ z of dL/dh_{t-1} (the caller adds the
 // recurrent part hidden_gate_grads W_hh).
-void gru_cell_backward(int64_t batch, int64_t H, const float* gates, const float* hidden_n, const float* h_prev,
-                       const float* output_grad, float* hidden_carry, float* input_gate_grads,
-                       float* hidden_gate_grads) {
+void gru_cell_backward(int64_t batch, int64_t H, const float* gates, const float* hidden_n,
+                       const float* h_prev, const float* output_grad, float* hidden_carry,
+                       float* input_gate_grads, float* hidden_gate_grads) {
   for (int64_t b = 0; b < batch; ++b) {
     const float* a = gates + b * 3 * H;
     ConstArrayMap r(a, H), z(a + H, H), n(a + 2 * H, H);
@@ -65,7 +65,8 @@ void gru_cell_backward(int64_t batch, int64_t H, const float* gates, const float
 Gru::Gru(ParameterStore& store, const std::string& prefix, GruConfig config, Rng& rng)
     : RecurrentLayer(store, prefix, config, 3, rng) {}
 
-void Gru::forward_layer(const RecurrentLayerParams& p, const Tensor& input, GruLayerCache& layer, GruCache& s) const {
+void Gru::forward_layer(const RecurrentLayerParams& p, const Tensor& input, GruLayerCache& layer,
+                        GruCache& s) const {
   const int64_t T = input.dim(0), B = input.dim(1), H = config_.hidden_size;
   reuse_or_allocate(layer.gates, {T, B, 3 * H});
   reuse_or_allocate(layer.hidden_n, {T, B, H});
@@ -82,13 +83,13 @@ void Gru::forward_layer(const RecurrentLayerParams& p, const Tensor& input, GruL
       proj.setZero();
     proj.rowwise() += p.bias_hh.value_vector().transpose();
     gru_cell_forward(B, H, layer.gates.data() + t * B * 3 * H, s.step_hidden_proj.data(),
-                     t > 0 ? layer.hidden.data() + (t - 1) * B * H : nullptr, layer.hidden_n.data() + t * B * H,
-                     layer.hidden.data() + t * B * H);
+                     t > 0 ? layer.hidden.data() + (t - 1) * B * H : nullptr,
+                     layer.hidden_n.data() + t * B * H, layer.hidden.data() + t * B * H);
   }
 }
 
 void Gru::backward_layer(const RecurrentLayerParams& p, const Tensor& input, const GruLayerCache& layer,
-                          const Tensor& output_grad, GruCache& s, Tensor* input_grad) const {
+                         const Tensor& output_grad, GruCache& s, Tensor* input_grad) const {
   const int64_t T = layer.hidden.dim(0), B = layer.hidden.dim(1), H = config_.hidden_size;
   reuse_or_allocate(s.input_gate_grads, {T, B, 3 * H});
   reuse_or_allocate(s.hidden_gate_grads, {T, B, 3 * H});
@@ -106,8 +107,8 @@ void Gru::backward_layer(const RecurrentLayerParams& p, const Tensor& input, con
   // dW_hh += Σ_{t≥1} dgh_t^T h_{t-1}   dW_ih += Σ_t dgx_t^T x_t   biases: column sums
   if (p.weight_hh.requires_grad()) {
     if (T > 1)
-      p.weight_hh.grad_matrix().noalias() +=
-          row_block(s.hidden_gate_grads, B, (T - 1) * B).transpose() * row_block(layer.hidden, 0, (T - 1) * B);
+      p.weight_hh.grad_matrix().noalias() += row_block(s.hidden_gate_grads, B, (T - 1) * B).transpose() *
+                                             row_block(layer.hidden, 0, (T - 1) * B);
     p.weight_hh.gradient_ready();
   }
   if (p.weight_ih.requires_grad()) {

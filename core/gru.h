@@ -14,31 +14,31 @@
 // and one fused gate pass per step, one weight-gradient GEMM per matrix, time-major buffers.
 #pragma once
 
-#include "core/recurrent_layer.h"
-
 #include <string>
 #include <vector>
+
+#include "core/recurrent_layer.h"
 
 namespace up {
 
 using GruConfig = RecurrentConfig;
 
 struct GruLayerCache {  // time-major; layer l's input is layer l-1's hidden
-  Tensor gates;          // (T, B, 3H) activated r, z, n
-  Tensor hidden_n;       // (T, B, H)  h_{t-1} W_hn^T + b_hn, the term the reset gate scales
-  Tensor hidden;         // (T, B, H)  h_t
+  Tensor gates;         // (T, B, 3H) activated r, z, n
+  Tensor hidden_n;      // (T, B, H)  h_{t-1} W_hn^T + b_hn, the term the reset gate scales
+  Tensor hidden;        // (T, B, H)  h_t
 };
 
 struct GruCache {
   Tensor input;  // (T, B, I) x, time-major
   std::vector<GruLayerCache> layers;
   // Scratch, reused between calls.
-  Tensor step_hidden_proj;  // (B, 3H)    h_{t-1} W_hh^T + b_hh of the current step
-  Tensor input_gate_grads;  // (T, B, 3H) dL/d(x W_ih^T + b_ih)
-  Tensor hidden_gate_grads; // (T, B, 3H) dL/d(h W_hh^T + b_hh)
-  Tensor output_grad;       // (T, B, H)  dy, time-major (the batch-first entry point)
-  Tensor between_layers[2]; // (T, B, H)  dL/dh of the layer below, ping-pong
-  Tensor hidden_carry;      // (B, H)     dL/dh_{t-1} through the recurrence
+  Tensor step_hidden_proj;   // (B, 3H)    h_{t-1} W_hh^T + b_hh of the current step
+  Tensor input_gate_grads;   // (T, B, 3H) dL/d(x W_ih^T + b_ih)
+  Tensor hidden_gate_grads;  // (T, B, 3H) dL/d(h W_hh^T + b_hh)
+  Tensor output_grad;        // (T, B, H)  dy, time-major (the batch-first entry point)
+  Tensor between_layers[2];  // (T, B, H)  dL/dh of the layer below, ping-pong
+  Tensor hidden_carry;       // (B, H)     dL/dh_{t-1} through the recurrence
 };
 
 class Gru : public RecurrentLayer<Gru, GruCache> {
@@ -50,7 +50,8 @@ class Gru : public RecurrentLayer<Gru, GruCache> {
  private:
   friend class RecurrentLayer<Gru, GruCache>;
   // input (T, B, I_l) -> the layer's buffers. weight_ih (3H, I_l), weight_hh (3H, H), biases (3H).
-  void forward_layer(const RecurrentLayerParams& p, const Tensor& input, GruLayerCache& layer, GruCache& scratch) const;
+  void forward_layer(const RecurrentLayerParams& p, const Tensor& input, GruLayerCache& layer,
+                     GruCache& scratch) const;
   void backward_layer(const RecurrentLayerParams& p, const Tensor& input, const GruLayerCache& layer,
                       const Tensor& output_grad, GruCache& scratch, Tensor* input_grad) const;
 };

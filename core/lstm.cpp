@@ -1,6 +1,5 @@
 #include "core/lstm.h"
 
-
 #include <cmath>
 #include <utility>
 
@@ -14,8 +13,8 @@ using ConstArrayMap = Eigen::Map<const Eigen::ArrayXf>;
 // One step's gate math for B rows, fused:
 //   gates (B, 4H) pre-activations in, activations out; c_prev (B, H) or null for t = 0;
 //   c, c_tanh, h (B, H) out.
-void lstm_cell_forward(int64_t batch, int64_t H, float* gates, const float* c_prev, float* c,
-                       float* c_tanh, float* h) {
+void lstm_cell_forward(int64_t batch, int64_t H, float* gates, const float* c_prev, float* c, float* c_tanh,
+                       float* h) {
   for (int64_t b = 0; b < batch; ++b) {
     float* a = gates + b * 4 * H;
     ArrayMap input_forget(a, 2 * H), cand(a + 2 * H, H), out(a + 3 * H, H);
@@ -64,7 +63,8 @@ void lstm_cell_backward(int64_t batch, int64_t H, const float* gates, const floa
 Lstm::Lstm(ParameterStore& store, const std::string& prefix, LstmConfig config, Rng& rng)
     : RecurrentLayer(store, prefix, config, 4, rng) {}
 
-void Lstm::forward_layer(const RecurrentLayerParams& p, const Tensor& input, LstmLayerCache& layer, LstmCache&) const {
+void Lstm::forward_layer(const RecurrentLayerParams& p, const Tensor& input, LstmLayerCache& layer,
+                         LstmCache&) const {
   const int64_t T = input.dim(0), B = input.dim(1), H = config_.hidden_size;
   reuse_or_allocate(layer.gates, {T, B, 4 * H});
   reuse_or_allocate(layer.cell, {T, B, H});
@@ -75,7 +75,9 @@ void Lstm::forward_layer(const RecurrentLayerParams& p, const Tensor& input, Lst
   layer.gates.matrix().rowwise() += (p.bias_ih.value_vector() + p.bias_hh.value_vector()).transpose();
   const auto w_hh = p.weight_hh.value_matrix();
   for (int64_t t = 0; t < T; ++t) {
-    if (t > 0) row_block(layer.gates, t * B, B).noalias() += row_block(layer.hidden, (t - 1) * B, B) * w_hh.transpose();
+    if (t > 0)
+      row_block(layer.gates, t * B, B).noalias() +=
+          row_block(layer.hidden, (t - 1) * B, B) * w_hh.transpose();
     lstm_cell_forward(B, H, layer.gates.data() + t * B * 4 * H,
                       t > 0 ? layer.cell.data() + (t - 1) * B * H : nullptr, layer.cell.data() + t * B * H,
                       layer.cell_tanh.data() + t * B * H, layer.hidden.data() + t * B * H);

@@ -12,24 +12,24 @@
 //
 // Speed: the input projections of all T steps are one GEMM; each step does one (B, H)x(H, 4H)
 // GEMM and one fused pass over the gates; the weight gradients of all steps are one GEMM each.
-// Step 0 skips the recurrent GEMMs (h_{-1} = 0). Buffers are time-major (core/recurrent_layout.h)
+// Step 0 skips the recurrent GEMMs (h_{-1} = 0). Buffers are time-major (core/recurrent_common.h)
 // and live in the cache, so a training loop that reuses its cache allocates nothing per step.
 #pragma once
 
-#include "core/recurrent_layer.h"
-
 #include <string>
 #include <vector>
+
+#include "core/recurrent_layer.h"
 
 namespace up {
 
 using LstmConfig = RecurrentConfig;
 
 struct LstmLayerCache {  // every buffer time-major; layer l's input is layer l-1's hidden
-  Tensor gates;      // (T, B, 4H)  activated gates i, f, g, o
-  Tensor cell;       // (T, B, H)   c_t
-  Tensor cell_tanh;  // (T, B, H)   tanh(c_t)
-  Tensor hidden;     // (T, B, H)   h_t
+  Tensor gates;          // (T, B, 4H)  activated gates i, f, g, o
+  Tensor cell;           // (T, B, H)   c_t
+  Tensor cell_tanh;      // (T, B, H)   tanh(c_t)
+  Tensor hidden;         // (T, B, H)   h_t
 };
 
 struct LstmCache {
@@ -52,7 +52,8 @@ class Lstm : public RecurrentLayer<Lstm, LstmCache> {
  private:
   friend class RecurrentLayer<Lstm, LstmCache>;
   // input (T, B, I_l) -> the layer's buffers. weight_ih (4H, I_l), weight_hh (4H, H), biases (4H).
-  void forward_layer(const RecurrentLayerParams& p, const Tensor& input, LstmLayerCache& layer, LstmCache& scratch) const;
+  void forward_layer(const RecurrentLayerParams& p, const Tensor& input, LstmLayerCache& layer,
+                     LstmCache& scratch) const;
   // output_grad (T, B, H) -> *input_grad (T, B, I_l) when input_grad is not null.
   void backward_layer(const RecurrentLayerParams& p, const Tensor& input, const LstmLayerCache& layer,
                       const Tensor& output_grad, LstmCache& scratch, Tensor* input_grad) const;

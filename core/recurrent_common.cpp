@@ -57,8 +57,7 @@ void swap_leading_axes_into(const Tensor& x, Tensor& out, std::string_view where
   const int64_t a = x.dim(0), b = x.dim(1), f = x.dim(2);
   reuse_or_allocate(out, {b, a, f});
   for (int64_t i = 0; i < a; ++i)
-    for (int64_t j = 0; j < b; ++j)
-      std::copy_n(x.data() + (i * b + j) * f, f, out.data() + (j * a + i) * f);
+    for (int64_t j = 0; j < b; ++j) std::copy_n(x.data() + (i * b + j) * f, f, out.data() + (j * a + i) * f);
 }
 
 MatrixMap row_block(Tensor& t, int64_t first_row, int64_t rows) {

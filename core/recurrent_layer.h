@@ -10,11 +10,11 @@
 // (T, B, H); Tensor output_grad (T, B, H); Tensor between_layers[2] (T, B, H).
 #pragma once
 
-#include "core/recurrent_common.h"
-
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "core/recurrent_common.h"
 
 namespace up {
 
@@ -59,7 +59,8 @@ class RecurrentLayer {
   Tensor backward_time_major(const Tensor& dy, Cache& cache, bool need_input_grad) const {
     check_shape(dy, top_hidden(cache).shape(), name_, "dy (time-major)");
     const Tensor* dx = backward_through_layers(
-        layers_, dy, need_input_grad, cache.between_layers, [&](size_t l, const Tensor& output_grad, Tensor* input_grad) {
+        layers_, dy, need_input_grad, cache.between_layers,
+        [&](size_t l, const Tensor& output_grad, Tensor* input_grad) {
           const Tensor& input = l == 0 ? cache.input : cache.layers[l - 1].hidden;
           derived().backward_layer(layers_[l], input, cache.layers[l], output_grad, cache, input_grad);
           backward_time_steps_ += cache.input.dim(0);
@@ -77,11 +78,12 @@ class RecurrentLayer {
 
  protected:
   RecurrentLayer() = default;
-  RecurrentLayer(ParameterStore& store, const std::string& prefix, RecurrentConfig config, int64_t gates, Rng& rng)
+  RecurrentLayer(ParameterStore& store, const std::string& prefix, RecurrentConfig config, int64_t gates,
+                 Rng& rng)
       : name_(prefix),
         config_(config),
-        layers_(declare_recurrent_layers(store, prefix, config.input_size, config.hidden_size, config.num_layers,
-                                         gates, rng)) {}
+        layers_(declare_recurrent_layers(store, prefix, config.input_size, config.hidden_size,
+                                         config.num_layers, gates, rng)) {}
 
   std::string name_;
   RecurrentConfig config_;
@@ -90,7 +92,8 @@ class RecurrentLayer {
  private:
   const Derived& derived() const { return static_cast<const Derived&>(*this); }
   const Tensor& top_hidden(const Cache& cache) const {
-    if (cache.layers.size() != layers_.size()) throw std::logic_error(name_ + ": backward without a forward cache");
+    if (cache.layers.size() != layers_.size())
+      throw std::logic_error(name_ + ": backward without a forward cache");
     return cache.layers.back().hidden;
   }
   mutable int64_t backward_time_steps_ = 0;

@@ -4,9 +4,9 @@
 //   dl/dd = d if |d| < 1, else sign(d)
 #pragma once
 
-#include "core/tensor.h"
-
 #include <string_view>
+
+#include "core/tensor.h"
 
 namespace up {
 

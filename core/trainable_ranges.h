@@ -2,9 +2,9 @@
 // gradient clipping walk, so frozen modules cost nothing and adjacent parameters are one loop.
 #pragma once
 
-#include "core/parameter_store.h"
-
 #include <vector>
+
+#include "core/parameter_store.h"
 
 namespace up {
 

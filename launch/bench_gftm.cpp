@@ -3,16 +3,15 @@
 // --threads T splits each batch over T threads (core/gftm_pretraining.h); each runs Eigen on one
 // core. Prints the configuration, seconds per step, GFLOP/s (core/gftm_pretraining.h's count) and
 // samples_per_s= last. tests/bench/gftm_vs_torch.sh runs it beside the same step in PyTorch.
+#include <Eigen/Core>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
 #include "core/adamw.h"
 #include "core/allocation_policy.h"
 #include "core/gftm_pretraining.h"
 #include "launch/bench_registry.h"
-
-#include <Eigen/Core>
-
-#include <chrono>
-#include <cstdio>
-#include <memory>
 
 namespace up::launch {
 namespace {
@@ -49,11 +48,13 @@ int run_gftm_bench(const GftmBenchOptions& o) {
     loss = model.forward_backward(history, future, step);
     adamw.step();
   }
-  const double seconds = std::chrono::duration<double>(Clock::now() - start).count() / static_cast<double>(o.steps);
+  const double seconds =
+      std::chrono::duration<double>(Clock::now() - start).count() / static_cast<double>(o.steps);
   const double flops = gftm_step_flops(config, o.batch, 20);
   std::printf("bench=gftm batch=%lld hidden=%lld steps=%lld threads=%d parameters=%lld simd=%s\n",
-              static_cast<long long>(o.batch), static_cast<long long>(o.hidden), static_cast<long long>(o.steps),
-              model.threads(), static_cast<long long>(store.numel()), Eigen::SimdInstructionSetsInUse());
+              static_cast<long long>(o.batch), static_cast<long long>(o.hidden),
+              static_cast<long long>(o.steps), model.threads(), static_cast<long long>(store.numel()),
+              Eigen::SimdInstructionSetsInUse());
   std::printf("last_loss=%.6f\n", static_cast<double>(loss));
   std::printf("seconds_per_step=%.6f\n", seconds);
   std::printf("gflop_per_step=%.3f\n", flops * 1e-9);
@@ -62,16 +63,17 @@ int run_gftm_bench(const GftmBenchOptions& o) {
   return 0;
 }
 
-BenchRegistrar registrar("gftm", "GFTM pre-training step: LSTM+GRU, fusion, head, L_Plan, backward, AdamW",
-                         [](CLI::App& app) {
-                           auto o = std::make_shared<GftmBenchOptions>();
-                           app.add_option("--batch", o->batch, "samples per step")->check(CLI::PositiveNumber);
-                           app.add_option("--hidden", o->hidden, "d, the GFTM width")->check(CLI::PositiveNumber);
-                           app.add_option("--steps", o->steps, "timed steps")->check(CLI::PositiveNumber);
-                           app.add_option("--warmup", o->warmup, "untimed steps first")->check(CLI::NonNegativeNumber);
-                           app.add_option("--threads", o->threads, "threads, each running one shard of the batch")->check(CLI::PositiveNumber);
-                           return CommandRunner([o] { return run_gftm_bench(*o); });
-                         });
+BenchRegistrar registrar(
+    "gftm", "GFTM pre-training step: LSTM+GRU, fusion, head, L_Plan, backward, AdamW", [](CLI::App& app) {
+      auto o = std::make_shared<GftmBenchOptions>();
+      app.add_option("--batch", o->batch, "samples per step")->check(CLI::PositiveNumber);
+      app.add_option("--hidden", o->hidden, "d, the GFTM width")->check(CLI::PositiveNumber);
+      app.add_option("--steps", o->steps, "timed steps")->check(CLI::PositiveNumber);
+      app.add_option("--warmup", o->warmup, "untimed steps first")->check(CLI::NonNegativeNumber);
+      app.add_option("--threads", o->threads, "threads, each running one shard of the batch")
+          ->check(CLI::PositiveNumber);
+      return CommandRunner([o] { return run_gftm_bench(*o); });
+    });
 
 }  // namespace
 }  // namespace up::launch

@@ -1,9 +1,10 @@
 // Gradient checks of SmoothL1, L_Plan, max over steps and the whole GFTM pre-training model
 // (GFTM + head + L_Plan), plus the frozen-GFTM contract: no backward work at all.
 #include "core/gftm.h"
-#include "tests/common/gradcheck.h"
 
 #include <gtest/gtest.h>
+
+#include "tests/common/gradcheck.h"
 
 namespace up {
 namespace {
@@ -42,15 +43,15 @@ TEST(MaxOverStepsGradcheck, RoutesToTheMaximum) {
   Tensor x({5, 2, 3});
   for (int64_t k = 0; k < x.numel(); ++k) x[k] = static_cast<float>((k * 7) % 30) * 0.05f - 0.75f;
   StepMaxCache cache;
-  testing::GradcheckCase c{
-      .name = "max over steps",
-      .inputs = {&x},
-      .forward = [&] { return max_over_steps_forward(x, &cache); },
-      .backward = [&](const Tensor& dy) {
-        Tensor dx;
-        max_over_steps_backward(dy, cache, dx);
-        return std::vector<Tensor>{dx};
-      }};
+  testing::GradcheckCase c{.name = "max over steps",
+                           .inputs = {&x},
+                           .forward = [&] { return max_over_steps_forward(x, &cache); },
+                           .backward =
+                               [&](const Tensor& dy) {
+                                 Tensor dx;
+                                 max_over_steps_backward(dy, cache, dx);
+                                 return std::vector<Tensor>{dx};
+                               }};
   EXPECT_TRUE(testing::check_gradients(c));
 }
 
@@ -68,22 +69,24 @@ struct PretrainingModel {
     const Tensor predicted = head.forward(gftm.forward(history, &gftm_cache), &head_cache);
     return plan_loss_forward(predicted, future, &loss_cache);
   }
-  void backward(float dloss) { gftm.backward(head.backward(plan_loss_backward(dloss, loss_cache), head_cache), gftm_cache); }
+  void backward(float dloss) {
+    gftm.backward(head.backward(plan_loss_backward(dloss, loss_cache), head_cache), gftm_cache);
+  }
 };
 
 TEST(GftmGradcheck, PretrainingStepEveryParameter) {
   PretrainingModel m;
   Tensor history = testing::random_tensor({3, 7, 5}, 7);
   const Tensor future = testing::random_tensor({3, 6, 3}, 8, -2.0f, 2.0f);
-  testing::GradcheckCase c{
-      .name = "GFTM + head + L_Plan",
-      .inputs = {&history},
-      .store = &m.store,
-      .forward = [&] { return scalar(m.loss(history, future)); },
-      .backward = [&](const Tensor& dy) {
-        m.backward(dy[0]);
-        return std::vector<Tensor>{Tensor()};  // the history is data
-      }};
+  testing::GradcheckCase c{.name = "GFTM + head + L_Plan",
+                           .inputs = {&history},
+                           .store = &m.store,
+                           .forward = [&] { return scalar(m.loss(history, future)); },
+                           .backward =
+                               [&](const Tensor& dy) {
+                                 m.backward(dy[0]);
+                                 return std::vector<Tensor>{Tensor()};  // the history is data
+                               }};
   EXPECT_TRUE(testing::check_gradients(c));
 }
 
@@ -91,7 +94,8 @@ TEST(GftmFrozen, DoesNoBackwardWork) {
   PretrainingModel m;
   EXPECT_EQ(m.store.set_frozen("gftm", true), 4 + 4 + 2);  // LSTM, GRU, fusion
   int gftm_ready = 0;
-  m.store.set_gradient_ready_callback([&](int id) { gftm_ready += name_is_under(m.store.info(id).name, "gftm"); });
+  m.store.set_gradient_ready_callback(
+      [&](int id) { gftm_ready += name_is_under(m.store.info(id).name, "gftm"); });
   const Tensor history = testing::random_tensor({3, 7, 5}, 7);
   const Tensor future = testing::random_tensor({3, 6, 3}, 8);
   m.loss(history, future);

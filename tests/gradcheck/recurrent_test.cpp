@@ -1,10 +1,10 @@
 // Finite-difference gradient checks of the LSTM and the GRU: inputs and every parameter, one and
 // two layers, with the frozen and input-gradient-free variants.
+#include <gtest/gtest.h>
+
 #include "core/gru.h"
 #include "core/lstm.h"
 #include "tests/common/gradcheck.h"
-
-#include <gtest/gtest.h>
 
 namespace up {
 namespace {
@@ -26,7 +26,8 @@ template <typename Layer, typename Cache, typename Config>
 }
 
 TEST(LstmGradcheck, OneLayer) {
-  EXPECT_TRUE((check_recurrent<Lstm, LstmCache>("LSTM", LstmConfig{.input_size = 3, .hidden_size = 4}, 2, 5)));
+  EXPECT_TRUE(
+      (check_recurrent<Lstm, LstmCache>("LSTM", LstmConfig{.input_size = 3, .hidden_size = 4}, 2, 5)));
 }
 
 TEST(LstmGradcheck, TwoLayers) {

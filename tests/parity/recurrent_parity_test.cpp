@@ -2,6 +2,10 @@
 // pre-training step (GFTM + head + L_Plan) against tests/reference/recurrent_reference.py: every
 // case on the committed goldens (tests/reference/golden/recurrent/) and once more on a live re-run
 // of the script when torch is importable. Machinery and tolerances: tests/common/golden.h.
+#include <gtest/gtest.h>
+
+#include <sstream>
+
 #include "core/adamw.h"
 #include "core/gftm.h"
 #include "core/gradient_clipping.h"
@@ -11,22 +15,20 @@
 #include "core/smooth_l1.h"
 #include "tests/common/golden.h"
 
-#include <gtest/gtest.h>
-
-#include <sstream>
-
 namespace up {
 namespace {
 
 namespace fs = std::filesystem;
-using testing::Golden;
-using testing::ParityCase;
 using testing::compare;
 using testing::compare_parameter_grads;
+using testing::Golden;
 using testing::kGradientTolerance;
 using testing::kOutputTolerance;
+using testing::ParityCase;
 
-Golden load_case(const fs::path& dir, const std::string& name) { return Golden::load(dir / (name + ".safetensors")); }
+Golden load_case(const fs::path& dir, const std::string& name) {
+  return Golden::load(dir / (name + ".safetensors"));
+}
 
 Tensor scalar(float value) { return Tensor({1}, {value}); }
 
@@ -95,10 +97,12 @@ void check_adamw(const fs::path& dir) {
   for (int step = 1; step <= 5; ++step) {
     const std::string tag = "step." + std::to_string(step) + ".";
     EXPECT_FLOAT_EQ(schedule.lr_at(step - 1), golden.output("lr")[step - 1]) << tag;
-    for (const std::string name : {"weight", "bias"}) set_gradient(store, "fc." + name, golden.tensor(tag + "grad_param." + name));
+    for (const std::string name : {"weight", "bias"})
+      set_gradient(store, "fc." + name, golden.tensor(tag + "grad_param." + name));
     adamw.step(schedule.lr_at(step - 1));
     for (const std::string name : {"weight", "bias"})
-      EXPECT_TRUE(compare(tag + name, value_of(store, "fc." + name), golden.tensor(tag + "param." + name), kOutputTolerance));
+      EXPECT_TRUE(compare(tag + name, value_of(store, "fc." + name), golden.tensor(tag + "param." + name),
+                          kOutputTolerance));
   }
 }
 
@@ -107,11 +111,14 @@ void check_clip(const fs::path& dir) {
   ParameterStore store;
   store.declare("fc.weight", {3, 5});
   store.declare("fc.bias", {3});
-  for (const std::string name : {"weight", "bias"}) set_gradient(store, "fc." + name, golden.input("grad." + name));
-  const double total = clip_grad_norm(store, golden.metadata_double("max_norm"));
-  EXPECT_TRUE(compare("total_norm", scalar(static_cast<float>(total)), golden.output("total_norm"), kOutputTolerance));
   for (const std::string name : {"weight", "bias"})
-    EXPECT_TRUE(compare("clipped " + name, gradient_of(store, "fc." + name), golden.output("grad." + name), kOutputTolerance));
+    set_gradient(store, "fc." + name, golden.input("grad." + name));
+  const double total = clip_grad_norm(store, golden.metadata_double("max_norm"));
+  EXPECT_TRUE(compare("total_norm", scalar(static_cast<float>(total)), golden.output("total_norm"),
+                      kOutputTolerance));
+  for (const std::string name : {"weight", "bias"})
+    EXPECT_TRUE(compare("clipped " + name, gradient_of(store, "fc." + name), golden.output("grad." + name),
+                        kOutputTolerance));
 }
 
 void check_gftm(const fs::path& dir) {
@@ -153,7 +160,9 @@ TEST_P(RecurrentParity, CommittedGolden) { GetParam().check(testing::committed_g
 INSTANTIATE_TEST_SUITE_P(Cases, RecurrentParity, ::testing::ValuesIn(all_cases()),
                          [](const auto& info) { return info.param.name; });
 
-TEST(RecurrentParityLive, RerunsTheReferenceScript) { testing::run_live_parity("recurrent_reference.py", all_cases()); }
+TEST(RecurrentParityLive, RerunsTheReferenceScript) {
+  testing::run_live_parity("recurrent_reference.py", all_cases());
+}
 
 }  // namespace
 }  // namespace up

@@ -1,14 +1,15 @@
 // The GFTM pre-training step: it learns (L_Plan falls under AdamW on a fixed batch) and a
 // non-finite loss is reported with its step instead of being propagated into the gradients.
-#include "core/adamw.h"
 #include "core/gftm_pretraining.h"
-#include "tests/common/gradcheck.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "core/adamw.h"
+#include "tests/common/gradcheck.h"
 
 namespace up {
 namespace {
