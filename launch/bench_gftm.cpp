@@ -9,7 +9,6 @@
 #include <memory>
 
 #include "core/adamw.h"
-#include "core/allocation_policy.h"
 #include "core/gftm_pretraining.h"
 #include "launch/bench_registry.h"
 
@@ -31,7 +30,6 @@ Tensor random_normal(Shape shape, Rng& rng, float scale) {
 }
 
 int run_gftm_bench(const GftmBenchOptions& o) {
-  keep_freed_memory_for_reuse();  // per-step tensors reuse warm pages (core/allocation_policy.h)
   const GftmConfig config{.hidden = o.hidden};
   ParameterStore store;
   Rng rng(42);
