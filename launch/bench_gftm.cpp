@@ -12,14 +12,12 @@
 // With --split-wait a timed barrier before the sync first absorbs the ranks' compute imbalance
 // (imbalance_fraction=), so exposed_comm_fraction= is then the communication alone.
 #include "core/adamw.h"
-#include "core/allocation_policy.h"
 #include "core/gftm_pretraining.h"
 #include "dist/data_parallel.h"
 #include "dist/sync_benchmark.h"
 #include "launch/bench_registry.h"
 
 #include <Eigen/Core>
-
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -86,7 +84,6 @@ int run_gftm_bench(const GftmBenchOptions& o) {
   if (comm.size() > 1 && o.threads > 1)
     throw std::invalid_argument("bench gftm: --threads > 1 cannot be combined with mpirun; "
                                 "start one rank per core instead");
-  keep_freed_memory_for_reuse();  // per-step tensors reuse warm pages (core/allocation_policy.h)
   const GftmConfig config{.hidden = o.hidden};
   ParameterStore store;
   Rng rng(42);
