@@ -1,0 +1,69 @@
+#include "core/simulation/road_map.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace up::sim {
+
+RoadMap::RoadMap(std::vector<Lane> lanes, std::vector<Crosswalk> crosswalks)
+    : lanes_(std::move(lanes)), crosswalks_(std::move(crosswalks)) {
+  for (size_t i = 0; i < lanes_.size(); ++i)
+    if (lanes_[i].id != static_cast<int>(i))
+      throw std::invalid_argument("RoadMap: lane at index " + std::to_string(i) + " has id " +
+                                  std::to_string(lanes_[i].id) + " (ids must equal their index)");
+  for (const Lane& lane : lanes_)
+    for (int next : lane.successors)
+      if (next < 0 || next >= static_cast<int>(lanes_.size()))
+        throw std::invalid_argument("RoadMap: lane " + std::to_string(lane.id) + " has unknown successor " +
+                                    std::to_string(next));
+}
+
+const Lane& RoadMap::lane(int id) const {
+  if (id < 0 || id >= static_cast<int>(lanes_.size()))
+    throw std::out_of_range("RoadMap: no lane with id " + std::to_string(id));
+  return lanes_[static_cast<size_t>(id)];
+}
+
+double RoadMap::distance_to_lane(Vec2 p, const Lane& lane) const {
+  const Polyline::Projection proj = lane.baseline.project(p);
+  const bool beyond_ends = proj.s <= 0.0 || proj.s >= lane.baseline.length();
+  if (!beyond_ends) return std::max(0.0, std::abs(proj.lateral) - 0.5 * lane.width);
+  // Past an end the strip is cut square: distance to the end edge segment.
+  const Pose end = lane.baseline.pose_at(proj.s);
+  const Vec2 left{-std::sin(end.heading), std::cos(end.heading)};
+  const Vec2 c = end.position();
+  return point_segment_distance(p, c + (0.5 * lane.width) * left, c - (0.5 * lane.width) * left);
+}
+
+double RoadMap::distance_to_drivable_area(Vec2 p) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Lane& lane : lanes_) {
+    best = std::min(best, distance_to_lane(p, lane));
+    if (best == 0.0) break;
+  }
+  return best;
+}
+
+std::vector<int> RoadMap::lanes_containing(Vec2 p) const {
+  std::vector<int> ids;
+  for (const Lane& lane : lanes_)
+    if (distance_to_lane(p, lane) == 0.0) ids.push_back(lane.id);
+  return ids;
+}
+
+std::optional<int> RoadMap::best_lane(Vec2 p, double heading) const {
+  std::optional<int> best;
+  double best_error = std::numeric_limits<double>::infinity();
+  for (int id : lanes_containing(p)) {
+    const Lane& l = lane(id);
+    const double error = std::abs(wrap_angle(l.baseline.pose_at(l.baseline.project(p).s).heading - heading));
+    if (error < best_error) {
+      best_error = error;
+      best = id;
+    }
+  }
+  return best;
+}
+
+}  // namespace up::sim
