@@ -119,10 +119,14 @@ Polyline::Polyline(std::vector<Vec2> points) : points_(std::move(points)) {
   if (length() <= 0.0) throw std::invalid_argument("Polyline: all points coincide");
 }
 
-Polyline::Projection Polyline::project(Vec2 p) const {
+Polyline::Projection Polyline::project(Vec2 p) const { return project(p, 0.0, length()); }
+
+Polyline::Projection Polyline::project(Vec2 p, double s_low, double s_high) const {
   Projection best;
   best.distance = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i + 1 < points_.size(); ++i) {
+  const auto first = std::upper_bound(arc_.begin(), arc_.end(), s_low);
+  const size_t begin = static_cast<size_t>(std::max<std::ptrdiff_t>(first - arc_.begin() - 1, 0));
+  for (size_t i = begin; i + 1 < points_.size() && arc_[i] <= s_high; ++i) {
     const Vec2 a = points_[i], ab = points_[i + 1] - a;
     const double len2 = dot(ab, ab);
     if (len2 <= 0.0) continue;

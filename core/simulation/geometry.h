@@ -61,6 +61,8 @@ class Polyline {
     double distance = 0.0; // unsigned distance to the closest point
   };
   Projection project(Vec2 p) const;
+  // The same, searching only the segments that overlap arc lengths [s_low, s_high].
+  Projection project(Vec2 p, double s_low, double s_high) const;
   Pose pose_at(double s) const;  // clamped to [0, length]
   // The same path shifted sideways by `offset` (positive = left), headings kept.
   Polyline offset(double offset) const;

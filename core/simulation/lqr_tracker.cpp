@@ -67,44 +67,44 @@ FittedProfiles fit_velocity_and_curvature(const std::vector<Pose>& poses, double
 
 ControlCommand lqr_track(const EgoState& state, const PlannedTrajectory& plan, const VehicleParameters& vehicle,
                          const LqrConfig& config) {
-  const int horizon = config.horizon;
   // Reference poses every dt from now, over at most 4 s of the plan (enough for the 1 s look-ahead).
   const int samples = std::max(2, static_cast<int>(std::min(plan.duration(), 4.0) / config.dt + 1e-9) + 1);
   std::vector<Pose> reference(static_cast<size_t>(samples));
   for (int k = 0; k < samples; ++k) reference[static_cast<size_t>(k)] = plan.at(k * config.dt);
   const FittedProfiles profiles =
       fit_velocity_and_curvature(reference, config.dt, config.jerk_penalty, config.curvature_rate_penalty);
-  const auto profile_at = [](const std::vector<double>& profile, int k) {
-    return profile[static_cast<size_t>(std::min<int>(k, static_cast<int>(profile.size()) - 1))];
-  };
-  const double reference_velocity = profile_at(profiles.velocity, horizon);
+  const size_t ahead = std::min<size_t>(static_cast<size_t>(config.horizon), profiles.velocity.size() - 1);
+  return lqr_command(state, reference.front(), profiles.velocity[ahead], profiles.curvature, vehicle, config);
+}
 
+ControlCommand lqr_command(const EgoState& state, const Pose& reference, double reference_velocity,
+                           const std::vector<double>& curvature, const VehicleParameters& vehicle, const LqrConfig& config) {
   ControlCommand command;
   if (reference_velocity <= config.stopping_velocity && state.velocity <= config.stopping_velocity) {
     command.acceleration = -config.stopping_gain * (state.velocity - reference_velocity);
-    command.steering_rate = 0.0;
     return command;
   }
   // Longitudinal: one step with A = 1, B = horizon * dt.
-  const double b_long = horizon * config.dt;
-  command.acceleration = -(b_long * config.q_longitudinal) / (b_long * config.q_longitudinal * b_long + config.r_longitudinal) *
+  const double b_long = config.horizon * config.dt;
+  command.acceleration = -(b_long * config.q_longitudinal) /
+                         (b_long * config.q_longitudinal * b_long + config.r_longitudinal) *
                          (state.velocity - reference_velocity);
 
-  // Lateral error state in the reference pose frame at the current time.
-  const Pose& ref = reference.front();
-  const Vec2 d = state.rear_axle.position() - ref.position();
-  Eigen::Vector3d error(-std::sin(ref.heading) * d.x + std::cos(ref.heading) * d.y,
-                        wrap_angle(state.rear_axle.heading - ref.heading), state.steering_angle);
+  // Lateral error state in the reference pose frame.
+  const Vec2 d = state.rear_axle.position() - reference.position();
+  const Eigen::Vector3d error(-std::sin(reference.heading) * d.x + std::cos(reference.heading) * d.y,
+                              wrap_angle(state.rear_axle.heading - reference.heading), state.steering_angle);
   // Compose e_{k+1} = A_k e_k + B_k u + g_k over the horizon with a constant steering rate u.
   Eigen::Matrix3d a_total = Eigen::Matrix3d::Identity();
   Eigen::Vector3d b_total = Eigen::Vector3d::Zero(), g_total = Eigen::Vector3d::Zero();
-  for (int k = 0; k < horizon; ++k) {
+  for (int k = 0; k < config.horizon; ++k) {
     const double v_k = state.velocity + command.acceleration * k * config.dt;
+    const double kappa_k = curvature[std::min(static_cast<size_t>(k), curvature.size() - 1)];
     Eigen::Matrix3d a_k = Eigen::Matrix3d::Identity();
     a_k(0, 1) = v_k * config.dt;
     a_k(1, 2) = v_k * config.dt / vehicle.wheel_base;
     const Eigen::Vector3d b_k(0.0, 0.0, config.dt);
-    const Eigen::Vector3d g_k(0.0, -v_k * profile_at(profiles.curvature, k) * config.dt, 0.0);
+    const Eigen::Vector3d g_k(0.0, -v_k * kappa_k * config.dt, 0.0);
     a_total = a_k * a_total;
     b_total = a_k * b_total + b_k;
     g_total = a_k * g_total + g_k;

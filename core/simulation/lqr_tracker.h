@@ -34,6 +34,11 @@ struct FittedProfiles {
 FittedProfiles fit_velocity_and_curvature(const std::vector<Pose>& poses, double dt, double jerk_penalty,
                                           double curvature_rate_penalty);
 
+// The command towards `reference` (the plan's pose now), the speed `reference_velocity` 1 s ahead
+// and the curvature profile over the next horizon steps (shorter profiles repeat their last value).
+ControlCommand lqr_command(const EgoState& state, const Pose& reference, double reference_velocity,
+                           const std::vector<double>& curvature, const VehicleParameters& vehicle, const LqrConfig& config);
+
 // The command that tracks `plan` (poses[0] = now) from `state`.
 ControlCommand lqr_track(const EgoState& state, const PlannedTrajectory& plan, const VehicleParameters& vehicle,
                          const LqrConfig& config = {});

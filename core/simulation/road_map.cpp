@@ -1,5 +1,6 @@
 #include "core/simulation/road_map.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -17,6 +18,22 @@ RoadMap::RoadMap(std::vector<Lane> lanes, std::vector<Crosswalk> crosswalks)
       if (next < 0 || next >= static_cast<int>(lanes_.size()))
         throw std::invalid_argument("RoadMap: lane " + std::to_string(lane.id) + " has unknown successor " +
                                     std::to_string(next));
+  for (const Lane& lane : lanes_) {
+    const double inf = std::numeric_limits<double>::infinity();
+    Bounds b{{inf, inf}, {-inf, -inf}};
+    for (const Vec2& p : lane.baseline.points()) {
+      b.low = {std::min(b.low.x, p.x), std::min(b.low.y, p.y)};
+      b.high = {std::max(b.high.x, p.x), std::max(b.high.y, p.y)};
+    }
+    const Vec2 margin{0.5 * lane.width, 0.5 * lane.width};
+    bounds_.push_back({b.low - margin, b.high + margin});
+  }
+}
+
+double RoadMap::Bounds::distance(Vec2 p) const {
+  const double dx = std::max({low.x - p.x, 0.0, p.x - high.x});
+  const double dy = std::max({low.y - p.y, 0.0, p.y - high.y});
+  return std::hypot(dx, dy);
 }
 
 const Lane& RoadMap::lane(int id) const {
@@ -38,17 +55,15 @@ double RoadMap::distance_to_lane(Vec2 p, const Lane& lane) const {
 
 double RoadMap::distance_to_drivable_area(Vec2 p) const {
   double best = std::numeric_limits<double>::infinity();
-  for (const Lane& lane : lanes_) {
-    best = std::min(best, distance_to_lane(p, lane));
-    if (best == 0.0) break;
-  }
+  for (size_t i = 0; i < lanes_.size() && best > 0.0; ++i)
+    if (bounds_[i].distance(p) < best) best = std::min(best, distance_to_lane(p, lanes_[i]));
   return best;
 }
 
 std::vector<int> RoadMap::lanes_containing(Vec2 p) const {
   std::vector<int> ids;
-  for (const Lane& lane : lanes_)
-    if (distance_to_lane(p, lane) == 0.0) ids.push_back(lane.id);
+  for (size_t i = 0; i < lanes_.size(); ++i)
+    if (bounds_[i].distance(p) == 0.0 && distance_to_lane(p, lanes_[i]) == 0.0) ids.push_back(lanes_[i].id);
   return ids;
 }
 

@@ -46,7 +46,12 @@ class RoadMap {
   std::optional<int> best_lane(Vec2 p, double heading) const;
 
  private:
+  struct Bounds {
+    Vec2 low, high;  // axis-aligned box of the lane strip
+    double distance(Vec2 p) const;
+  };
   std::vector<Lane> lanes_;
+  std::vector<Bounds> bounds_;  // (lanes,) for cheap rejection
   std::vector<Crosswalk> crosswalks_;
 };
 
