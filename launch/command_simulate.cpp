@@ -1,0 +1,79 @@
+// `uniplanner simulate`: closed-loop evaluation of a planner on a synthetic split, printing and
+// writing the per-type and overall NR-CLS (non-reactive agents) or R-CLS (reactive IDM agents).
+// Under mpirun the scenarios are spread over the ranks; rank 0 prints and writes.
+#include "launch/command_registry.h"
+#include "phases/closed_loop_evaluation.h"
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+namespace up::launch {
+namespace {
+
+struct SimulateArgs {
+  std::string planner = "idm";
+  std::string checkpoint;
+  std::string agents = "non-reactive";
+  std::string output = "runs/simulate";
+  bool render = false;
+  phases::SplitOptions split;
+};
+
+void write_file(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+int run_simulate(const SimulateArgs& args) {
+  if (args.planner == "uniplanner")
+    throw std::invalid_argument("--planner uniplanner needs the learned planner, which this build does not have yet "
+                                "(known: log_replay, idm, pdm_closed)");
+  if (!args.checkpoint.empty())
+    throw std::invalid_argument("--checkpoint is only for the learned planner; " + args.planner + " takes none");
+  sim::make_rule_based_planner(args.planner);  // fail fast on an unknown name
+  dist::Communicator comm;
+  sim::SimulationConfig config;
+  config.agents = sim::parse_agent_mode(args.agents);
+  const std::vector<phases::ScenarioSpec> split = phases::build_split(args.split, comm);
+  const std::string stem = args.planner + "_" + args.split.name + "_" + args.agents;
+  const std::filesystem::path out_dir(args.output);
+  const std::string render_dir = args.render ? (out_dir / (stem + "_svg")).string() : "";
+  const phases::ClosedLoopResult result =
+      phases::run_closed_loop(split, [&] { return sim::make_rule_based_planner(args.planner); }, config, comm, render_dir);
+  if (!comm.is_root()) return 0;
+
+  const std::string column = config.agents == sim::AgentMode::reactive ? "R-CLS" : "NR-CLS";
+  const sim::ScoreTable table = sim::aggregate_scores(result.metrics);
+  const std::string markdown = phases::score_table_markdown(table, column);
+  const double speed = result.simulated_seconds / result.wall_seconds / result.ranks;
+  std::cout << "# " << args.planner << " on " << args.split.name << ", " << args.agents << " agents\n\n"
+            << markdown << "\nsimulated " << result.simulated_seconds << " scenario-s in " << result.wall_seconds
+            << " s wall on " << result.ranks << " rank(s): " << speed << " scenario-s per wall-s per core\n";
+  std::filesystem::create_directories(out_dir);
+  write_file(out_dir / (stem + ".md"), markdown);
+  write_file(out_dir / (stem + ".csv"), phases::score_table_csv(table, column));
+  write_file(out_dir / (stem + "_scenarios.csv"), phases::scenario_metrics_csv(result.metrics));
+  std::cout << "wrote " << (out_dir / (stem + ".md")).string() << ", .csv and _scenarios.csv"
+            << (args.render ? ", pictures in " + render_dir : "") << "\n";
+  return 0;
+}
+
+CommandRegistrar registrar("simulate", "Closed-loop evaluation (nuPlan NR-CLS / R-CLS) on a synthetic split", [](CLI::App& app) {
+  auto args = std::make_shared<SimulateArgs>();
+  app.add_option("--planner", args->planner, "log_replay | idm | pdm_closed")->capture_default_str();
+  app.add_option("--checkpoint", args->checkpoint, "checkpoint of the learned planner");
+  app.add_option("--split", args->split.name, "synth-random | synth-hard")->capture_default_str();
+  app.add_option("--agents", args->agents, "non-reactive (log replay) | reactive (IDM)")->capture_default_str();
+  app.add_option("--per-type", args->split.per_type, "scenarios per type")->capture_default_str();
+  app.add_option("--hard-candidates", args->split.hard_candidates_per_type,
+                 "synth-hard: PDM-Closed candidates per type")->capture_default_str();
+  app.add_option("--seed", args->split.seed, "split seed")->capture_default_str();
+  app.add_option("--output", args->output, "directory for the tables")->capture_default_str();
+  app.add_flag("--render", args->render, "write one SVG per scenario (map, agents, executed path, plans)");
+  return CommandRunner([args] { return run_simulate(*args); });
+});
+
+}  // namespace
+}  // namespace up::launch

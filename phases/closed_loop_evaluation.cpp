@@ -1,0 +1,179 @@
+#include "phases/closed_loop_evaluation.h"
+
+#include "core/random.h"
+#include "core/simulation/scenario_catalog.h"
+#include "core/simulation/svg_render.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+namespace up::phases {
+namespace {
+
+std::vector<ScenarioSpec> sample_specs(int per_type, uint64_t seed) {
+  std::vector<ScenarioSpec> specs;
+  const auto& types = sim::scenario_types();
+  for (size_t t = 0; t < types.size(); ++t)
+    for (int i = 0; i < per_type; ++i)
+      specs.push_back({types[t], sim::sample_seed(seed, t, i)});
+  return specs;
+}
+
+// The metrics of one scenario packed as doubles, for the cross-rank sum.
+constexpr size_t kPacked = 11;
+void pack(const sim::ScenarioMetrics& m, double failed, double* out) {
+  const double values[kPacked] = {m.no_at_fault_collisions, m.drivable_area_compliance, m.making_progress,
+                                  m.driving_direction_compliance, m.progress_along_route, m.ttc_within_bound,
+                                  m.speed_limit_compliance, m.comfortable, m.score, failed, 1.0};
+  std::copy(values, values + kPacked, out);
+}
+sim::ScenarioMetrics unpack(const double* in) {
+  sim::ScenarioMetrics m;
+  m.no_at_fault_collisions = in[0];
+  m.drivable_area_compliance = in[1];
+  m.making_progress = in[2];
+  m.driving_direction_compliance = in[3];
+  m.progress_along_route = in[4];
+  m.ttc_within_bound = in[5];
+  m.speed_limit_compliance = in[6];
+  m.comfortable = in[7];
+  m.score = in[8];
+  if (in[9] > 0.0) m.error = "planner failed (see the log of the rank that ran it)";
+  return m;
+}
+
+sim::ScenarioMetrics run_one(const sim::Scenario& scenario, sim::Planner& planner, const sim::SimulationConfig& config,
+                             const std::string& render_dir) {
+  try {
+    sim::SimulationConfig local = config;
+    local.keep_plans = local.keep_plans || !render_dir.empty();
+    const sim::SimulationLog log = sim::simulate_scenario(scenario, planner, local);
+    if (!render_dir.empty()) {
+      std::ofstream out(std::filesystem::path(render_dir) / (scenario.name + ".svg"));
+      out << sim::render_svg(scenario, {{&log, "#d62728", planner.name() + " (" + sim::agent_mode_name(config.agents) + ")"}},
+                             config.vehicle);
+      if (!out) throw std::runtime_error("cannot write the picture of " + scenario.name + " under " + render_dir);
+    }
+    return sim::evaluate_closed_loop(log, scenario, config.vehicle);
+  } catch (const sim::ScenarioError& e) {
+    spdlog::error("{}", e.what());
+    sim::ScenarioMetrics failed;
+    failed.scenario = scenario.name;
+    failed.type = scenario.type;
+    failed.error = e.what();
+    failed.score = 0.0;
+    return failed;
+  }
+}
+
+}  // namespace
+
+ClosedLoopResult run_closed_loop(const std::vector<ScenarioSpec>& split, const PlannerFactory& make_planner,
+                                 const sim::SimulationConfig& config, const dist::Communicator& comm,
+                                 const std::string& render_dir) {
+  const auto start = std::chrono::steady_clock::now();
+  if (!render_dir.empty()) std::filesystem::create_directories(render_dir);
+  std::vector<double> packed(split.size() * kPacked, 0.0);  // (scenarios, kPacked), each row filled by one rank
+  std::vector<sim::ScenarioMetrics> local(split.size());
+  std::unique_ptr<sim::Planner> planner = make_planner();
+  double simulated = 0.0;
+  for (size_t i = static_cast<size_t>(comm.rank()); i < split.size(); i += static_cast<size_t>(comm.size())) {
+    const sim::Scenario scenario = sim::make_scenario(split[i].type, split[i].seed);
+    local[i] = run_one(scenario, *planner, config, render_dir);
+    pack(local[i], local[i].error.empty() ? 0.0 : 1.0, packed.data() + i * kPacked);
+    simulated += scenario.simulation_steps * scenario.dt;
+  }
+  comm.allreduce(std::span<double>(packed), dist::ReduceOp::sum);
+  ClosedLoopResult result;
+  result.ranks = comm.size();
+  for (size_t i = 0; i < split.size(); ++i) {
+    sim::ScenarioMetrics m = local[i].scenario.empty() ? unpack(packed.data() + i * kPacked) : local[i];
+    m.scenario = sim::scenario_name(split[i].type, split[i].seed);
+    m.type = split[i].type;
+    result.metrics.push_back(std::move(m));
+  }
+  result.simulated_seconds = comm.allreduce(simulated, dist::ReduceOp::sum);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.wall_seconds = comm.allreduce(wall, dist::ReduceOp::max);
+  return result;
+}
+
+std::vector<ScenarioSpec> build_split(const SplitOptions& options, const dist::Communicator& comm) {
+  if (options.per_type <= 0) throw std::invalid_argument("split: per_type must be > 0, got " + std::to_string(options.per_type));
+  if (options.name == "synth-random") return sample_specs(options.per_type, options.seed);
+  if (options.name != "synth-hard")
+    throw std::invalid_argument("unknown split '" + options.name + "' (known: synth-random, synth-hard)");
+  if (options.hard_candidates_per_type < options.per_type)
+    throw std::invalid_argument("synth-hard: hard_candidates_per_type (" + std::to_string(options.hard_candidates_per_type) +
+                                ") must be >= per_type (" + std::to_string(options.per_type) + ")");
+  // Candidates from a seed stream disjoint from synth-random's; PDM-Closed non-reactive scores them.
+  const std::vector<ScenarioSpec> candidates = sample_specs(options.hard_candidates_per_type, splitmix64(options.seed ^ 0x4841524455ull));
+  const ClosedLoopResult pdm = run_closed_loop(
+      candidates, [] { return sim::make_rule_based_planner("pdm_closed"); }, sim::SimulationConfig{}, comm);
+  std::vector<ScenarioSpec> hard;
+  const size_t per_type = static_cast<size_t>(options.hard_candidates_per_type);
+  for (size_t first = 0; first < candidates.size(); first += per_type) {
+    std::vector<size_t> order(per_type);
+    std::iota(order.begin(), order.end(), first);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return pdm.metrics[a].score < pdm.metrics[b].score; });
+    for (int k = 0; k < options.per_type; ++k) hard.push_back(candidates[order[static_cast<size_t>(k)]]);
+  }
+  return hard;
+}
+
+std::string score_table_markdown(const sim::ScoreTable& table, const std::string& column) {
+  std::ostringstream out;
+  char line[256];
+  out << "| scenario type | n | " << column << " |\n|---|---:|---:|\n";
+  for (const auto& [type, score] : table.type_score) {
+    std::snprintf(line, sizeof line, "| %s | %d | %.2f |\n", type.c_str(), table.type_count.at(type), 100.0 * score);
+    out << line;
+  }
+  std::snprintf(line, sizeof line, "| **overall** | %d | **%.2f** |\n", table.count, 100.0 * table.overall);
+  out << line;
+  if (table.failed > 0) out << "\n" << table.failed << " scenario(s) failed (planner error, scored 0).\n";
+  return out.str();
+}
+
+std::string score_table_csv(const sim::ScoreTable& table, const std::string& column) {
+  std::ostringstream out;
+  char line[256];
+  out << "scenario_type,count," << column << "\n";
+  for (const auto& [type, score] : table.type_score) {
+    std::snprintf(line, sizeof line, "%s,%d,%.4f\n", type.c_str(), table.type_count.at(type), 100.0 * score);
+    out << line;
+  }
+  std::snprintf(line, sizeof line, "overall,%d,%.4f\n", table.count, 100.0 * table.overall);
+  out << line;
+  return out.str();
+}
+
+std::string scenario_metrics_csv(const std::vector<sim::ScenarioMetrics>& metrics) {
+  std::ostringstream out;
+  out << "scenario,type,no_ego_at_fault_collisions,drivable_area_compliance,ego_is_making_progress,"
+         "driving_direction_compliance,ego_progress_along_expert_route,time_to_collision_within_bound,"
+         "speed_limit_compliance,ego_is_comfortable,score,error\n";
+  for (const sim::ScenarioMetrics& m : metrics) {
+    char line[512];
+    std::snprintf(line, sizeof line, "%s,%s,%.3f,%.3f,%.3f,%.3f,%.4f,%.3f,%.4f,%.3f,%.4f,", m.scenario.c_str(),
+                  m.type.c_str(), m.no_at_fault_collisions, m.drivable_area_compliance, m.making_progress,
+                  m.driving_direction_compliance, m.progress_along_route, m.ttc_within_bound, m.speed_limit_compliance,
+                  m.comfortable, m.score);
+    std::string error = m.error;
+    std::replace(error.begin(), error.end(), ',', ';');
+    std::replace(error.begin(), error.end(), '\n', ' ');
+    out << line << '"' << error << "\"\n";
+  }
+  return out.str();
+}
+
+}  // namespace up::phases
