@@ -11,7 +11,7 @@ EgoArea classify_ego_area(const OrientedBox& ego, const RoadMap& map) {
   std::vector<std::vector<int>> corner_lanes;
   for (const Vec2& corner : ego.corners()) {
     std::vector<int> ids = map.lanes_containing(corner);
-    if (ids.empty()) area.non_drivable = true;
+    if (ids.empty() && map.distance_to_drivable_area(corner) > 0.0) area.non_drivable = true;
     lanes_with_corner.insert(ids.begin(), ids.end());
     corner_lanes.push_back(std::move(ids));
   }

@@ -9,7 +9,7 @@ namespace up::sim {
 
 struct EgoArea {
   bool in_multiple_lanes = false;  // >= 2 lanes each hold a corner, none holds all four
-  bool non_drivable = false;       // some corner lies outside every lane
+  bool non_drivable = false;       // some corner lies outside the drivable area
   bool in_intersection = false;    // the centre lies on a lane connector
 };
 

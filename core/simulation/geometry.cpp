@@ -10,7 +10,7 @@ namespace up::sim {
 
 double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
 double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
-double norm(Vec2 a) { return std::hypot(a.x, a.y); }
+double norm(Vec2 a) { return std::sqrt(a.x * a.x + a.y * a.y); }
 
 double wrap_angle(double angle) {
   constexpr double two_pi = 2.0 * std::numbers::pi;
@@ -122,24 +122,31 @@ Polyline::Polyline(std::vector<Vec2> points) : points_(std::move(points)) {
 Polyline::Projection Polyline::project(Vec2 p) const { return project(p, 0.0, length()); }
 
 Polyline::Projection Polyline::project(Vec2 p, double s_low, double s_high) const {
-  Projection best;
-  best.distance = std::numeric_limits<double>::infinity();
+  // Squared distances while searching; one square root for the winner.
+  double best_d2 = std::numeric_limits<double>::infinity();
+  size_t best_i = 0;
+  double best_t = 0.0;
   const auto first = std::upper_bound(arc_.begin(), arc_.end(), s_low);
   const size_t begin = static_cast<size_t>(std::max<std::ptrdiff_t>(first - arc_.begin() - 1, 0));
   for (size_t i = begin; i + 1 < points_.size() && arc_[i] <= s_high; ++i) {
+    const double seg = arc_[i + 1] - arc_[i];
+    if (seg <= 0.0) continue;
     const Vec2 a = points_[i], ab = points_[i + 1] - a;
-    const double len2 = dot(ab, ab);
-    if (len2 <= 0.0) continue;
-    const double t = std::clamp(dot(p - a, ab) / len2, 0.0, 1.0);
-    const Vec2 closest = a + t * ab;
-    const double d = norm(p - closest);
-    if (d < best.distance) {
-      best.distance = d;
-      best.s = arc_[i] + t * std::sqrt(len2);
-      // Signed lateral: beyond the ends, keep the along-path component out of it.
-      best.lateral = cross(ab, p - a) / std::sqrt(len2);
+    const double t = std::clamp(dot(p - a, ab) / (seg * seg), 0.0, 1.0);
+    const Vec2 d = p - (a + t * ab);
+    const double d2 = dot(d, d);
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best_i = i;
+      best_t = t;
     }
   }
+  Projection best;
+  const double seg = arc_[best_i + 1] - arc_[best_i];
+  best.distance = std::sqrt(best_d2);
+  best.s = arc_[best_i] + best_t * seg;
+  // Signed lateral: beyond the ends, keep the along-path component out of it.
+  best.lateral = cross(points_[best_i + 1] - points_[best_i], p - points_[best_i]) / seg;
   return best;
 }
 

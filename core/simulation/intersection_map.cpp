@@ -17,13 +17,8 @@ Vec2 unit(Heading h) {
 }
 Vec2 right_of(Vec2 u) { return {u.y, -u.x}; }
 
-// Straight points from a to b every ~2 m.
-std::vector<Vec2> straight(Vec2 a, Vec2 b) {
-  const int n = std::max(1, static_cast<int>(std::ceil(norm(b - a) / 2.0)));
-  std::vector<Vec2> points;
-  for (int k = 0; k <= n; ++k) points.push_back(a + (static_cast<double>(k) / n) * (b - a));
-  return points;
-}
+// A straight baseline needs only its two ends (projection cost grows with the point count).
+std::vector<Vec2> straight(Vec2 a, Vec2 b) { return {a, b}; }
 
 // Quadratic Bezier from a (heading u) to b (heading v), control point where the two lines meet.
 std::vector<Vec2> turn_curve(Vec2 a, Vec2 u, Vec2 b, Vec2 v) {
@@ -100,7 +95,8 @@ IntersectionMap::IntersectionMap(const IntersectionSpec& spec) : spec_(spec) {
     const Vec2 near = (-(h + 1.0)) * u, far = (-(h + 4.0)) * u;
     crosswalks.push_back({{near + across * r, far + across * r, far - across * r, near - across * r}});
   }
-  map_ = RoadMap(std::move(lanes), std::move(crosswalks));
+  const Polygon junction{{-h, -h}, {h, -h}, {h, h}, {-h, h}};
+  map_ = RoadMap(std::move(lanes), std::move(crosswalks), {junction});
 }
 
 int IntersectionMap::incoming(Heading travel, int lane_index) const { return incoming_[static_cast<int>(travel)][lane_index]; }

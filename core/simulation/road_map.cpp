@@ -7,8 +7,8 @@
 
 namespace up::sim {
 
-RoadMap::RoadMap(std::vector<Lane> lanes, std::vector<Crosswalk> crosswalks)
-    : lanes_(std::move(lanes)), crosswalks_(std::move(crosswalks)) {
+RoadMap::RoadMap(std::vector<Lane> lanes, std::vector<Crosswalk> crosswalks, std::vector<Polygon> drivable_polygons)
+    : lanes_(std::move(lanes)), crosswalks_(std::move(crosswalks)), drivable_polygons_(std::move(drivable_polygons)) {
   for (size_t i = 0; i < lanes_.size(); ++i)
     if (lanes_[i].id != static_cast<int>(i))
       throw std::invalid_argument("RoadMap: lane at index " + std::to_string(i) + " has id " +
@@ -55,6 +55,11 @@ double RoadMap::distance_to_lane(Vec2 p, const Lane& lane) const {
 
 double RoadMap::distance_to_drivable_area(Vec2 p) const {
   double best = std::numeric_limits<double>::infinity();
+  for (const Polygon& polygon : drivable_polygons_) {
+    if (point_in_polygon(p, polygon)) return 0.0;
+    for (size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++)
+      best = std::min(best, point_segment_distance(p, polygon[j], polygon[i]));
+  }
   for (size_t i = 0; i < lanes_.size() && best > 0.0; ++i)
     if (bounds_[i].distance(p) < best) best = std::min(best, distance_to_lane(p, lanes_[i]));
   return best;

@@ -1,7 +1,8 @@
 // The map a closed-loop scenario runs on, in the shape of nuPlan's vector map: lanes (and lane
 // connectors inside intersections) with a baseline, a constant width, a speed limit and successor
 // links; each lane belongs to a roadblock (the set of parallel lanes a route is made of). The
-// drivable area is the union of the lane strips, as PDM-Closed builds it from lane polygons.
+// drivable area is the union of the lane strips and of extra drivable polygons (intersection
+// areas, as nuPlan's roadblock-connector polygons cover the whole junction).
 #pragma once
 
 #include "core/simulation/geometry.h"
@@ -30,10 +31,11 @@ struct Crosswalk {
 class RoadMap {
  public:
   RoadMap() = default;
-  RoadMap(std::vector<Lane> lanes, std::vector<Crosswalk> crosswalks);
+  RoadMap(std::vector<Lane> lanes, std::vector<Crosswalk> crosswalks, std::vector<Polygon> drivable_polygons = {});
 
   const std::vector<Lane>& lanes() const { return lanes_; }
   const std::vector<Crosswalk>& crosswalks() const { return crosswalks_; }
+  const std::vector<Polygon>& drivable_polygons() const { return drivable_polygons_; }
   const Lane& lane(int id) const;  // throws naming the id when unknown
 
   // Distance from p to the lane strip (0 inside it).
@@ -53,6 +55,7 @@ class RoadMap {
   std::vector<Lane> lanes_;
   std::vector<Bounds> bounds_;  // (lanes,) for cheap rejection
   std::vector<Crosswalk> crosswalks_;
+  std::vector<Polygon> drivable_polygons_;
 };
 
 }  // namespace up::sim
