@@ -33,7 +33,7 @@ RoadMap::RoadMap(std::vector<Lane> lanes, std::vector<Crosswalk> crosswalks, std
 double RoadMap::Bounds::distance(Vec2 p) const {
   const double dx = std::max({low.x - p.x, 0.0, p.x - high.x});
   const double dy = std::max({low.y - p.y, 0.0, p.y - high.y});
-  return std::hypot(dx, dy);
+  return std::sqrt(dx * dx + dy * dy);
 }
 
 const Lane& RoadMap::lane(int id) const {
