@@ -1,0 +1,46 @@
+#include "core/world/agent_track.h"
+
+#include <stdexcept>
+
+namespace up::world {
+
+bool AgentTrack::valid_over(int first, int last) const {
+  if (first < 0 || last >= static_cast<int>(states.size())) return false;
+  for (int t = first; t <= last; ++t)
+    if (!states[static_cast<size_t>(t)].valid) return false;
+  return true;
+}
+
+WorldLog downsample(const WorldLog& log, int factor) {
+  if (factor < 1) throw std::invalid_argument("downsample: factor must be >= 1");
+  WorldLog out{log.map, {}, log.ego, log.dt * factor, log.start_time_s};
+  for (const AgentTrack& track : log.tracks) {
+    AgentTrack t{track.id, track.type, track.length, track.width, {}, {}};
+    for (size_t i = 0; i < track.states.size(); i += static_cast<size_t>(factor)) {
+      t.states.push_back(track.states[i]);
+      t.lanes.push_back(track.lanes.empty() ? -1 : track.lanes[i]);
+    }
+    out.tracks.push_back(std::move(t));
+  }
+  return out;
+}
+
+void derive_motion(AgentTrack& track, double dt) {
+  auto& s = track.states;
+  const int n = static_cast<int>(s.size());
+  auto valid = [&](int i) { return i >= 0 && i < n && s[static_cast<size_t>(i)].valid; };
+  for (int i = 0; i < n; ++i) {
+    if (!valid(i)) continue;
+    const int lo = valid(i - 1) ? i - 1 : i, hi = valid(i + 1) ? i + 1 : i;
+    AgentState& c = s[static_cast<size_t>(i)];
+    if (hi == lo) { c.ax = c.ay = c.yaw_rate = 0; continue; }
+    const AgentState& a = s[static_cast<size_t>(lo)];
+    const AgentState& b = s[static_cast<size_t>(hi)];
+    const double span = (hi - lo) * dt;
+    c.ax = (b.vx - a.vx) / span;
+    c.ay = (b.vy - a.vy) / span;
+    c.yaw_rate = wrap_angle(b.heading - a.heading) / span;
+  }
+}
+
+}  // namespace up::world

@@ -1,0 +1,143 @@
+#include "core/world/synthetic_dataset.h"
+
+#include "core/feature_builder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+namespace up::world {
+namespace {
+
+constexpr int kPairWindow = kHistorySteps + kFutureSteps;  // 100 steps
+constexpr int kPairStride = 10;                            // one pair per second of track
+constexpr uint64_t kMaxEgoAttempts = 100;
+
+RoadLayoutConfig draw_layout(const StyleProfile& p, Rng& rng) {
+  RoadLayoutConfig c;
+  const double pick = rng.uniform() * (p.layout_weights[0] + p.layout_weights[1] + p.layout_weights[2]);
+  c.layout = pick < p.layout_weights[0] ? Layout::kStraightRoad
+             : pick < p.layout_weights[0] + p.layout_weights[1] ? Layout::kThreeWay : Layout::kFourWay;
+  c.lanes_per_direction = p.min_lanes + static_cast<int>(rng.below(static_cast<uint64_t>(p.max_lanes - p.min_lanes + 1)));
+  c.speed_limit = rng.uniform(static_cast<float>(p.speed_limit_low), static_cast<float>(p.speed_limit_high));
+  c.signalized = rng.uniform() < 0.85;
+  c.mid_block_crosswalk = rng.uniform() < 0.5;
+  return c;
+}
+
+// A vehicle on a lane over the whole log, preferring ones that drive through a junction.
+int choose_ego(const WorldLog& log, Rng& rng) {
+  std::vector<std::pair<int, double>> candidates;
+  double total = 0;
+  for (size_t i = 0; i < log.tracks.size(); ++i) {
+    const AgentTrack& t = log.tracks[i];
+    if (t.type != AgentType::kVehicle || t.length > 6.0 || !t.valid_over(0, log.steps() - 1)) continue;
+    if (std::any_of(t.lanes.begin(), t.lanes.end(), [](int lane) { return lane < 0; })) continue;  // parked
+    const bool turns = std::any_of(t.lanes.begin(), t.lanes.end(), [&](int lane) { return log.map.lanes[static_cast<size_t>(lane)].is_connector; });
+    const double weight = turns ? 3.0 : 1.0;
+    candidates.push_back({static_cast<int>(i), weight});
+    total += weight;
+  }
+  double pick = rng.uniform() * total;
+  for (const auto& [index, weight] : candidates) {
+    pick -= weight;
+    if (pick <= 0) return index;
+  }
+  return candidates.empty() ? -1 : candidates.back().first;
+}
+
+void apply_offset_and_noise(WorldLog& log, const StyleProfile& p, Rng& rng) {
+  const Vec2 offset = p.global_offset + p.global_offset_spread * Vec2(rng.uniform(-1.0f, 1.0f), rng.uniform(-1.0f, 1.0f));
+  translate_map(log.map, offset);
+  for (size_t i = 0; i < log.tracks.size(); ++i) {
+    const bool noisy = static_cast<int>(i) != log.ego;  // the ego's own localisation is precise
+    for (AgentState& s : log.tracks[i].states) {
+      s.x += offset.x();
+      s.y += offset.y();
+      if (!noisy || !s.valid) continue;
+      s.x += p.position_noise * rng.normal();
+      s.y += p.position_noise * rng.normal();
+      s.heading = wrap_angle(s.heading + p.heading_noise * rng.normal());
+    }
+    derive_motion(log.tracks[i], log.dt);
+  }
+}
+
+}  // namespace
+
+WorldLog generate_world(DatasetStyle style, uint64_t seed, uint64_t index) {
+  const StyleProfile profile = style_profile(style);
+  Rng rng(seed, index);
+  const RoadMap map = build_road_map(draw_layout(profile, rng), rng);
+  WorldLog log = simulate_traffic(map, profile.traffic, rng);
+  const int factor = static_cast<int>(std::lround(0.1 / profile.native_dt));
+  if (factor > 1) log = downsample(log, factor);
+  log.ego = choose_ego(log, rng);
+  apply_offset_and_noise(log, profile, rng);
+  return log;
+}
+
+Scene generate_scene(DatasetStyle style, uint64_t seed, uint64_t index) {
+  // A world without a usable ego (rare: a nearly empty road) is replaced by the next attempt.
+  for (uint64_t attempt = 0; attempt < kMaxEgoAttempts; ++attempt) {
+    const WorldLog log = generate_world(style, seed, index + (attempt << 40));
+    if (log.ego < 0 || log.steps() < kScenePastFrames + kSceneFutureSteps) continue;
+    std::vector<int> route;
+    for (int lane : log.tracks[static_cast<size_t>(log.ego)].lanes) {
+      const int block = log.map.lanes[static_cast<size_t>(lane)].roadblock;
+      if (std::find(route.begin(), route.end(), block) == route.end()) route.push_back(block);
+    }
+    const int t0 = kScenePastFrames - 1;
+    SceneSource source{&log.map, log.tracks, log.ego, t0, log.start_time_s + t0 * log.dt, route};
+    Scene scene = build_scene(source);
+    char token[17];
+    std::snprintf(token, sizeof token, "%016llx", static_cast<unsigned long long>(splitmix64(seed * 0x9E3779B97F4A7C15ULL + index)));
+    scene.token = token;
+    scene.map_name = "synthetic_" + std::string(pair_source_name(pair_source_of(style)));
+    return scene;
+  }
+  throw std::runtime_error("generate_scene: no world with an ego vehicle in " + std::to_string(kMaxEgoAttempts) +
+                           " attempts for item " + std::to_string(index));
+}
+
+std::vector<TrajectoryPair> extract_pairs(const AgentTrack& track, PairSource source, int stride) {
+  std::vector<TrajectoryPair> pairs;
+  const int n = static_cast<int>(track.states.size());
+  for (int t0 = kHistorySteps - 1; t0 + kFutureSteps < n; t0 += stride) {
+    if (!track.valid_over(t0 - kHistorySteps + 1, t0 + kFutureSteps)) continue;
+    const AgentState& o = track.states[static_cast<size_t>(t0)];
+    const double c = std::cos(o.heading), s = std::sin(o.heading);
+    auto local = [&](const AgentState& a, float* row) {
+      row[0] = static_cast<float>(c * (a.x - o.x) + s * (a.y - o.y));
+      row[1] = static_cast<float>(-s * (a.x - o.x) + c * (a.y - o.y));
+      row[2] = static_cast<float>(wrap_angle(a.heading - o.heading));
+    };
+    TrajectoryPair p;
+    p.source = source;
+    for (int k = 0; k < kHistorySteps; ++k) {
+      const AgentState& a = track.states[static_cast<size_t>(t0 - kHistorySteps + 1 + k)];
+      float* row = p.history.data() + k * kHistoryFeatures;
+      local(a, row);
+      row[3] = static_cast<float>(std::hypot(a.vx, a.vy));
+      row[4] = static_cast<float>(a.yaw_rate);
+    }
+    for (int k = 0; k < kFutureSteps; ++k) local(track.states[static_cast<size_t>(t0 + 1 + k)], p.future.data() + k * kFutureFeatures);
+    pairs.push_back(p);
+  }
+  return pairs;
+}
+
+std::vector<TrajectoryPair> generate_pairs(DatasetStyle style, uint64_t seed, uint64_t index) {
+  const WorldLog log = generate_world(style, seed, index);
+  std::vector<TrajectoryPair> pairs;
+  for (const AgentTrack& track : log.tracks) {
+    if (track.type != AgentType::kVehicle || track.states.size() < static_cast<size_t>(kPairWindow)) continue;
+    const std::vector<TrajectoryPair> more = extract_pairs(track, pair_source_of(style), kPairStride);
+    pairs.insert(pairs.end(), more.begin(), more.end());
+  }
+  return pairs;
+}
+
+}  // namespace up::world

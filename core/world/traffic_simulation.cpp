@@ -1,0 +1,381 @@
+#include "core/world/traffic_simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace up::world {
+
+double idm_acceleration(const IdmParams& p, double speed, double desired_speed, double gap, double closing_speed) {
+  const double free = 1.0 - std::pow(speed / std::max(desired_speed, 0.1), 4);
+  const double desired_gap =
+      p.min_gap + std::max(0.0, speed * p.time_headway + speed * closing_speed / (2 * std::sqrt(p.max_accel * p.comfort_decel)));
+  const double interaction = gap < std::numeric_limits<double>::max() / 2 ? std::pow(desired_gap / std::max(gap, 0.1), 2) : 0.0;
+  return p.max_accel * (free - interaction);
+}
+
+namespace {
+
+constexpr double kLookahead = 80.0;          // m, how far along its path a driver looks
+constexpr double kLaneChangeSeconds = 3.5;   // lateral move duration
+constexpr double kStopLineSetback = 1.5;     // m before a lane's end
+constexpr double kMaxDecel = 6.0;            // m/s², physical braking limit
+
+struct Vehicle {
+  int track = 0;
+  bool bicycle = false;
+  bool active = true;
+  int lane = 0, next_lane = -1;
+  double s = 0, speed = 0, lateral = 0, lateral_rate = 0;
+  double speed_factor = 1.0;  // desired speed = lane limit × factor (vehicles)
+  double desired_speed = 10;  // bicycles: fixed cruising speed
+  IdmParams idm;
+};
+
+struct Pedestrian {
+  int track = 0, crosswalk = 0;
+  double progress = 0;   // m along the walk path
+  int direction = 1;     // +1 forward along the path, -1 back
+  double speed = 1.3, wait_s = 0;
+  bool walking = false;
+};
+
+struct Parked {
+  int track = 0;
+  AgentState state;
+};
+
+// Where each lane crosses each crosswalk: (crosswalk, arc length on the lane).
+std::vector<std::vector<std::pair<int, double>>> crosswalk_crossings(const RoadMap& map) {
+  std::vector<std::vector<std::pair<int, double>>> out(map.lanes.size());
+  for (size_t c = 0; c < map.crosswalks.size(); ++c) {
+    const Polyline& path = map.crosswalks[c].walk_path;
+    const Vec2 mid = path.point_at(path.length() / 2);
+    for (const Lane& lane : map.lanes) {
+      double s = 0, lateral = 0;
+      lane.centerline.project(mid, s, lateral);
+      const Vec2 q = lane.centerline.point_at(s);
+      double ps = 0, pl = 0;
+      path.project(q, ps, pl);
+      if (std::abs(pl) < 2.5 && s > 0.5 && s < lane.centerline.length() - 0.5) out[static_cast<size_t>(lane.id)].push_back({static_cast<int>(c), s});
+    }
+  }
+  return out;
+}
+
+class Simulation {
+ public:
+  Simulation(const RoadMap& map, const TrafficConfig& c, Rng& rng)
+      : map_(map), c_(c), rng_(rng), crossings_(crosswalk_crossings(map)) {
+    log_.map = map;
+    log_.dt = c.dt;
+    log_.start_time_s = c.warmup_steps * c.dt;
+    compute_entry_lanes();
+    place_initial_vehicles();
+    place_pedestrians();
+    place_parked();
+  }
+
+  WorldLog run() {
+    for (int step = 0; step < c_.warmup_steps + c_.steps; ++step) {
+      step_once(step * c_.dt);
+      if (step >= c_.warmup_steps) record();
+    }
+    for (AgentTrack& t : log_.tracks) derive_motion(t, c_.dt);
+    std::erase_if(log_.tracks, [](const AgentTrack& t) {
+      return std::none_of(t.states.begin(), t.states.end(), [](const AgentState& s) { return s.valid; });
+    });
+    return std::move(log_);
+  }
+
+ private:
+  int new_track(AgentType type, double length, double width) {
+    AgentTrack t;
+    t.id = static_cast<int>(log_.tracks.size());
+    t.type = type;
+    t.length = length;
+    t.width = width;
+    log_.tracks.push_back(std::move(t));
+    return log_.tracks.back().id;
+  }
+
+  void compute_entry_lanes() {
+    for (const Lane& lane : map_.lanes)
+      if (lane.predecessors.empty() && !lane.is_connector) entry_lanes_.push_back(lane.id);
+  }
+
+  void add_vehicle(int lane, double s, bool bicycle) {
+    Vehicle v;
+    v.bicycle = bicycle;
+    v.track = bicycle ? new_track(AgentType::kBicycle, 1.8, 0.6)
+                      : new_track(AgentType::kVehicle, rng_.uniform(4.2f, 5.2f), rng_.uniform(1.75f, 2.05f));
+    if (!bicycle && rng_.uniform() < 0.08) {  // a few trucks and buses
+      log_.tracks.back().length = rng_.uniform(8.0f, 12.0f);
+      log_.tracks.back().width = 2.5;
+    }
+    v.lane = lane;
+    v.s = s;
+    v.speed_factor = std::max(0.6, c_.speed_factor_mean + 0.1 * rng_.normal());
+    v.desired_speed = rng_.uniform(3.5f, 6.0f);
+    v.speed = desired_speed(v) * rng_.uniform(0.5f, 1.0f);
+    v.idm.time_headway = rng_.uniform(1.0f, 1.8f);
+    v.idm.max_accel = rng_.uniform(1.0f, 2.0f);
+    v.next_lane = choose_successor(lane);
+    vehicles_.push_back(v);
+  }
+
+  void place_initial_vehicles() {
+    std::vector<int> road_lanes;
+    for (const Lane& lane : map_.lanes)
+      if (!lane.is_connector) road_lanes.push_back(lane.id);
+    for (int i = 0; i < c_.vehicles + c_.bicycles; ++i) {
+      const bool bicycle = i >= c_.vehicles;
+      int lane = road_lanes[rng_.below(road_lanes.size())];
+      if (bicycle)
+        while (map_.lanes[static_cast<size_t>(lane)].right >= 0) lane = map_.lanes[static_cast<size_t>(lane)].right;
+      const double s = rng_.uniform(0.0f, static_cast<float>(map_.lanes[static_cast<size_t>(lane)].centerline.length()));
+      if (is_free(lane, s, 12.0)) add_vehicle(lane, s, bicycle);
+    }
+  }
+
+  void place_pedestrians() {
+    if (map_.crosswalks.empty()) return;
+    for (int i = 0; i < c_.pedestrians; ++i) {
+      Pedestrian p;
+      p.track = new_track(AgentType::kPedestrian, rng_.uniform(0.4f, 0.7f), rng_.uniform(0.4f, 0.7f));
+      p.crosswalk = static_cast<int>(rng_.below(map_.crosswalks.size()));
+      const double len = map_.crosswalks[static_cast<size_t>(p.crosswalk)].walk_path.length();
+      p.direction = rng_.uniform() < 0.5 ? 1 : -1;
+      p.progress = p.direction > 0 ? 0.0 : len;
+      p.speed = rng_.uniform(1.0f, 1.6f);
+      p.wait_s = rng_.uniform(0.0f, 20.0f);
+      pedestrians_.push_back(p);
+    }
+  }
+
+  void place_parked() {
+    std::vector<int> kerb_lanes;
+    for (const Lane& lane : map_.lanes)
+      if (!lane.is_connector && lane.right < 0 && lane.centerline.length() > 20) kerb_lanes.push_back(lane.id);
+    if (kerb_lanes.empty()) return;
+    for (int i = 0; i < c_.parked; ++i) {
+      const Lane& lane = map_.lanes[static_cast<size_t>(kerb_lanes[rng_.below(kerb_lanes.size())])];
+      const double s = rng_.uniform(10.0f, static_cast<float>(lane.centerline.length() - 10.0));
+      const double h = lane.centerline.heading_at(s);
+      const Vec2 p = lane.centerline.point_at(s) - 3.2 * Vec2(-std::sin(h), std::cos(h));  // beyond the kerb lane
+      Parked parked{new_track(AgentType::kVehicle, rng_.uniform(4.2f, 5.0f), 1.9), {}};
+      parked.state.x = p.x();
+      parked.state.y = p.y();
+      parked.state.heading = h;
+      parked.state.valid = true;
+      parked_.push_back(parked);
+    }
+  }
+
+  int choose_successor(int lane) {
+    const auto& succ = map_.lanes[static_cast<size_t>(lane)].successors;
+    if (succ.empty()) return -1;
+    double total = 0;
+    std::vector<double> weights;
+    for (int s : succ) {
+      const double w = map_.lanes[static_cast<size_t>(s)].turn == Lane::Turn::kStraight ? 1.0 : c_.turn_weight;
+      weights.push_back(w);
+      total += w;
+    }
+    double pick = rng_.uniform() * total;
+    for (size_t i = 0; i < succ.size(); ++i) {
+      pick -= weights[i];
+      if (pick <= 0) return succ[i];
+    }
+    return succ.back();
+  }
+
+  bool is_free(int lane, double s, double clearance) const {
+    for (const Vehicle& v : vehicles_)
+      if (v.active && v.lane == lane && std::abs(v.s - s) < clearance) return false;
+    return true;
+  }
+
+  // Distance to the nearest obstacle ahead along the path and its speed: vehicles, the stop line
+  // of a red light, a crosswalk with someone on it.
+  void obstacle_ahead(const Vehicle& me, double now, double& gap, double& obstacle_speed) const {
+    gap = std::numeric_limits<double>::max();
+    obstacle_speed = 0;
+    const double my_length = log_.tracks[static_cast<size_t>(me.track)].length;
+    auto consider = [&](double distance, double speed) {
+      if (distance < gap) { gap = distance; obstacle_speed = speed; }
+    };
+    double offset = -me.s;  // arc length of the current path lane's start relative to me
+    int lane = me.lane;
+    int next = me.next_lane;
+    for (int hop = 0; hop < 3 && lane >= 0 && offset < kLookahead; ++hop) {
+      for (const Vehicle& o : vehicles_) {
+        if (!o.active || o.lane != lane || &o == &me) continue;
+        const double d = offset + o.s;
+        if (d <= 0) continue;
+        consider(d - 0.5 * (my_length + log_.tracks[static_cast<size_t>(o.track)].length), o.speed);
+      }
+      for (const auto& [cw, s_cw] : crossings_[static_cast<size_t>(lane)])
+        if (crosswalk_occupied(cw) && offset + s_cw - 3.0 > 0) consider(offset + s_cw - 3.0 - 0.5 * my_length, 0.0);
+      const Lane& l = map_.lanes[static_cast<size_t>(lane)];
+      const double end = offset + l.centerline.length();
+      if (next >= 0 && !l.is_connector) {
+        const LightState light = map_.light_of_lane(next, now);
+        const double stop = end - kStopLineSetback - 0.5 * my_length;
+        const bool can_stop = me.speed * me.speed / (2 * me.idm.comfort_decel) < stop + 1.0;
+        if (stop > -0.5 && (light == LightState::kRed || (light == LightState::kYellow && can_stop))) consider(std::max(stop, 0.01), 0.0);
+      }
+      offset = end;
+      lane = next;
+      next = lane >= 0 && !map_.lanes[static_cast<size_t>(lane)].successors.empty()
+                 ? map_.lanes[static_cast<size_t>(lane)].successors.front() : -1;
+    }
+  }
+
+  bool crosswalk_occupied(int cw) const {
+    for (const Pedestrian& p : pedestrians_)
+      if (p.crosswalk == cw && p.walking) return true;
+    return false;
+  }
+
+  void step_vehicles(double now) {
+    std::vector<double> accel(vehicles_.size(), 0.0);
+    for (size_t i = 0; i < vehicles_.size(); ++i) {
+      const Vehicle& v = vehicles_[i];
+      if (!v.active) continue;
+      double gap = 0, obstacle_speed = 0;
+      obstacle_ahead(v, now, gap, obstacle_speed);
+      accel[i] = std::clamp(idm_acceleration(v.idm, v.speed, desired_speed(v), gap, v.speed - obstacle_speed),
+                            -kMaxDecel, v.idm.max_accel);
+    }
+    for (size_t i = 0; i < vehicles_.size(); ++i) {
+      Vehicle& v = vehicles_[i];
+      if (!v.active) continue;
+      v.speed = std::max(0.0, v.speed + accel[i] * c_.dt);
+      v.s += v.speed * c_.dt;
+      advance_lateral(v);
+      while (v.active && v.s > map_.lanes[static_cast<size_t>(v.lane)].centerline.length()) {
+        v.s -= map_.lanes[static_cast<size_t>(v.lane)].centerline.length();
+        if (v.next_lane < 0) { v.active = false; break; }
+        v.lane = v.next_lane;
+        v.next_lane = choose_successor(v.lane);
+      }
+      if (v.active && !v.bicycle) maybe_change_lane(v, accel[i]);
+    }
+  }
+
+  // Turning connectors carry a lower limit, so drivers slow down through turns.
+  // Within 25 m of a slower connector the driver already aims for its speed.
+  double desired_speed(const Vehicle& v) const {
+    if (v.bicycle) return v.desired_speed;
+    const Lane& lane = map_.lanes[static_cast<size_t>(v.lane)];
+    double limit = lane.speed_limit;
+    if (v.next_lane >= 0 && lane.centerline.length() - v.s < 25.0)
+      limit = std::min(limit, map_.lanes[static_cast<size_t>(v.next_lane)].speed_limit);
+    return limit * v.speed_factor;
+  }
+
+  void advance_lateral(Vehicle& v) const {
+    if (v.lateral == 0) return;
+    const double step = v.lateral_rate * c_.dt;
+    v.lateral = std::abs(v.lateral) <= std::abs(step) ? 0.0 : v.lateral - step;
+    if (v.lateral == 0) v.lateral_rate = 0;
+  }
+
+  void maybe_change_lane(Vehicle& v, double accel) {
+    const Lane& l = map_.lanes[static_cast<size_t>(v.lane)];
+    if (l.is_connector || v.lateral != 0 || v.s > l.centerline.length() - 20) return;
+    const double rate = c_.lane_change_per_s * (accel < -0.5 && v.speed < v.desired_speed - 3 ? 6.0 : 1.0);
+    if (rng_.uniform() > rate * c_.dt) return;
+    const int target = rng_.uniform() < 0.5 ? l.left : l.right;
+    if (target < 0) return;
+    const Lane& t = map_.lanes[static_cast<size_t>(target)];
+    double s = 0, lateral = 0;
+    t.centerline.project(l.centerline.point_at(v.s), s, lateral);
+    if (!is_free(target, s, 10.0 + v.speed)) return;
+    v.lane = target;
+    v.s = s;
+    v.lateral = lateral;
+    v.lateral_rate = lateral / kLaneChangeSeconds;
+    v.next_lane = choose_successor(target);
+  }
+
+  void step_pedestrians(double now) {
+    for (Pedestrian& p : pedestrians_) {
+      const Crosswalk& cw = map_.crosswalks[static_cast<size_t>(p.crosswalk)];
+      if (!p.walking) {
+        p.wait_s -= c_.dt;
+        const bool walk_phase = cw.signal < 0 || map_.signals[static_cast<size_t>(cw.signal)].state_at(now) == LightState::kRed;
+        if (p.wait_s <= 0 && walk_phase) p.walking = true;
+        continue;
+      }
+      p.progress += p.direction * p.speed * c_.dt;
+      const double len = cw.walk_path.length();
+      if (p.progress <= 0 || p.progress >= len) {
+        p.progress = std::clamp(p.progress, 0.0, len);
+        p.direction = -p.direction;
+        p.walking = false;
+        p.wait_s = rng_.uniform(5.0f, 25.0f);
+      }
+    }
+  }
+
+  void spawn_inflow() {
+    for (int lane : entry_lanes_)
+      if (rng_.uniform() < c_.inflow_per_lane_s * c_.dt && is_free(lane, 0.0, 20.0)) add_vehicle(lane, 0.0, false);
+  }
+
+  void step_once(double now) {
+    step_vehicles(now);
+    step_pedestrians(now);
+    spawn_inflow();
+  }
+
+  void record() {
+    for (AgentTrack& t : log_.tracks) {  // tracks born after recording began start invalid
+      const size_t recorded = static_cast<size_t>(recorded_steps_);
+      t.states.resize(recorded + 1);
+      t.lanes.resize(recorded + 1, -1);
+    }
+    const size_t now = static_cast<size_t>(recorded_steps_);
+    for (const Vehicle& v : vehicles_) {
+      if (!v.active) continue;
+      const Lane& l = map_.lanes[static_cast<size_t>(v.lane)];
+      const double h = l.centerline.heading_at(v.s);
+      const Vec2 p = l.centerline.point_at(v.s) + v.lateral * Vec2(-std::sin(h), std::cos(h));
+      const double heading = wrap_angle(h + std::atan2(-v.lateral_rate, std::max(v.speed, 0.5)));
+      AgentState& s = log_.tracks[static_cast<size_t>(v.track)].states[now];
+      s = {p.x(), p.y(), heading, v.speed * std::cos(heading), v.speed * std::sin(heading), 0, 0, 0, true};
+      log_.tracks[static_cast<size_t>(v.track)].lanes[now] = v.lane;
+    }
+    for (const Pedestrian& p : pedestrians_) {
+      const Polyline& path = map_.crosswalks[static_cast<size_t>(p.crosswalk)].walk_path;
+      const Vec2 q = path.point_at(p.progress);
+      const double heading = wrap_angle(path.heading_at(p.progress) + (p.direction > 0 ? 0.0 : M_PI));
+      const double speed = p.walking ? p.speed : 0.0;
+      log_.tracks[static_cast<size_t>(p.track)].states[now] =
+          {q.x(), q.y(), heading, speed * std::cos(heading), speed * std::sin(heading), 0, 0, 0, true};
+    }
+    for (const Parked& p : parked_) log_.tracks[static_cast<size_t>(p.track)].states[now] = p.state;
+    ++recorded_steps_;
+  }
+
+  const RoadMap& map_;
+  const TrafficConfig& c_;
+  Rng& rng_;
+  std::vector<std::vector<std::pair<int, double>>> crossings_;
+  std::vector<int> entry_lanes_;
+  std::vector<Vehicle> vehicles_;
+  std::vector<Pedestrian> pedestrians_;
+  std::vector<Parked> parked_;
+  WorldLog log_;
+  int recorded_steps_ = 0;
+};
+
+}  // namespace
+
+WorldLog simulate_traffic(const RoadMap& map, const TrafficConfig& config, Rng& rng) {
+  return Simulation(map, config, rng).run();
+}
+
+}  // namespace up::world
