@@ -7,6 +7,7 @@
 #include "storage/scene_npz.h"
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -65,10 +66,14 @@ CommandRegistrar registrar("gen-data", "Generate a synthetic dataset (nuplan sce
     const auto style = world::dataset_style_from_name(o->style);
     const auto compression = o->compressed ? ZipCompression::kDeflated : ZipCompression::kStored;
     const auto start = std::chrono::steady_clock::now();
+    const std::clock_t cpu_start = std::clock();
     const int rc = style == world::DatasetStyle::kNuplan ? write_scenes(*o, style, compression) : write_pairs(*o, style, compression);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+    // CPU time is the per-core figure on a shared machine; wall time includes waiting for a core.
     std::cout << "gen-data: " << o->count << (style == world::DatasetStyle::kNuplan ? " scenes" : " pairs") << " (" << o->style
-              << ", seed " << o->seed << ") in " << seconds << " s = " << o->count / seconds << " per s -> " << o->out << "\n";
+              << ", seed " << o->seed << ") in " << seconds << " s wall, " << cpu_seconds << " s CPU = "
+              << o->count / cpu_seconds << " per CPU-second -> " << o->out << "\n";
     return rc;
   });
 });

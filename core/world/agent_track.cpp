@@ -11,18 +11,18 @@ bool AgentTrack::valid_over(int first, int last) const {
   return true;
 }
 
-WorldLog downsample(const WorldLog& log, int factor) {
+void downsample(WorldLog& log, int factor) {
   if (factor < 1) throw std::invalid_argument("downsample: factor must be >= 1");
-  WorldLog out{log.map, {}, log.ego, log.dt * factor, log.start_time_s};
-  for (const AgentTrack& track : log.tracks) {
-    AgentTrack t{track.id, track.type, track.length, track.width, {}, {}};
-    for (size_t i = 0; i < track.states.size(); i += static_cast<size_t>(factor)) {
-      t.states.push_back(track.states[i]);
-      t.lanes.push_back(track.lanes.empty() ? -1 : track.lanes[i]);
+  for (AgentTrack& track : log.tracks) {
+    size_t kept = 0;
+    for (size_t i = 0; i < track.states.size(); i += static_cast<size_t>(factor), ++kept) {
+      track.states[kept] = track.states[i];
+      if (!track.lanes.empty()) track.lanes[kept] = track.lanes[i];
     }
-    out.tracks.push_back(std::move(t));
+    track.states.resize(kept);
+    if (!track.lanes.empty()) track.lanes.resize(kept);
   }
-  return out;
+  log.dt *= factor;
 }
 
 void derive_motion(AgentTrack& track, double dt) {

@@ -41,7 +41,7 @@ struct WorldLog {
 };
 
 // Keeps every `factor`-th step (factor ≥ 1), e.g. 2 for 20 Hz → 10 Hz, as nuPlan's subsampling does.
-WorldLog downsample(const WorldLog& log, int factor);
+void downsample(WorldLog& log, int factor);
 // Fills vx, vy, ax, ay, yaw_rate from positions/headings by central differences (one-sided at the
 // ends of each valid run), as a perception log would; speed comes from the given velocities.
 void derive_motion(AgentTrack& track, double dt);

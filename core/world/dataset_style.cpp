@@ -72,7 +72,7 @@ StyleProfile style_profile(DatasetStyle style) {
       break;
   }
   p.traffic.dt = p.native_dt;
-  p.traffic.warmup_steps = static_cast<int>(std::lround(8.0 / p.native_dt));
+  p.traffic.warmup_steps = static_cast<int>(std::lround(5.0 / p.native_dt));
   p.traffic.steps = static_cast<int>(std::lround(p.scene_seconds / p.native_dt)) + 1;
   return p;
 }

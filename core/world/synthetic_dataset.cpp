@@ -70,10 +70,8 @@ void apply_offset_and_noise(WorldLog& log, const StyleProfile& p, Rng& rng) {
 WorldLog generate_world(DatasetStyle style, uint64_t seed, uint64_t index) {
   const StyleProfile profile = style_profile(style);
   Rng rng(seed, index);
-  const RoadMap map = build_road_map(draw_layout(profile, rng), rng);
-  WorldLog log = simulate_traffic(map, profile.traffic, rng);
-  const int factor = static_cast<int>(std::lround(0.1 / profile.native_dt));
-  if (factor > 1) log = downsample(log, factor);
+  WorldLog log = simulate_traffic(build_road_map(draw_layout(profile, rng), rng), profile.traffic, rng);
+  downsample(log, static_cast<int>(std::lround(0.1 / profile.native_dt)));
   log.ego = choose_ego(log, rng);
   apply_offset_and_noise(log, profile, rng);
   return log;

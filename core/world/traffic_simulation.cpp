@@ -7,10 +7,12 @@
 namespace up::world {
 
 double idm_acceleration(const IdmParams& p, double speed, double desired_speed, double gap, double closing_speed) {
-  const double free = 1.0 - std::pow(speed / std::max(desired_speed, 0.1), 4);
+  const double ratio = speed / std::max(desired_speed, 0.1);
+  const double free = 1.0 - ratio * ratio * ratio * ratio;
   const double desired_gap =
       p.min_gap + std::max(0.0, speed * p.time_headway + speed * closing_speed / (2 * std::sqrt(p.max_accel * p.comfort_decel)));
-  const double interaction = gap < std::numeric_limits<double>::max() / 2 ? std::pow(desired_gap / std::max(gap, 0.1), 2) : 0.0;
+  const double pressure = desired_gap / std::max(gap, 0.1);
+  const double interaction = gap < std::numeric_limits<double>::max() / 2 ? pressure * pressure : 0.0;
   return p.max_accel * (free - interaction);
 }
 
@@ -65,11 +67,9 @@ std::vector<std::vector<std::pair<int, double>>> crosswalk_crossings(const RoadM
 
 class Simulation {
  public:
-  Simulation(const RoadMap& map, const TrafficConfig& c, Rng& rng)
-      : map_(map), c_(c), rng_(rng), crossings_(crosswalk_crossings(map)) {
-    log_.map = map;
-    log_.dt = c.dt;
-    log_.start_time_s = c.warmup_steps * c.dt;
+  Simulation(RoadMap map, const TrafficConfig& c, Rng& rng)
+      : log_(WorldLog{std::move(map), {}, -1, c.dt, c.warmup_steps * c.dt}),
+        map_(log_.map), c_(c), rng_(rng), crossings_(crosswalk_crossings(map_)) {
     compute_entry_lanes();
     place_initial_vehicles();
     place_pedestrians();
@@ -95,6 +95,8 @@ class Simulation {
     t.type = type;
     t.length = length;
     t.width = width;
+    t.states.resize(static_cast<size_t>(c_.steps));  // invalid until recorded
+    t.lanes.assign(static_cast<size_t>(c_.steps), -1);
     log_.tracks.push_back(std::move(t));
     return log_.tracks.back().id;
   }
@@ -196,6 +198,7 @@ class Simulation {
     return true;
   }
 
+
   // Distance to the nearest obstacle ahead along the path and its speed: vehicles, the stop line
   // of a red light, a crosswalk with someone on it.
   void obstacle_ahead(const Vehicle& me, double now, double& gap, double& obstacle_speed) const {
@@ -209,11 +212,12 @@ class Simulation {
     int lane = me.lane;
     int next = me.next_lane;
     for (int hop = 0; hop < 3 && lane >= 0 && offset < kLookahead; ++hop) {
-      for (const Vehicle& o : vehicles_) {
-        if (!o.active || o.lane != lane || &o == &me) continue;
+      for (int k : lane_members_[static_cast<size_t>(lane)]) {  // sorted by s: the first ahead is the leader
+        const Vehicle& o = vehicles_[static_cast<size_t>(k)];
         const double d = offset + o.s;
-        if (d <= 0) continue;
+        if (&o == &me || d <= 0) continue;
         consider(d - 0.5 * (my_length + log_.tracks[static_cast<size_t>(o.track)].length), o.speed);
+        break;
       }
       for (const auto& [cw, s_cw] : crossings_[static_cast<size_t>(lane)])
         if (crosswalk_occupied(cw) && offset + s_cw - 3.0 > 0) consider(offset + s_cw - 3.0 - 0.5 * my_length, 0.0);
@@ -238,7 +242,19 @@ class Simulation {
     return false;
   }
 
+  // lane_members_[lane] = indices of the active vehicles on it, by increasing s.
+  void bucket_vehicles_by_lane() {
+    for (auto& members : lane_members_) members.clear();
+    for (size_t i = 0; i < vehicles_.size(); ++i)
+      if (vehicles_[i].active) lane_members_[static_cast<size_t>(vehicles_[i].lane)].push_back(static_cast<int>(i));
+    for (auto& members : lane_members_)
+      std::sort(members.begin(), members.end(), [&](int a, int b) {
+        return vehicles_[static_cast<size_t>(a)].s < vehicles_[static_cast<size_t>(b)].s;
+      });
+  }
+
   void step_vehicles(double now) {
+    bucket_vehicles_by_lane();
     std::vector<double> accel(vehicles_.size(), 0.0);
     for (size_t i = 0; i < vehicles_.size(); ++i) {
       const Vehicle& v = vehicles_[i];
@@ -332,11 +348,6 @@ class Simulation {
   }
 
   void record() {
-    for (AgentTrack& t : log_.tracks) {  // tracks born after recording began start invalid
-      const size_t recorded = static_cast<size_t>(recorded_steps_);
-      t.states.resize(recorded + 1);
-      t.lanes.resize(recorded + 1, -1);
-    }
     const size_t now = static_cast<size_t>(recorded_steps_);
     for (const Vehicle& v : vehicles_) {
       if (!v.active) continue;
@@ -360,22 +371,23 @@ class Simulation {
     ++recorded_steps_;
   }
 
+  WorldLog log_;  // first: map_ refers into it
   const RoadMap& map_;
   const TrafficConfig& c_;
   Rng& rng_;
   std::vector<std::vector<std::pair<int, double>>> crossings_;
   std::vector<int> entry_lanes_;
   std::vector<Vehicle> vehicles_;
+  std::vector<std::vector<int>> lane_members_ = std::vector<std::vector<int>>(map_.lanes.size());
   std::vector<Pedestrian> pedestrians_;
   std::vector<Parked> parked_;
-  WorldLog log_;
   int recorded_steps_ = 0;
 };
 
 }  // namespace
 
-WorldLog simulate_traffic(const RoadMap& map, const TrafficConfig& config, Rng& rng) {
-  return Simulation(map, config, rng).run();
+WorldLog simulate_traffic(RoadMap map, const TrafficConfig& config, Rng& rng) {
+  return Simulation(std::move(map), config, rng).run();
 }
 
 }  // namespace up::world

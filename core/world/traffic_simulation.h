@@ -32,6 +32,7 @@ struct TrafficConfig {
   double speed_factor_mean = 1.0;   // desired speed = limit × factor, factor ~ N(mean, 0.1)
 };
 
-WorldLog simulate_traffic(const RoadMap& map, const TrafficConfig& config, Rng& rng);
+// The map moves into the returned log.
+WorldLog simulate_traffic(RoadMap map, const TrafficConfig& config, Rng& rng);
 
 }  // namespace up::world
