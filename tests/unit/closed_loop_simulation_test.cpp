@@ -3,6 +3,7 @@
 #include "core/simulation/idm_agents.h"
 #include "core/simulation/intersection_map.h"
 #include "core/simulation/kinematic_bicycle.h"
+#include "core/simulation/planner_observation.h"
 #include "core/simulation/scenario_catalog.h"
 #include "core/simulation/simulator.h"
 #include "core/simulation/traffic_world.h"
@@ -194,6 +195,35 @@ TEST(ClosedLoop, ABrokenPlannerFailsItsScenarioWithAClearErrorAndTheRunGoesOn) {
     EXPECT_NE(m.error.find("30 poses cover 2.9"), std::string::npos) << m.error;
   }
   EXPECT_EQ(aggregate_scores(result.metrics).failed, 2);
+}
+
+TEST(Observation, TheFeatureBuilderSeesTheLeadAheadAndTheRoute) {
+  const Scenario scenario = make_scenario("following_lane_with_lead", 5);
+  std::vector<SimulationFrame> history;
+  for (int f = 0; f <= scenario.start_frame(); ++f) {
+    SimulationFrame frame{scenario.expert[static_cast<size_t>(f)], {}, scenario.traffic_lights[static_cast<size_t>(f)]};
+    for (const AgentTrack& a : scenario.agents)
+      frame.agents.push_back({a.id, a.type, a.states[static_cast<size_t>(f)].box, a.states[static_cast<size_t>(f)].velocity});
+    history.push_back(std::move(frame));
+  }
+  ObservationBuilder builder(scenario);
+  const Scene scene = builder.build(PlannerInput{scenario, scenario.start_frame(), history});
+  validate_scene(scene, "observation");
+  // Ego at the origin at t0, moving forward.
+  EXPECT_NEAR(scene.ego_agent_past.at({20, 0}), 0.0, 1e-4);
+  EXPECT_NEAR(scene.ego_agent_past.at({20, 1}), 0.0, 1e-4);
+  EXPECT_GT(scene.ego_agent_past.at({20, 3}), 5.0);
+  EXPECT_LT(scene.ego_agent_past.at({0, 0}), -5.0);  // 2 s ago it was behind
+  // The closest neighbour is the lead: ahead in the same lane, as far as the log says.
+  const AgentState& lead = scenario.agents[0].states[static_cast<size_t>(scenario.start_frame())];
+  const Pose ego = scenario.expert[static_cast<size_t>(scenario.start_frame())].rear_axle;
+  EXPECT_NEAR(scene.neighbor_agents_past.at({0, 20, 0}), lead.box.center.x - ego.x, 1e-3);
+  EXPECT_NEAR(scene.neighbor_agents_past.at({0, 20, 1}), 0.0, 1e-3);
+  EXPECT_EQ(scene.neighbor_agents_past.at({0, 20, 8}), 1.0f);  // is_vehicle
+  // Lanes and route lanes are filled; the future is zero in closed loop.
+  EXPECT_NE(scene.lanes.at({0, 0, 0}), 0.0f);
+  EXPECT_NE(scene.route_lanes.at({0, 0, 0}), 0.0f);
+  EXPECT_EQ(scene.ego_agent_future.at({79, 0}), 0.0f);
 }
 
 }  // namespace

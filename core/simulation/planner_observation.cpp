@@ -1,0 +1,127 @@
+#include "core/simulation/planner_observation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace up::sim {
+namespace {
+
+constexpr double kVertexSpacing = 2.0;  // m between resampled centreline vertices
+
+world::Polyline resampled(const Polyline& line) {
+  const int n = std::max(1, static_cast<int>(std::ceil(line.length() / kVertexSpacing)));
+  std::vector<world::Vec2> points;
+  for (int k = 0; k <= n; ++k) {
+    const Pose p = line.pose_at(line.length() * k / n);
+    points.emplace_back(p.x, p.y);
+  }
+  return world::Polyline(std::move(points));
+}
+
+world::AgentType world_type(AgentType type) {
+  switch (type) {
+    case AgentType::pedestrian: return world::AgentType::kPedestrian;
+    case AgentType::bicycle: return world::AgentType::kBicycle;
+    default: return world::AgentType::kVehicle;  // the builder has no static class; nuPlan encodes vehicle/ped/bicycle only
+  }
+}
+
+// A signal that shows `state` at time 0 (our lights are per-frame states, the builder's are cycles).
+world::TrafficSignal showing(TrafficLight state) {
+  world::TrafficSignal s;
+  s.yellow_s = 0.0;
+  s.green_s = state == TrafficLight::green ? 1e9 : 0.0;
+  s.red_s = state == TrafficLight::red ? 1e9 : 0.0;
+  return s;
+}
+
+}  // namespace
+
+ObservationBuilder::ObservationBuilder(const Scenario& scenario, const VehicleParameters& vehicle) : vehicle_(vehicle) {
+  for (const Lane& lane : scenario.map.lanes()) {
+    world::Lane w;
+    w.id = lane.id;
+    w.centerline = resampled(lane.baseline);
+    w.speed_limit = lane.speed_limit;
+    w.successors = lane.successors;
+    w.roadblock = lane.roadblock;
+    w.is_connector = lane.is_connector;
+    w.signal = lane.traffic_light;
+    map_.lanes.push_back(std::move(w));
+  }
+  for (world::Lane& lane : map_.lanes)
+    for (int next : lane.successors) map_.lanes[static_cast<size_t>(next)].predecessors.push_back(lane.id);
+  for (const Crosswalk& c : scenario.map.crosswalks()) {
+    world::Crosswalk w;
+    for (const Vec2& p : c.outline) w.ring.emplace_back(p.x, p.y);
+    w.ring.push_back(w.ring.front());
+    w.walk_path = world::Polyline({w.ring[0], w.ring[1]});
+    map_.crosswalks.push_back(std::move(w));
+  }
+  for (int id : scenario.route_lanes) {
+    const int block = scenario.map.lane(id).roadblock;
+    if (std::find(route_roadblocks_.begin(), route_roadblocks_.end(), block) == route_roadblocks_.end())
+      route_roadblocks_.push_back(block);
+  }
+}
+
+Scene ObservationBuilder::build(const PlannerInput& input) {
+  const int past = kScenePastFrames;  // 21 frames, the last one is now
+  const int first = static_cast<int>(input.history.size()) - past;
+  if (first < 0)
+    throw std::invalid_argument("ObservationBuilder: " + std::to_string(input.history.size()) +
+                                " frames of history, the feature builder needs " + std::to_string(past));
+  const double dt = input.scenario.dt;
+  // Tracks (ego first), one state per past frame.
+  std::vector<world::AgentTrack> tracks(1);
+  tracks[0].length = vehicle_.length();
+  tracks[0].width = vehicle_.width;
+  std::map<int, size_t> slot;  // agent id -> track index
+  for (int k = 0; k < past; ++k) {
+    const SimulationFrame& frame = input.history[static_cast<size_t>(first + k)];
+    const Pose c = center_pose(frame.ego.rear_axle, vehicle_);
+    const double cos_h = std::cos(c.heading), sin_h = std::sin(c.heading);
+    world::AgentState ego{c.x, c.y, c.heading, frame.ego.velocity * cos_h, frame.ego.velocity * sin_h,
+                          frame.ego.acceleration * cos_h, frame.ego.acceleration * sin_h, frame.ego.yaw_rate, true};
+    tracks[0].states.push_back(ego);
+    for (const ObservedAgent& a : frame.agents) {
+      auto [it, inserted] = slot.try_emplace(a.id, tracks.size());
+      if (inserted) {
+        world::AgentTrack t;
+        t.id = a.id;
+        t.type = world_type(a.type);
+        t.length = a.box.length;
+        t.width = a.box.width;
+        t.states.resize(static_cast<size_t>(past));
+        tracks.push_back(std::move(t));
+      }
+      tracks[it->second].states[static_cast<size_t>(k)] = {a.box.center.x, a.box.center.y, a.box.center.heading,
+                                                            a.velocity.x, a.velocity.y, 0.0, 0.0, 0.0, true};
+    }
+    if (tracks[0].states.size() != static_cast<size_t>(k + 1)) throw std::logic_error("ObservationBuilder: ego track");
+  }
+  for (world::AgentTrack& t : tracks) t.states.resize(static_cast<size_t>(past));
+  // Agents' yaw rates by finite differences, as a perception log would give them.
+  for (size_t i = 1; i < tracks.size(); ++i)
+    for (int k = 1; k < past; ++k) {
+      world::AgentState& s = tracks[i].states[static_cast<size_t>(k)];
+      const world::AgentState& before = tracks[i].states[static_cast<size_t>(k - 1)];
+      if (s.valid && before.valid) s.yaw_rate = wrap_angle(s.heading - before.heading) / dt;
+    }
+  map_.signals.clear();
+  for (TrafficLight light : input.now().lights) map_.signals.push_back(showing(light));
+  SceneSource source;
+  source.map = &map_;
+  source.tracks = tracks;
+  source.ego = 0;
+  source.t0 = past - 1;
+  source.time_s = 0.0;
+  source.route_roadblocks = route_roadblocks_;
+  Scene scene = build_scene(source);
+  scene.map_name = "synthetic_intersection";
+  scene.token = input.scenario.name;
+  return scene;
+}
+
+}  // namespace up::sim

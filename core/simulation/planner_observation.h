@@ -1,0 +1,29 @@
+// The learned planner's observation: the simulator's frames turned into the GameFormer Scene by
+// THE feature builder (core/feature_builder.h) that makes the training scenes, so a planner sees in
+// simulation exactly what it saw in training. This class only translates the simulator's map and
+// frames into the feature builder's world types (built once per scenario); it computes no feature.
+#pragma once
+
+#include "core/feature_builder.h"
+#include "core/simulation/simulation_log.h"
+#include "core/world/road_map.h"
+
+#include <vector>
+
+namespace up::sim {
+
+class ObservationBuilder {
+ public:
+  explicit ObservationBuilder(const Scenario& scenario, const VehicleParameters& vehicle = {});
+
+  // The Scene at input.now(): the last 21 frames as the past (frames before t0 come from the log),
+  // future rows zero (closed loop).
+  Scene build(const PlannerInput& input);
+
+ private:
+  world::RoadMap map_;                // lanes resampled every 2 m (the builder searches by vertex)
+  std::vector<int> route_roadblocks_;
+  VehicleParameters vehicle_;
+};
+
+}  // namespace up::sim
