@@ -14,7 +14,7 @@ enum class Turn { straight, left, right };
 
 struct IntersectionSpec {
   double lane_width = 3.5;
-  double junction_half_size = 12.0;  // the connectors live in [-h, h]^2
+  double junction_half_size = 16.0;  // the connectors live in [-h, h]^2
   double arm_length = 250.0;
   double speed_limit = 13.4;          // m/s on every lane
 };

@@ -35,7 +35,7 @@ struct Builder {
   WorldSpec spec;
 
   Builder(const std::string& type, uint64_t seed, double speed_limit = 13.4)
-      : rng(seed, 17), world(IntersectionSpec{3.5, 12.0, 250.0, speed_limit}) {
+      : rng(seed, 17), world(IntersectionSpec{3.5, 16.0, 250.0, speed_limit}) {
     spec.scenario.type = type;
     spec.scenario.seed = seed;
     spec.scenario.map = world.map();
@@ -71,7 +71,7 @@ void starting_left_turn(Builder& b) {
 }
 
 void starting_right_turn(Builder& b) {
-  b.ego(Heading::east, 1, Turn::right, b.uniform(3.0, 10.0), b.uniform(0.0, 2.0), 6.0);
+  b.ego(Heading::east, 1, Turn::right, b.uniform(3.0, 10.0), b.uniform(0.0, 2.0), 4.0);
   b.vehicle(Heading::east, 0, Turn::straight, b.uniform(-5.0, 15.0), 6.0, 10.0);
 }
 
@@ -92,8 +92,9 @@ void stopping_with_lead(Builder& b) {
 
 void high_lateral_acceleration(Builder& b) {
   const bool left = b.rng.uniform() < 0.5;
-  b.ego(Heading::east, left ? 0 : 1, left ? Turn::left : Turn::right, b.uniform(25.0, 40.0), left ? 8.0 : 6.0,
-        left ? b.uniform(7.5, 8.5) : b.uniform(5.5, 6.5));
+  // Lateral acceleration v^2 / R near 3 m/s^2: left turns have R ~ 18 m, right turns R ~ 11 m.
+  b.ego(Heading::east, left ? 0 : 1, left ? Turn::left : Turn::right, b.uniform(25.0, 40.0), left ? 7.0 : 5.0,
+        left ? b.uniform(6.0, 6.8) : b.uniform(4.3, 4.8));
   b.vehicle(Heading::west, 1, Turn::straight, b.uniform(80.0, 120.0), 8.0, 10.0);
 }
 
@@ -113,7 +114,7 @@ void low_magnitude_speed(Builder& b) {
 
 void waiting_for_pedestrian_to_cross(Builder& b) {
   b.ego(Heading::east, 0, Turn::straight, b.uniform(35.0, 45.0), 7.0, 9.0);
-  const double x = -(12.0 + 2.5);
+  const double x = -(b.world.spec().junction_half_size + 2.5);  // on the crosswalk
   b.spec.pedestrians.push_back({{x, -9.0}, {x, 9.0}, b.uniform(1.0, 1.4), b.uniform(1.5, 3.0)});
 }
 
@@ -148,9 +149,10 @@ void changing_lane(Builder& b) {
   const double start = b.uniform(120.0, 140.0), speed = b.uniform(7.0, 9.0);
   VehicleActor& e = b.ego(Heading::east, 0, Turn::straight, start, speed, 10.0);
   // The ego drives from the outer lane into the inner one over 40 m (a smoothstep in lateral offset).
-  const double change_at = -(12.0 + start) + b.uniform(10.0, 25.0);
+  const double change_at = -(b.world.spec().junction_half_size + start) + b.uniform(10.0, 25.0);
   std::vector<Vec2> points;
-  for (double x = -262.0; x <= 262.0; x += 2.0) {
+  const double end = b.world.spec().junction_half_size + b.world.spec().arm_length;
+  for (double x = -end; x <= end; x += 2.0) {
     const double w = std::clamp((x - change_at) / 40.0, 0.0, 1.0);
     points.push_back({x, -5.25 + (3.5 * (3 * w * w - 2 * w * w * w))});
   }
