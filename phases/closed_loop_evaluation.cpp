@@ -130,31 +130,38 @@ std::vector<ScenarioSpec> build_split(const SplitOptions& options, const dist::C
   return hard;
 }
 
-std::string score_table_markdown(const sim::ScoreTable& table, const std::string& column) {
-  std::ostringstream out;
+namespace {
+
+// One row per type then the overall row, each through `row(name, count, score x100, is_overall)`.
+template <typename Row>
+std::string table_rows(const sim::ScoreTable& table, Row row) {
+  std::string out;
+  for (const auto& [type, score] : table.type_score) out += row(type, table.type_count.at(type), 100.0 * score, false);
+  return out + row("overall", table.count, 100.0 * table.overall, true);
+}
+
+std::string formatted(const char* format, const std::string& name, int count, double score) {
   char line[256];
-  out << "| scenario type | n | " << column << " |\n|---|---:|---:|\n";
-  for (const auto& [type, score] : table.type_score) {
-    std::snprintf(line, sizeof line, "| %s | %d | %.2f |\n", type.c_str(), table.type_count.at(type), 100.0 * score);
-    out << line;
-  }
-  std::snprintf(line, sizeof line, "| **overall** | %d | **%.2f** |\n", table.count, 100.0 * table.overall);
-  out << line;
-  if (table.failed > 0) out << "\n" << table.failed << " scenario(s) failed (planner error, scored 0).\n";
-  return out.str();
+  std::snprintf(line, sizeof line, format, name.c_str(), count, score);
+  return line;
+}
+
+}  // namespace
+
+std::string score_table_markdown(const sim::ScoreTable& table, const std::string& column) {
+  std::string out = "| scenario type | n | " + column + " |\n|---|---:|---:|\n";
+  out += table_rows(table, [](const std::string& name, int count, double score, bool overall) {
+    return formatted(overall ? "| **%s** | %d | **%.2f** |\n" : "| %s | %d | %.2f |\n", name, count, score);
+  });
+  if (table.failed > 0) out += "\n" + std::to_string(table.failed) + " scenario(s) failed (planner error, scored 0).\n";
+  return out;
 }
 
 std::string score_table_csv(const sim::ScoreTable& table, const std::string& column) {
-  std::ostringstream out;
-  char line[256];
-  out << "scenario_type,count," << column << "\n";
-  for (const auto& [type, score] : table.type_score) {
-    std::snprintf(line, sizeof line, "%s,%d,%.4f\n", type.c_str(), table.type_count.at(type), 100.0 * score);
-    out << line;
-  }
-  std::snprintf(line, sizeof line, "overall,%d,%.4f\n", table.count, 100.0 * table.overall);
-  out << line;
-  return out.str();
+  return "scenario_type,count," + column + "\n" +
+         table_rows(table, [](const std::string& name, int count, double score, bool) {
+           return formatted("%s,%d,%.4f\n", name, count, score);
+         });
 }
 
 std::string scenario_metrics_csv(const std::vector<sim::ScenarioMetrics>& metrics) {
