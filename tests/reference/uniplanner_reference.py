@@ -175,16 +175,12 @@ class GFTM(nn.Module):
         self.lstm = nn.LSTM(5, d, 1, batch_first=True)
         self.gru = nn.GRU(5, d, 1, batch_first=True)
         self.fusion = nn.Linear(2 * d, d)
-        self.head = nn.Sequential(nn.Linear(d, 2 * d), nn.ReLU(), nn.Linear(2 * d, cfg['future'] * 3))
 
     def prior(self, history):  # (B, H-1, 5) -> (B, d)
         lstm_out, _ = self.lstm(history)
         gru_out, _ = self.gru(history)
         pooled = torch.cat([lstm_out.max(dim=1).values, gru_out.max(dim=1).values], dim=-1)
         return F.relu(self.fusion(pooled))
-
-    def pretrain(self, history):  # (B, H-1, 5) -> (B, F, 3)
-        return self.head(self.prior(history)).view(history.shape[0], -1, 3)
 
 
 class S2D(nn.Module):
@@ -378,6 +374,8 @@ class UniPlanner(nn.Module):
         self.cfg = cfg
         if cfg['use_gftm']:
             self.gftm = GFTM(cfg)
+            d = cfg['d']  # the phase-I pre-training head (core/gftm.h names it gftm_head)
+            self.gftm_head = nn.Sequential(nn.Linear(d, 2 * d), nn.ReLU(), nn.Linear(2 * d, cfg['future'] * 3))
             if cfg['use_s2d']:
                 self.s2d = S2D(cfg)
         self.encoder = Encoder(cfg)
@@ -507,9 +505,9 @@ def set_trainable(model, phase):
     for name, p in model.named_parameters():
         top = name.split('.')[0]
         if phase == 'gftm':
-            p.requires_grad_(top == 'gftm')
+            p.requires_grad_(top in ('gftm', 'gftm_head'))
         elif phase == 'main':
-            p.requires_grad_(top not in ('gftm', 'hftdn'))
+            p.requires_grad_(top not in ('gftm', 'gftm_head', 'hftdn'))
         else:
             p.requires_grad_(top == 'hftdn')
 
@@ -536,7 +534,7 @@ def golden(args):
     if args.phase == 'gftm':
         history = inputs['ego_agent_past'][:, 1:, :5].clone()  # any (B, H-1, 5) history will do
         tensors['input.history'] = history
-        pred = model.gftm.pretrain(history)
+        pred = model.gftm_head(model.gftm.prior(history)).view(history.shape[0], -1, 3)
         loss = gftm_loss(pred, inputs['ego_agent_future'])
         outputs = {'prediction': pred, 'loss': loss}
     else:

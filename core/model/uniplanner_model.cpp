@@ -1,0 +1,151 @@
+#include "core/model/uniplanner_model.h"
+
+#include "core/model/gftm_history.h"
+#include "core/tensor_ops.h"
+
+#include <stdexcept>
+
+namespace up::model {
+
+std::string_view phase_name(Phase phase) {
+  switch (phase) {
+    case Phase::kGftmPretrain: return "gftm";
+    case Phase::kMain: return "main";
+    case Phase::kHftdn: return "hftdn";
+    case Phase::kInference: return "inference";
+  }
+  return "unknown";
+}
+
+Phase phase_from_name(std::string_view name) {
+  for (Phase p : {Phase::kGftmPretrain, Phase::kMain, Phase::kHftdn, Phase::kInference})
+    if (phase_name(p) == name) return p;
+  throw std::invalid_argument("unknown phase '" + std::string(name) + "' (known: gftm, main, hftdn, inference)");
+}
+
+UniPlannerModel::UniPlannerModel(const UniPlannerConfig& config, uint64_t seed) : config_(config) {
+  config_.validate();
+  Rng rng(seed);
+  const GftmConfig gftm_config{.hidden = config.d, .future_steps = config.future};
+  if (config.use_gftm) {
+    gftm_ = std::make_unique<Gftm>(store_, gftm_config, rng);
+    gftm_head_ = std::make_unique<GftmHead>(store_, gftm_config, rng);
+    if (config.use_s2d) s2d_ = std::make_unique<S2d>(store_, "s2d", config.d, config.s2d_threshold, rng);
+  }
+  encoder_ = std::make_unique<SceneEncoder>(store_, "encoder", config_, rng);
+  decoder_ = std::make_unique<PredictionDecoder>(store_, "decoder", config_, rng);
+  planner_ = std::make_unique<NeuralPlanner>(store_, "planner", config_, rng);
+  if (config.use_hftdn) hftdn_ = std::make_unique<HftdnGuide>(store_, "hftdn", config_, rng);
+  set_phase(Phase::kInference);
+}
+
+void UniPlannerModel::set_phase(Phase phase) {
+  phase_ = phase;
+  store_.set_frozen("", true);
+  switch (phase) {
+    case Phase::kGftmPretrain:
+      store_.set_frozen("gftm", false);
+      store_.set_frozen("gftm_head", false);
+      break;
+    case Phase::kMain:
+      for (const char* module : {"s2d", "encoder", "decoder", "planner"}) store_.set_frozen(module, false);
+      break;
+    case Phase::kHftdn:
+      store_.set_frozen("hftdn", false);
+      break;
+    case Phase::kInference:
+      break;
+  }
+}
+
+ModelOutputs UniPlannerModel::forward(const ModelInputs& inputs, Phase phase, const DropoutStep& step,
+                                      ModelCache* cache) const {
+  if (inputs.scene == nullptr) throw std::invalid_argument("UniPlannerModel::forward: no scene batch");
+  const SceneBatch& scene = *inputs.scene;
+  ModelOutputs out;
+  Tensor prior;
+  if (config_.use_gftm) {
+    prior = gftm_->forward(gftm_history_from_ego_past(scene.ego_agent_past), nullptr);  // frozen: no cache
+    if (s2d_ && phase == Phase::kMain) prior = s2d_->forward(prior, cache ? &cache->s2d : nullptr, &out.s2d_mask);
+  }
+  SceneEncoding encoded = encoder_->forward({&scene.ego_agent_past, &scene.neighbor_agents_past, &scene.lanes,
+                                             &scene.crosswalks},
+                                            prior, step, cache ? &cache->encoder : nullptr);
+  DecoderOutput decoded = decoder_->forward(encoded.encoding, encoded.mask, encoded.current_states, step,
+                                            cache ? &cache->decoder : nullptr);
+  Tensor guide;
+  const bool use_hftdn = hftdn_ && (phase == Phase::kHftdn || phase == Phase::kInference);
+  if (use_hftdn) {
+    if (inputs.candidates == nullptr)
+      throw std::invalid_argument("UniPlannerModel: phase " + std::string(phase_name(phase)) +
+                                  " runs HFTDN and needs the retrieved candidates (B, K, F, 3)");
+    guide = hftdn_->forward(*inputs.candidates, decoded.env_encoding, step, cache ? &cache->hftdn : nullptr);
+  }
+  const Tensor ego_state = slice(encoded.current_states, 1, 0, 1).reshaped({-1, 5});
+  out.plan = planner_->forward(decoded.env_encoding, scene.route_lanes, ego_state, guide, step,
+                               cache ? &cache->planner : nullptr);
+  out.levels = std::move(decoded.levels);
+  if (cache) cache->used_hftdn = use_hftdn;
+  return out;
+}
+
+StepResult UniPlannerModel::losses(const ModelInputs& inputs, Phase phase, ModelOutputs outputs,
+                                   ModelCache* cache) const {
+  const SceneBatch& scene = *inputs.scene;
+  const Tensor neighbors_future = slice(scene.neighbor_agents_future, 1, 0, config_.predicted_neighbors);
+  StepResult r;
+  r.loss_plan = planner_loss_forward(outputs.plan, scene.ego_agent_future, cache ? &cache->planner_loss : nullptr);
+  PredictionLossResult prediction = prediction_loss_forward(outputs.levels, scene.ego_agent_future, neighbors_future,
+                                                            cache ? &cache->prediction_loss : nullptr);
+  r.loss_gmm = prediction.gmm_nll;
+  r.loss_score = prediction.score_ce;
+  r.loss = phase == Phase::kMain ? r.loss_plan + r.loss_gmm + r.loss_score : r.loss_plan;
+  if (!outputs.s2d_mask.empty()) r.s2d_masked_share = masked_share(outputs.s2d_mask);
+  const Tensor predicted = slice(prediction.best_mode_mu, 1, 1, config_.predicted_neighbors + 1);
+  r.metrics = open_loop_metrics(outputs.plan, scene.ego_agent_future, predicted, neighbors_future);
+  r.outputs = std::move(outputs);
+  return r;
+}
+
+StepResult UniPlannerModel::train_step(const ModelInputs& inputs, const DropoutStep& step) {
+  if (phase_ != Phase::kMain && phase_ != Phase::kHftdn)
+    throw std::logic_error("UniPlannerModel::train_step: phase " + std::string(phase_name(phase_)) +
+                           " trains on scenes only in main or hftdn (use gftm_pretrain_step for phase I)");
+  ModelCache cache;
+  StepResult result = losses(inputs, phase_, forward(inputs, phase_, step, &cache), &cache);
+  backward(result, cache);
+  return result;
+}
+
+void UniPlannerModel::backward(const StepResult& result, ModelCache& cache) {
+  (void)result;  // dL/dL = 1 for every term
+  Tensor dplan = planner_loss_backward(1.0f, cache.planner_loss);
+  if (phase_ == Phase::kHftdn) {
+    NeuralPlannerGrads g = planner_->backward(dplan, cache.planner, false, true);
+    hftdn_->backward(g.guide, cache.hftdn);
+    return;
+  }
+  NeuralPlannerGrads g = planner_->backward(dplan, cache.planner, true, false);
+  const std::vector<DecodedLevel> dlevels = prediction_loss_backward(1.0f, cache.prediction_loss);
+  const Tensor dencoding = decoder_->backward(dlevels, g.env_encoding, cache.decoder);
+  const Tensor dprior = encoder_->backward(dencoding, cache.encoder);
+  if (s2d_) s2d_->backward(dprior, cache.s2d);
+}
+
+StepResult UniPlannerModel::evaluate(const ModelInputs& inputs) {
+  return losses(inputs, Phase::kInference, forward(inputs, Phase::kInference, DropoutStep{}, nullptr), nullptr);
+}
+
+float UniPlannerModel::gftm_pretrain_step(const Tensor& history, const Tensor& future) {
+  if (!gftm_) throw std::logic_error("UniPlannerModel: gftm_pretrain_step with use_gftm off");
+  GftmCache gftm_cache;
+  GftmHeadCache head_cache;
+  PlanLossCache loss_cache;
+  const Tensor prior = gftm_->forward(history, &gftm_cache);
+  const Tensor predicted = gftm_head_->forward(prior, &head_cache);
+  const float loss = plan_loss_forward(predicted, future, &loss_cache);
+  gftm_->backward(gftm_head_->backward(plan_loss_backward(1.0f, loss_cache), head_cache), gftm_cache);
+  return loss;
+}
+
+}  // namespace up::model

@@ -1,0 +1,112 @@
+// The UniPlanner network (uniplanner.md): GFTM prior -> S2D -> GameFormer encoder (with the prior
+// token) -> level-k decoder -> NeuralPlanner head, plus HFTDN's guide in phase III and inference.
+// This is the API the phase trainers call: build from a config, pick a phase (which freezes what
+// the phase does not train), then forward + loss + backward per batch, or evaluate.
+//
+//   phase            trains                              S2D mask   HFTDN   loss
+//   kGftmPretrain    gftm.*, gftm_head.*                 -          -       L_Plan (paper eq. 2) on pairs
+//   kMain            encoder, decoder, planner, s2d      on         off     L_Main = L_Plan + L_Pred
+//   kHftdn           hftdn.*                             off        on      L_Plan
+//   kInference       nothing                             off        on      (reported: L_Plan, L_Pred)
+// Frozen modules do no backward work at all: GFTM never back-propagates after phase I, and in
+// phase III only the planner MLP's input gradient (for the injection) is computed.
+//
+// Batch dimensions: B samples, F future steps, K candidates. Inputs are a SceneBatch (core/scene.h)
+// at the config's sizes plus, for HFTDN, candidates (B, K, F, 3) from the dictionary retrieval.
+// Backward ACCUMULATES into the parameter store's gradient block; the caller zeroes it.
+#pragma once
+
+#include "core/gftm.h"
+#include "core/model/hftdn_guide.h"
+#include "core/model/model_losses.h"
+#include "core/model/neural_planner.h"
+#include "core/model/open_loop_metrics.h"
+#include "core/model/prediction_decoder.h"
+#include "core/model/s2d.h"
+#include "core/model/scene_encoder.h"
+#include "core/scene.h"
+
+#include <memory>
+#include <string_view>
+
+namespace up::model {
+
+enum class Phase { kGftmPretrain, kMain, kHftdn, kInference };
+std::string_view phase_name(Phase phase);  // "gftm", "main", "hftdn", "inference"
+Phase phase_from_name(std::string_view name);  // throws naming the unknown phase
+
+struct ModelInputs {
+  const SceneBatch* scene = nullptr;
+  const Tensor* candidates = nullptr;  // (B, K, F, 3); needed when HFTDN runs
+};
+
+struct ModelOutputs {
+  Tensor plan;                       // (B, F, 3)
+  std::vector<DecodedLevel> levels;  // (B, N, M, F, 4), (B, N, M) per level
+  Tensor s2d_mask;                   // (B, d) in phase II with S2D, else empty
+};
+
+struct StepResult {
+  float loss = 0.0f;         // the phase's objective
+  float loss_plan = 0.0f;    // L_Plan
+  float loss_gmm = 0.0f;     // L_Pred's NLL part, summed over levels
+  float loss_score = 0.0f;   // L_Pred's score CE part
+  float s2d_masked_share = 0.0f;  // share of prior features S2D masked (phase II), else 0
+  OpenLoopMetrics metrics;
+  ModelOutputs outputs;
+};
+
+struct ModelCache {
+  Tensor prior;  // (B, d) GFTM prior before S2D
+  S2dCache s2d;
+  SceneEncoderCache encoder;
+  DecoderCache decoder;
+  NeuralPlannerCache planner;
+  HftdnGuideCache hftdn;
+  PredictionLossCache prediction_loss;
+  PlannerLossCache planner_loss;
+  bool used_hftdn = false;
+};
+
+class UniPlannerModel {
+ public:
+  UniPlannerModel(const UniPlannerConfig& config, uint64_t seed);
+
+  const UniPlannerConfig& config() const { return config_; }
+  ParameterStore& parameters() { return store_; }
+  const ParameterStore& parameters() const { return store_; }
+
+  // Freezes every parameter the phase does not train (table above) and remembers the phase.
+  void set_phase(Phase phase);
+  Phase phase() const { return phase_; }
+
+  // Phase II / III: forward, loss, backward (accumulating gradients) for one batch.
+  StepResult train_step(const ModelInputs& inputs, const DropoutStep& step);
+  // Inference-mode forward (no dropout, mask off, HFTDN when enabled), losses and open-loop metrics.
+  StepResult evaluate(const ModelInputs& inputs);
+  // The forward pass alone, in `phase`'s configuration; cache may be null.
+  ModelOutputs forward(const ModelInputs& inputs, Phase phase, const DropoutStep& step, ModelCache* cache) const;
+
+  // Phase I on trajectory pairs: history (B, T, 5), future (B, F, 3) -> L_Plan, with backward.
+  float gftm_pretrain_step(const Tensor& history, const Tensor& future);
+
+  int64_t parameter_count() const { return store_.numel(); }
+  const Gftm& gftm() const { return *gftm_; }
+
+ private:
+  StepResult losses(const ModelInputs& inputs, Phase phase, ModelOutputs outputs, ModelCache* cache) const;
+  void backward(const StepResult& result, ModelCache& cache);
+
+  UniPlannerConfig config_;
+  ParameterStore store_;
+  Phase phase_ = Phase::kInference;
+  std::unique_ptr<Gftm> gftm_;
+  std::unique_ptr<GftmHead> gftm_head_;
+  std::unique_ptr<S2d> s2d_;
+  std::unique_ptr<SceneEncoder> encoder_;
+  std::unique_ptr<PredictionDecoder> decoder_;
+  std::unique_ptr<NeuralPlanner> planner_;
+  std::unique_ptr<HftdnGuide> hftdn_;
+};
+
+}  // namespace up::model
