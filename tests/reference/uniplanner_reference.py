@@ -480,10 +480,10 @@ def make_inputs(cfg, batch, generator):
     route = rand(batch, cfg['route_lanes'], cfg['route_points'], 3, scale=20.0)
     route[:, -1] = 0.0
     ego_future = rand(batch, T, 3, scale=3.0)
-    neighbors_future = rand(batch, cfg['predicted_neighbors'], T, 3, scale=5.0)
-    neighbors_future[:, -1] = 0.0  # invalid neighbour
+    neighbors_future = rand(batch, A1, T, 3, scale=5.0)  # all encoded neighbours, as a SceneBatch
+    neighbors_future[:, cfg['predicted_neighbors'] - 1] = 0.0  # an invalid predicted neighbour
     neighbors_future[0, 0, T // 2:] = 0.0  # partly invalid neighbour
-    candidates = rand(batch, cfg['candidates'], T, 3, scale=4.0)
+    candidates = rand(batch, cfg['candidates'], T, 3, scale=0.5)  # small: the tiny LSTM stays unsaturated
     return {'ego_agent_past': ego, 'neighbor_agents_past': neighbors, 'lanes': lanes,
             'crosswalks': crosswalks, 'route_lanes': route, 'ego_agent_future': ego_future,
             'neighbor_agents_future': neighbors_future, 'candidates': candidates}
@@ -491,13 +491,12 @@ def make_inputs(cfg, batch, generator):
 
 def phase_losses(model, inputs, phase):
     out = model(inputs, phase)
-    nll, ce, best_mu = prediction_loss(out['levels'], inputs['ego_agent_future'],
-                                       inputs['neighbor_agents_future'])
+    neighbors_future = inputs['neighbor_agents_future'][:, :model.cfg['predicted_neighbors']]
+    nll, ce, best_mu = prediction_loss(out['levels'], inputs['ego_agent_future'], neighbors_future)
     plan_loss = planning_loss(out['plan'], inputs['ego_agent_future'])
     out['loss_plan'], out['loss_gmm'], out['loss_score'] = plan_loss, nll, ce
     out['loss'] = plan_loss + nll + ce if phase == 'main' else plan_loss
-    out.update(open_loop_metrics(out['plan'], best_mu, inputs['ego_agent_future'],
-                                 inputs['neighbor_agents_future']))
+    out.update(open_loop_metrics(out['plan'], best_mu, inputs['ego_agent_future'], neighbors_future))
     return out
 
 
@@ -520,10 +519,15 @@ def golden(args):
     torch.manual_seed(args.seed)
     cfg = dict(TINY)
     model = UniPlanner(cfg)
-    if args.phase == 'hftdn':  # a trained-looking injection, so HFTDN's gradients are not all zero
+    if args.phase == 'hftdn':
+        # A trained-looking state, so HFTDN's gradients are not vanishingly small: a non-zero
+        # injection, and sharper decoder attention so that the ego's mode contents (HFTDN's keys)
+        # differ between modes (at initialisation they are nearly equal).
         with torch.no_grad():
             model.hftdn.injection.weight.uniform_(-0.3, 0.3)
             model.hftdn.injection.bias.uniform_(-0.3, 0.3)
+            for stage in [model.decoder.initial_predictor, *model.decoder.interaction_stage]:
+                stage.query_encoder.cross_attention.in_proj_weight.mul_(6.0)
     with torch.no_grad():  # a non-zero θ so S2D's θ path is exercised
         model.s2d.theta.uniform_(-0.5, 0.5)
     generator = torch.Generator().manual_seed(args.seed + 1)
