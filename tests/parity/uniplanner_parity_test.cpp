@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -60,6 +61,7 @@ double max_abs(const Tensor& t) {
   if (scale <= 0.0) scale = max_abs(reference);
   const double error = scale > 0.0 ? worst / scale : worst;
   worst_error() = std::max(worst_error(), error);
+  if (std::getenv("UNIPLANNER_PARITY_VERBOSE")) std::cout << what << " " << error << "\n";
   if (!(error <= kTolerance))
     return ::testing::AssertionFailure() << what << ": relative error " << error << " > " << kTolerance;
   return ::testing::AssertionSuccess();

@@ -1,0 +1,203 @@
+// The UniPlanner model's phase contracts (uniplanner.md §3-8): frozen GFTM does no backward work,
+// S2D masks only in phase II and reports its share, HFTDN's zero-initialised injection leaves the
+// phase-II network bit-identical, parameters round-trip through safetensors, and the paper sizes
+// give GameFormer-Planner's parameter count. Inputs are the committed parity golden's tiny batch.
+#include "core/model/uniplanner_model.h"
+#include "storage/safetensors.h"
+#include "tests/common/scratch_dir.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+namespace up::model {
+namespace {
+
+struct GoldenBatch {
+  SceneBatch scene;
+  Tensor candidates;
+};
+
+GoldenBatch golden_batch() {
+  const auto file = storage::read_safetensors(std::filesystem::path(UNIPLANNER_SOURCE_DIR) /
+                                              "tests/reference/golden/uniplanner_main.safetensors");
+  const auto& t = file.tensors;
+  GoldenBatch g;
+  g.scene.ego_agent_past = t.at("input.ego_agent_past");
+  g.scene.ego_agent_future = t.at("input.ego_agent_future");
+  g.scene.neighbor_agents_past = t.at("input.neighbor_agents_past");
+  g.scene.neighbor_agents_future = t.at("input.neighbor_agents_future");
+  g.scene.lanes = t.at("input.lanes");
+  g.scene.crosswalks = t.at("input.crosswalks");
+  g.scene.route_lanes = t.at("input.route_lanes");
+  g.candidates = t.at("input.candidates");
+  return g;
+}
+
+bool bit_identical(const Tensor& a, const Tensor& b) {
+  return a.shape() == b.shape() && std::memcmp(a.data(), b.data(), sizeof(float) * a.numel()) == 0;
+}
+
+double gradient_norm_under(const ParameterStore& store, const std::string& prefix) {
+  double sum = 0.0;
+  for (const ParameterInfo& info : store.infos())
+    if (name_is_under(info.name, prefix))
+      for (int64_t k = 0; k < info.numel; ++k) sum += std::pow(store.grads()[info.offset + k], 2);
+  return std::sqrt(sum);
+}
+
+TEST(UniPlannerModel, FrozenGftmDoesNoBackwardWorkInPhaseTwo) {
+  const GoldenBatch batch = golden_batch();
+  UniPlannerModel model(tiny_config(), 3);
+  model.set_phase(Phase::kMain);
+  model.train_step({&batch.scene, nullptr}, DropoutStep{});
+  EXPECT_EQ(model.gftm().lstm().backward_time_steps(), 0);
+  EXPECT_EQ(model.gftm().gru().backward_time_steps(), 0);
+  EXPECT_EQ(gradient_norm_under(model.parameters(), "gftm"), 0.0);
+  EXPECT_EQ(gradient_norm_under(model.parameters(), "gftm_head"), 0.0);
+  EXPECT_GT(gradient_norm_under(model.parameters(), "encoder"), 0.0);
+  EXPECT_GT(gradient_norm_under(model.parameters(), "s2d"), 0.0);
+
+  // The counter does count: phase I back-propagates every history step through both branches.
+  model.set_phase(Phase::kGftmPretrain);
+  const Tensor history({2, 20, 5}, 0.1f);
+  model.gftm_pretrain_step(history, batch.scene.ego_agent_future);
+  EXPECT_EQ(model.gftm().lstm().backward_time_steps(), 20);
+  EXPECT_EQ(model.gftm().gru().backward_time_steps(), 20);
+}
+
+TEST(UniPlannerModel, S2dMasksOnlyInPhaseTwoAndReportsItsShare) {
+  const GoldenBatch batch = golden_batch();
+  UniPlannerModel model(tiny_config(), 3);
+  model.set_phase(Phase::kMain);
+  const StepResult main = model.train_step({&batch.scene, nullptr}, DropoutStep{});
+  ASSERT_EQ(main.outputs.s2d_mask.shape(), (Shape{2, 8}));
+  double kept = 0.0;
+  for (int64_t i = 0; i < main.outputs.s2d_mask.numel(); ++i) kept += main.outputs.s2d_mask[i];
+  EXPECT_NEAR(main.s2d_masked_share, 1.0 - kept / 16.0, 1e-6);
+  EXPECT_GT(main.s2d_masked_share, 0.0f);
+  EXPECT_LT(main.s2d_masked_share, 1.0f);
+
+  // Phase III and inference: no mask. Their outputs do not depend on ε, while phase II's do.
+  UniPlannerConfig keep_all = tiny_config();
+  keep_all.s2d_threshold = -1.0f;  // below any sigmoid output: nothing masked
+  UniPlannerModel unmasked(keep_all, 3);
+  const ModelInputs inputs{&batch.scene, &batch.candidates};
+  const DropoutStep no_dropout;
+  EXPECT_EQ(masked_share(unmasked.forward(inputs, Phase::kMain, no_dropout, nullptr).s2d_mask), 0.0f);
+  EXPECT_FALSE(bit_identical(model.forward(inputs, Phase::kMain, no_dropout, nullptr).plan,
+                             unmasked.forward(inputs, Phase::kMain, no_dropout, nullptr).plan));
+  const ModelOutputs phase3 = model.forward(inputs, Phase::kHftdn, no_dropout, nullptr);
+  EXPECT_TRUE(phase3.s2d_mask.empty());
+  EXPECT_TRUE(bit_identical(phase3.plan, unmasked.forward(inputs, Phase::kHftdn, no_dropout, nullptr).plan));
+  EXPECT_TRUE(bit_identical(model.forward(inputs, Phase::kInference, no_dropout, nullptr).plan,
+                            unmasked.forward(inputs, Phase::kInference, no_dropout, nullptr).plan));
+  EXPECT_TRUE(model.evaluate(inputs).outputs.s2d_mask.empty());
+  EXPECT_EQ(model.evaluate(inputs).s2d_masked_share, 0.0f);
+}
+
+TEST(UniPlannerModel, ZeroInitialisedHftdnLeavesPhaseTwoOutputsBitIdentical) {
+  const GoldenBatch batch = golden_batch();
+  UniPlannerConfig without = tiny_config();
+  without.use_hftdn = false;
+  UniPlannerModel phase2(without, 5);  // "the phase-II network"
+  UniPlannerModel phase3(tiny_config(), 6);
+  // Phase III starts from the phase-II weights; HFTDN keeps its fresh initialisation.
+  storage::TensorMap start = storage::parameters_to_tensors(phase3.parameters());
+  for (auto& [name, tensor] : storage::parameters_to_tensors(phase2.parameters())) start[name] = tensor;
+  storage::tensors_to_parameters(start, phase3.parameters());
+  const ModelOutputs before = phase2.forward({&batch.scene, nullptr}, Phase::kInference, DropoutStep{}, nullptr);
+  phase3.set_phase(Phase::kHftdn);
+  const ModelOutputs after = phase3.forward({&batch.scene, &batch.candidates}, Phase::kHftdn, DropoutStep{}, nullptr);
+  EXPECT_TRUE(bit_identical(before.plan, after.plan));
+  for (size_t k = 0; k < before.levels.size(); ++k) {
+    EXPECT_TRUE(bit_identical(before.levels[k].trajectory, after.levels[k].trajectory));
+    EXPECT_TRUE(bit_identical(before.levels[k].score, after.levels[k].score));
+  }
+  // The first phase-III step: only the injection learns (its zero weight passes no gradient back).
+  phase3.parameters().zero_grad();
+  phase3.train_step({&batch.scene, &batch.candidates}, DropoutStep{});
+  EXPECT_GT(gradient_norm_under(phase3.parameters(), "hftdn.injection"), 0.0);
+  EXPECT_EQ(gradient_norm_under(phase3.parameters(), "hftdn.udtgm"), 0.0);
+  EXPECT_EQ(gradient_norm_under(phase3.parameters(), "planner"), 0.0);
+  EXPECT_EQ(gradient_norm_under(phase3.parameters(), "encoder"), 0.0);
+}
+
+TEST(UniPlannerModel, HftdnNeedsCandidates) {
+  const GoldenBatch batch = golden_batch();
+  UniPlannerModel model(tiny_config(), 1);
+  model.set_phase(Phase::kHftdn);
+  EXPECT_THROW(model.train_step({&batch.scene, nullptr}, DropoutStep{}), std::invalid_argument);
+  model.set_phase(Phase::kGftmPretrain);
+  EXPECT_THROW(model.train_step({&batch.scene, &batch.candidates}, DropoutStep{}), std::logic_error);
+}
+
+TEST(UniPlannerModel, ParametersRoundTripThroughSafetensors) {
+  const GoldenBatch batch = golden_batch();
+  const auto path = testing::scratch_dir() / "model.safetensors";
+  UniPlannerModel original(tiny_config(), 11);
+  storage::export_parameters(path, original.parameters());
+  UniPlannerModel restored(tiny_config(), 12);
+  storage::import_parameters(path, restored.parameters());
+  const ModelInputs inputs{&batch.scene, &batch.candidates};
+  EXPECT_TRUE(bit_identical(original.evaluate(inputs).outputs.plan, restored.evaluate(inputs).outputs.plan));
+}
+
+TEST(UniPlannerModel, BadInputShapesNameTheTensor) {
+  GoldenBatch batch = golden_batch();
+  UniPlannerModel model(tiny_config(), 1);
+  batch.scene.lanes = Tensor({2, 3, 19, 7});
+  try {
+    model.evaluate({&batch.scene, &batch.candidates});
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("lanes"), std::string::npos) << e.what();
+  }
+}
+
+TEST(UniPlannerConfig, PaperSizesGiveGameFormerPlannersParameterCount) {
+  // GameFormer-Planner at 3 encoder layers and 2 interaction levels: 9,962,979 (gameformer.md §2.7).
+  UniPlannerConfig gameformer = paper_config();
+  gameformer.use_gftm = gameformer.use_s2d = gameformer.use_hftdn = false;
+  gameformer.decoder_levels = 2;
+  EXPECT_EQ(UniPlannerModel(gameformer, 0).parameter_count(), 9962979);
+  // UniPlanner's paper config (level 0 only, + GFTM and head, S2D, prior projection, HFTDN), as
+  // counted by the PyTorch reference.
+  EXPECT_EQ(UniPlannerModel(paper_config(), 0).parameter_count(), 7813585);
+}
+
+TEST(UniPlannerConfig, InconsistentSizesAreRejectedByName) {
+  UniPlannerConfig c = tiny_config();
+  c.lane_points = 15;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  c = tiny_config();
+  c.heads = 3;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  c = tiny_config();
+  c.use_gftm = false;  // S2D without GFTM
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  EXPECT_THROW(config_preset("huge"), std::invalid_argument);
+  EXPECT_EQ(config_preset("paper").encoder_tokens(), 237);
+}
+
+TEST(OpenLoopMetrics, ExactHeadingWrapAndValidNeighbours) {
+  EXPECT_NEAR(wrap_angle(3.5 * M_PI), -0.5 * M_PI, 1e-12);
+  EXPECT_NEAR(wrap_angle(-3.5 * M_PI), 0.5 * M_PI, 1e-12);
+  EXPECT_NEAR(wrap_angle(-M_PI), M_PI, 1e-12);  // (−π, π]
+  // fmod(Δ + π, 2π) − π would give −2π + 0.1 for Δ = −2π + 0.1 ... the exact wrap gives 0.1.
+  EXPECT_NEAR(std::abs(wrap_angle(-2 * M_PI + 0.1)), 0.1, 1e-12);
+  Tensor plan({1, 2, 3}, std::vector<float>{1, 0, 0, 2, 0, 3.0f});
+  Tensor gt({1, 2, 3}, std::vector<float>{1, 1, 0, 2, 0, -3.0f});
+  Tensor mu({1, 2, 2, 2}, std::vector<float>{1, 1, 2, 2, 9, 9, 9, 9});
+  Tensor nf({1, 2, 2, 3}, std::vector<float>{1, 1, 0, 2, 3, 0, 0, 0, 0, 0, 0, 0});  // 2nd invalid
+  const OpenLoopMetrics m = open_loop_metrics(plan, gt, mu, nf);
+  EXPECT_NEAR(m.planner_ade, 0.5, 1e-9);
+  EXPECT_NEAR(m.planner_fde, 0.0, 1e-9);
+  EXPECT_NEAR(m.planner_fhe, 2 * M_PI - 6.0, 1e-6);
+  EXPECT_EQ(m.valid_neighbors, 1);
+  EXPECT_NEAR(m.predictor_ade, 0.5, 1e-9);
+  EXPECT_NEAR(m.predictor_fde, 1.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace up::model
