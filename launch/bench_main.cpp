@@ -2,7 +2,8 @@
 // prior, S2D mask, encoder, level-k decoder, planner head, L_Main, full backward) on a random scene
 // batch at the chosen preset's sizes, timed after a warm-up step. Dropout is on, as in training.
 // Prints the configuration, the parameter count, seconds per step, the peak memory per sample
-// (peak resident set growth over the step, divided by the batch) and samples_per_s= last.
+// (peak resident set growth over the step, divided by the batch), the CPU-time rate
+// cpu_samples_per_s= (steadier on a shared machine) and the wall-clock samples_per_s= last.
 // tests/bench/main_vs_torch.sh runs it beside tests/reference/uniplanner_reference.py bench.
 // The preset comes from core/model/uniplanner_config.h (the coordinator's YAML is not read here).
 #include "core/model/uniplanner_model.h"
@@ -10,9 +11,11 @@
 
 #include <Eigen/Core>
 
+#include <malloc.h>
 #include <sys/resource.h>
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -60,6 +63,11 @@ SceneBatch random_scene(const model::UniPlannerConfig& c, int64_t B, Rng& rng) {
 
 int run_main_bench(const MainBenchOptions& o) {
   Eigen::setNbThreads(o.threads);
+  // Activations are large (MBs) and short-lived: by default glibc maps and unmaps each one, and
+  // the page faults cost more than the arithmetic (perf: ~20 % of a step in the kernel's fault
+  // path). Keeping freed blocks in the heap lets the next step reuse them.
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, -1);
   const model::UniPlannerConfig config = model::config_preset(o.config);
   model::UniPlannerModel net(config, 42);
   net.set_phase(model::Phase::kMain);
@@ -69,9 +77,13 @@ int run_main_bench(const MainBenchOptions& o) {
   const double rss_before = peak_rss_mb();
   using Clock = std::chrono::steady_clock;
   Clock::time_point start = Clock::now();
+  std::clock_t cpu_start = std::clock();
   float loss = 0.0f, masked_share = 0.0f;
   for (int64_t step = 0; step < 1 + o.steps; ++step) {  // step 0 is the warm-up
-    if (step == 1) start = Clock::now();
+    if (step == 1) {
+      start = Clock::now();
+      cpu_start = std::clock();
+    }
     net.parameters().zero_grad();
     const model::StepResult r =
         net.train_step(inputs, DropoutStep{.seed = 1, .step = static_cast<uint64_t>(step), .training = true});
@@ -79,6 +91,8 @@ int run_main_bench(const MainBenchOptions& o) {
     masked_share = r.s2d_masked_share;
   }
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count() / static_cast<double>(o.steps);
+  const double cpu_seconds =
+      static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC / static_cast<double>(o.steps);
   const double rss_peak = peak_rss_mb();
   std::printf("bench=main config=%s batch=%lld steps=%lld threads=%d eigen_threads=%d\n", o.config.c_str(),
               static_cast<long long>(o.batch), static_cast<long long>(o.steps), o.threads, Eigen::nbThreads());
@@ -86,7 +100,9 @@ int run_main_bench(const MainBenchOptions& o) {
   std::printf("last_loss=%.6f s2d_masked_share=%.3f\n", static_cast<double>(loss), static_cast<double>(masked_share));
   std::printf("peak_rss_mb=%.1f\n", rss_peak);
   std::printf("memory_per_sample_mb=%.2f\n", (rss_peak - rss_before) / static_cast<double>(o.batch));
-  std::printf("seconds_per_step=%.4f\n", seconds);
+  std::printf("seconds_per_step=%.4f cpu_seconds_per_step=%.4f\n", seconds, cpu_seconds);
+  // CPU time is the steadier figure on a shared machine (1 thread: CPU time ≈ time on a free core).
+  std::printf("cpu_samples_per_s=%.3f\n", static_cast<double>(o.batch) / cpu_seconds);
   std::printf("samples_per_s=%.3f\n", static_cast<double>(o.batch) / seconds);
   return 0;
 }

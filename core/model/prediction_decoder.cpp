@@ -141,7 +141,7 @@ DecoderOutput PredictionDecoder::forward(const Tensor& encoding, const Mask& mas
   std::iota(agents.begin(), agents.end(), 0);
   const Tensor mode_emb = mode_embedding_.forward(modes, {M}, keep ? &c0->mode_embedding : nullptr);     // (M, d)
   const Tensor agent_emb = agent_embedding_.forward(agents, {N}, keep ? &c0->agent_embedding : nullptr);  // (N, d)
-  Tensor query({B * N, M, d});
+  Tensor query({B, N * M, d});
   for (int64_t b = 0; b < B; ++b)
     for (int64_t n = 0; n < N; ++n)
       for (int64_t m = 0; m < M; ++m) {
@@ -149,8 +149,10 @@ DecoderOutput PredictionDecoder::forward(const Tensor& encoding, const Mask& mas
         const float* e = encoding.data() + (b * S + n) * d;
         for (int64_t j = 0; j < d; ++j) q[j] = e[j] + mode_emb[m * d + j] + agent_emb[n * d + j];
       }
-  Tensor content = initial_query_encoder_.forward(query, repeat_rows(encoding, N), repeat_mask(mask, N), step,
-                                                  keep ? &c0->query_encoder : nullptr);  // (B·N, M, d)
+  // Every agent attends to the same keys under the same mask, so the N agents' queries form one
+  // (B, N·M, d) sequence: identical arithmetic to one call per agent, with K and V projected once.
+  Tensor content = initial_query_encoder_.forward(query, encoding, mask, step, keep ? &c0->query_encoder : nullptr)
+                       .reshaped({B * N, M, d});
   out.levels.push_back(predict(initial_predictor_, content, current_states, step, keep ? &c0->predictor : nullptr));
 
   // Levels k >= 1
@@ -214,13 +216,13 @@ Tensor PredictionDecoder::backward(const std::vector<DecodedLevel>& dlevels, con
     add_into(dcontent, predictor.backward(dtraj.reshaped({B * N, M, F * 4}), dscores[k].reshaped({B * N, M, 1}),
                                           c.predictor));
     if (k == 0) {
-      CrossTransformerGrads g = initial_query_encoder_.backward(dcontent, c.query_encoder);
-      add_into(dencoding, repeat_rows_backward(g.key_value, N));
+      CrossTransformerGrads g = initial_query_encoder_.backward(dcontent.reshaped({B, N * M, d}), c.query_encoder);
+      add_into(dencoding, g.key_value);
       Tensor dmode({M, d}), dagent({N, d});
       for (int64_t b = 0; b < B; ++b)
         for (int64_t n = 0; n < N; ++n)
           for (int64_t m = 0; m < M; ++m) {
-            const float* dq = g.query.data() + ((b * N + n) * M + m) * d;
+            const float* dq = g.query.data() + ((b * N + n) * M + m) * d;  // (B, N·M, d)
             float* de = dencoding.data() + (b * S + n) * d;
             for (int64_t j = 0; j < d; ++j) {
               de[j] += dq[j];

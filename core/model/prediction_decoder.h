@@ -10,8 +10,9 @@
 //            to its own interaction token -> content_k, traj_k, score_k
 //   traj (B, N, M, F, 4) offsets plus each agent's current xy; score (B, N, M)
 //   env_encoding = content_K[:, 0] (B, M, d), the ego's final-level mode contents
-// Agents are run as one batch of B·N rows (the key sequence repeated per agent), which is the same
-// arithmetic as PyTorch's loop over agents. The FutureEncoder is shared by all interaction levels
+// PyTorch loops over agents; here level 0 runs all agents' queries as one (B, N·M, d) sequence
+// (same keys and mask for every agent, so K and V are projected once), and level k, whose mask
+// differs per agent, runs B·N rows with the key sequence repeated per agent. Same arithmetic. The FutureEncoder is shared by all interaction levels
 // (named under interaction_stage.0.future_encoder).
 #pragma once
 

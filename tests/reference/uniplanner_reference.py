@@ -11,7 +11,8 @@ Two uses:
           ("param.*"), the forward outputs and loss terms ("output.*") and every parameter
           gradient of the phase ("grad.*"); the C++ parity test loads it.
   bench   python3 uniplanner_reference.py bench --config paper --batch 32 --steps 3 --threads 1
-          times phase-II training steps (forward + loss + backward) and prints samples_per_s=<x>.
+          times phase-II training steps (forward + loss + backward, dropout on) after one warm-up
+          step; prints cpu_samples_per_s (process CPU time) and samples_per_s=<x> (wall) last.
 
 Dimensions: B batch, A actors (1 + neighbours encoded), N decoded agents (1 + neighbours
 predicted), M modes, H history frames, F future steps, d hidden size.
@@ -19,6 +20,7 @@ predicted), M modes, H history frames, F future steps, d hidden size.
 import argparse
 import math
 import os
+import resource
 import sys
 import time
 
@@ -572,12 +574,16 @@ def bench(args):
         phase_losses(model, inputs, 'main')['loss'].backward()
 
     step()  # warm-up
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     for _ in range(args.steps):
         step()
     elapsed = time.perf_counter() - start
+    cpu = time.process_time() - cpu_start
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     print(f'parameters={n_params}')
-    print(f'seconds_per_step={elapsed / args.steps:.4f}')
+    print(f'peak_rss_mb={peak_mb:.1f}')
+    print(f'seconds_per_step={elapsed / args.steps:.4f} cpu_seconds_per_step={cpu / args.steps:.4f}')
+    print(f'cpu_samples_per_s={args.batch * args.steps / cpu:.3f}')
     print(f'samples_per_s={args.batch * args.steps / elapsed:.3f}')
 
 
