@@ -10,6 +10,8 @@ Two uses:
           writes one safetensors file with the tiny-config inputs ("input.*"), every parameter
           ("param.*"), the forward outputs and loss terms ("output.*") and every parameter
           gradient of the phase ("grad.*"); the C++ parity test loads it.
+  load    python3 uniplanner_reference.py load --weights FILE
+          loads a (C++-exported) safetensors state dict into the tiny reference, strict.
   bench   python3 uniplanner_reference.py bench --config paper --batch 32 --steps 3 --threads 1
           times phase-II training steps (forward + loss + backward, dropout on) after one warm-up
           step; prints cpu_samples_per_s (process CPU time) and samples_per_s=<x> (wall) last.
@@ -558,6 +560,16 @@ def golden(args):
     print(f'wrote {len(tensors)} tensors to {args.out}; loss={loss.item():.6f}')
 
 
+def load(args):
+    """Loads a safetensors state dict (e.g. exported by the C++ model) into the tiny reference
+    with strict=True, so every name and shape must match a PyTorch module's."""
+    import safetensors_io
+    tensors, _ = safetensors_io.load(args.weights)
+    model = UniPlanner(dict(TINY))
+    model.load_state_dict({k: torch.from_numpy(v) for k, v in tensors.items()}, strict=True)
+    print(f'loaded {len(tensors)} tensors into the PyTorch reference (strict)')
+
+
 def bench(args):
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
@@ -595,13 +607,15 @@ def main():
     g.add_argument('--out', required=True)
     g.add_argument('--batch', type=int, default=2)
     g.add_argument('--seed', type=int, default=3407)
+    w = sub.add_parser('load')
+    w.add_argument('--weights', required=True)
     b = sub.add_parser('bench')
     b.add_argument('--config', choices=['paper', 'tiny'], default='paper')
     b.add_argument('--batch', type=int, default=32)
     b.add_argument('--steps', type=int, default=3)
     b.add_argument('--threads', type=int, default=1)
     args = parser.parse_args()
-    golden(args) if args.command == 'golden' else bench(args)
+    {'golden': golden, 'load': load, 'bench': bench}[args.command](args)
 
 
 if __name__ == '__main__':
