@@ -142,8 +142,9 @@ TEST(UniPlannerModel, ParametersRoundTripThroughSafetensors) {
   const ModelInputs inputs{&batch.scene, &batch.candidates};
   EXPECT_TRUE(bit_identical(original.evaluate(inputs).outputs.plan, restored.evaluate(inputs).outputs.plan));
   // A PyTorch user can load the exported file: every name and shape matches the reference's modules.
-  if (std::system("/usr/bin/python3 -c 'import torch' > /dev/null 2>&1") == 0)
+  if (std::system("/usr/bin/python3 -c 'import torch' > /dev/null 2>&1") == 0) {
     EXPECT_EQ(testing::run_reference_script("uniplanner_reference.py", "load --weights " + path.string()), 0);
+  }
 }
 
 TEST(UniPlannerModel, BadInputShapesNameTheTensor) {
