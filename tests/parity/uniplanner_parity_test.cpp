@@ -8,6 +8,10 @@
 // its last component: a layer's weight and bias together), because some biases have a gradient
 // that is zero in exact arithmetic (a score head's last bias receives Σ_m dCE/dlogit_m = 0), where
 // a per-tensor ratio would compare float noise with float noise.
+// The goldens are computed in float64 from the float32 weights and inputs, so the error is ours
+// alone. The largest (main phase, ~8e-5) is the interaction level's score.2.weight, whose gradient
+// is a sum of terms that cancel (softmax-CE logit gradients sum to zero); PyTorch's own float32
+// run is 7.7e-5 off the same float64 answer there.
 // Parameters a phase does not train must come out with exactly zero gradient.
 #include "core/model/uniplanner_model.h"
 #include "storage/safetensors.h"
@@ -71,13 +75,7 @@ Tensor scalar(double value) { return Tensor({1}, std::vector<float>{static_cast<
 
 SceneBatch scene_from(const storage::TensorMap& inputs) {
   SceneBatch scene;
-  scene.ego_agent_past = inputs.at("ego_agent_past");
-  scene.ego_agent_future = inputs.at("ego_agent_future");
-  scene.neighbor_agents_past = inputs.at("neighbor_agents_past");
-  scene.neighbor_agents_future = inputs.at("neighbor_agents_future");
-  scene.lanes = inputs.at("lanes");
-  scene.crosswalks = inputs.at("crosswalks");
-  scene.route_lanes = inputs.at("route_lanes");
+  for (const SceneTensorField& field : scene_tensor_fields()) scene.*field.in_batch = inputs.at(std::string(field.key));
   return scene;
 }
 

@@ -9,7 +9,8 @@ Two uses:
   golden  python3 uniplanner_reference.py golden --phase {gftm,main,hftdn} --out FILE
           writes one safetensors file with the tiny-config inputs ("input.*"), every parameter
           ("param.*"), the forward outputs and loss terms ("output.*") and every parameter
-          gradient of the phase ("grad.*"); the C++ parity test loads it.
+          gradient of the phase ("grad.*"), computed in float64 from the float32 weights and
+          inputs; the C++ parity test loads it.
   load    python3 uniplanner_reference.py load --weights FILE
           loads a (C++-exported) safetensors state dict into the tiny reference, strict.
   bench   python3 uniplanner_reference.py bench --config paper --batch 32 --steps 3 --threads 1
@@ -248,6 +249,13 @@ class Encoder(nn.Module):
         return actors, encoding, mask
 
 
+def add_current_xy(trajs, current_states):
+    """(B, N, M, F, 4) offsets + each agent's current xy (B, A, 5) on the mu columns."""
+    offset = torch.zeros_like(trajs)
+    offset[..., :2] = current_states[:, :trajs.shape[1], None, None, :2]
+    return trajs + offset
+
+
 class InitialPredictionDecoder(nn.Module):
     def __init__(self, cfg):
         super().__init__()
@@ -265,9 +273,7 @@ class InitialPredictionDecoder(nn.Module):
         content = torch.stack([self.query_encoder(query[:, i], encoding, encoding, mask)
                                for i in range(N)], dim=1)
         trajs, scores = self.predictor(content)
-        offset = torch.zeros_like(trajs)
-        offset[..., :2] = current_states[:, :N, None, None, :2]
-        return content, trajs + offset, scores
+        return content, add_current_xy(trajs, current_states), scores
 
 
 class InteractionDecoder(nn.Module):
@@ -291,9 +297,7 @@ class InteractionDecoder(nn.Module):
         content = torch.stack([self.query_encoder(query[:, i], encoding, encoding, mask[:, i])
                                for i in range(N)], dim=1)
         trajs, scores = self.decoder(content)
-        offset = torch.zeros_like(trajs)
-        offset[..., :2] = current_states[:, :N, None, None, :2]
-        return content, trajs + offset, scores
+        return content, add_current_xy(trajs, current_states), scores
 
 
 class Decoder(nn.Module):
@@ -538,6 +542,10 @@ def golden(args):
     inputs = make_inputs(cfg, args.batch, generator)
     tensors = {f'input.{k}': v for k, v in inputs.items()}
     tensors.update({f'param.{k}': v.detach().clone() for k, v in model.state_dict().items()})
+    # The float32 weights and inputs are run in float64, so the golden is the exact answer rounded
+    # once to float32 and a parity error measures the C++ float32 arithmetic alone.
+    model.double()
+    inputs = {k: v.double() for k, v in inputs.items()}
     set_trainable(model, args.phase)
     if args.phase == 'gftm':
         history = inputs['ego_agent_past'][:, 1:, :5].clone()  # any (B, H-1, 5) history will do

@@ -23,13 +23,8 @@ GoldenBatch golden_batch() {
                                               "tests/reference/golden/uniplanner_main.safetensors");
   const auto& t = file.tensors;
   GoldenBatch g;
-  g.scene.ego_agent_past = t.at("input.ego_agent_past");
-  g.scene.ego_agent_future = t.at("input.ego_agent_future");
-  g.scene.neighbor_agents_past = t.at("input.neighbor_agents_past");
-  g.scene.neighbor_agents_future = t.at("input.neighbor_agents_future");
-  g.scene.lanes = t.at("input.lanes");
-  g.scene.crosswalks = t.at("input.crosswalks");
-  g.scene.route_lanes = t.at("input.route_lanes");
+  for (const SceneTensorField& field : scene_tensor_fields())
+    g.scene.*field.in_batch = t.at("input." + std::string(field.key));
   g.candidates = t.at("input.candidates");
   return g;
 }
