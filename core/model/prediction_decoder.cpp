@@ -31,15 +31,6 @@ Tensor repeat_rows_backward(const Tensor& dy, int64_t copies) {
   return dx;
 }
 
-Mask repeat_mask(const Mask& mask, int64_t copies) {
-  const int64_t B = mask.shape[0], S = mask.shape[1];
-  Mask out({B * copies, S});
-  for (int64_t b = 0; b < B; ++b)
-    for (int64_t c = 0; c < copies; ++c)
-      for (int64_t s = 0; s < S; ++s) out.set((b * copies + c) * S + s, mask.ignored(b * S + s));
-  return out;
-}
-
 // ---------------------------------------------------------------------------------------------
 FutureEncoder::FutureEncoder(ParameterStore& store, const std::string& prefix, const UniPlannerConfig& config,
                              Rng& rng)

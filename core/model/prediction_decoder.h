@@ -22,7 +22,6 @@
 #include "core/pooling.h"
 #include "core/softmax.h"
 
-#include <memory>
 #include <vector>
 
 namespace up::model {
@@ -104,6 +103,5 @@ class PredictionDecoder {
 // (B, S, d) -> (B·N, S, d), every batch row repeated N times, and its backward (sum over copies).
 Tensor repeat_rows(const Tensor& x, int64_t copies);
 Tensor repeat_rows_backward(const Tensor& dy, int64_t copies);
-Mask repeat_mask(const Mask& mask, int64_t copies);
 
 }  // namespace up::model

@@ -85,7 +85,6 @@ ModelOutputs UniPlannerModel::forward(const ModelInputs& inputs, Phase phase, co
   out.plan = planner_->forward(decoded.env_encoding, scene.route_lanes, ego_state, guide, step,
                                cache ? &cache->planner : nullptr);
   out.levels = std::move(decoded.levels);
-  if (cache) cache->used_hftdn = use_hftdn;
   return out;
 }
 
@@ -113,12 +112,11 @@ StepResult UniPlannerModel::train_step(const ModelInputs& inputs, const DropoutS
                            " trains on scenes only in main or hftdn (use gftm_pretrain_step for phase I)");
   ModelCache cache;
   StepResult result = losses(inputs, phase_, forward(inputs, phase_, step, &cache), &cache);
-  backward(result, cache);
+  backward(cache);
   return result;
 }
 
-void UniPlannerModel::backward(const StepResult& result, ModelCache& cache) {
-  (void)result;  // dL/dL = 1 for every term
+void UniPlannerModel::backward(ModelCache& cache) {
   Tensor dplan = planner_loss_backward(1.0f, cache.planner_loss);
   if (phase_ == Phase::kHftdn) {
     NeuralPlannerGrads g = planner_->backward(dplan, cache.planner, false, true);

@@ -65,7 +65,6 @@ struct ModelCache {
   HftdnGuideCache hftdn;
   PredictionLossCache prediction_loss;
   PlannerLossCache planner_loss;
-  bool used_hftdn = false;
 };
 
 class UniPlannerModel {
@@ -95,7 +94,7 @@ class UniPlannerModel {
 
  private:
   StepResult losses(const ModelInputs& inputs, Phase phase, ModelOutputs outputs, ModelCache* cache) const;
-  void backward(const StepResult& result, ModelCache& cache);
+  void backward(ModelCache& cache);  // of the phase's loss, dL/dL = 1
 
   UniPlannerConfig config_;
   ParameterStore store_;
