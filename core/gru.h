@@ -14,18 +14,14 @@
 // and one fused gate pass per step, one weight-gradient GEMM per matrix, time-major buffers.
 #pragma once
 
-#include "core/recurrent_common.h"
+#include "core/recurrent_layer.h"
 
 #include <string>
 #include <vector>
 
 namespace up {
 
-struct GruConfig {
-  int64_t input_size = 0;
-  int64_t hidden_size = 0;
-  int64_t num_layers = 1;
-};
+using GruConfig = RecurrentConfig;
 
 struct GruLayerCache {  // time-major; layer l's input is layer l-1's hidden
   Tensor gates;          // (T, B, 3H) activated r, z, n
@@ -40,34 +36,23 @@ struct GruCache {
   Tensor step_hidden_proj;  // (B, 3H)    h_{t-1} W_hh^T + b_hh of the current step
   Tensor input_gate_grads;  // (T, B, 3H) dL/d(x W_ih^T + b_ih)
   Tensor hidden_gate_grads; // (T, B, 3H) dL/d(h W_hh^T + b_hh)
-  Tensor output_grad;       // (T, B, H)  dL/dh_t from above
+  Tensor output_grad;       // (T, B, H)  dy, time-major (the batch-first entry point)
+  Tensor between_layers[2]; // (T, B, H)  dL/dh of the layer below, ping-pong
   Tensor hidden_carry;      // (B, H)     dL/dh_{t-1} through the recurrence
 };
 
-class Gru {
+class Gru : public RecurrentLayer<Gru, GruCache> {
  public:
   Gru() = default;
   Gru(ParameterStore& store, const std::string& prefix, GruConfig config, Rng& rng);
-
-  Tensor forward(const Tensor& x, GruCache* cache) const;
-  // dy (B, T, H) -> dx (B, T, I) or empty; same contract as Lstm::backward.
-  Tensor backward(const Tensor& dy, GruCache& cache, bool need_input_grad) const;
-
-  const GruConfig& config() const { return config_; }
-  int64_t backward_time_steps() const { return backward_time_steps_; }
-  // True when some layer is trainable (a backward without input gradient would do work).
-  bool backward_needed() const { return lowest_layer_needing_backward(layers_, false) < static_cast<int>(layers_.size()); }
+  // forward, backward, forward_time_major, backward_time_major: core/recurrent_layer.h
 
  private:
-  using LayerParams = RecurrentLayerParams;  // weight_ih (3H, I_l), weight_hh (3H, H), biases (3H)
-  void forward_layer(const LayerParams& p, const Tensor& input, GruLayerCache& layer, GruCache& scratch) const;
-  void backward_layer(const LayerParams& p, const Tensor& input, const GruLayerCache& layer,
-                      GruCache& scratch, Tensor* input_grad) const;
-
-  std::string name_;
-  GruConfig config_;
-  std::vector<LayerParams> layers_;
-  mutable int64_t backward_time_steps_ = 0;
+  friend class RecurrentLayer<Gru, GruCache>;
+  // input (T, B, I_l) -> the layer's buffers. weight_ih (3H, I_l), weight_hh (3H, H), biases (3H).
+  void forward_layer(const RecurrentLayerParams& p, const Tensor& input, GruLayerCache& layer, GruCache& scratch) const;
+  void backward_layer(const RecurrentLayerParams& p, const Tensor& input, const GruLayerCache& layer,
+                      const Tensor& output_grad, GruCache& scratch, Tensor* input_grad) const;
 };
 
 }  // namespace up
