@@ -74,11 +74,6 @@ std::vector<int> closest(int candidates, int limit, double radius, DistanceFn di
   return out;
 }
 
-double distance_to_points(const std::vector<Vec2>& pts, const Vec2& p) {
-  double best = 1e300;
-  for (const Vec2& q : pts) best = std::min(best, (q - p).squaredNorm());
-  return std::sqrt(best);
-}
 
 void build_ego(const SceneSource& src, const LocalFrame& frame, double offset, Scene& scene) {
   const AgentTrack& ego = src.tracks[static_cast<size_t>(src.ego)];
@@ -155,7 +150,7 @@ void build_neighbors(const SceneSource& src, const LocalFrame& frame, Scene& sce
 
 void build_map(const SceneSource& src, const LocalFrame& frame, const FeatureBuilderConfig& config, Scene& scene) {
   const world::RoadMap& map = *src.map;
-  const auto lane_distance = [&](int i) { return distance_to_points(map.lanes[static_cast<size_t>(i)].centerline.points(), frame.origin); };
+  const auto lane_distance = [&](int i) { return map.lanes[static_cast<size_t>(i)].centerline.distance_to(frame.origin); };
   const std::vector<int> lanes = closest(static_cast<int>(map.lanes.size()), kSceneLanes, config.map_radius, lane_distance);
   for (size_t k = 0; k < lanes.size(); ++k) {
     float* dst = scene.lanes.data() + k * kLanePoints * kLaneFeatures;
@@ -164,7 +159,7 @@ void build_map(const SceneSource& src, const LocalFrame& frame, const FeatureBui
     for (int j = 0; j < kLanePoints; ++j) dst[j * kLaneFeatures + lane_col::kGreen + light] = 1.0f;
   }
   const std::vector<int> crosswalks = closest(static_cast<int>(map.crosswalks.size()), kSceneCrosswalks, config.map_radius,
-                                              [&](int i) { return distance_to_points(map.crosswalks[static_cast<size_t>(i)].ring, frame.origin); });
+                                              [&](int i) { return world::Polyline(map.crosswalks[static_cast<size_t>(i)].ring).distance_to(frame.origin); });
   for (size_t k = 0; k < crosswalks.size(); ++k)
     write_polyline(map.crosswalks[static_cast<size_t>(crosswalks[k])].ring, frame, kCrosswalkPoints,
                    scene.crosswalks.data() + k * kCrosswalkPoints * kPoseFeatures, kPoseFeatures);

@@ -34,7 +34,7 @@ StyleProfile style_profile(DatasetStyle style) {
       p.traffic.vehicles = 45;
       p.traffic.pedestrians = 8;
       p.traffic.parked = 4;
-      p.traffic.turn_weight = 0.35;
+      p.traffic.turn_weight = 0.6;
       break;
     case DatasetStyle::kWaymo:
       p.native_dt = 0.1;
@@ -47,8 +47,8 @@ StyleProfile style_profile(DatasetStyle style) {
       p.heading_noise = 0.008;
       p.traffic.vehicles = 55;
       p.traffic.pedestrians = 10;
-      p.traffic.parked = 5;
-      p.traffic.turn_weight = 0.45;
+      p.traffic.parked = 3;
+      p.traffic.turn_weight = 0.8;
       p.traffic.lane_change_per_s = 0.04;
       break;
     case DatasetStyle::kLyft:
@@ -65,8 +65,8 @@ StyleProfile style_profile(DatasetStyle style) {
       p.heading_noise = 0.02;
       p.traffic.vehicles = 35;
       p.traffic.pedestrians = 5;
-      p.traffic.parked = 10;
-      p.traffic.turn_weight = 0.25;
+      p.traffic.parked = 6;
+      p.traffic.turn_weight = 0.5;
       p.traffic.lane_change_per_s = 0.02;
       p.traffic.speed_factor_mean = 0.95;
       break;

@@ -2,7 +2,7 @@
 // scene length, the road layouts drawn, traffic density and maneuver mix, the global coordinate
 // offset of its logs and the observation noise, so the multi-dataset path sees real differences:
 //
-//   style   native rate  scene   layouts (straight/3-way/4-way)  offset (m)          noise σ (m)
+//   style   native rate  scene   layouts (straight/3-way/4-way)  offset (m)          noise σ (m, AR(1))
 //   nuplan  20 Hz        10.1 s  0.2 / 0.3 / 0.5                  ~ 6.6e5, 3.99e6 UTM 0.02
 //   waymo   10 Hz        20 s    0.2 / 0.3 / 0.5 (busy junctions) ~ −7.8e3, −6.7e3    0.03
 //   lyft    10 Hz        25 s    0.5 / 0.3 / 0.2 (suburban)       ~ −660, 1070        0.08
@@ -30,7 +30,7 @@ struct StyleProfile {
   double speed_limit_low = 11.0, speed_limit_high = 16.7;  // m/s
   Vec2 global_offset;                           // centre of the logs' coordinate range
   double global_offset_spread = 2000.0;         // m, uniform ± around it per log
-  double position_noise = 0.02;                 // m, σ of white noise on x, y
+  double position_noise = 0.02;                 // m, σ of the (time-correlated) noise on x, y
   double heading_noise = 0.005;                 // rad
   TrafficConfig traffic;                        // dt/steps are filled from the rates above
 };

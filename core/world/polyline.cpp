@@ -59,9 +59,9 @@ void Polyline::project(const Vec2& p, double& s, double& lateral) const {
 }
 
 double Polyline::distance_to(const Vec2& p) const {
-  double best = std::numeric_limits<double>::max();
-  for (const Vec2& q : points_) best = std::min(best, (p - q).squaredNorm());
-  return std::sqrt(best);
+  double s = 0, lateral = 0;
+  project(p, s, lateral);
+  return std::abs(lateral);
 }
 
 }  // namespace up::world

@@ -24,7 +24,7 @@ class Polyline {
   double heading_at(double s) const; // direction of the segment containing s
   // Arc length of the closest point and the signed lateral offset (left positive).
   void project(const Vec2& p, double& s, double& lateral) const;
-  double distance_to(const Vec2& p) const;  // min distance from p to any vertex
+  double distance_to(const Vec2& p) const;  // distance from p to the nearest point on the line
 
  private:
   size_t segment_at(double s) const;

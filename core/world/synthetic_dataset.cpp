@@ -14,6 +14,7 @@ namespace {
 constexpr int kPairWindow = kHistorySteps + kFutureSteps;  // 100 steps
 constexpr int kPairStride = 10;                            // one pair per second of track
 constexpr uint64_t kMaxEgoAttempts = 100;
+constexpr double kNoiseCorrelation = 0.95;
 
 RoadLayoutConfig draw_layout(const StyleProfile& p, Rng& rng) {
   RoadLayoutConfig c;
@@ -51,15 +52,22 @@ int choose_ego(const WorldLog& log, Rng& rng) {
 void apply_offset_and_noise(WorldLog& log, const StyleProfile& p, Rng& rng) {
   const Vec2 offset = p.global_offset + p.global_offset_spread * Vec2(rng.uniform(-1.0f, 1.0f), rng.uniform(-1.0f, 1.0f));
   translate_map(log.map, offset);
+  // Tracker-like noise: AR(1) in time (ρ = kNoiseCorrelation) with stationary σ from the style, so
+  // a parked car jitters by centimetres instead of appearing to move.
+  const double innovation = std::sqrt(1.0 - kNoiseCorrelation * kNoiseCorrelation);
   for (size_t i = 0; i < log.tracks.size(); ++i) {
     const bool noisy = static_cast<int>(i) != log.ego;  // the ego's own localisation is precise
+    double nx = p.position_noise * rng.normal(), ny = p.position_noise * rng.normal(), nh = p.heading_noise * rng.normal();
     for (AgentState& s : log.tracks[i].states) {
       s.x += offset.x();
       s.y += offset.y();
       if (!noisy || !s.valid) continue;
-      s.x += p.position_noise * rng.normal();
-      s.y += p.position_noise * rng.normal();
-      s.heading = wrap_angle(s.heading + p.heading_noise * rng.normal());
+      nx = kNoiseCorrelation * nx + innovation * p.position_noise * rng.normal();
+      ny = kNoiseCorrelation * ny + innovation * p.position_noise * rng.normal();
+      nh = kNoiseCorrelation * nh + innovation * p.heading_noise * rng.normal();
+      s.x += nx;
+      s.y += ny;
+      s.heading = wrap_angle(s.heading + nh);
     }
     derive_motion(log.tracks[i], log.dt);
   }

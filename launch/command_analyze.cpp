@@ -1,0 +1,93 @@
+// `uniplanner analyze DATA... --out DIR`: the paper's motion analysis (Fig. 1, Fig. 2, Table 1)
+// per dataset. DATA are .npz files or directories of them: pair files (keys history, future,
+// source; grouped by each pair's source) or GameFormer scene files (the ego's pair, as nuplan).
+// Writes motion_report.md, motion_distribution.csv, motion_transitions.csv,
+// motion_distribution.svg and transitions_<dataset>.svg.
+#include "core/motion_report.h"
+#include "core/scene_ego_pair.h"
+#include "launch/command_registry.h"
+#include "storage/file_bytes.h"
+#include "storage/pair_npz.h"
+#include "storage/scene_npz.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+#include <map>
+
+namespace up::launch {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<fs::path> npz_files(const std::vector<std::string>& inputs) {
+  std::vector<fs::path> files;
+  for (const std::string& input : inputs) {
+    if (fs::is_directory(input)) {
+      std::vector<fs::path> found;
+      for (const auto& entry : fs::directory_iterator(input))
+        if (entry.path().extension() == ".npz") found.push_back(entry.path());
+      if (found.empty()) throw std::runtime_error(input + ": directory holds no .npz files");
+      std::sort(found.begin(), found.end());
+      files.insert(files.end(), found.begin(), found.end());
+    } else if (fs::exists(input)) {
+      files.emplace_back(input);
+    } else {
+      throw std::runtime_error(input + ": no such file or directory");
+    }
+  }
+  return files;
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  write_file_atomic(path, std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
+}
+
+struct AnalyzeOptions {
+  std::vector<std::string> inputs;
+  std::string out = "analysis";
+  MotionThresholds thresholds;
+};
+
+int run_analyze(const AnalyzeOptions& o) {
+  std::map<std::string, MotionStatistics> by_dataset;
+  auto add = [&](const TrajectoryPair& pair) {
+    MotionStatistics& s = by_dataset[std::string(pair_source_name(pair.source))];
+    s.dataset = pair_source_name(pair.source);
+    s.add(pair, o.thresholds);
+  };
+  for (const fs::path& file : npz_files(o.inputs)) {
+    const NpzArchive archive = read_npz(file);
+    if (archive.contains("history")) {
+      for (const TrajectoryPair& pair : pairs_from_npz(archive)) add(pair);
+    } else {
+      add(ego_pair_from_scene(scene_from_npz(archive)));
+    }
+  }
+  std::vector<MotionStatistics> datasets;
+  for (auto& [name, stats] : by_dataset) datasets.push_back(stats);
+  fs::create_directories(o.out);
+  const fs::path out(o.out);
+  const std::string report = motion_report_markdown(datasets, o.thresholds);
+  write_text(out / "motion_report.md", report);
+  write_text(out / "motion_distribution.csv", motion_distribution_csv(datasets));
+  write_text(out / "motion_transitions.csv", motion_transitions_csv(datasets));
+  write_text(out / "motion_distribution.svg", motion_distribution_svg(datasets));
+  for (const MotionStatistics& s : datasets) write_text(out / ("transitions_" + s.dataset + ".svg"), motion_transition_heatmap_svg(s));
+  std::cout << report;
+  return 0;
+}
+
+CommandRegistrar registrar("analyze", "Motion-type distribution and transitions per dataset (Markdown, CSV, SVG)", [](CLI::App& app) {
+  auto o = std::make_shared<AnalyzeOptions>();
+  app.add_option("data", o->inputs, "pair or scene .npz files, or directories of them")->required();
+  app.add_option("--out", o->out, "output directory");
+  app.add_option("--stationary-speed", o->thresholds.stationary_speed, "m/s");
+  app.add_option("--turn-heading", o->thresholds.turn_heading, "rad");
+  app.add_option("--turn-yaw-rate", o->thresholds.turn_yaw_rate, "rad/s");
+  app.add_option("--turn-curvature", o->thresholds.turn_curvature, "1/m");
+  return CommandRunner([o] { return run_analyze(*o); });
+});
+
+}  // namespace
+}  // namespace up::launch
