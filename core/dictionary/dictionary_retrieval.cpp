@@ -1,0 +1,115 @@
+#include "core/dictionary/dictionary_retrieval.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace up {
+namespace {
+
+constexpr int kHistoryValues = kHistorySteps * kHistoryFeatures;  // 100
+constexpr int kFutureValues = kFutureSteps * kFutureFeatures;     // 240
+constexpr int64_t kQueryBlock = 64;
+
+// Standardised features scaled to unit length; a zero vector stays zero (its cosine is 0).
+Eigen::RowVectorXf unit_standardised(const MotionFeatures& f, const MotionFeatures& mean, const MotionFeatures& std_dev) {
+  Eigen::RowVectorXf z(kMotionFeatures);
+  for (int j = 0; j < kMotionFeatures; ++j) z(j) = (f[j] - mean[j]) / std_dev[j];
+  const float norm = z.norm();
+  return norm > 0 ? Eigen::RowVectorXf(z / norm) : Eigen::RowVectorXf(z.setZero());
+}
+
+// Keeps the best K (score, entry) of a row scanned in entry order; a later entry must score
+// strictly higher to displace, which breaks ties towards the lower entry.
+struct TopK {
+  explicit TopK(int k) : scores(k, -std::numeric_limits<float>::infinity()), entries(k, -1) {}
+  void offer(float score, int32_t entry) {
+    int slot = static_cast<int>(scores.size()) - 1;
+    if (!(score > scores[slot])) return;
+    while (slot > 0 && score > scores[slot - 1]) {
+      scores[slot] = scores[slot - 1], entries[slot] = entries[slot - 1];
+      --slot;
+    }
+    scores[slot] = score, entries[slot] = entry;
+  }
+  std::vector<float> scores;
+  std::vector<int32_t> entries;
+};
+
+}  // namespace
+
+DictionaryRetriever::DictionaryRetriever(const TrajectoryDictionary& dictionary)
+    : entries_(dictionary.size()),
+      feature_config_(dictionary.config.features),
+      feature_mean_(dictionary.feature_mean),
+      feature_std_(dictionary.feature_std),
+      unit_features_(entries_, kMotionFeatures),
+      histories_(ConstMatrixMap(dictionary.histories.data(), entries_, kHistoryValues)),
+      futures_(dictionary.futures) {
+  if (entries_ == 0) throw std::invalid_argument("DictionaryRetriever: the dictionary is empty");
+  for (int64_t i = 0; i < entries_; ++i) {
+    MotionFeatures f;
+    std::copy_n(dictionary.features.data() + i * kMotionFeatures, kMotionFeatures, f.begin());
+    unit_features_.row(i) = unit_standardised(f, feature_mean_, feature_std_);
+  }
+  history_norms_ = histories_.rowwise().squaredNorm().transpose();
+}
+
+RetrievalResult DictionaryRetriever::retrieve(const Tensor& query_histories, const RetrievalConfig& config) const {
+  check_shape(query_histories, {-1, kHistorySteps, kHistoryFeatures}, "DictionaryRetriever::retrieve", "query_histories");
+  if (config.top_k < 1 || config.top_k > entries_)
+    throw std::invalid_argument("DictionaryRetriever::retrieve: top_k must be in [1, " + std::to_string(entries_) +
+                                "], got " + std::to_string(config.top_k));
+  if (!(config.alpha >= 0 && config.alpha <= 1))
+    throw std::invalid_argument("DictionaryRetriever::retrieve: alpha must be in [0, 1]");
+  const int64_t batch = query_histories.dim(0), k = config.top_k;
+  for (int64_t i = 0; i < query_histories.numel(); ++i)
+    if (!std::isfinite(query_histories[i]))
+      throw std::invalid_argument("DictionaryRetriever::retrieve: query " + std::to_string(i / kHistoryValues) +
+                                  " holds a value that is not finite");
+  const ConstMatrixMap queries(query_histories.data(), batch, kHistoryValues);  // (B, 100)
+  RetrievalResult result;
+  result.indices.resize(batch * k);
+  result.scores = Tensor({batch, k});
+  result.futures = Tensor({batch, k, kFutureSteps, kFutureFeatures});
+
+  RowMatrix query_units(kQueryBlock, kMotionFeatures);  // (b, 5)
+  RowMatrix cosines(kQueryBlock, entries_);              // (b, M)
+  RowMatrix squared(kQueryBlock, entries_);              // (b, M) ||h_q − h_i||²
+  const float similarity_weight = 0.5f * config.alpha, distance_weight = 1.0f - config.alpha;
+  for (int64_t begin = 0; begin < batch; begin += kQueryBlock) {
+    const int64_t rows = std::min(kQueryBlock, batch - begin);
+    for (int64_t r = 0; r < rows; ++r)
+      query_units.row(r) = unit_standardised(
+          compute_motion_features(query_histories.data() + (begin + r) * kHistoryValues, feature_config_), feature_mean_,
+          feature_std_);
+    cosines.topRows(rows).noalias() = query_units.topRows(rows) * unit_features_.transpose();
+    squared.topRows(rows).noalias() = -2.0f * queries.middleRows(begin, rows) * histories_.transpose();
+    for (int64_t r = 0; r < rows; ++r) {
+      const float query_norm = queries.row(begin + r).squaredNorm();
+      auto distance = squared.row(r);
+      distance = ((distance + history_norms_).array() + query_norm).max(0.0f).sqrt().matrix();
+      const float largest = distance.maxCoeff();
+      const float distance_scale = largest > 0 ? distance_weight / largest : 0.0f;
+      TopK top(static_cast<int>(k));
+      for (int64_t i = 0; i < entries_; ++i)
+        top.offer(similarity_weight * (1.0f + cosines(r, i)) - distance_scale * distance(i), static_cast<int32_t>(i));
+      const int64_t q = begin + r;
+      for (int64_t j = 0; j < k; ++j) {
+        result.indices[q * k + j] = top.entries[j];
+        result.scores[q * k + j] = top.scores[j];
+        std::copy_n(futures_.data() + top.entries[j] * kFutureValues, kFutureValues,
+                    result.futures.data() + (q * k + j) * kFutureValues);
+      }
+    }
+  }
+  return result;
+}
+
+Tensor DictionaryRetriever::candidate_futures(const Tensor& query_histories, const RetrievalConfig& config) const {
+  return retrieve(query_histories, config).futures;
+}
+
+}  // namespace up
