@@ -12,6 +12,7 @@ namespace {
 constexpr int kHistoryValues = kHistorySteps * kHistoryFeatures;  // 100
 constexpr int kFutureValues = kFutureSteps * kFutureFeatures;     // 240
 constexpr int64_t kQueryBlock = 64;
+constexpr int kRescoredExtra = 16;  // candidates beyond K that are re-scored exactly
 
 // Standardised features scaled to unit length; a zero vector stays zero (its cosine is 0).
 Eigen::RowVectorXf unit_standardised(const MotionFeatures& f, const MotionFeatures& mean, const MotionFeatures& std_dev) {
@@ -46,9 +47,11 @@ DictionaryRetriever::DictionaryRetriever(const TrajectoryDictionary& dictionary)
       feature_mean_(dictionary.feature_mean),
       feature_std_(dictionary.feature_std),
       unit_features_(entries_, kMotionFeatures),
-      histories_(ConstMatrixMap(dictionary.histories.data(), entries_, kHistoryValues)),
       futures_(dictionary.futures) {
   if (entries_ == 0) throw std::invalid_argument("DictionaryRetriever: the dictionary is empty");
+  const ConstMatrixMap histories(dictionary.histories.data(), entries_, kHistoryValues);
+  mean_history_ = histories.colwise().mean();
+  histories_ = histories.rowwise() - mean_history_;
   for (int64_t i = 0; i < entries_; ++i) {
     MotionFeatures f;
     std::copy_n(dictionary.features.data() + i * kMotionFeatures, kMotionFeatures, f.begin());
@@ -76,26 +79,32 @@ RetrievalResult DictionaryRetriever::retrieve(const Tensor& query_histories, con
   result.futures = Tensor({batch, k, kFutureSteps, kFutureFeatures});
 
   RowMatrix query_units(kQueryBlock, kMotionFeatures);  // (b, 5)
+  RowMatrix centred(kQueryBlock, kHistoryValues);        // (b, 100) queries minus the mean history
   RowMatrix cosines(kQueryBlock, entries_);              // (b, M)
-  RowMatrix squared(kQueryBlock, entries_);              // (b, M) ||h_q − h_i||²
+  RowMatrix distances(kQueryBlock, entries_);            // (b, M) ||h_q − h_i|| (expansion)
   const float similarity_weight = 0.5f * config.alpha, distance_weight = 1.0f - config.alpha;
+  const int pool = static_cast<int>(std::min<int64_t>(entries_, k + kRescoredExtra));
   for (int64_t begin = 0; begin < batch; begin += kQueryBlock) {
     const int64_t rows = std::min(kQueryBlock, batch - begin);
     for (int64_t r = 0; r < rows; ++r)
       query_units.row(r) = unit_standardised(
           compute_motion_features(query_histories.data() + (begin + r) * kHistoryValues, feature_config_), feature_mean_,
           feature_std_);
+    centred.topRows(rows) = queries.middleRows(begin, rows).rowwise() - mean_history_;
     cosines.topRows(rows).noalias() = query_units.topRows(rows) * unit_features_.transpose();
-    squared.topRows(rows).noalias() = -2.0f * queries.middleRows(begin, rows) * histories_.transpose();
+    distances.topRows(rows).noalias() = -2.0f * centred.topRows(rows) * histories_.transpose();
     for (int64_t r = 0; r < rows; ++r) {
-      const float query_norm = queries.row(begin + r).squaredNorm();
-      auto distance = squared.row(r);
-      distance = ((distance + history_norms_).array() + query_norm).max(0.0f).sqrt().matrix();
+      auto distance = distances.row(r);
+      distance = ((distance + history_norms_).array() + centred.row(r).squaredNorm()).max(0.0f).sqrt().matrix();
       const float largest = distance.maxCoeff();
       const float distance_scale = largest > 0 ? distance_weight / largest : 0.0f;
-      TopK top(static_cast<int>(k));
-      for (int64_t i = 0; i < entries_; ++i)
-        top.offer(similarity_weight * (1.0f + cosines(r, i)) - distance_scale * distance(i), static_cast<int32_t>(i));
+      auto score = [&](int32_t i, float d) { return similarity_weight * (1.0f + cosines(r, i)) - distance_scale * d; };
+      TopK candidates(pool);
+      for (int64_t i = 0; i < entries_; ++i) candidates.offer(score(static_cast<int32_t>(i), distance(i)), static_cast<int32_t>(i));
+      TopK top(static_cast<int>(k));  // the pool re-scored with directly computed distances
+      std::vector<int32_t> pool_entries = candidates.entries;
+      std::sort(pool_entries.begin(), pool_entries.end());
+      for (int32_t i : pool_entries) top.offer(score(i, (centred.row(r) - histories_.row(i)).norm()), i);
       const int64_t q = begin + r;
       for (int64_t j = 0; j < k; ++j) {
         result.indices[q * k + j] = top.entries[j];

@@ -8,7 +8,11 @@
 // first, with their futures: the (B, K, 80, 3) tensor of candidate futures that HFTDN consumes.
 //
 // Scores are computed for a block of queries at once with two matrix products,
-// (b, 5)·(5, M) for the cosines and (b, 100)·(100, M) for ||h_q||² + ||h_i||² − 2 h_q·h_i.
+// (b, 5)·(5, M) for the cosines and (b, 100)·(100, M) for ||h_q||² + ||h_i||² − 2 h_q·h_i, on
+// histories centred by the dictionary's mean history (distances are unchanged; the expansion's
+// float32 cancellation is much smaller on centred vectors). The best candidates of that pass
+// are then re-scored with their distances computed directly, so the reported scores and the
+// order of the top K do not carry the expansion's rounding.
 #pragma once
 
 #include "core/dictionary/trajectory_dictionary.h"
@@ -46,8 +50,9 @@ class DictionaryRetriever {
   MotionFeatureConfig feature_config_;
   MotionFeatures feature_mean_{}, feature_std_{};
   RowMatrix unit_features_;           // (M, 5) standardised features scaled to unit length (or zero)
-  RowMatrix histories_;               // (M, 100)
-  Eigen::RowVectorXf history_norms_;  // (M) ||h_i||²
+  Eigen::RowVectorXf mean_history_;   // (100) mean over the entries
+  RowMatrix histories_;               // (M, 100) centred by mean_history_
+  Eigen::RowVectorXf history_norms_;  // (M) ||h_i||² of the centred histories
   Tensor futures_;                    // (M, 80, 3)
 };
 

@@ -1,0 +1,124 @@
+// Retrieval (uniplanner.md §7) against a brute-force double-precision evaluation of the same
+// score, one query and one entry at a time; tie-breaking; the (B, K, 80, 3) candidate tensor.
+#include "core/dictionary/dictionary_retrieval.h"
+#include "core/dictionary/synthetic_pairs.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace up {
+namespace {
+
+TrajectoryDictionary small_dictionary() {
+  const SyntheticPairConfig config{1500, 21};
+  std::vector<TrajectoryPair> pairs;
+  for (int64_t i = 0; i < config.total_pairs; ++i) pairs.push_back(generate_synthetic_pair(config, i));
+  return build_trajectory_dictionary(pairs, {});
+}
+
+Tensor query_histories(int64_t n, uint64_t seed) {
+  const SyntheticPairConfig config{n, seed};
+  Tensor histories({n, 20, 5});
+  for (int64_t i = 0; i < n; ++i) {
+    const TrajectoryPair p = generate_synthetic_pair(config, i);
+    std::copy(p.history.begin(), p.history.end(), histories.data() + i * 100);
+  }
+  return histories;
+}
+
+// Scores of every entry for one query, straight from the definition, in double.
+std::vector<double> brute_force_scores(const TrajectoryDictionary& d, const float* query, double alpha) {
+  const MotionFeatures qf = compute_motion_features(query, d.config.features);
+  std::vector<double> zq(5), cosine(d.size()), distance(d.size());
+  for (int j = 0; j < 5; ++j) zq[j] = (qf[j] - d.feature_mean[j]) / d.feature_std[j];
+  for (int64_t i = 0; i < d.size(); ++i) {
+    double dot = 0, nq = 0, ni = 0, sq = 0;
+    for (int j = 0; j < 5; ++j) {
+      const double zi = (d.features[i * 5 + j] - d.feature_mean[j]) / d.feature_std[j];
+      dot += zq[j] * zi, nq += zq[j] * zq[j], ni += zi * zi;
+    }
+    cosine[i] = nq > 0 && ni > 0 ? dot / std::sqrt(nq * ni) : 0.0;
+    for (int j = 0; j < 100; ++j) sq += std::pow(static_cast<double>(query[j]) - d.histories[i * 100 + j], 2);
+    distance[i] = std::sqrt(sq);
+  }
+  const double largest = *std::max_element(distance.begin(), distance.end());
+  std::vector<double> score(d.size());
+  for (int64_t i = 0; i < d.size(); ++i)
+    score[i] = alpha * (1 + cosine[i]) / 2 - (1 - alpha) * (largest > 0 ? distance[i] / largest : 0.0);
+  return score;
+}
+
+TEST(DictionaryRetrieval, MatchesBruteForce) {
+  const TrajectoryDictionary d = small_dictionary();
+  const DictionaryRetriever retriever(d);
+  const Tensor queries = query_histories(150, 77);  // more than one block of 64
+  for (const RetrievalConfig config : {RetrievalConfig{9, 0.3f}, RetrievalConfig{4, 0.9f}, RetrievalConfig{1, 0.0f}}) {
+    const RetrievalResult r = retriever.retrieve(queries, config);
+    const int k = config.top_k;
+    for (int64_t q = 0; q < queries.dim(0); ++q) {
+      const std::vector<double> score = brute_force_scores(d, queries.data() + q * 100, config.alpha);
+      std::vector<int64_t> order(d.size());
+      std::iota(order.begin(), order.end(), 0);
+      std::stable_sort(order.begin(), order.end(), [&](int64_t a, int64_t b) { return score[a] > score[b]; });
+      for (int j = 0; j < k; ++j) {
+        const int32_t got = r.indices[q * k + j];
+        EXPECT_NEAR(r.scores[q * k + j], score[order[j]], 1e-5) << "query " << q << " rank " << j;
+        EXPECT_NEAR(score[got], score[order[j]], 1e-5) << "query " << q << " rank " << j;  // equal up to float ties
+        const bool clear_gap = std::abs(score[order[j]] - score[order[j + 1]]) > 1e-4 &&
+                               (j == 0 || std::abs(score[order[j]] - score[order[j - 1]]) > 1e-4);
+        if (clear_gap) {
+          EXPECT_EQ(got, order[j]) << "query " << q << " rank " << j;
+        }
+      }
+    }
+  }
+}
+
+TEST(DictionaryRetrieval, CandidateFuturesAreTheRetrievedEntriesFutures) {
+  const TrajectoryDictionary d = small_dictionary();
+  const DictionaryRetriever retriever(d);
+  const Tensor queries = query_histories(5, 78);
+  const RetrievalResult r = retriever.retrieve(queries, {});
+  ASSERT_EQ(r.futures.shape(), (Shape{5, 9, 80, 3}));
+  ASSERT_EQ(r.scores.shape(), (Shape{5, 9}));
+  for (int64_t q = 0; q < 5; ++q)
+    for (int j = 0; j < 9; ++j) {
+      EXPECT_TRUE(std::equal(r.futures.data() + (q * 9 + j) * 240, r.futures.data() + (q * 9 + j + 1) * 240,
+                             d.futures.data() + r.indices[q * 9 + j] * 240));
+      if (j > 0) {
+        EXPECT_GE(r.scores[q * 9 + j - 1], r.scores[q * 9 + j]);
+      }
+    }
+  EXPECT_EQ(retriever.candidate_futures(queries, {}).values(), r.futures.values());
+}
+
+TEST(DictionaryRetrieval, TiesGoToTheLowerEntry) {
+  TrajectoryDictionary d = small_dictionary();
+  // Entries 3 and 10 become copies of entry 5: identical scores for every query.
+  for (int64_t copy : {3, 10}) {
+    std::copy_n(d.histories.data() + 5 * 100, 100, d.histories.data() + copy * 100);
+    std::copy_n(d.features.data() + 5 * 5, 5, d.features.data() + copy * 5);
+  }
+  const DictionaryRetriever retriever(d);
+  Tensor query({1, 20, 5});
+  std::copy_n(d.histories.data() + 5 * 100, 100, query.data());
+  const RetrievalResult r = retriever.retrieve(query, {3, 0.3f});
+  EXPECT_EQ(r.indices, (std::vector<int32_t>{3, 5, 10}));
+}
+
+TEST(DictionaryRetrieval, BadQueriesAndSettingsThrow) {
+  const DictionaryRetriever retriever(small_dictionary());
+  Tensor queries = query_histories(3, 79);
+  EXPECT_THROW(retriever.retrieve(queries, {0, 0.3f}), std::invalid_argument);
+  EXPECT_THROW(retriever.retrieve(queries, {static_cast<int>(retriever.size()) + 1, 0.3f}), std::invalid_argument);
+  EXPECT_THROW(retriever.retrieve(queries, {9, 1.5f}), std::invalid_argument);
+  EXPECT_THROW(retriever.retrieve(Tensor({3, 20, 3}), {}), std::invalid_argument);
+  queries[150] = NAN;
+  EXPECT_THROW(retriever.retrieve(queries, {}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace up
