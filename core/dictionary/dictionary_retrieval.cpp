@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -11,7 +12,7 @@ namespace {
 
 constexpr int kHistoryValues = kHistorySteps * kHistoryFeatures;  // 100
 constexpr int kFutureValues = kFutureSteps * kFutureFeatures;     // 240
-constexpr int64_t kQueryBlock = 64;
+constexpr int64_t kQueryBlock = 256;  // queries per matrix product (amortises GEMM packing)
 constexpr int kRescoredExtra = 16;  // candidates beyond K that are re-scored exactly
 
 // Standardised features scaled to unit length; a zero vector stays zero (its cosine is 0).
@@ -39,6 +40,36 @@ struct TopK {
   std::vector<int32_t> entries;
 };
 
+// The best `pool` entries of a score row (M), ties to the lower entry, returned in entry order.
+// Two passes: the pool-th largest of the per-block maxima is a lower bound t on the pool-th
+// largest score (those block maxima are pool distinct scores >= t), so only scores >= t can be
+// among the best; they are few, and a partial sort picks the best among them.
+std::vector<int32_t> best_entries(const float* scores, int64_t m, int pool, std::vector<float>& block_maxima,
+                                  std::vector<float>& scratch, std::vector<int32_t>& survivors) {
+  constexpr int64_t kBlock = 32;
+  block_maxima.clear();
+  for (int64_t begin = 0; begin < m; begin += kBlock)
+    block_maxima.push_back(ConstVectorMap(scores + begin, std::min(kBlock, m - begin)).maxCoeff());
+  float threshold = -std::numeric_limits<float>::infinity();
+  if (static_cast<int64_t>(block_maxima.size()) >= pool) {
+    scratch = block_maxima;
+    std::nth_element(scratch.begin(), scratch.begin() + (pool - 1), scratch.end(), std::greater<>());
+    threshold = scratch[pool - 1];
+  }
+  survivors.clear();
+  for (size_t block = 0; block < block_maxima.size(); ++block) {
+    if (block_maxima[block] < threshold) continue;  // nothing in this block can be among the best
+    for (int64_t i = block * kBlock; i < std::min<int64_t>(m, (block + 1) * kBlock); ++i)
+      if (scores[i] >= threshold) survivors.push_back(static_cast<int32_t>(i));
+  }
+  auto better = [&](int32_t a, int32_t b) { return scores[a] != scores[b] ? scores[a] > scores[b] : a < b; };
+  const int keep = std::min<int>(pool, static_cast<int>(survivors.size()));
+  std::partial_sort(survivors.begin(), survivors.begin() + keep, survivors.end(), better);
+  std::vector<int32_t> best(survivors.begin(), survivors.begin() + keep);
+  std::sort(best.begin(), best.end());
+  return best;
+}
+
 }  // namespace
 
 DictionaryRetriever::DictionaryRetriever(const TrajectoryDictionary& dictionary)
@@ -61,6 +92,13 @@ DictionaryRetriever::DictionaryRetriever(const TrajectoryDictionary& dictionary)
 }
 
 RetrievalResult DictionaryRetriever::retrieve(const Tensor& query_histories, const RetrievalConfig& config) const {
+  RetrievalResult result;
+  retrieve_into(query_histories, config, &result);
+  return result;
+}
+
+void DictionaryRetriever::retrieve_into(const Tensor& query_histories, const RetrievalConfig& config,
+                                        RetrievalResult* result_ptr) const {
   check_shape(query_histories, {-1, kHistorySteps, kHistoryFeatures}, "DictionaryRetriever::retrieve", "query_histories");
   if (config.top_k < 1 || config.top_k > entries_)
     throw std::invalid_argument("DictionaryRetriever::retrieve: top_k must be in [1, " + std::to_string(entries_) +
@@ -73,10 +111,11 @@ RetrievalResult DictionaryRetriever::retrieve(const Tensor& query_histories, con
       throw std::invalid_argument("DictionaryRetriever::retrieve: query " + std::to_string(i / kHistoryValues) +
                                   " holds a value that is not finite");
   const ConstMatrixMap queries(query_histories.data(), batch, kHistoryValues);  // (B, 100)
-  RetrievalResult result;
+  RetrievalResult& result = *result_ptr;
   result.indices.resize(batch * k);
-  result.scores = Tensor({batch, k});
-  result.futures = Tensor({batch, k, kFutureSteps, kFutureFeatures});
+  if (result.scores.shape() != Shape{batch, k}) result.scores = Tensor({batch, k});
+  if (result.futures.shape() != Shape{batch, k, kFutureSteps, kFutureFeatures})
+    result.futures = Tensor({batch, k, kFutureSteps, kFutureFeatures});
 
   RowMatrix query_units(kQueryBlock, kMotionFeatures);  // (b, 5)
   RowMatrix centred(kQueryBlock, kHistoryValues);        // (b, 100) queries minus the mean history
@@ -84,6 +123,8 @@ RetrievalResult DictionaryRetriever::retrieve(const Tensor& query_histories, con
   RowMatrix distances(kQueryBlock, entries_);            // (b, M) ||h_q − h_i|| (expansion)
   const float similarity_weight = 0.5f * config.alpha, distance_weight = 1.0f - config.alpha;
   const int pool = static_cast<int>(std::min<int64_t>(entries_, k + kRescoredExtra));
+  std::vector<float> block_maxima, scratch;
+  std::vector<int32_t> survivors;
   for (int64_t begin = 0; begin < batch; begin += kQueryBlock) {
     const int64_t rows = std::min(kQueryBlock, batch - begin);
     for (int64_t r = 0; r < rows; ++r)
@@ -94,17 +135,14 @@ RetrievalResult DictionaryRetriever::retrieve(const Tensor& query_histories, con
     cosines.topRows(rows).noalias() = query_units.topRows(rows) * unit_features_.transpose();
     distances.topRows(rows).noalias() = -2.0f * centred.topRows(rows) * histories_.transpose();
     for (int64_t r = 0; r < rows; ++r) {
-      auto distance = distances.row(r);
-      distance = ((distance + history_norms_).array() + centred.row(r).squaredNorm()).max(0.0f).sqrt().matrix();
-      const float largest = distance.maxCoeff();
+      auto row = distances.row(r);  // (M) distances, then scores
+      row = ((row + history_norms_).array() + centred.row(r).squaredNorm()).max(0.0f).sqrt().matrix();
+      const float largest = row.maxCoeff();
       const float distance_scale = largest > 0 ? distance_weight / largest : 0.0f;
-      auto score = [&](int32_t i, float d) { return similarity_weight * (1.0f + cosines(r, i)) - distance_scale * d; };
-      TopK candidates(pool);
-      for (int64_t i = 0; i < entries_; ++i) candidates.offer(score(static_cast<int32_t>(i), distance(i)), static_cast<int32_t>(i));
-      TopK top(static_cast<int>(k));  // the pool re-scored with directly computed distances
-      std::vector<int32_t> pool_entries = candidates.entries;
-      std::sort(pool_entries.begin(), pool_entries.end());
-      for (int32_t i : pool_entries) top.offer(score(i, (centred.row(r) - histories_.row(i)).norm()), i);
+      row = (similarity_weight * (cosines.row(r).array() + 1.0f) - distance_scale * row.array()).matrix();
+      TopK top(static_cast<int>(k));  // the best `pool` re-scored with directly computed distances
+      for (int32_t i : best_entries(row.data(), entries_, pool, block_maxima, scratch, survivors))
+        top.offer(similarity_weight * (1.0f + cosines(r, i)) - distance_scale * (centred.row(r) - histories_.row(i)).norm(), i);
       const int64_t q = begin + r;
       for (int64_t j = 0; j < k; ++j) {
         result.indices[q * k + j] = top.entries[j];
@@ -114,7 +152,6 @@ RetrievalResult DictionaryRetriever::retrieve(const Tensor& query_histories, con
       }
     }
   }
-  return result;
 }
 
 Tensor DictionaryRetriever::candidate_futures(const Tensor& query_histories, const RetrievalConfig& config) const {

@@ -40,6 +40,8 @@ class DictionaryRetriever {
 
   // query_histories (B, 20, 5). Throws when K is not in [1, M] or α not in [0, 1].
   RetrievalResult retrieve(const Tensor& query_histories, const RetrievalConfig& config) const;
+  // The same into *result, reusing its buffers when their shapes already fit (no allocation).
+  void retrieve_into(const Tensor& query_histories, const RetrievalConfig& config, RetrievalResult* result) const;
   // Just the (B, K, 80, 3) candidate futures.
   Tensor candidate_futures(const Tensor& query_histories, const RetrievalConfig& config) const;
 

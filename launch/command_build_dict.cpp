@@ -1,0 +1,52 @@
+// `uniplanner build-dict`: the trajectory dictionary from auxiliary pairs, across MPI ranks.
+//   mpirun -np R build/uniplanner build-dict --pairs a.npz b.npz ... --out dictionary.updict
+//   build/uniplanner build-dict --synthetic-pairs 100000 --out dictionary.updict
+#include "launch/command_registry.h"
+#include "phases/dictionary_build.h"
+#include "storage/dictionary_file.h"
+
+#include <cstdio>
+#include <memory>
+
+namespace up::launch {
+namespace {
+
+struct BuildDictOptions {
+  DictionaryBuildInputs inputs;
+  DictionaryBuildConfig config;
+  std::string out;
+};
+
+int run_build_dict(const BuildDictOptions& options) {
+  if (options.inputs.pair_files.empty() == (options.inputs.synthetic_pairs == 0))
+    throw std::invalid_argument("build-dict: give either --pairs or --synthetic-pairs");
+  dist::Communicator comm;
+  DictionaryBuildTimings timings;
+  const std::optional<TrajectoryDictionary> dictionary =
+      build_dictionary_across_ranks(comm, options.inputs, options.config, &timings);
+  if (!comm.is_root()) return 0;
+  write_dictionary_file(options.out, *dictionary);
+  std::printf("ranks=%d pairs=%lld bins=%lld entries=%lld out=%s\n", comm.size(),
+              static_cast<long long>(dictionary->input_pairs), static_cast<long long>(dictionary->bins),
+              static_cast<long long>(dictionary->size()), options.out.c_str());
+  std::printf("build_seconds=%.3f (rank 0: load %.3f, bin %.3f, exchange %.3f, cluster %.3f, gather %.3f)\n",
+              timings.total, timings.load, timings.bin, timings.exchange, timings.cluster, timings.gather);
+  return 0;
+}
+
+CommandRegistrar registrar("build-dict", "Build the trajectory dictionary (paper Algorithm 1) from pair files", [](CLI::App& app) {
+  auto options = std::make_shared<BuildDictOptions>();
+  app.add_option("--pairs", options->inputs.pair_files, "Pair .npz files (history, future, source)")->check(CLI::ExistingFile);
+  app.add_option("--synthetic-pairs", options->inputs.synthetic_pairs, "Instead of files: this many synthetic pairs");
+  app.add_option("--synthetic-seed", options->inputs.synthetic_seed, "Seed of the synthetic pairs");
+  app.add_option("--out", options->out, "Dictionary file to write")->required();
+  app.add_option("--seed", options->config.seed, "k-means++ seed (each bin uses seed and bin key)");
+  app.add_option("--clusters", options->config.kmeans.n_clusters, "k-means clusters per bin")->check(CLI::PositiveNumber);
+  app.add_option("--max-iterations", options->config.kmeans.max_iterations, "Lloyd iteration cap")->check(CLI::PositiveNumber);
+  app.add_option("--tolerance", options->config.kmeans.tolerance, "Lloyd tolerance (relative to the data variance)")
+      ->check(CLI::NonNegativeNumber);
+  return CommandRunner([options] { return run_build_dict(*options); });
+});
+
+}  // namespace
+}  // namespace up::launch

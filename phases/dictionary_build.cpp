@@ -1,0 +1,182 @@
+#include "phases/dictionary_build.h"
+
+#include "core/dictionary/synthetic_pairs.h"
+#include "storage/pair_npz.h"
+
+#include <mpi.h>
+
+#include <chrono>
+#include <exception>
+#include <numeric>
+#include <stdexcept>
+#include <type_traits>
+
+namespace up {
+namespace {
+
+static_assert(std::is_trivially_copyable_v<BinnedPair>, "BinnedPair travels between ranks as bytes");
+constexpr int64_t kExchangeRecordsPerRound = 1 << 17;  // ≈ 185 MB of BinnedPair per destination and round
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Runs `step` on every rank; if it threw on any rank, every rank throws (the failing rank its own
+// message, the others a pointer to it). Keeps ranks out of collectives that others never reach.
+template <typename Step>
+void run_agreed(const dist::Communicator& comm, const char* what, Step step) {
+  std::string error;
+  try {
+    step();
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  const int32_t failed_rank = comm.allreduce<int32_t>(error.empty() ? comm.size() : comm.rank(), dist::ReduceOp::min);
+  if (failed_rank == comm.size()) return;
+  if (!error.empty()) throw std::runtime_error(error);
+  throw std::runtime_error(std::string(what) + " failed on rank " + std::to_string(failed_rank));
+}
+
+// One contiguous MPI datatype of sizeof(BinnedPair) bytes.
+class BinnedPairType {
+ public:
+  BinnedPairType() {
+    MPI_Type_contiguous(static_cast<int>(sizeof(BinnedPair)), MPI_BYTE, &type_);
+    MPI_Type_commit(&type_);
+  }
+  ~BinnedPairType() { MPI_Type_free(&type_); }
+  BinnedPairType(const BinnedPairType&) = delete;
+  BinnedPairType& operator=(const BinnedPairType&) = delete;
+  MPI_Datatype get() const { return type_; }
+
+ private:
+  MPI_Datatype type_ = MPI_DATATYPE_NULL;
+};
+
+// Step 1: this rank's share, with pair indices over the whole input.
+std::vector<BinnedPair> load_share(const dist::Communicator& comm, const DictionaryBuildInputs& inputs,
+                                   int64_t* total_pairs) {
+  std::vector<BinnedPair> share;
+  if (inputs.pair_files.empty()) {
+    const SyntheticPairConfig synthetic{inputs.synthetic_pairs, inputs.synthetic_seed};
+    const int64_t n = inputs.synthetic_pairs, begin = n * comm.rank() / comm.size(), end = n * (comm.rank() + 1) / comm.size();
+    share.resize(end - begin);
+    for (int64_t i = begin; i < end; ++i) {
+      share[i - begin].pair = generate_synthetic_pair(synthetic, i);
+      share[i - begin].pair_index = i;
+    }
+    *total_pairs = n;
+    return share;
+  }
+  const size_t files = inputs.pair_files.size();
+  std::vector<int64_t> counts(files, 0);          // (F) pairs per file; filled by the reading rank
+  std::vector<std::vector<TrajectoryPair>> mine;  // the files this rank read, in file order
+  run_agreed(comm, "reading pair files", [&] {
+    for (size_t f = comm.rank(); f < files; f += comm.size()) {
+      mine.push_back(read_pairs_npz(inputs.pair_files[f]));
+      counts[f] = static_cast<int64_t>(mine.back().size());
+    }
+  });
+  comm.allreduce(std::span<int64_t>(counts), dist::ReduceOp::sum);
+  std::vector<int64_t> offsets(files + 1, 0);  // (F + 1) first pair index of each file
+  std::partial_sum(counts.begin(), counts.end(), offsets.begin() + 1);
+  *total_pairs = offsets.back();
+  size_t next = 0;
+  for (size_t f = comm.rank(); f < files; f += comm.size(), ++next) {
+    for (size_t i = 0; i < mine[next].size(); ++i) share.push_back({mine[next][i], offsets[f] + static_cast<int64_t>(i)});
+    std::vector<TrajectoryPair>().swap(mine[next]);
+  }
+  return share;
+}
+
+// Step 3: after it, `pairs` holds exactly the pairs whose bins this rank owns.
+void exchange_bins(const dist::Communicator& comm, std::vector<BinnedPair>& pairs) {
+  const int ranks = comm.size();
+  if (ranks == 1) return;
+  auto owner = [&](const BinnedPair& p) { return static_cast<int>(bin_key_hash(p.key) % static_cast<uint64_t>(ranks)); };
+  std::vector<std::vector<BinnedPair>> outgoing(ranks);  // (R) pairs leaving for each rank
+  size_t kept = 0;
+  for (BinnedPair& p : pairs) {
+    const int to = owner(p);
+    if (to == comm.rank()) pairs[kept++] = p;
+    else outgoing[to].push_back(p);
+  }
+  pairs.resize(kept);
+  pairs.shrink_to_fit();
+  int64_t largest = 0;
+  for (const auto& out : outgoing) largest = std::max<int64_t>(largest, static_cast<int64_t>(out.size()));
+  const int64_t rounds = (comm.allreduce(largest, dist::ReduceOp::max) + kExchangeRecordsPerRound - 1) / kExchangeRecordsPerRound;
+  const BinnedPairType type;
+  std::vector<int> send_counts(ranks), send_offsets(ranks), receive_counts(ranks), receive_offsets(ranks);
+  std::vector<BinnedPair> send, receive;
+  for (int64_t round = 0; round < rounds; ++round) {
+    send.clear();
+    for (int r = 0; r < ranks; ++r) {
+      const int64_t begin = std::min<int64_t>(round * kExchangeRecordsPerRound, outgoing[r].size());
+      const int64_t end = std::min<int64_t>(begin + kExchangeRecordsPerRound, outgoing[r].size());
+      send_offsets[r] = static_cast<int>(send.size());
+      send_counts[r] = static_cast<int>(end - begin);
+      send.insert(send.end(), outgoing[r].begin() + begin, outgoing[r].begin() + end);
+    }
+    MPI_Alltoall(send_counts.data(), 1, MPI_INT, receive_counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+    std::exclusive_scan(receive_counts.begin(), receive_counts.end(), receive_offsets.begin(), 0);
+    receive.resize(receive_offsets.back() + receive_counts.back());
+    MPI_Alltoallv(send.data(), send_counts.data(), send_offsets.data(), type.get(), receive.data(),
+                  receive_counts.data(), receive_offsets.data(), type.get(), MPI_COMM_WORLD);
+    pairs.insert(pairs.end(), receive.begin(), receive.end());
+  }
+}
+
+// Step 5: every rank's kept pairs, concatenated on rank 0.
+std::vector<BinnedPair> gather_on_root(const dist::Communicator& comm, std::vector<BinnedPair> kept) {
+  if (comm.size() == 1) return kept;
+  const int count = static_cast<int>(kept.size());
+  std::vector<int> counts(comm.size()), offsets(comm.size());
+  MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  std::exclusive_scan(counts.begin(), counts.end(), offsets.begin(), 0);
+  std::vector<BinnedPair> all(comm.is_root() ? offsets.back() + counts.back() : 0);
+  const BinnedPairType type;
+  MPI_Gatherv(kept.data(), count, type.get(), all.data(), counts.data(), offsets.data(), type.get(), 0, MPI_COMM_WORLD);
+  return all;
+}
+
+}  // namespace
+
+std::optional<TrajectoryDictionary> build_dictionary_across_ranks(const dist::Communicator& comm,
+                                                                  const DictionaryBuildInputs& inputs,
+                                                                  const DictionaryBuildConfig& config,
+                                                                  DictionaryBuildTimings* timings) {
+  DictionaryBuildTimings local;
+  const auto start = std::chrono::steady_clock::now();
+  auto stage = start;
+  auto lap = [&](double& slot) {
+    slot = seconds_since(stage);
+    stage = std::chrono::steady_clock::now();
+  };
+  int64_t total_pairs = 0;
+  std::vector<BinnedPair> pairs = load_share(comm, inputs, &total_pairs);
+  local.pairs_loaded = static_cast<int64_t>(pairs.size());
+  if (total_pairs == 0) throw std::invalid_argument("build-dict: no pairs in the input");
+  lap(local.load);
+  run_agreed(comm, "binning pairs", [&] {
+    for (BinnedPair& p : pairs) bin_pair(p, config);
+  });
+  lap(local.bin);
+  exchange_bins(comm, pairs);
+  local.pairs_clustered = static_cast<int64_t>(pairs.size());
+  lap(local.exchange);
+  int64_t bins = 0;
+  std::vector<BinnedPair> kept = cluster_bins(pairs, config, &bins);
+  std::vector<BinnedPair>().swap(pairs);
+  bins = comm.allreduce(bins, dist::ReduceOp::sum);
+  lap(local.cluster);
+  std::vector<BinnedPair> all = gather_on_root(comm, std::move(kept));
+  std::optional<TrajectoryDictionary> dictionary;
+  if (comm.is_root()) dictionary = assemble_dictionary(std::move(all), total_pairs, bins, config);
+  lap(local.gather);
+  local.total = seconds_since(start);
+  if (timings) *timings = local;
+  return dictionary;
+}
+
+}  // namespace up
