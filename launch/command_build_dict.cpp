@@ -31,6 +31,7 @@ int run_build_dict(const BuildDictOptions& options) {
               static_cast<long long>(dictionary->size()), options.out.c_str());
   std::printf("build_seconds=%.3f (rank 0: load %.3f, bin %.3f, exchange %.3f, cluster %.3f, gather %.3f)\n",
               timings.total, timings.load, timings.bin, timings.exchange, timings.cluster, timings.gather);
+  std::printf("compute_seconds=%.3f (build_seconds without loading the pairs)\n", timings.total - timings.load);
   return 0;
 }
 

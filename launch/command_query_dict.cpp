@@ -26,13 +26,9 @@ struct QueryDictOptions {
 };
 
 Tensor load_queries(const QueryDictOptions& options) {
-  std::vector<TrajectoryPair> pairs;
-  if (!options.pairs.empty()) {
-    pairs = read_pairs_npz(options.pairs);
-  } else {
-    const SyntheticPairConfig config{options.synthetic_queries, options.synthetic_seed};
-    for (int64_t i = 0; i < options.synthetic_queries; ++i) pairs.push_back(generate_synthetic_pair(config, i));
-  }
+  const std::vector<TrajectoryPair> pairs =
+      options.pairs.empty() ? generate_synthetic_pairs({options.synthetic_queries, options.synthetic_seed})
+                            : read_pairs_npz(options.pairs);
   if (pairs.empty()) throw std::invalid_argument("query-dict: no queries (give --pairs or --synthetic-queries)");
   Tensor histories({static_cast<int64_t>(pairs.size()), kHistorySteps, kHistoryFeatures});  // (B, 20, 5)
   for (size_t i = 0; i < pairs.size(); ++i)

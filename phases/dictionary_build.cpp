@@ -81,6 +81,9 @@ std::vector<BinnedPair> load_share(const dist::Communicator& comm, const Diction
   std::vector<int64_t> offsets(files + 1, 0);  // (F + 1) first pair index of each file
   std::partial_sum(counts.begin(), counts.end(), offsets.begin() + 1);
   *total_pairs = offsets.back();
+  int64_t mine_total = 0;
+  for (const auto& file : mine) mine_total += static_cast<int64_t>(file.size());
+  share.reserve(mine_total);
   size_t next = 0;
   for (size_t f = comm.rank(); f < files; f += comm.size(), ++next) {
     for (size_t i = 0; i < mine[next].size(); ++i) share.push_back({mine[next][i], offsets[f] + static_cast<int64_t>(i)});

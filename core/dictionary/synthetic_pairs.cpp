@@ -85,4 +85,11 @@ TrajectoryPair generate_synthetic_pair(const SyntheticPairConfig& config, int64_
   return pair;
 }
 
+std::vector<TrajectoryPair> generate_synthetic_pairs(const SyntheticPairConfig& config) {
+  std::vector<TrajectoryPair> pairs;
+  pairs.reserve(config.total_pairs);
+  for (int64_t i = 0; i < config.total_pairs; ++i) pairs.push_back(generate_synthetic_pair(config, i));
+  return pairs;
+}
+
 }  // namespace up

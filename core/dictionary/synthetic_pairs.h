@@ -12,6 +12,7 @@
 #include "core/trajectory_pair.h"
 
 #include <cstdint>
+#include <vector>
 
 namespace up {
 
@@ -22,5 +23,7 @@ struct SyntheticPairConfig {
 };
 
 TrajectoryPair generate_synthetic_pair(const SyntheticPairConfig& config, int64_t index);
+// Pairs 0 .. total_pairs-1.
+std::vector<TrajectoryPair> generate_synthetic_pairs(const SyntheticPairConfig& config);
 
 }  // namespace up

@@ -81,12 +81,14 @@ def build(args):
     from sklearn.cluster import KMeans
     from threadpoolctl import threadpool_limits
 
+    load_start = time.perf_counter()
     histories, futures = [], []
     for path in args.pairs:
         with np.load(path) as z:
             histories.append(z["history"])
             futures.append(z["future"])
     history, future = np.concatenate(histories), np.concatenate(futures)
+    del histories, futures
     n = len(history)
     start = time.perf_counter()
     with threadpool_limits(1):
@@ -110,7 +112,8 @@ def build(args):
             kept.extend(sorted(chosen))
     seconds = time.perf_counter() - start
     print(f"pairs={n} bins={len(bounds) - 1} entries={len(kept)}")
-    print(f"build_seconds={seconds:.3f}")
+    print(f"build_seconds={seconds + start - load_start:.3f} (load {start - load_start:.3f})")
+    print(f"compute_seconds={seconds:.3f} (build_seconds without loading the pairs)")
 
 
 def main():

@@ -2,6 +2,7 @@
 // errors for truncated, corrupted, foreign and other-version files.
 #include "core/dictionary/synthetic_pairs.h"
 #include "storage/dictionary_file.h"
+#include "tests/common/dictionary_expectations.h"
 
 #include <gtest/gtest.h>
 
@@ -14,13 +15,10 @@ namespace up {
 namespace {
 
 TrajectoryDictionary small_dictionary() {
-  const SyntheticPairConfig config{600, 31};
-  std::vector<TrajectoryPair> pairs;
-  for (int64_t i = 0; i < config.total_pairs; ++i) pairs.push_back(generate_synthetic_pair(config, i));
   DictionaryBuildConfig build;
   build.seed = 12345;
   build.kmeans.max_iterations = 50;
-  return build_trajectory_dictionary(pairs, build);
+  return build_trajectory_dictionary(generate_synthetic_pairs({600, 31}), build);
 }
 
 void expect_error(const std::vector<uint8_t>& bytes, const std::string& message) {
@@ -38,20 +36,9 @@ TEST(DictionaryFile, RoundTripIsExactAndBytesAreDeterministic) {
   const std::vector<uint8_t> bytes = encode_dictionary_file(d);
   EXPECT_EQ(bytes, encode_dictionary_file(small_dictionary()));
   const TrajectoryDictionary back = decode_dictionary_file(bytes, "memory");
-  EXPECT_EQ(back.histories.values(), d.histories.values());
-  EXPECT_EQ(back.futures.values(), d.futures.values());
-  EXPECT_EQ(back.features.values(), d.features.values());
-  EXPECT_EQ(back.histories.shape(), d.histories.shape());
-  EXPECT_EQ(back.bin_keys, d.bin_keys);
-  EXPECT_EQ(back.pair_indices, d.pair_indices);
-  EXPECT_EQ(back.sources, d.sources);
-  EXPECT_EQ(back.feature_mean, d.feature_mean);
-  EXPECT_EQ(back.feature_std, d.feature_std);
-  EXPECT_EQ(back.input_pairs, d.input_pairs);
-  EXPECT_EQ(back.bins, d.bins);
+  expect_same_dictionary(back, d);
   EXPECT_EQ(back.config.seed, 12345u);
   EXPECT_EQ(back.config.kmeans.max_iterations, 50);
-  EXPECT_EQ(back.config.resolution, d.config.resolution);
   EXPECT_EQ(encode_dictionary_file(back), bytes);
 }
 

@@ -13,19 +13,13 @@ namespace up {
 namespace {
 
 TrajectoryDictionary small_dictionary() {
-  const SyntheticPairConfig config{1500, 21};
-  std::vector<TrajectoryPair> pairs;
-  for (int64_t i = 0; i < config.total_pairs; ++i) pairs.push_back(generate_synthetic_pair(config, i));
-  return build_trajectory_dictionary(pairs, {});
+  return build_trajectory_dictionary(generate_synthetic_pairs({1500, 21}), {});
 }
 
 Tensor query_histories(int64_t n, uint64_t seed) {
-  const SyntheticPairConfig config{n, seed};
+  const std::vector<TrajectoryPair> pairs = generate_synthetic_pairs({n, seed});
   Tensor histories({n, 20, 5});
-  for (int64_t i = 0; i < n; ++i) {
-    const TrajectoryPair p = generate_synthetic_pair(config, i);
-    std::copy(p.history.begin(), p.history.end(), histories.data() + i * 100);
-  }
+  for (int64_t i = 0; i < n; ++i) std::copy(pairs[i].history.begin(), pairs[i].history.end(), histories.data() + i * 100);
   return histories;
 }
 
@@ -54,7 +48,7 @@ std::vector<double> brute_force_scores(const TrajectoryDictionary& d, const floa
 TEST(DictionaryRetrieval, MatchesBruteForce) {
   const TrajectoryDictionary d = small_dictionary();
   const DictionaryRetriever retriever(d);
-  const Tensor queries = query_histories(150, 77);  // more than one block of 64
+  const Tensor queries = query_histories(300, 77);  // more than one block of 256
   for (const RetrievalConfig config : {RetrievalConfig{9, 0.3f}, RetrievalConfig{4, 0.9f}, RetrievalConfig{1, 0.0f}}) {
     const RetrievalResult r = retriever.retrieve(queries, config);
     const int k = config.top_k;

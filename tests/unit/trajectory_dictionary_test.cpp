@@ -2,6 +2,7 @@
 // independence from how the pairs are split into bins-owning shares, and bad inputs.
 #include "core/dictionary/synthetic_pairs.h"
 #include "core/dictionary/trajectory_dictionary.h"
+#include "tests/common/dictionary_expectations.h"
 
 #include <gtest/gtest.h>
 
@@ -11,25 +12,7 @@
 namespace up {
 namespace {
 
-std::vector<TrajectoryPair> synthetic_pairs(int64_t n, uint64_t seed) {
-  const SyntheticPairConfig config{n, seed};
-  std::vector<TrajectoryPair> pairs;
-  for (int64_t i = 0; i < n; ++i) pairs.push_back(generate_synthetic_pair(config, i));
-  return pairs;
-}
-
-void expect_same_dictionary(const TrajectoryDictionary& a, const TrajectoryDictionary& b) {
-  EXPECT_EQ(a.pair_indices, b.pair_indices);
-  EXPECT_EQ(a.bin_keys, b.bin_keys);
-  EXPECT_EQ(a.sources, b.sources);
-  EXPECT_EQ(a.histories.values(), b.histories.values());
-  EXPECT_EQ(a.futures.values(), b.futures.values());
-  EXPECT_EQ(a.features.values(), b.features.values());
-  EXPECT_EQ(a.feature_mean, b.feature_mean);
-  EXPECT_EQ(a.feature_std, b.feature_std);
-  EXPECT_EQ(a.input_pairs, b.input_pairs);
-  EXPECT_EQ(a.bins, b.bins);
-}
+std::vector<TrajectoryPair> synthetic_pairs(int64_t n, uint64_t seed) { return generate_synthetic_pairs({n, seed}); }
 
 // What phases/dictionary_build.cpp does across R ranks, in one process: contiguous shares are
 // binned, every bin goes to rank hash(key) % R, each rank clusters its bins, the kept pairs meet.
