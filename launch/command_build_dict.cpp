@@ -1,11 +1,13 @@
 // `uniplanner build-dict`: the trajectory dictionary from auxiliary pairs, across MPI ranks.
 //   mpirun -np R build/uniplanner build-dict --pairs a.npz b.npz ... --out dictionary.updict
-//   build/uniplanner build-dict --synthetic-pairs 100000 --out dictionary.updict
+//   build/uniplanner build-dict --synthetic-pairs 100000 --out dictionary.updict --report table1
+#include "core/dictionary/dictionary_table.h"
 #include "launch/command_registry.h"
 #include "phases/dictionary_build.h"
 #include "storage/dictionary_file.h"
 
 #include <cstdio>
+#include <fstream>
 #include <memory>
 
 namespace up::launch {
@@ -15,7 +17,13 @@ struct BuildDictOptions {
   DictionaryBuildInputs inputs;
   DictionaryBuildConfig config;
   std::string out;
+  std::string report;  // prefix of the Table 1 report files, empty for none
 };
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream file(path);
+  if (!(file << text)) throw std::runtime_error("build-dict: cannot write " + path);
+}
 
 int run_build_dict(const BuildDictOptions& options) {
   if (options.inputs.pair_files.empty() == (options.inputs.synthetic_pairs == 0))
@@ -26,6 +34,10 @@ int run_build_dict(const BuildDictOptions& options) {
       build_dictionary_across_ranks(comm, options.inputs, options.config, &timings);
   if (!comm.is_root()) return 0;
   write_dictionary_file(options.out, *dictionary);
+  if (!options.report.empty()) {
+    write_text(options.report + ".md", dictionary_table_markdown(*dictionary));
+    write_text(options.report + ".csv", dictionary_table_csv(*dictionary));
+  }
   std::printf("ranks=%d pairs=%lld bins=%lld entries=%lld out=%s\n", comm.size(),
               static_cast<long long>(dictionary->input_pairs), static_cast<long long>(dictionary->bins),
               static_cast<long long>(dictionary->size()), options.out.c_str());
@@ -38,9 +50,11 @@ int run_build_dict(const BuildDictOptions& options) {
 CommandRegistrar registrar("build-dict", "Build the trajectory dictionary (paper Algorithm 1) from pair files", [](CLI::App& app) {
   auto options = std::make_shared<BuildDictOptions>();
   app.add_option("--pairs", options->inputs.pair_files, "Pair .npz files (history, future, source)")->check(CLI::ExistingFile);
-  app.add_option("--synthetic-pairs", options->inputs.synthetic_pairs, "Instead of files: this many synthetic pairs");
+  app.add_option("--synthetic-pairs", options->inputs.synthetic_pairs, "Instead of files: this many synthetic pairs")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--synthetic-seed", options->inputs.synthetic_seed, "Seed of the synthetic pairs");
   app.add_option("--out", options->out, "Dictionary file to write")->required();
+  app.add_option("--report", options->report, "Write the Table 1 report to REPORT.md and REPORT.csv");
   app.add_option("--seed", options->config.seed, "k-means++ seed (each bin uses seed and bin key)");
   app.add_option("--clusters", options->config.kmeans.n_clusters, "k-means clusters per bin")->check(CLI::PositiveNumber);
   app.add_option("--max-iterations", options->config.kmeans.max_iterations, "Lloyd iteration cap")->check(CLI::PositiveNumber);

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <memory>
 
 namespace up::launch {
@@ -42,8 +43,10 @@ int run_query_dict(const QueryDictOptions& options) {
   const Tensor queries = load_queries(options);
   RetrievalResult result;
   const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
   for (int r = 0; r < options.repeat; ++r) retriever.retrieve_into(queries, options.retrieval, &result);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   const int64_t batch = queries.dim(0), k = options.retrieval.top_k;
   for (int64_t q = 0; q < std::min<int64_t>(batch, options.show); ++q) {
     std::printf("query %lld:", static_cast<long long>(q));
@@ -55,6 +58,8 @@ int run_query_dict(const QueryDictOptions& options) {
               static_cast<long long>(retriever.size()), static_cast<long long>(batch), static_cast<long long>(k),
               options.retrieval.alpha, options.repeat, seconds);
   std::printf("retrieval_queries_per_s=%.0f\n", static_cast<double>(batch) * options.repeat / seconds);
+  // Per second of this process's CPU time: what one core gives when it is not shared.
+  std::printf("retrieval_queries_per_cpu_s=%.0f\n", static_cast<double>(batch) * options.repeat / cpu_seconds);
   return 0;
 }
 

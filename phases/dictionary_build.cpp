@@ -164,6 +164,10 @@ std::optional<TrajectoryDictionary> build_dictionary_across_ranks(const dist::Co
   run_agreed(comm, "binning pairs", [&] {
     for (BinnedPair& p : pairs) bin_pair(p, config);
   });
+  SourceMotionStatistics share_motion;
+  add_input_motion(share_motion, pairs, config.motion);
+  std::vector<int64_t> motion_counts = flatten_motion_counts(share_motion);
+  comm.allreduce(std::span<int64_t>(motion_counts), dist::ReduceOp::sum);
   lap(local.bin);
   exchange_bins(comm, pairs);
   local.pairs_clustered = static_cast<int64_t>(pairs.size());
@@ -175,7 +179,7 @@ std::optional<TrajectoryDictionary> build_dictionary_across_ranks(const dist::Co
   lap(local.cluster);
   std::vector<BinnedPair> all = gather_on_root(comm, std::move(kept));
   std::optional<TrajectoryDictionary> dictionary;
-  if (comm.is_root()) dictionary = assemble_dictionary(std::move(all), total_pairs, bins, config);
+  if (comm.is_root()) dictionary = assemble_dictionary(std::move(all), total_pairs, bins, unflatten_motion_counts(motion_counts), config);
   lap(local.gather);
   local.total = seconds_since(start);
   if (timings) *timings = local;

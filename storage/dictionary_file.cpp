@@ -2,6 +2,7 @@
 
 #include <cereal/archives/portable_binary.hpp>
 #include <cereal/types/array.hpp>
+#include <cereal/types/string.hpp>
 #include <cereal/types/vector.hpp>
 #include <openssl/sha.h>
 
@@ -29,8 +30,18 @@ void serialize(Archive& ar, KMeansConfig& c) {
 }
 
 template <class Archive>
+void serialize(Archive& ar, MotionThresholds& t) {
+  ar(t.stationary_speed, t.turn_heading, t.turn_curvature, t.turn_yaw_rate);
+}
+
+template <class Archive>
 void serialize(Archive& ar, DictionaryBuildConfig& c) {
-  ar(c.features, c.resolution, c.kmeans, c.seed);
+  ar(c.features, c.resolution, c.kmeans, c.seed, c.motion);
+}
+
+template <class Archive>
+void serialize(Archive& ar, MotionStatistics& s) {
+  ar(s.dataset, s.pairs, s.history, s.future, s.transitions);
 }
 
 namespace {
@@ -72,6 +83,7 @@ std::string payload_of(const TrajectoryDictionary& d) {
     std::vector<int32_t> sources;
     for (PairSource s : d.sources) sources.push_back(static_cast<int32_t>(s));
     ar(d.bin_keys, d.pair_indices, sources, d.feature_mean, d.feature_std, d.input_pairs, d.bins);
+    ar(d.input_motion, d.entry_motion);
   }
   return stream.str();
 }
@@ -93,6 +105,7 @@ TrajectoryDictionary parse_payload(const uint8_t* data, size_t size, const std::
     d.features = load_tensor(ar);
     std::vector<int32_t> sources;
     ar(d.bin_keys, d.pair_indices, sources, d.feature_mean, d.feature_std, d.input_pairs, d.bins);
+    ar(d.input_motion, d.entry_motion);
     for (int32_t s : sources) d.sources.push_back(static_cast<PairSource>(s));
   } catch (const std::exception& e) {
     throw std::runtime_error(name + ": payload does not parse: " + e.what());

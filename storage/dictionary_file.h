@@ -7,7 +7,8 @@
 //   20      32    SHA-256 of the payload
 //   52      ...   payload: a Cereal portable binary archive of the TrajectoryDictionary
 //                 (build configuration, entries' histories, futures, features, bin keys, pair
-//                 indices, sources, standardisation statistics, input and bin counts)
+//                 indices, sources, standardisation statistics, input and bin counts, and the
+//                 motion-type counts of the input pairs per source and of the entries)
 //
 // The same dictionary always gives the same bytes (no time stamps, no rank count, no paths).
 // Reading checks magic, version, size and checksum before parsing, and every field's size after;

@@ -131,8 +131,45 @@ std::vector<BinnedPair> cluster_bins(std::span<const BinnedPair> pairs, const Di
   return kept;
 }
 
+void add_input_motion(SourceMotionStatistics& statistics, std::span<const BinnedPair> pairs,
+                      const MotionThresholds& thresholds) {
+  for (int source = 0; source < kPairSources; ++source)
+    statistics[source].dataset = pair_source_name(static_cast<PairSource>(source));
+  for (const BinnedPair& p : pairs) statistics[static_cast<int>(p.pair.source)].add(p.pair, thresholds);
+}
+
+std::vector<int64_t> flatten_motion_counts(const SourceMotionStatistics& statistics) {
+  std::vector<int64_t> counts;
+  for (const MotionStatistics& s : statistics) {
+    counts.push_back(s.pairs);
+    counts.insert(counts.end(), s.history.begin(), s.history.end());
+    counts.insert(counts.end(), s.future.begin(), s.future.end());
+    for (const auto& row : s.transitions) counts.insert(counts.end(), row.begin(), row.end());
+  }
+  return counts;
+}
+
+SourceMotionStatistics unflatten_motion_counts(std::span<const int64_t> counts) {
+  constexpr size_t kPerSource = 1 + 2 * kMotionTypes + kMotionTypes * kMotionTypes;
+  if (counts.size() != kPerSource * kPairSources)
+    throw std::invalid_argument("unflatten_motion_counts: expected " + std::to_string(kPerSource * kPairSources) +
+                                " counts, got " + std::to_string(counts.size()));
+  SourceMotionStatistics statistics;
+  auto next = counts.begin();
+  for (int source = 0; source < kPairSources; ++source) {
+    MotionStatistics& s = statistics[source];
+    s.dataset = pair_source_name(static_cast<PairSource>(source));
+    s.pairs = *next++;
+    for (int64_t& c : s.history) c = *next++;
+    for (int64_t& c : s.future) c = *next++;
+    for (auto& row : s.transitions)
+      for (int64_t& c : row) c = *next++;
+  }
+  return statistics;
+}
+
 TrajectoryDictionary assemble_dictionary(std::vector<BinnedPair> kept, int64_t input_pairs, int64_t bins,
-                                         const DictionaryBuildConfig& config) {
+                                         const SourceMotionStatistics& input_motion, const DictionaryBuildConfig& config) {
   if (kept.empty()) throw std::invalid_argument("assemble_dictionary: no entries (were there any pairs?)");
   std::sort(kept.begin(), kept.end(), bin_then_index_less);
   const int64_t m = static_cast<int64_t>(kept.size());
@@ -149,7 +186,10 @@ TrajectoryDictionary assemble_dictionary(std::vector<BinnedPair> kept, int64_t i
     dictionary.bin_keys.push_back(entry.key);
     dictionary.pair_indices.push_back(entry.pair_index);
     dictionary.sources.push_back(entry.pair.source);
+    dictionary.entry_motion.add(entry.pair, config.motion);
   }
+  dictionary.entry_motion.dataset = "dictionary";
+  dictionary.input_motion = input_motion;
   dictionary.feature_mean = population_mean(dictionary.features);
   dictionary.feature_std = population_std(dictionary.features, dictionary.feature_mean);
   dictionary.input_pairs = input_pairs;
@@ -166,9 +206,11 @@ TrajectoryDictionary build_trajectory_dictionary(std::span<const TrajectoryPair>
     binned[i].pair_index = static_cast<int64_t>(i);
     bin_pair(binned[i], config);
   }
+  SourceMotionStatistics input_motion;
+  add_input_motion(input_motion, binned, config.motion);
   int64_t bins = 0;
   std::vector<BinnedPair> kept = cluster_bins(binned, config, &bins);
-  return assemble_dictionary(std::move(kept), static_cast<int64_t>(pairs.size()), bins, config);
+  return assemble_dictionary(std::move(kept), static_cast<int64_t>(pairs.size()), bins, input_motion, config);
 }
 
 }  // namespace up

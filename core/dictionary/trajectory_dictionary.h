@@ -16,6 +16,7 @@
 #include "core/dictionary/binning.h"
 #include "core/dictionary/kmeans.h"
 #include "core/dictionary/motion_features.h"
+#include "core/motion_statistics.h"
 #include "core/tensor.h"
 #include "core/trajectory_pair.h"
 
@@ -30,7 +31,11 @@ struct DictionaryBuildConfig {
   BinResolution resolution = kPaperBinResolution;
   KMeansConfig kmeans;              // n_clusters = 2, as the paper
   uint64_t seed = 20241214;         // k-means++ seed; each bin uses (seed, bin key)
+  MotionThresholds motion;          // motion types of the Table 1 counts (core/motion_type.h)
 };
+
+inline constexpr int kPairSources = 4;  // PairSource codes 0..3
+using SourceMotionStatistics = std::array<MotionStatistics, kPairSources>;  // indexed by PairSource
 
 // One input pair with what binning computed for it. Trivially copyable (ranks exchange it as bytes).
 struct BinnedPair {
@@ -52,6 +57,8 @@ struct TrajectoryDictionary {
   MotionFeatures feature_std{};       // population std over the entries; 1 where it is < 1e-6
   int64_t input_pairs = 0;            // pairs the dictionary was built from
   int64_t bins = 0;                   // non-empty bins among them
+  SourceMotionStatistics input_motion;  // motion types of the input pairs, per source (Table 1 rows)
+  MotionStatistics entry_motion;        // motion types of the entries (Table 1 "Dictionary" row)
 
   int64_t size() const { return static_cast<int64_t>(pair_indices.size()); }
 };
@@ -73,9 +80,19 @@ std::vector<int64_t> select_bin_representatives(const float* histories, const fl
 std::vector<BinnedPair> cluster_bins(std::span<const BinnedPair> pairs, const DictionaryBuildConfig& config,
                                      int64_t* bins);
 
-// Entries from the kept pairs (any order; they are sorted here) plus the statistics.
+// Adds the pairs' motion types to their source's statistics.
+void add_input_motion(SourceMotionStatistics& statistics, std::span<const BinnedPair> pairs,
+                      const MotionThresholds& thresholds);
+
+// The counts of all sources as one flat vector (pairs, history, future, transitions per source),
+// so ranks can sum them with one all-reduce; and back (dataset names from the source codes).
+std::vector<int64_t> flatten_motion_counts(const SourceMotionStatistics& statistics);
+SourceMotionStatistics unflatten_motion_counts(std::span<const int64_t> counts);
+
+// Entries from the kept pairs (any order; they are sorted here) plus the statistics; input_motion
+// holds the motion types of all input pairs (add_input_motion, summed over ranks).
 TrajectoryDictionary assemble_dictionary(std::vector<BinnedPair> kept, int64_t input_pairs, int64_t bins,
-                                         const DictionaryBuildConfig& config);
+                                         const SourceMotionStatistics& input_motion, const DictionaryBuildConfig& config);
 
 // All of the above in one process; pair i has pair index i. Throws on no pairs or bad pairs.
 TrajectoryDictionary build_trajectory_dictionary(std::span<const TrajectoryPair> pairs,

@@ -20,6 +20,10 @@ void expect_same_dictionary(const TrajectoryDictionary& a, const TrajectoryDicti
   EXPECT_EQ(a.config.resolution, b.config.resolution);
   EXPECT_EQ(a.config.kmeans.max_iterations, b.config.kmeans.max_iterations);
   EXPECT_EQ(a.config.kmeans.tolerance, b.config.kmeans.tolerance);
+  EXPECT_EQ(flatten_motion_counts(a.input_motion), flatten_motion_counts(b.input_motion));
+  EXPECT_EQ(a.entry_motion.pairs, b.entry_motion.pairs);
+  EXPECT_EQ(a.entry_motion.history, b.entry_motion.history);
+  EXPECT_EQ(a.entry_motion.transitions, b.entry_motion.transitions);
 }
 
 }  // namespace up

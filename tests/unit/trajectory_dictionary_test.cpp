@@ -19,11 +19,13 @@ std::vector<TrajectoryPair> synthetic_pairs(int64_t n, uint64_t seed) { return g
 TrajectoryDictionary build_as_if_on_ranks(const std::vector<TrajectoryPair>& pairs, int ranks,
                                           const DictionaryBuildConfig& config) {
   std::vector<std::vector<BinnedPair>> owned(ranks);
+  std::vector<SourceMotionStatistics> rank_motion(ranks);
   const int64_t n = static_cast<int64_t>(pairs.size());
   for (int r = ranks - 1; r >= 0; --r)  // reversed, so arrival order differs from pair order
     for (int64_t i = n * r / ranks; i < n * (r + 1) / ranks; ++i) {
       BinnedPair binned{pairs[i], i};
       bin_pair(binned, config);
+      add_input_motion(rank_motion[r], std::span<const BinnedPair>(&binned, 1), config.motion);
       owned[bin_key_hash(binned.key) % ranks].push_back(binned);
     }
   std::vector<BinnedPair> kept;
@@ -32,7 +34,13 @@ TrajectoryDictionary build_as_if_on_ranks(const std::vector<TrajectoryPair>& pai
     std::vector<BinnedPair> part = cluster_bins(owned[r], config, &bins);
     kept.insert(kept.end(), part.begin(), part.end());
   }
-  return assemble_dictionary(std::move(kept), n, bins, config);
+  std::vector<int64_t> counts = flatten_motion_counts(rank_motion[0]);  // summed, as MPI_Allreduce does
+  for (int r = 1; r < ranks; ++r) {
+    const std::vector<int64_t> part = flatten_motion_counts(rank_motion[r]);
+    for (size_t i = 0; i < counts.size(); ++i) counts[i] += part[i];
+  }
+  const SourceMotionStatistics input_motion = unflatten_motion_counts(counts);
+  return assemble_dictionary(std::move(kept), n, bins, input_motion, config);
 }
 
 TEST(TrajectoryDictionary, DoesNotDependOnHowBinsAreSplitAcrossRanks) {
