@@ -6,11 +6,11 @@
 #include "core/motion_report.h"
 #include "core/scene_ego_pair.h"
 #include "launch/command_registry.h"
+#include "storage/data_files.h"
 #include "storage/file_bytes.h"
 #include "storage/pair_npz.h"
 #include "storage/scene_npz.h"
 
-#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -19,25 +19,6 @@ namespace up::launch {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::vector<fs::path> npz_files(const std::vector<std::string>& inputs) {
-  std::vector<fs::path> files;
-  for (const std::string& input : inputs) {
-    if (fs::is_directory(input)) {
-      std::vector<fs::path> found;
-      for (const auto& entry : fs::directory_iterator(input))
-        if (entry.path().extension() == ".npz") found.push_back(entry.path());
-      if (found.empty()) throw std::runtime_error(input + ": directory holds no .npz files");
-      std::sort(found.begin(), found.end());
-      files.insert(files.end(), found.begin(), found.end());
-    } else if (fs::exists(input)) {
-      files.emplace_back(input);
-    } else {
-      throw std::runtime_error(input + ": no such file or directory");
-    }
-  }
-  return files;
-}
 
 void write_text(const fs::path& path, const std::string& text) {
   write_file_atomic(path, std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
@@ -56,7 +37,7 @@ int run_analyze(const AnalyzeOptions& o) {
     s.dataset = pair_source_name(pair.source);
     s.add(pair, o.thresholds);
   };
-  for (const fs::path& file : npz_files(o.inputs)) {
+  for (const fs::path& file : expand_data_files(o.inputs, ".npz")) {
     const NpzArchive archive = read_npz(file);
     if (archive.contains("history")) {
       for (const TrajectoryPair& pair : pairs_from_npz(archive)) add(pair);
