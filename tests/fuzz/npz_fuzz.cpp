@@ -1,0 +1,19 @@
+// libFuzzer target: arbitrary bytes as an .npz (zip + .npy members), then as a scene and a pair
+// file. Any std::exception is a clean rejection; a crash, hang or sanitizer report is a bug.
+#include "storage/pair_npz.h"
+#include "storage/scene_npz.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <exception>
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  try {
+    const up::NpzArchive archive = up::parse_npz({data, size}, "fuzz.npz");
+    try { (void)up::scene_from_npz(archive); } catch (const std::exception&) {}
+    try { (void)up::pairs_from_npz(archive); } catch (const std::exception&) {}
+  } catch (const std::exception&) {
+  }
+  try { (void)up::parse_npy({data, size}, "fuzz.npy"); } catch (const std::exception&) {}
+  return 0;
+}

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets with clang (ASan + UBSan) straight from the sources they need and
+# runs each for a while on a seed corpus of valid files made by uniplanner itself.
+#   tests/fuzz/run_fuzzers.sh [seconds per target, default 180]
+# Prints libFuzzer's final stats line (executions, exec/s) per target; exit 1 on a crash.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+seconds=${1:-180}
+out=build/fuzz
+mkdir -p "$out"
+flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -I. -I/usr/include/eigen3)
+core=(core/tensor.cpp core/scene.cpp core/pair_batch.cpp core/trajectory_pair.cpp)
+npz=(storage/npy.cpp storage/zip_archive.cpp storage/npz.cpp storage/file_bytes.cpp storage/scene_npz.cpp storage/pair_npz.cpp)
+clang++ "${flags[@]}" tests/fuzz/npz_fuzz.cpp "${core[@]}" "${npz[@]}" -lz -o "$out/npz_fuzz"
+clang++ "${flags[@]}" tests/fuzz/shard_fuzz.cpp "${core[@]}" storage/shard.cpp -lz -o "$out/shard_fuzz"
+
+# Seed corpora: a generated scene and pair file (stored and deflated), and small shards.
+bin=build/uniplanner
+rm -rf "$out/corpus_npz" "$out/corpus_shard" "$out/seed_data"
+mkdir -p "$out/corpus_npz" "$out/corpus_shard"
+"$bin" gen-data --style nuplan --count 1 --seed 1 --out "$out/seed_data" --compressed > /dev/null
+"$bin" gen-data --style waymo --count 3 --seed 1 --out "$out/seed_data" --pairs-per-file 3 > /dev/null
+cp "$out"/seed_data/*.npz "$out/corpus_npz/"
+"$bin" pack "$out"/seed_data/pairs_waymo_00000.npz --out "$out/seed_shard" > /dev/null
+cp "$out"/seed_shard/*.shard "$out/corpus_shard/"
+
+status=0
+for target in npz shard; do
+  log="$out/${target}_fuzz.log"
+  if ! "$out/${target}_fuzz" "$out/corpus_$target" -max_total_time="$seconds" -max_len=200000 -rss_limit_mb=2048 \
+       -artifact_prefix="$out/${target}_" > "$log" 2>&1; then
+    echo "$target: CRASH, see $log"; status=1
+  fi
+  echo "$target: $(grep -E '^(#[0-9]+|Done)' "$log" | tail -1)"
+done
+exit $status
