@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace up {
@@ -59,6 +60,9 @@ void write_polyline(const std::vector<Vec2>& world_pts, const LocalFrame& frame,
     row[2] = static_cast<float>(world::wrap_angle(std::atan2(d.y(), d.x())));
   }
 }
+
+constexpr double kExcluded = std::numeric_limits<double>::max();  // a distance that never qualifies
+constexpr double kAnyDistance = kExcluded / 2;                     // a radius that admits every candidate
 
 // Indices of the `limit` candidates closest to p (distance function given), among those within radius.
 template <typename DistanceFn>
@@ -122,9 +126,9 @@ void write_agent_state(const AgentState& s, const AgentTrack& track, const Local
 void build_neighbors(const SceneSource& src, const LocalFrame& frame, Scene& scene) {
   const int count = static_cast<int>(src.tracks.size());
   const auto t0 = static_cast<size_t>(src.t0);
-  const std::vector<int> chosen = closest(count, kSceneNeighbors, 1e300, [&](int i) {
+  const std::vector<int> chosen = closest(count, kSceneNeighbors, kAnyDistance, [&](int i) {
     const AgentTrack& a = src.tracks[static_cast<size_t>(i)];
-    if (i == src.ego || a.states.size() <= t0 || !a.states[t0].valid) return 2e300;
+    if (i == src.ego || a.states.size() <= t0 || !a.states[t0].valid) return kExcluded;
     return (frame.point({a.states[t0].x, a.states[t0].y})).norm();
   });
   for (size_t slot = 0; slot < chosen.size(); ++slot) {
@@ -168,7 +172,7 @@ void build_map(const SceneSource& src, const LocalFrame& frame, const FeatureBui
     return std::find(src.route_roadblocks.begin(), src.route_roadblocks.end(), block) != src.route_roadblocks.end();
   };
   const std::vector<int> route = closest(static_cast<int>(map.lanes.size()), kSceneRouteLanes, config.map_radius,
-                                         [&](int i) { return on_route(i) ? lane_distance(i) : 2e300; });
+                                         [&](int i) { return on_route(i) ? lane_distance(i) : kExcluded; });
   for (size_t k = 0; k < route.size(); ++k)
     write_polyline(map.lanes[static_cast<size_t>(route[k])].centerline.points(), frame, kRoutePoints,
                    scene.route_lanes.data() + k * kRoutePoints * kPoseFeatures, kPoseFeatures);
