@@ -248,7 +248,7 @@ std::span<const float> ShardReader::record(int64_t index) const {
   return {data + static_cast<uint64_t>(index) * floats_, floats_};
 }
 
-void ShardReader::check_finite(int64_t index) const {
+void ShardReader::validate_record(int64_t index) const {
   const std::span<const float> r = record(index);
   for (size_t i = 0; i < r.size(); ++i)
     if (!std::isfinite(r[i])) {
@@ -263,6 +263,11 @@ void ShardReader::check_finite(int64_t index) const {
       }
       fail(name_, "record " + std::to_string(index) + ": " + key + " non-finite at element " + std::to_string(i));
     }
+  if (kind_ == ShardKind::kPair) {
+    const float source = r.back();
+    if (source != std::floor(source) || source < 0 || source > static_cast<float>(PairSource::kLyft))
+      fail(name_, "record " + std::to_string(index) + ": source " + std::to_string(source) + " is not a source code (0..3)");
+  }
 }
 
 }  // namespace up

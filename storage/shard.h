@@ -37,7 +37,7 @@ std::string shard_schema_text(ShardKind kind);
 void scene_to_record(const Scene& scene, std::span<float> record);
 void record_to_scene_batch(std::span<const float> record, int64_t b, SceneBatch& batch);
 void pair_to_record(const TrajectoryPair& pair, std::span<float> record);
-TrajectoryPair record_to_pair(std::span<const float> record);
+TrajectoryPair record_to_pair(std::span<const float> record);  // record must have passed validate_record
 
 class ShardWriter {
  public:
@@ -77,8 +77,9 @@ class ShardReader {
 
   // The record's floats; throws "<file>: record i (block b): checksum mismatch" on corruption.
   std::span<const float> record(int64_t index) const;
-  // Throws "<file>: record i: <key> non-finite at element k" for NaN/Inf.
-  void check_finite(int64_t index) const;
+  // Throws "<file>: record i: <key> non-finite at element k" for NaN/Inf, and for a pair whose
+  // source is not a PairSource code; also verifies the block checksum.
+  void validate_record(int64_t index) const;
 
  private:
   void parse();

@@ -61,7 +61,7 @@ std::span<const float> ShardLoader::record(int64_t global, bool& bad) {
   const ShardReader& reader = *readers_[shard];
   const int64_t local = global - offsets_[shard];
   try {
-    reader.check_finite(local);  // also verifies the block checksum
+    reader.validate_record(local);  // also verifies the block checksum
     bad = false;
     return reader.record(local);
   } catch (const std::runtime_error&) {

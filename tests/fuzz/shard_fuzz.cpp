@@ -13,7 +13,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     const up::ShardReader reader(aligned, "fuzz.shard");
     for (int64_t i = 0; i < reader.size() && i < 64; ++i) {
-      try { reader.check_finite(i); } catch (const std::exception&) {}
+      try {
+        reader.validate_record(i);
+        if (reader.kind() == up::ShardKind::kPair) (void)up::record_to_pair(reader.record(i));
+      } catch (const std::exception&) {}
     }
   } catch (const std::exception&) {
   }
