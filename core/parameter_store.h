@@ -92,8 +92,8 @@ class ParameterStore {
  private:
   std::vector<ParameterInfo> infos_;
   std::unordered_map<std::string, int> index_by_name_;
-  std::vector<float> values_;  // (numel) every parameter, in declaration order
-  std::vector<float> grads_;   // (numel) same layout as values_
+  AlignedFloats values_;  // (numel) every parameter, in declaration order (aligned: core/tensor.h)
+  AlignedFloats grads_;   // (numel) same layout as values_
   ReadyCallback ready_callback_;
 };
 

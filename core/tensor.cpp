@@ -28,7 +28,7 @@ Tensor::Tensor(Shape shape, float fill)
     : shape_(std::move(shape)), data_(static_cast<size_t>(shape_numel(shape_)), fill) {}
 
 Tensor::Tensor(Shape shape, std::vector<float> values)
-    : shape_(std::move(shape)), data_(std::move(values)) {
+    : shape_(std::move(shape)), data_(values.begin(), values.end()) {
   if (static_cast<int64_t>(data_.size()) != shape_numel(shape_))
     throw std::invalid_argument("Tensor: " + std::to_string(data_.size()) +
                                 " values do not fill shape " + shape_string(shape_));

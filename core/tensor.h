@@ -4,6 +4,10 @@
 // arithmetic through the Eigen views (matrix() treats the last axis as columns and everything
 // before it as rows), so a (B, T, D) activation is a (B*T, D) matrix to a Linear layer.
 // It is not a view type and has no broadcasting or autograd: backward passes are explicit.
+//
+// Storage is aligned to EIGEN_MAX_ALIGN_BYTES (64 with AVX-512): Eigen peels unaligned heads of
+// reductions by address, so with malloc's 16-byte alignment the same inputs could round
+// differently from run to run. Aligned buffers make every run bit-reproducible (exact resume).
 #pragma once
 
 #include <Eigen/Core>
@@ -22,6 +26,7 @@ using MatrixMap = Eigen::Map<RowMatrix>;
 using ConstMatrixMap = Eigen::Map<const RowMatrix>;
 using VectorMap = Eigen::Map<Eigen::VectorXf>;
 using ConstVectorMap = Eigen::Map<const Eigen::VectorXf>;
+using AlignedFloats = std::vector<float, Eigen::aligned_allocator<float>>;
 
 std::string shape_string(const Shape& shape);   // "(2, 3, 4)"
 int64_t shape_numel(const Shape& shape);         // product of the extents; 1 for a scalar
@@ -44,7 +49,7 @@ class Tensor {
   const float* data() const { return data_.data(); }
   float& operator[](int64_t i) { return data_[static_cast<size_t>(i)]; }
   float operator[](int64_t i) const { return data_[static_cast<size_t>(i)]; }
-  const std::vector<float>& values() const { return data_; }
+  std::vector<float> values() const { return {data_.begin(), data_.end()}; }  // a copy, for tests and I/O
 
   // Element access by full index, e.g. t.at({b, t, d}); bounds are checked.
   float& at(std::initializer_list<int64_t> index);
@@ -65,7 +70,7 @@ class Tensor {
 
  private:
   Shape shape_;
-  std::vector<float> data_;
+  AlignedFloats data_;
 };
 
 // Throws std::invalid_argument "<where>: expected <name> of shape (..), got (..)" on mismatch.

@@ -124,7 +124,7 @@ void Golden::load_parameters(ParameterStore& store, const std::string& prefix) c
         throw std::runtime_error(path_.string() + ": param." + info.name.substr(lead.size()) +
                                  " has shape " + shape_string(it->second.shape()) + ", parameter " +
                                  info.name + " has " + shape_string(info.shape));
-      std::copy(it->second.values().begin(), it->second.values().end(),
+      std::copy(it->second.data(), it->second.data() + it->second.numel(),
                 store.value(store.find(info.name).id));
       renamed.erase(it);
     }
