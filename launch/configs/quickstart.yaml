@@ -1,0 +1,64 @@
+# quickstart: the whole UniPlanner pipeline at tiny sizes on synthetic data, a few minutes on
+# 2 cores:  mpirun -np 2 build/uniplanner train --config launch/configs/quickstart.yaml
+# Any key can be overridden on the command line: ... train --config X gftm.epochs=3 run_dir=runs/b
+run_dir: runs/quickstart
+seed: 7
+data:
+  dir: data/quickstart
+  generate_when_absent: true
+  train_scenes: 96
+  heldout_scenes: 32
+  pairs: 1024
+  heldout_pairs: 128
+model:
+  gftm_hidden: 32
+  d_model: 32
+  heads: 4
+  encoder_layers: 1
+  ffn_dim: 64
+  dropout: 0.0
+  modes: 6
+  decoder_levels: 0
+ablation:
+  gftm: true
+  s2d: true
+  hftdn: true
+s2d:
+  threshold: 0.7
+dictionary:
+  clusters: 2
+  bin_resolution: [2.0, 1.0, 0.02, 0.1, 0.1]
+retrieval:
+  top_k: 9
+  groups: 3
+  alpha: 0.3
+gftm:
+  epochs: 4
+  batch_size: 64
+  lr: 2.0e-3
+  weight_decay: 0.01
+  lr_milestones: [3]
+  lr_gamma: 0.5
+  grad_clip: 0.0
+main:
+  epochs: 3
+  batch_size: 16
+  lr: 1.0e-3
+  weight_decay: 0.01
+  lr_milestones: []
+  lr_gamma: 0.5
+  grad_clip: 5.0
+hftdn:
+  epochs: 2
+  batch_size: 16
+  lr: 1.0e-3
+  weight_decay: 0.01
+  lr_milestones: []
+  lr_gamma: 0.5
+  grad_clip: 5.0
+checkpoint:
+  every_steps: 10
+  keep_last: 3
+logging:
+  progress_every_steps: 5
+  level: info
