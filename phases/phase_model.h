@@ -1,0 +1,62 @@
+// What the coordinator trains in a phase, and the pipeline steps it sequences, as interfaces:
+// the real ones (phases/gftm_phase.h, phases/planner_phases.h, ...) wrap core/ models and data;
+// tests plug in small models with known behaviour.
+//
+// Gradient contract for train_batch: the model zeroes nothing; it ACCUMULATES into its store's
+// gradient block the gradient of the MEAN loss over the examples it was given, and returns that
+// mean. The phase runner then averages gradients over ranks (every rank gets the same number of
+// examples), so the update equals one over the whole global batch.
+#pragma once
+
+#include "core/parameter_store.h"
+#include "phases/run_config.h"
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace up::phases {
+
+enum class Phase { gftm, main, hftdn };
+
+std::string_view phase_name(Phase phase);  // "gftm", "main", "hftdn"
+
+// Open-loop metrics accumulate as sums over examples and are averaged after an all-reduce.
+struct MetricSums {
+  std::vector<std::string> names;  // e.g. {"loss", "ade", "fde", "ahe", "fhe"}
+  std::vector<double> sums;        // (names) summed over the evaluated examples
+  int64_t count = 0;               // examples evaluated
+};
+
+class PhaseModel {
+ public:
+  virtual ~PhaseModel() = default;
+
+  // Every parameter of the phase's network, with frozen flags already set for this phase.
+  virtual ParameterStore& store() = 0;
+  virtual int64_t train_size() const = 0;    // examples in the training set
+  virtual int64_t heldout_size() const = 0;  // examples in the held-out set
+  // Forward + backward on training examples `indices` (see the contract above). `step_seed`
+  // seeds anything random in this step (dropout), so a resumed step repeats exactly.
+  virtual double train_batch(std::span<const int64_t> indices, uint64_t step_seed) = 0;
+  // Open-loop metrics over held-out examples `indices` (no gradients).
+  virtual MetricSums evaluate(std::span<const int64_t> indices) = 0;
+};
+
+// The steps of the pipeline that are not gradient training.
+class PipelineSteps {
+ public:
+  virtual ~PipelineSteps() = default;
+  // Makes the data of config.data.dir exist (rank 0 generates it, the others wait).
+  virtual void prepare_data(const RunConfig& config, bool is_root) = 0;
+  // The network of `phase`, freshly initialised from config.seed, data loaded.
+  // `dictionary_path` is the dictionary file (used by the HFTDN phase only).
+  virtual std::unique_ptr<PhaseModel> make_model(Phase phase, const RunConfig& config,
+                                                 const std::string& dictionary_path) = 0;
+  // Builds the trajectory dictionary from the auxiliary pairs into `path` (atomically).
+  virtual void build_dictionary(const RunConfig& config, const std::string& path) = 0;
+};
+
+}  // namespace up::phases

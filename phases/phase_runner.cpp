@@ -1,0 +1,316 @@
+#include "phases/phase_runner.h"
+
+#include "core/adamw.h"
+#include "core/gradient_clipping.h"
+#include "core/lr_schedule.h"
+#include "core/random.h"
+#include "phases/epoch_sampler.h"
+#include "phases/stop_signal.h"
+#include "storage/sha256.h"
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <stdexcept>
+
+namespace up::phases {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The mutable state of a phase between steps: exactly what a checkpoint holds.
+struct LoopState {
+  int64_t epoch = 0;           // current epoch (completed epochs)
+  int64_t position = 0;        // batches of the current epoch done
+  int64_t step = 0;            // optimiser steps in the phase
+  Rng step_seeds;              // draws each step's seed
+  double epoch_loss_sum = 0;   // sum of the current epoch's step losses
+  double last_epoch_loss = std::numeric_limits<double>::quiet_NaN();
+};
+
+storage::CheckpointTensor moment_tensor(const char* name, std::span<const float> values) {
+  return {name, {static_cast<int64_t>(values.size())}, false, std::vector<float>(values.begin(), values.end())};
+}
+
+storage::CheckpointState make_checkpoint(const PhaseRunSettings& settings, const ParameterStore& store, AdamW& adam,
+                                         const LoopState& loop, float lr, int world_size, bool complete,
+                                         const std::vector<storage::NamedValue>& metrics) {
+  storage::CheckpointState s;
+  s.config_text = settings.config_text;
+  s.config_sha256 = storage::sha256_hex(settings.config_text);
+  s.phase = std::string(phase_name(settings.phase));
+  s.phase_fingerprint = settings.fingerprint;
+  s.phase_complete = complete;
+  s.epoch = loop.epoch;
+  s.step = loop.step;
+  s.sampler_epoch = loop.epoch;
+  s.sampler_position = loop.position;
+  s.world_size = world_size;
+  s.rng_states = {{"step_seeds", loop.step_seeds.state()}};
+  s.parameters = snapshot_parameters(store);
+  s.optimizer_step = adam.steps_taken();
+  s.optimizer_tensors = {moment_tensor("exp_avg", adam.exp_avg()), moment_tensor("exp_avg_sq", adam.exp_avg_sq())};
+  s.lr_schedule_epoch = loop.epoch;
+  s.learning_rate = lr;
+  s.metrics = metrics;
+  s.metrics.push_back({"epoch_loss_sum", loop.epoch_loss_sum});
+  s.metrics.push_back({"last_epoch_loss", loop.last_epoch_loss});
+  return s;
+}
+
+void restore_loop(const storage::CheckpointState& s, const std::string& path, ParameterStore& store, AdamW& adam,
+                  LoopState& loop, int world_size) {
+  if (s.world_size != world_size)
+    throw std::runtime_error(path + ": written by " + std::to_string(s.world_size) + " ranks, this run has " +
+                             std::to_string(world_size) + " (exact resume needs the same number of ranks)");
+  restore_parameters(store, s.parameters, path, true);
+  if (s.optimizer_tensors.size() != 2 || s.optimizer_tensors[0].values.size() != adam.exp_avg().size() ||
+      s.optimizer_tensors[1].values.size() != adam.exp_avg_sq().size())
+    throw std::runtime_error(path + ": optimizer moments do not match the model's " + std::to_string(store.numel()) +
+                             " parameters");
+  std::copy(s.optimizer_tensors[0].values.begin(), s.optimizer_tensors[0].values.end(), adam.exp_avg().begin());
+  std::copy(s.optimizer_tensors[1].values.begin(), s.optimizer_tensors[1].values.end(), adam.exp_avg_sq().begin());
+  adam.set_steps_taken(s.optimizer_step);
+  loop.epoch = s.sampler_epoch;
+  loop.position = s.sampler_position;
+  loop.step = s.step;
+  if (s.rng_states.size() != 1 || s.rng_states[0].name != "step_seeds")
+    throw std::runtime_error(path + ": missing the step_seeds generator state");
+  loop.step_seeds.set_state(s.rng_states[0].state);
+  loop.epoch_loss_sum = metric_value(s.metrics, "epoch_loss_sum");
+  loop.last_epoch_loss = metric_value(s.metrics, "last_epoch_loss");
+}
+
+// Held-out metrics: rank r evaluates examples r, r + W, ...; sums are all-reduced.
+std::vector<storage::NamedValue> evaluate_heldout(PhaseModel& model, const dist::Communicator& comm) {
+  std::vector<int64_t> indices;
+  for (int64_t i = comm.rank(); i < model.heldout_size(); i += comm.size()) indices.push_back(i);
+  MetricSums sums = model.evaluate(indices);
+  std::vector<double> reduced = sums.sums;
+  reduced.push_back(static_cast<double>(sums.count));
+  comm.allreduce(std::span<double>(reduced), dist::ReduceOp::sum);
+  const double count = reduced.back();
+  std::vector<storage::NamedValue> metrics;
+  for (size_t i = 0; i < sums.names.size(); ++i)
+    metrics.push_back({"heldout_" + sums.names[i], count > 0 ? reduced[i] / count : std::nan("")});
+  return metrics;
+}
+
+void append_metrics_line(const std::string& path, const nlohmann::json& line) {
+  std::ofstream out(path, std::ios::app);
+  out << line.dump() << "\n";
+}
+
+// Everything that varies per step of the loop, kept in one place.
+class PhaseLoop {
+ public:
+  PhaseLoop(PhaseModel& model, const PhaseRunSettings& settings, const RunDirectory& run_dir,
+            const dist::Communicator& comm)
+      : model_(model), settings_(settings), run_dir_(run_dir), comm_(comm), name_(phase_name(settings.phase)),
+        adam_(model.store(), AdamWConfig{.lr = static_cast<float>(settings.schedule.lr),
+                                         .weight_decay = static_cast<float>(settings.schedule.weight_decay)}),
+        schedule_(static_cast<float>(settings.schedule.lr), settings.schedule.lr_milestones,
+                  static_cast<float>(settings.schedule.lr_gamma)),
+        sampler_(model.train_size(), settings.schedule.batch_size, comm.rank(), comm.size(),
+                 splitmix64(settings.seed ^ (static_cast<uint64_t>(settings.phase) + 1))) {
+    loop_.step_seeds = Rng(settings.seed, 0x5eed0000u + static_cast<uint64_t>(settings.phase));
+  }
+
+  void resume_if_possible() {
+    std::string path;
+    auto state = newest_good_checkpoint(run_dir_.step_checkpoints(name_), settings_.fingerprint, &path);
+    if (!state) {
+      comm_.broadcast(model_.store().values());  // every rank starts from rank 0's parameters
+      return;
+    }
+    restore_loop(*state, path, model_.store(), adam_, loop_, comm_.size());
+    if (comm_.is_root())
+      spdlog::info("[{}] resuming from {} (epoch {}, step {})", name_, path, loop_.epoch, loop_.step);
+  }
+
+  // Returns false when a stop was requested (after checkpointing).
+  bool train() {
+    const int64_t total_steps = settings_.schedule.epochs * sampler_.steps_per_epoch();
+    started_ = Clock::now();
+    start_step_ = loop_.step;
+    while (loop_.epoch < settings_.schedule.epochs) {
+      sampler_.start_epoch(loop_.epoch);
+      const float lr = schedule_.lr_at(loop_.epoch);
+      while (loop_.position < sampler_.steps_per_epoch()) {
+        if (stop_agreed()) return stop(lr);
+        const double loss = train_step(lr);
+        loop_.epoch_loss_sum += loss;
+        ++loop_.position;
+        ++loop_.step;
+        log_progress(loss, total_steps);
+        if (settings_.checkpoint.every_steps > 0 && loop_.step % settings_.checkpoint.every_steps == 0)
+          write_step_checkpoint(lr);
+      }
+      finish_epoch(lr);
+    }
+    return true;  // a stop requested now is honoured at the next phase's first step
+  }
+
+  PhaseResult finish() {
+    PhaseResult result;
+    result.metrics = {{"final_loss", loop_.last_epoch_loss}};
+    for (const storage::NamedValue& metric : evaluate_heldout(model_, comm_)) result.metrics.push_back(metric);
+    result.final_checkpoint = run_dir_.final_checkpoint(name_);
+    if (comm_.is_root()) {
+      storage::write_checkpoint(result.final_checkpoint,
+                                make_checkpoint(settings_, model_.store(), adam_, loop_, schedule_.lr_at(loop_.epoch),
+                                                comm_.size(), true, result.metrics));
+      nlohmann::json line{{"event", "evaluation"}, {"phase", name_}, {"step", loop_.step}};
+      for (const storage::NamedValue& metric : result.metrics) line[metric.name] = metric.value;
+      append_metrics_line(run_dir_.metrics(name_), line);
+      run_dir_.prune_step_checkpoints(name_, 0);  // the final one supersedes them
+    }
+    comm_.barrier();
+    return result;
+  }
+
+ private:
+  double train_step(float lr) {
+    ParameterStore& store = model_.store();
+    store.zero_grad();
+    const double local_loss = model_.train_batch(sampler_.local_indices(loop_.position), loop_.step_seeds.next_u64());
+    // Average over ranks: each rank's gradient is the mean over its equal share of the batch.
+    comm_.allreduce(store.grads(), dist::ReduceOp::sum);
+    const float inverse_world = 1.0f / static_cast<float>(comm_.size());
+    for (float& g : store.grads()) g *= inverse_world;
+    if (settings_.schedule.grad_clip > 0) clip_grad_norm(store, settings_.schedule.grad_clip);
+    adam_.step(lr);
+    const double loss = comm_.allreduce(local_loss, dist::ReduceOp::sum) / comm_.size();
+    if (!std::isfinite(loss))
+      throw std::runtime_error("[" + std::string(name_) + "] loss is not finite at step " + std::to_string(loop_.step));
+    return loss;
+  }
+
+  bool stop_agreed() const {
+    const int32_t any = comm_.allreduce<int32_t>(stop_requested() ? 1 : 0, dist::ReduceOp::max);
+    return any != 0;
+  }
+
+  bool stop(float lr) {
+    write_step_checkpoint(lr);
+    if (comm_.is_root())
+      spdlog::warn("[{}] stop requested: checkpointed at epoch {}, step {}; exiting", name_, loop_.epoch, loop_.step);
+    return false;
+  }
+
+  void write_step_checkpoint(float lr) {
+    if (comm_.is_root()) {
+      storage::write_checkpoint(run_dir_.step_checkpoint(name_, loop_.step),
+                                make_checkpoint(settings_, model_.store(), adam_, loop_, lr, comm_.size(), false, {}));
+      run_dir_.prune_step_checkpoints(name_, settings_.checkpoint.keep_last);
+    }
+    comm_.barrier();
+  }
+
+  void finish_epoch(float lr) {
+    loop_.last_epoch_loss = loop_.epoch_loss_sum / static_cast<double>(sampler_.steps_per_epoch());
+    loop_.epoch_loss_sum = 0;
+    loop_.position = 0;
+    ++loop_.epoch;
+    if (comm_.is_root()) {
+      spdlog::info("[{}] epoch {}/{} done: train loss {:.5f}, lr {:.3g}", name_, loop_.epoch, settings_.schedule.epochs,
+                   loop_.last_epoch_loss, lr);
+      append_metrics_line(run_dir_.metrics(name_), {{"event", "epoch"}, {"phase", name_}, {"epoch", loop_.epoch},
+                                                    {"step", loop_.step}, {"train_loss", loop_.last_epoch_loss},
+                                                    {"lr", lr}, {"world_size", comm_.size()}});
+    }
+  }
+
+  void log_progress(double loss, int64_t total_steps) {
+    if (!comm_.is_root() || loop_.step % settings_.progress_every_steps != 0) return;
+    const double seconds = std::chrono::duration<double>(Clock::now() - started_).count();
+    const double steps_per_second = static_cast<double>(loop_.step - start_step_) / std::max(seconds, 1e-9);
+    const double samples_per_second = steps_per_second * static_cast<double>(settings_.schedule.batch_size);
+    const double eta = static_cast<double>(total_steps - loop_.step) / std::max(steps_per_second, 1e-9);
+    spdlog::info("[{}] epoch {}/{} step {}/{} loss {:.5f} {:.1f} samples/s ETA {:.0f}s", name_, loop_.epoch + 1,
+                 settings_.schedule.epochs, loop_.step, total_steps, loss, samples_per_second, eta);
+  }
+
+  PhaseModel& model_;
+  const PhaseRunSettings& settings_;
+  const RunDirectory& run_dir_;
+  const dist::Communicator& comm_;
+  std::string_view name_;
+  AdamW adam_;
+  MultiStepLr schedule_;
+  EpochSampler sampler_;
+  LoopState loop_;
+  Clock::time_point started_;
+  int64_t start_step_ = 0;
+};
+
+}  // namespace
+
+std::string_view phase_name(Phase phase) {
+  switch (phase) {
+    case Phase::gftm: return "gftm";
+    case Phase::main: return "main";
+    case Phase::hftdn: return "hftdn";
+  }
+  return "unknown";
+}
+
+std::vector<storage::CheckpointTensor> snapshot_parameters(const ParameterStore& store) {
+  std::vector<storage::CheckpointTensor> tensors;
+  for (const ParameterInfo& info : store.infos()) {
+    const float* begin = store.values().data() + info.offset;
+    tensors.push_back({info.name, info.shape, info.frozen, std::vector<float>(begin, begin + info.numel)});
+  }
+  return tensors;
+}
+
+void restore_parameters(ParameterStore& store, const std::vector<storage::CheckpointTensor>& parameters,
+                        const std::string& source, bool check_frozen) {
+  std::unordered_map<std::string_view, const storage::CheckpointTensor*> by_name;
+  for (const storage::CheckpointTensor& tensor : parameters) by_name[tensor.name] = &tensor;
+  for (const ParameterInfo& info : store.infos()) {
+    const auto found = by_name.find(info.name);
+    if (found == by_name.end()) throw std::runtime_error(source + ": parameter '" + info.name + "' is missing");
+    const storage::CheckpointTensor& tensor = *found->second;
+    if (tensor.shape != info.shape)
+      throw std::runtime_error(source + ": parameter '" + info.name + "' has shape " + shape_string(tensor.shape) +
+                               ", the model expects " + shape_string(info.shape));
+    if (check_frozen && tensor.frozen != info.frozen)
+      throw std::runtime_error(source + ": parameter '" + info.name + "' is stored " +
+                               (tensor.frozen ? "frozen" : "trainable") + " but is " +
+                               (info.frozen ? "frozen" : "trainable") + " in this phase");
+    std::copy(tensor.values.begin(), tensor.values.end(), store.values().begin() + info.offset);
+  }
+}
+
+double metric_value(const std::vector<storage::NamedValue>& metrics, std::string_view name) {
+  for (const storage::NamedValue& metric : metrics)
+    if (metric.name == name) return metric.value;
+  return std::nan("");
+}
+
+PhaseResult run_phase(PhaseModel& model, const PhaseRunSettings& settings, const RunDirectory& run_dir,
+                      const dist::Communicator& comm) {
+  const std::string_view name = phase_name(settings.phase);
+  std::string final_path = run_dir.final_checkpoint(name);
+  if (auto done = newest_good_checkpoint({final_path}, settings.fingerprint)) {
+    if (done->world_size != comm.size() && comm.is_root())
+      spdlog::info("[{}] (its result was trained on {} ranks)", name, done->world_size);
+    restore_parameters(model.store(), done->parameters, final_path, true);
+    if (comm.is_root()) spdlog::info("[{}] already done with this configuration: skipped ({})", name, final_path);
+    PhaseResult result{PhaseOutcome::skipped, {}, final_path};
+    for (const storage::NamedValue& metric : done->metrics)
+      if (metric.name == "final_loss" || metric.name.starts_with("heldout_")) result.metrics.push_back(metric);
+    return result;
+  }
+  PhaseLoop loop(model, settings, run_dir, comm);
+  loop.resume_if_possible();
+  if (!loop.train()) return {PhaseOutcome::stopped, {}, ""};
+  return loop.finish();
+}
+
+}  // namespace up::phases

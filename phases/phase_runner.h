@@ -1,0 +1,57 @@
+// One phase's training: the loop forward/backward → gradient average over ranks → clip → AdamW
+// → MultiStepLR, with periodic checkpoints, exact resume, stop-signal handling, a rank-0
+// progress line and a per-phase metrics file, and open-loop evaluation on held-out examples at
+// the end.
+//
+// Exact resume: everything a step depends on is restored from the checkpoint (parameters,
+// AdamW moments and step, epoch and position in the epoch, the step-seed generator's state);
+// the sampler's permutation is a function of (seed, epoch); every reduction has a fixed order
+// for a fixed world size. A resumed run therefore repeats the uninterrupted run bit for bit.
+#pragma once
+
+#include "dist/communicator.h"
+#include "phases/phase_model.h"
+#include "phases/run_config.h"
+#include "phases/run_directory.h"
+#include "storage/checkpoint.h"
+
+#include <string>
+#include <vector>
+
+namespace up::phases {
+
+struct PhaseRunSettings {
+  Phase phase = Phase::gftm;
+  PhaseSchedule schedule;
+  std::string fingerprint;     // SHA-256 of what the phase's result depends on
+  std::string config_text;     // canonical configuration of the run
+  uint64_t seed = 0;
+  CheckpointConfig checkpoint;
+  int64_t progress_every_steps = 10;
+};
+
+enum class PhaseOutcome { completed, skipped, stopped };
+
+struct PhaseResult {
+  PhaseOutcome outcome = PhaseOutcome::completed;
+  std::vector<storage::NamedValue> metrics;  // final train loss and held-out metrics
+  std::string final_checkpoint;              // the phase's final checkpoint (empty when stopped)
+};
+
+// Runs (or skips, or resumes) the phase on `model`, whose store must already hold the phase's
+// starting parameters (fresh initialisation plus what earlier phases handed over).
+PhaseResult run_phase(PhaseModel& model, const PhaseRunSettings& settings, const RunDirectory& run_dir,
+                      const dist::Communicator& comm);
+
+// Copies a checkpoint's parameters into `store` by name. Every store parameter must be present
+// with the same shape; with check_frozen the stored frozen flag must equal the store's.
+// Throws std::runtime_error naming `source` and the parameter.
+void restore_parameters(ParameterStore& store, const std::vector<storage::CheckpointTensor>& parameters,
+                        const std::string& source, bool check_frozen);
+
+// The store's parameters as checkpoint tensors (names, shapes, frozen flags, values).
+std::vector<storage::CheckpointTensor> snapshot_parameters(const ParameterStore& store);
+
+double metric_value(const std::vector<storage::NamedValue>& metrics, std::string_view name);  // NaN if absent
+
+}  // namespace up::phases
