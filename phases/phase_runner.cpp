@@ -4,7 +4,8 @@
 #include "core/gradient_clipping.h"
 #include "core/lr_schedule.h"
 #include "core/random.h"
-#include "phases/epoch_sampler.h"
+#include "dist/data_parallel.h"
+#include "dist/distributed_sampler.h"
 #include "phases/stop_signal.h"
 #include "storage/sha256.h"
 
@@ -85,6 +86,17 @@ void restore_loop(const storage::CheckpointState& s, const std::string& path, Pa
   loop.last_epoch_loss = metric_value(s.metrics, "last_epoch_loss");
 }
 
+// The per-rank share of the global batch; throws when it does not divide or fit.
+int64_t local_batch_size(int64_t batch_size, int64_t examples, int world_size) {
+  if (batch_size % world_size != 0)
+    throw std::invalid_argument("batch size " + std::to_string(batch_size) + " is not a multiple of the " +
+                                std::to_string(world_size) + " ranks");
+  if (batch_size > examples)
+    throw std::invalid_argument("batch size " + std::to_string(batch_size) + " is larger than the " +
+                                std::to_string(examples) + " training examples");
+  return batch_size / world_size;
+}
+
 // Held-out metrics: rank r evaluates examples r, r + W, ...; sums are all-reduced.
 std::vector<storage::NamedValue> evaluate_heldout(PhaseModel& model, const dist::Communicator& comm) {
   std::vector<int64_t> indices;
@@ -115,34 +127,37 @@ class PhaseLoop {
                                          .weight_decay = static_cast<float>(settings.schedule.weight_decay)}),
         schedule_(static_cast<float>(settings.schedule.lr), settings.schedule.lr_milestones,
                   static_cast<float>(settings.schedule.lr_gamma)),
-        sampler_(model.train_size(), settings.schedule.batch_size, comm.rank(), comm.size(),
-                 splitmix64(settings.seed ^ (static_cast<uint64_t>(settings.phase) + 1))) {
+        sampler_({.dataset_size = model.train_size(), .world_size = comm.size(), .rank = comm.rank(),
+                  .seed = splitmix64(settings.seed ^ (static_cast<uint64_t>(settings.phase) + 1)),
+                  .shuffle = true, .drop_last = true}),
+        local_batch_(local_batch_size(settings.schedule.batch_size, model.train_size(), comm.size())),
+        steps_per_epoch_(sampler_.samples_per_rank() / local_batch_),
+        data_parallel_(comm, model.store(), {}) {
     loop_.step_seeds = Rng(settings.seed, 0x5eed0000u + static_cast<uint64_t>(settings.phase));
   }
 
   void resume_if_possible() {
     std::string path;
     auto state = newest_good_checkpoint(run_dir_.step_checkpoints(name_), settings_.fingerprint, &path);
-    if (!state) {
-      comm_.broadcast(model_.store().values());  // every rank starts from rank 0's parameters
-      return;
-    }
-    restore_loop(*state, path, model_.store(), adam_, loop_, comm_.size());
-    if (comm_.is_root())
+    if (state) restore_loop(*state, path, model_.store(), adam_, loop_, comm_.size());
+    data_parallel_.broadcast_parameters();  // every rank continues from rank 0's parameters
+    if (state && comm_.is_root())
       spdlog::info("[{}] resuming from {} (epoch {}, step {})", name_, path, loop_.epoch, loop_.step);
   }
 
   // Returns false when a stop was requested (after checkpointing).
   bool train() {
-    const int64_t total_steps = settings_.schedule.epochs * sampler_.steps_per_epoch();
+    const int64_t total_steps = settings_.schedule.epochs * steps_per_epoch_;
     started_ = Clock::now();
     start_step_ = loop_.step;
     while (loop_.epoch < settings_.schedule.epochs) {
-      sampler_.start_epoch(loop_.epoch);
+      const std::vector<int64_t> epoch_indices = sampler_.indices(loop_.epoch);
       const float lr = schedule_.lr_at(loop_.epoch);
-      while (loop_.position < sampler_.steps_per_epoch()) {
+      while (loop_.position < steps_per_epoch_) {
         if (stop_agreed()) return stop(lr);
-        const double loss = train_step(lr);
+        const double loss = train_step(lr, std::span<const int64_t>(epoch_indices).subspan(
+                                                   static_cast<size_t>(loop_.position * local_batch_),
+                                                   static_cast<size_t>(local_batch_)));
         loop_.epoch_loss_sum += loss;
         ++loop_.position;
         ++loop_.step;
@@ -174,20 +189,19 @@ class PhaseLoop {
   }
 
  private:
-  double train_step(float lr) {
-    ParameterStore& store = model_.store();
-    store.zero_grad();
-    const double local_loss = model_.train_batch(sampler_.local_indices(loop_.position), loop_.step_seeds.next_u64());
-    // Average over ranks: each rank's gradient is the mean over its equal share of the batch.
-    comm_.allreduce(store.grads(), dist::ReduceOp::sum);
-    const float inverse_world = 1.0f / static_cast<float>(comm_.size());
-    for (float& g : store.grads()) g *= inverse_world;
-    if (settings_.schedule.grad_clip > 0) clip_grad_norm(store, settings_.schedule.grad_clip);
-    adam_.step(lr);
-    const double loss = comm_.allreduce(local_loss, dist::ReduceOp::sum) / comm_.size();
-    if (!std::isfinite(loss))
-      throw std::runtime_error("[" + std::string(name_) + "] loss is not finite at step " + std::to_string(loop_.step));
-    return loss;
+  // One optimiser step on this rank's `indices`; returns the loss averaged over the ranks.
+  double train_step(float lr, std::span<const int64_t> indices) {
+    data_parallel_.begin_step(loop_.step);
+    const double local_loss = model_.train_batch(indices, loop_.step_seeds.next_u64());
+    const dist::StepOutcome outcome = data_parallel_.finish_gradients(static_cast<float>(local_loss));
+    if (outcome.apply) {
+      if (settings_.schedule.grad_clip > 0) clip_grad_norm(model_.store(), settings_.schedule.grad_clip);
+      adam_.step(lr);
+    } else if (comm_.is_root()) {
+      spdlog::warn("[{}] step {} skipped: {}", name_, loop_.step, outcome.reason);
+    }
+    data_parallel_.end_step();
+    return data_parallel_.mean_over_ranks(local_loss, 1.0);
   }
 
   bool stop_agreed() const {
@@ -212,7 +226,7 @@ class PhaseLoop {
   }
 
   void finish_epoch(float lr) {
-    loop_.last_epoch_loss = loop_.epoch_loss_sum / static_cast<double>(sampler_.steps_per_epoch());
+    loop_.last_epoch_loss = loop_.epoch_loss_sum / static_cast<double>(steps_per_epoch_);
     loop_.epoch_loss_sum = 0;
     loop_.position = 0;
     ++loop_.epoch;
@@ -242,7 +256,10 @@ class PhaseLoop {
   std::string_view name_;
   AdamW adam_;
   MultiStepLr schedule_;
-  EpochSampler sampler_;
+  dist::DistributedSampler sampler_;
+  int64_t local_batch_;      // examples per rank per step
+  int64_t steps_per_epoch_;  // full batches only: every step sees the same number of examples
+  dist::DataParallel data_parallel_;
   LoopState loop_;
   Clock::time_point started_;
   int64_t start_step_ = 0;
