@@ -18,7 +18,7 @@ namespace {
 
 // The configuration keys each stage's own result depends on (besides the stages below it).
 std::vector<std::string> stage_keys(std::string_view stage) {
-  if (stage == "gftm") return {"seed", "data", "model.gftm_hidden", "gftm"};
+  if (stage == "gftm") return {"seed", "data", "model", "gftm"};
   if (stage == "main") return {"seed", "data", "model", "ablation.gftm", "ablation.s2d", "s2d", "main"};
   if (stage == "dictionary") return {"seed", "data", "dictionary"};
   if (stage == "hftdn") return {"seed", "data", "retrieval", "hftdn"};
@@ -77,7 +77,10 @@ std::vector<HandedParameter> hand_over(const std::vector<std::string>& paths, Pa
       if (earlier == handed.end()) {
         handed.push_back({tensor, path});
         handed.back().tensor.frozen = true;
-      } else if (tensor.frozen && tensor.values != earlier->tensor.values) {
+      } else if (!tensor.frozen) {  // trained in that later phase: it produced these values
+        earlier->tensor.values = tensor.values;
+        earlier->source = path;
+      } else if (tensor.values != earlier->tensor.values) {
         throw std::runtime_error(path + ": frozen parameter '" + tensor.name + "' is not bit-identical to " +
                                  earlier->source + ", which produced it");
       }
@@ -222,11 +225,11 @@ RunReport run_pipeline(const RunConfig& config, PipelineSteps& steps, const dist
 }
 
 std::string results_table(const RunReport& report) {
-  std::string table = "| phase | outcome | final loss | ADE (m) | FDE (m) | AHE (rad) | FHE (rad) |\n"
-                      "|---|---|---|---|---|---|---|\n";
+  std::string table = "| phase | outcome | final loss | held-out loss | ADE (m) | FDE (m) | AHE (rad) | FHE (rad) |\n"
+                      "|---|---|---|---|---|---|---|---|\n";
   for (const PhaseReport& phase : report.phases) {
     table += "| " + phase.phase + " | " + phase.outcome + " | " + format_metric(phase.metrics, "final_loss");
-    for (const char* name : {"heldout_ade", "heldout_fde", "heldout_ahe", "heldout_fhe"})
+    for (const char* name : {"heldout_loss", "heldout_ade", "heldout_fde", "heldout_ahe", "heldout_fhe"})
       table += " | " + format_metric(phase.metrics, name);
     table += " |\n";
   }

@@ -39,7 +39,7 @@ std::string stage_fingerprint(const RunConfig& config, std::string_view stage);
 
 RunReport run_pipeline(const RunConfig& config, PipelineSteps& steps, const dist::Communicator& comm);
 
-// A Markdown table: per phase the outcome, final loss and held-out ADE, FDE, AHE, FHE.
+// A Markdown table: per phase the outcome, final training loss, held-out loss and ADE, FDE, AHE, FHE.
 std::string results_table(const RunReport& report);
 
 }  // namespace up::phases

@@ -14,6 +14,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <stdexcept>
@@ -314,7 +315,9 @@ PhaseResult run_phase(PhaseModel& model, const PhaseRunSettings& settings, const
                       const dist::Communicator& comm) {
   const std::string_view name = phase_name(settings.phase);
   std::string final_path = run_dir.final_checkpoint(name);
-  if (auto done = newest_good_checkpoint({final_path}, settings.fingerprint)) {
+  std::optional<storage::CheckpointState> done;
+  if (std::filesystem::exists(final_path)) done = newest_good_checkpoint({final_path}, settings.fingerprint);
+  if (done) {
     if (done->world_size != comm.size() && comm.is_root())
       spdlog::info("[{}] (its result was trained on {} ranks)", name, done->world_size);
     restore_parameters(model.store(), done->parameters, final_path, true);

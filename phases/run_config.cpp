@@ -175,7 +175,6 @@ std::vector<ConfigField> build_fields() {
   f.push_back(int_field("data.heldout_scenes", "synthetic held-out scenes", [](auto& c) -> auto& { return c.data.heldout_scenes; }, 1, 1 << 30));
   f.push_back(int_field("data.pairs", "synthetic auxiliary trajectory pairs", [](auto& c) -> auto& { return c.data.pairs; }, 1, 1 << 30));
   f.push_back(int_field("data.heldout_pairs", "held-out auxiliary pairs", [](auto& c) -> auto& { return c.data.heldout_pairs; }, 1, 1 << 30));
-  f.push_back(int_field("model.gftm_hidden", "GFTM width d", [](auto& c) -> auto& { return c.model.gftm_hidden; }, 1, 4096));
   f.push_back(int_field("model.d_model", "main network width", [](auto& c) -> auto& { return c.model.d_model; }, 1, 4096));
   f.push_back(int_field("model.heads", "attention heads", [](auto& c) -> auto& { return c.model.heads; }, 1, 256));
   f.push_back(int_field("model.encoder_layers", "encoder layers", [](auto& c) -> auto& { return c.model.encoder_layers; }, 1, 64));

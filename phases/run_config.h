@@ -37,8 +37,7 @@ struct DataConfig {
 };
 
 struct ModelConfig {
-  int64_t gftm_hidden = 32;   // d of the GFTM branches and the planning prior
-  int64_t d_model = 32;       // main network width (paper 256)
+  int64_t d_model = 32;       // d: GFTM, prior and main network width (paper 256)
   int64_t heads = 4;          // attention heads (paper 8)
   int64_t encoder_layers = 1; // (paper 3)
   int64_t ffn_dim = 64;       // (paper 1024)

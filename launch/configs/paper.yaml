@@ -7,7 +7,6 @@ data:
   dir: data/paper
   generate_when_absent: false
 model:
-  gftm_hidden: 256
   d_model: 256
   heads: 8
   encoder_layers: 3

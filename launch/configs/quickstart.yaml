@@ -11,7 +11,6 @@ data:
   pairs: 1024
   heldout_pairs: 128
 model:
-  gftm_hidden: 32
   d_model: 32
   heads: 4
   encoder_layers: 1

@@ -1,0 +1,101 @@
+#include "phases/synthetic_data.h"
+
+#include "core/world/synthetic_dataset.h"
+#include "storage/atomic_file.h"
+#include "storage/pair_npz.h"
+#include "storage/scene_npz.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+
+namespace up::phases {
+namespace fs = std::filesystem;
+namespace {
+
+std::string data_description(const RunConfig& config) {
+  return "seed=" + std::to_string(config.seed) + "\n" + canonical_config_text(config, {"data"});
+}
+
+std::vector<fs::path> npz_files(const fs::path& directory) {
+  std::vector<fs::path> files;
+  if (fs::is_directory(directory))
+    for (const auto& entry : fs::directory_iterator(directory))
+      if (entry.path().extension() == ".npz") files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+void write_scenes(const fs::path& directory, uint64_t seed, int64_t first, int64_t count) {
+  fs::create_directories(directory);
+  for (int64_t i = first; i < first + count; ++i) {
+    const Scene scene = world::generate_scene(world::DatasetStyle::kNuplan, seed, static_cast<uint64_t>(i));
+    char name[32];
+    std::snprintf(name, sizeof(name), "scene_%06lld.npz", static_cast<long long>(i));
+    write_scene_npz(directory / name, scene);
+  }
+}
+
+// `count` pairs, alternating Waymo-style and Lyft-style worlds.
+void write_pairs(const fs::path& directory, uint64_t seed, int64_t count) {
+  fs::create_directories(directory);
+  std::vector<TrajectoryPair> pairs;
+  for (uint64_t world_index = 0; static_cast<int64_t>(pairs.size()) < count; ++world_index) {
+    const auto style = world_index % 2 == 0 ? world::DatasetStyle::kWaymo : world::DatasetStyle::kLyft;
+    const std::vector<TrajectoryPair> more = world::generate_pairs(style, seed, world_index / 2);
+    pairs.insert(pairs.end(), more.begin(), more.end());
+    if (world_index > 100000) throw std::runtime_error("synthetic world yields no trajectory pairs");
+  }
+  pairs.resize(static_cast<size_t>(count));
+  write_pairs_npz(directory / "pairs_00000.npz", pairs);
+}
+
+}  // namespace
+
+void prepare_synthetic_data(const RunConfig& config) {
+  const fs::path root(config.data.dir);
+  const fs::path marker = root / "SYNTHETIC";
+  const bool has_data = !npz_files(root / "scenes" / "train").empty() && !npz_files(root / "pairs" / "train").empty();
+  if (has_data && !fs::exists(marker)) return;  // prepared (real) data: used as it is
+  if (has_data) {
+    std::ifstream in(marker);
+    if (std::string(std::istreambuf_iterator<char>(in), {}) == data_description(config)) return;
+    spdlog::info("synthetic data in {} was made for other data.* values: regenerating", config.data.dir);
+  }
+  if (!config.data.generate_when_absent)
+    throw std::runtime_error(config.data.dir + ": no scenes/train and pairs/train .npz files, and "
+                             "data.generate_when_absent is false (prepare the data as datasets.md describes)");
+  spdlog::info("generating synthetic data in {}: {} + {} scenes, {} + {} pairs", config.data.dir,
+               config.data.train_scenes, config.data.heldout_scenes, config.data.pairs, config.data.heldout_pairs);
+  fs::remove_all(root / "scenes");
+  fs::remove_all(root / "pairs");
+  fs::remove(marker);
+  write_scenes(root / "scenes" / "train", config.seed, 0, config.data.train_scenes);
+  write_scenes(root / "scenes" / "heldout", config.seed, config.data.train_scenes, config.data.heldout_scenes);
+  write_pairs(root / "pairs" / "train", config.seed, config.data.pairs);
+  write_pairs(root / "pairs" / "heldout", config.seed + 1, config.data.heldout_pairs);
+  storage::write_file_atomically(marker.string(), data_description(config));
+}
+
+std::vector<Scene> read_scenes(const RunConfig& config, const std::string& split) {
+  const fs::path directory = fs::path(config.data.dir) / "scenes" / split;
+  std::vector<Scene> scenes;
+  for (const fs::path& file : npz_files(directory)) scenes.push_back(read_scene_npz(file));
+  if (scenes.empty()) throw std::runtime_error(directory.string() + ": no scene .npz files");
+  return scenes;
+}
+
+std::vector<TrajectoryPair> read_pairs(const RunConfig& config, const std::string& split) {
+  const fs::path directory = fs::path(config.data.dir) / "pairs" / split;
+  std::vector<TrajectoryPair> pairs;
+  for (const fs::path& file : npz_files(directory)) {
+    const std::vector<TrajectoryPair> more = read_pairs_npz(file);
+    pairs.insert(pairs.end(), more.begin(), more.end());
+  }
+  if (pairs.empty()) throw std::runtime_error(directory.string() + ": no trajectory pair .npz files");
+  return pairs;
+}
+
+}  // namespace up::phases

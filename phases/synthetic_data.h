@@ -1,0 +1,36 @@
+// The data a run trains on, under config.data.dir:
+//
+//   scenes/train/*.npz, scenes/heldout/*.npz   GameFormer scenes (primary dataset)
+//   pairs/train/*.npz,  pairs/heldout/*.npz    auxiliary trajectory pairs (GFTM, dictionary)
+//   SYNTHETIC                                  present when the data was generated here; holds the
+//                                              data.* configuration it was generated from
+//
+// When the directory holds no data and data.generate_when_absent is set, rank 0 generates it
+// from the synthetic world (core/world/): nuPlan-style scenes (train: world items 0..N-1,
+// held-out: items N..N+H-1 of the same seed) and Waymo- and Lyft-style pairs, half each (train
+// from the run seed, held-out from seed + 1). Synthetic data generated for other data.* values is
+// regenerated.
+#pragma once
+
+#include "core/scene.h"
+#include "core/trajectory_pair.h"
+#include "phases/run_config.h"
+
+#include <string>
+#include <vector>
+
+namespace up::phases {
+
+struct RunData {
+  std::vector<Scene> train_scenes, heldout_scenes;
+  std::vector<TrajectoryPair> train_pairs, heldout_pairs;
+};
+
+// Generates the synthetic data when it is absent or stale (call on rank 0 only).
+void prepare_synthetic_data(const RunConfig& config);
+// Reads what prepare_synthetic_data wrote (or prepared real data in the same layout). Throws
+// std::runtime_error naming the directory when a part is missing.
+std::vector<Scene> read_scenes(const RunConfig& config, const std::string& split);
+std::vector<TrajectoryPair> read_pairs(const RunConfig& config, const std::string& split);
+
+}  // namespace up::phases

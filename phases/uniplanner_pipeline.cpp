@@ -1,0 +1,182 @@
+#include "phases/uniplanner_pipeline.h"
+
+#include "core/dictionary/dictionary_retrieval.h"
+#include "core/dictionary/trajectory_dictionary.h"
+#include "core/model/gftm_history.h"
+#include "core/model/uniplanner_model.h"
+#include "core/pair_batch.h"
+#include "phases/synthetic_data.h"
+#include "storage/dictionary_file.h"
+
+#include <algorithm>
+#include <cstring>
+
+namespace up::phases {
+namespace {
+
+constexpr int64_t kEvaluationChunk = 32;  // held-out examples per forward pass
+
+std::vector<Scene> select_scenes(const std::vector<Scene>& scenes, std::span<const int64_t> indices) {
+  std::vector<Scene> selected;
+  selected.reserve(indices.size());
+  for (int64_t i : indices) selected.push_back(scenes[static_cast<size_t>(i)]);
+  return selected;
+}
+
+// Rows `indices` of a (N, rest...) tensor as a (len(indices), rest...) tensor.
+Tensor select_rows(const Tensor& all, std::span<const int64_t> indices) {
+  Shape shape = all.shape();
+  const int64_t row = all.numel() / shape[0];
+  shape[0] = static_cast<int64_t>(indices.size());
+  Tensor out(shape);
+  for (size_t k = 0; k < indices.size(); ++k)
+    std::memcpy(out.data() + static_cast<int64_t>(k) * row, all.data() + indices[k] * row,
+                static_cast<size_t>(row) * sizeof(float));
+  return out;
+}
+
+void add_metrics(MetricSums& sums, const model::StepResult& result, int64_t count) {
+  const double n = static_cast<double>(count);
+  const double values[] = {result.loss, result.metrics.planner_ade, result.metrics.planner_fde,
+                           result.metrics.planner_ahe, result.metrics.planner_fhe};
+  for (size_t i = 0; i < sums.sums.size(); ++i) sums.sums[i] += values[i] * n;
+  sums.count += count;
+}
+
+// Phase I: GFTM pre-training on the auxiliary pairs.
+class GftmPhaseModel : public PhaseModel {
+ public:
+  GftmPhaseModel(const RunConfig& config, std::vector<TrajectoryPair> train, std::vector<TrajectoryPair> heldout)
+      : model_(network_config(config), config.seed),
+        train_(stack_pairs(train)),
+        heldout_(stack_pairs(heldout)) {
+    model_.set_phase(model::Phase::kGftmPretrain);
+  }
+  ParameterStore& store() override { return model_.parameters(); }
+  int64_t train_size() const override { return train_.size(); }
+  int64_t heldout_size() const override { return heldout_.size(); }
+
+  double train_batch(std::span<const int64_t> indices, uint64_t) override {
+    return model_.gftm_pretrain_step(select_rows(train_.history, indices), select_rows(train_.future, indices));
+  }
+
+  // The model exposes L_Plan only through the training step, so evaluation runs it and then
+  // discards the gradients it accumulated (train_batch's caller zeroes them before each step).
+  MetricSums evaluate(std::span<const int64_t> indices) override {
+    MetricSums sums{{"loss"}, {0.0}, 0};
+    for (size_t begin = 0; begin < indices.size(); begin += kEvaluationChunk) {
+      const auto chunk = indices.subspan(begin, std::min<size_t>(kEvaluationChunk, indices.size() - begin));
+      const double loss = model_.gftm_pretrain_step(select_rows(heldout_.history, chunk), select_rows(heldout_.future, chunk));
+      sums.sums[0] += loss * static_cast<double>(chunk.size());
+      sums.count += static_cast<int64_t>(chunk.size());
+    }
+    model_.parameters().zero_grad();
+    return sums;
+  }
+
+ private:
+  model::UniPlannerModel model_;
+  PairBatch train_, heldout_;
+};
+
+// Phases II and III on the primary scenes.
+class PlannerPhaseModel : public PhaseModel {
+ public:
+  PlannerPhaseModel(Phase phase, const RunConfig& config, std::vector<Scene> train, std::vector<Scene> heldout,
+                    const std::string& dictionary_path)
+      : phase_(phase), config_(config), model_(network_config(config), config.seed),
+        train_(std::move(train)), heldout_(std::move(heldout)) {
+    model_.set_phase(phase == Phase::main ? model::Phase::kMain : model::Phase::kHftdn);
+    if (phase == Phase::hftdn) {
+      const TrajectoryDictionary dictionary = read_dictionary_file(dictionary_path);
+      const DictionaryRetriever retriever(dictionary);
+      train_candidates_ = retrieve(retriever, train_);
+      heldout_candidates_ = retrieve(retriever, heldout_);
+    }
+  }
+  ParameterStore& store() override { return model_.parameters(); }
+  int64_t train_size() const override { return static_cast<int64_t>(train_.size()); }
+  int64_t heldout_size() const override { return static_cast<int64_t>(heldout_.size()); }
+
+  double train_batch(std::span<const int64_t> indices, uint64_t step_seed) override {
+    const SceneBatch batch = stack_scenes(select_scenes(train_, indices));
+    Tensor candidates;
+    if (phase_ == Phase::hftdn) candidates = select_rows(train_candidates_, indices);
+    const DropoutStep dropout{.seed = step_seed, .step = 0, .training = true};
+    return model_.train_step({&batch, phase_ == Phase::hftdn ? &candidates : nullptr}, dropout).loss;
+  }
+
+  MetricSums evaluate(std::span<const int64_t> indices) override {
+    MetricSums sums{{"loss", "ade", "fde", "ahe", "fhe"}, std::vector<double>(5, 0.0), 0};
+    const model::UniPlannerConfig& network = model_.config();
+    for (size_t begin = 0; begin < indices.size(); begin += kEvaluationChunk) {
+      const auto chunk = indices.subspan(begin, std::min<size_t>(kEvaluationChunk, indices.size() - begin));
+      const SceneBatch batch = stack_scenes(select_scenes(heldout_, chunk));
+      Tensor candidates;
+      if (network.use_hftdn)
+        candidates = phase_ == Phase::hftdn ? select_rows(heldout_candidates_, chunk)
+                                            : Tensor({static_cast<int64_t>(chunk.size()), network.candidates,
+                                                      network.future, 3});
+      add_metrics(sums, model_.evaluate({&batch, network.use_hftdn ? &candidates : nullptr}),
+                  static_cast<int64_t>(chunk.size()));
+    }
+    return sums;
+  }
+
+ private:
+  // (N, K, 80, 3) the top-K futures of each scene's ego history.
+  Tensor retrieve(const DictionaryRetriever& retriever, const std::vector<Scene>& scenes) const {
+    const SceneBatch batch = stack_scenes(scenes);
+    const Tensor histories = model::gftm_history_from_ego_past(batch.ego_agent_past);
+    return retriever.candidate_futures(
+        histories, {.top_k = static_cast<int>(config_.retrieval.top_k), .alpha = static_cast<float>(config_.retrieval.alpha)});
+  }
+
+  Phase phase_;
+  const RunConfig& config_;
+  model::UniPlannerModel model_;
+  std::vector<Scene> train_, heldout_;
+  Tensor train_candidates_, heldout_candidates_;  // (N, K, 80, 3) in phase III
+};
+
+}  // namespace
+
+model::UniPlannerConfig network_config(const RunConfig& config) {
+  model::UniPlannerConfig network = model::paper_config();
+  network.d = config.model.d_model;
+  network.heads = config.model.heads;
+  network.ffn = config.model.ffn_dim;
+  network.encoder_layers = config.model.encoder_layers;
+  network.decoder_levels = config.model.decoder_levels;
+  network.modes = config.model.modes;
+  network.dropout = static_cast<float>(config.model.dropout);
+  network.s2d_threshold = static_cast<float>(config.s2d.threshold);
+  network.candidates = config.retrieval.top_k;
+  network.groups = config.retrieval.groups;
+  network.use_gftm = config.ablation.gftm;
+  network.use_s2d = config.ablation.s2d;
+  network.use_hftdn = config.ablation.hftdn;
+  network.validate();
+  return network;
+}
+
+void UniPlannerPipeline::prepare_data(const RunConfig& config, bool is_root) {
+  if (is_root) prepare_synthetic_data(config);
+}
+
+std::unique_ptr<PhaseModel> UniPlannerPipeline::make_model(Phase phase, const RunConfig& config,
+                                                           const std::string& dictionary_path) {
+  if (phase == Phase::gftm)
+    return std::make_unique<GftmPhaseModel>(config, read_pairs(config, "train"), read_pairs(config, "heldout"));
+  return std::make_unique<PlannerPhaseModel>(phase, config, read_scenes(config, "train"), read_scenes(config, "heldout"),
+                                             dictionary_path);
+}
+
+void UniPlannerPipeline::build_dictionary(const RunConfig& config, const std::string& path) {
+  DictionaryBuildConfig build;
+  std::copy(config.dictionary.bin_resolution.begin(), config.dictionary.bin_resolution.end(), build.resolution.begin());
+  build.kmeans.n_clusters = static_cast<int>(config.dictionary.clusters);
+  write_dictionary_file(path, build_trajectory_dictionary(read_pairs(config, "train"), build));
+}
+
+}  // namespace up::phases

@@ -1,0 +1,30 @@
+// The real pipeline steps: the UniPlanner network (core/model/) trained in its three phases on
+// the run's data (phases/synthetic_data.h), and the trajectory dictionary (core/dictionary/).
+//
+//   phase  examples              train_batch                         held-out metrics
+//   gftm   auxiliary pairs       L_Plan of the GFTM pre-training     loss (L_Plan)
+//   main   primary scenes        L_Main (GFTM frozen, S2D mask on)   loss, ADE, FDE, AHE, FHE
+//   hftdn  primary scenes + the  L_Plan (all but HFTDN frozen)       loss, ADE, FDE, AHE, FHE
+//          dictionary's top-K
+// Held-out scenes are evaluated in inference mode (mask off, HFTDN when enabled). Phase II's
+// evaluation passes all-zero candidates to HFTDN, whose zero-initialised injection makes its
+// contribution exactly 0 before phase III, so the figures are those of the phase II network.
+#pragma once
+
+#include "core/model/uniplanner_config.h"
+#include "phases/phase_model.h"
+
+namespace up::phases {
+
+// The network configuration a run configuration describes (scene sizes stay GameFormer's).
+model::UniPlannerConfig network_config(const RunConfig& config);
+
+class UniPlannerPipeline : public PipelineSteps {
+ public:
+  void prepare_data(const RunConfig& config, bool is_root) override;
+  std::unique_ptr<PhaseModel> make_model(Phase phase, const RunConfig& config,
+                                         const std::string& dictionary_path) override;
+  void build_dictionary(const RunConfig& config, const std::string& path) override;
+};
+
+}  // namespace up::phases
