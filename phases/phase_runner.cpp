@@ -4,7 +4,7 @@
 #include "core/gradient_clipping.h"
 #include "core/lr_schedule.h"
 #include "core/random.h"
-#include "dist/data_parallel.h"
+#include "dist/parameter_agreement.h"
 #include "dist/distributed_sampler.h"
 #include "phases/stop_signal.h"
 #include "storage/sha256.h"
@@ -132,8 +132,7 @@ class PhaseLoop {
                   .seed = splitmix64(settings.seed ^ (static_cast<uint64_t>(settings.phase) + 1)),
                   .shuffle = true, .drop_last = true}),
         local_batch_(local_batch_size(settings.schedule.batch_size, model.train_size(), comm.size())),
-        steps_per_epoch_(sampler_.samples_per_rank() / local_batch_),
-        data_parallel_(comm, model.store(), {}) {
+        steps_per_epoch_(sampler_.samples_per_rank() / local_batch_) {
     loop_.step_seeds = Rng(settings.seed, 0x5eed0000u + static_cast<uint64_t>(settings.phase));
   }
 
@@ -141,7 +140,7 @@ class PhaseLoop {
     std::string path;
     auto state = newest_good_checkpoint(run_dir_.step_checkpoints(name_), settings_.fingerprint, &path);
     if (state) restore_loop(*state, path, model_.store(), adam_, loop_, comm_.size());
-    data_parallel_.broadcast_parameters();  // every rank continues from rank 0's parameters
+    dist::broadcast_parameters(comm_, model_.store());  // every rank continues from rank 0's parameters
     if (state && comm_.is_root())
       spdlog::info("[{}] resuming from {} (epoch {}, step {})", name_, path, loop_.epoch, loop_.step);
   }
@@ -172,6 +171,7 @@ class PhaseLoop {
   }
 
   PhaseResult finish() {
+    dist::check_parameters_agree(comm_, model_.store(), loop_.step);  // throws naming the ranks that differ
     PhaseResult result;
     result.metrics = {{"final_loss", loop_.last_epoch_loss}};
     for (const storage::NamedValue& metric : evaluate_heldout(model_, comm_)) result.metrics.push_back(metric);
@@ -192,17 +192,15 @@ class PhaseLoop {
  private:
   // One optimiser step on this rank's `indices`; returns the loss averaged over the ranks.
   double train_step(float lr, std::span<const int64_t> indices) {
-    data_parallel_.begin_step(loop_.step);
+    ParameterStore& store = model_.store();
+    store.zero_grad();
     const double local_loss = model_.train_batch(indices, loop_.step_seeds.next_u64());
-    const dist::StepOutcome outcome = data_parallel_.finish_gradients(static_cast<float>(local_loss));
-    if (outcome.apply) {
-      if (settings_.schedule.grad_clip > 0) clip_grad_norm(model_.store(), settings_.schedule.grad_clip);
-      adam_.step(lr);
-    } else if (comm_.is_root()) {
-      spdlog::warn("[{}] step {} skipped: {}", name_, loop_.step, outcome.reason);
-    }
-    data_parallel_.end_step();
-    return data_parallel_.mean_over_ranks(local_loss, 1.0);
+    comm_.allreduce(store.grads(), dist::ReduceOp::sum);
+    const float inverse_world = 1.0f / static_cast<float>(comm_.size());
+    for (float& g : store.grads()) g *= inverse_world;
+    if (settings_.schedule.grad_clip > 0) clip_grad_norm(store, settings_.schedule.grad_clip);
+    adam_.step(lr);
+    return comm_.allreduce(local_loss, dist::ReduceOp::sum) / comm_.size();
   }
 
   bool stop_agreed() const {
@@ -260,7 +258,6 @@ class PhaseLoop {
   dist::DistributedSampler sampler_;
   int64_t local_batch_;      // examples per rank per step
   int64_t steps_per_epoch_;  // full batches only: every step sees the same number of examples
-  dist::DataParallel data_parallel_;
   LoopState loop_;
   Clock::time_point started_;
   int64_t start_step_ = 0;
