@@ -190,7 +190,9 @@ class PhaseLoop {
   }
 
  private:
-  // One optimiser step on this rank's `indices`; returns the loss averaged over the ranks.
+  // One optimiser step on this rank's `indices`: the gradient block is summed over the ranks in
+  // one MPI_Allreduce (a fixed reduction order, so a run is reproducible bit for bit) and
+  // divided by the world size. Returns the loss averaged over the ranks.
   double train_step(float lr, std::span<const int64_t> indices) {
     ParameterStore& store = model_.store();
     store.zero_grad();
@@ -199,8 +201,11 @@ class PhaseLoop {
     const float inverse_world = 1.0f / static_cast<float>(comm_.size());
     for (float& g : store.grads()) g *= inverse_world;
     if (settings_.schedule.grad_clip > 0) clip_grad_norm(store, settings_.schedule.grad_clip);
+    const double loss = comm_.allreduce(local_loss, dist::ReduceOp::sum) / comm_.size();
+    if (!std::isfinite(loss))  // the same reduced value on every rank: all ranks stop together
+      throw std::runtime_error("[" + std::string(name_) + "] the loss is not finite at step " + std::to_string(loop_.step));
     adam_.step(lr);
-    return comm_.allreduce(local_loss, dist::ReduceOp::sum) / comm_.size();
+    return loss;
   }
 
   bool stop_agreed() const {

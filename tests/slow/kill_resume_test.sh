@@ -32,16 +32,17 @@ attempts=0
 while true; do
   attempts=$((attempts + 1))
   [ $attempts -le 60 ] || fail "no finish after 60 attempts"
-  # A random delay within the reference duration (milliseconds).
-  max_ms=$(echo "$reference_seconds * 1000 / 1" | bc)
-  delay_ms=$(( (RANDOM * 32768 + RANDOM) % (max_ms > 500 ? max_ms : 500) + 300 ))
+  # A random delay within 80 % of the reference duration (milliseconds).
+  max_ms=$(echo "$reference_seconds * 800 / 1" | bc)
+  delay_ms=$(( (RANDOM * 32768 + RANDOM) % (max_ms > 500 ? max_ms : 500) + 200 ))
+  deadline=$(( $(date +%s%3N) + delay_ms ))
   setsid bash -c "source '$UNIPLANNER_SOURCE_DIR/tests/common/tiny_run.sh'; tiny_train '$work/killed' '$work/data'" \
     >> "$work/killed.log" 2>&1 &
   group=$!
   finished=0
-  for ((waited = 0; waited < delay_ms; waited += 50)); do
+  while [ "$(date +%s%3N)" -lt $deadline ]; do
     if ! kill -0 "$group" 2>/dev/null; then finished=1; break; fi
-    sleep 0.05
+    sleep 0.02
   done
   if [ $finished = 0 ]; then
     kill -KILL -- "-$group" 2>/dev/null || true
