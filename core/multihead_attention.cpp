@@ -1,5 +1,7 @@
 #include "core/multihead_attention.h"
 
+#include "core/softmax.h"
+
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -22,27 +24,29 @@ Eigen::Map<const RowMatrix> head_weights(const Tensor& weights, int64_t b, int64
   return Eigen::Map<const RowMatrix>(weights.data() + (b * heads + h) * length * keys, length, keys);
 }
 
-// Softmax over each row of scores, with ignored keys (mask[s] != 0) given weight 0. When every
-// key is ignored the whole matrix becomes 0 (the documented fully-masked choice).
-void masked_softmax_rows(RowMatrixMap scores, const uint8_t* ignore) {
-  const Eigen::Index keys = scores.cols();
-  bool any_key = ignore == nullptr;
-  for (Eigen::Index s = 0; ignore && s < keys; ++s) any_key = any_key || ignore[s] == 0;
-  if (!any_key) {
+using KeyRow = Eigen::Array<float, 1, Eigen::Dynamic>;
+
+// (S) 1 for a key batch element b uses, 0 for an ignored one.
+KeyRow kept_keys(const Mask& key_padding_mask, int64_t b, int64_t keys) {
+  KeyRow keep(keys);
+  for (int64_t s = 0; s < keys; ++s)
+    keep[s] = key_padding_mask.ignored(b * keys + s) ? 0.0f : 1.0f;
+  return keep;
+}
+
+// Softmax over each row of scores with ignored keys (keep = 0) given weight exactly 0. When
+// every key is ignored the whole matrix becomes 0 (the documented fully-masked choice).
+void masked_softmax_rows(RowMatrixMap scores, const KeyRow& keep) {
+  if (keep.sum() == 0.0f) {
     scores.setZero();
     return;
   }
+  const auto use = keep > 0.5f;
   for (Eigen::Index r = 0; r < scores.rows(); ++r) {
-    auto row = scores.row(r);
-    float max = -std::numeric_limits<float>::infinity();
-    for (Eigen::Index s = 0; s < keys; ++s)
-      if (!ignore || !ignore[s]) max = std::max(max, row[s]);
-    float sum = 0.0f;
-    for (Eigen::Index s = 0; s < keys; ++s) {
-      row[s] = (ignore && ignore[s]) ? 0.0f : std::exp(row[s] - max);
-      sum += row[s];
-    }
-    row /= sum;
+    auto row = scores.row(r).array();
+    const float max = use.select(row, -std::numeric_limits<float>::infinity()).maxCoeff();
+    row = use.select(row - max, 0.0f).exp() * keep;  // exp of ≤ 0 only: no overflow
+    row /= row.sum();
   }
 }
 
@@ -98,18 +102,25 @@ Tensor MultiheadAttention::forward(const Tensor& query, const Tensor& key, const
 
   Tensor weights({batch, heads, length, keys});  // (B, H, L, S)
   for (int64_t b = 0; b < batch; ++b) {
-    const uint8_t* ignore =
-        key_padding_mask.empty() ? nullptr : key_padding_mask.ignore.data() + b * keys;
+    const bool masked = !key_padding_mask.empty();
+    const KeyRow keep = masked ? kept_keys(key_padding_mask, b, keys) : KeyRow();
     for (int64_t h = 0; h < heads; ++h) {
       RowMatrixMap p = head_weights(weights, b, h);
       // scores = q_h k_h^T / sqrt(E)
       p.noalias() = scale * qm.block(b * length, h * e, length, e) *
                     km.block(b * keys, h * e, keys, e).transpose();
-      masked_softmax_rows(p, ignore);
+      if (masked)
+        masked_softmax_rows(p, keep);
+      else
+        softmax_rows_inplace(p);
     }
   }
   DropoutCache dropout_cache;
-  Tensor dropped = dropout_.forward(weights, step, &dropout_cache);
+  Tensor dropped;  // dropout(P), only when dropout is active: P itself is kept for backward
+  if (dropout_.active(step))
+    dropped = dropout_.forward(weights, step, &dropout_cache);
+  else
+    dropout_.forward_inplace(weights, step, &dropout_cache);  // the identity; fills the cache
   const Tensor& used = dropout_cache.active ? dropped : weights;
 
   Tensor context({batch, length, config_.embed_dim});  // (B, L, D)
@@ -123,9 +134,11 @@ Tensor MultiheadAttention::forward(const Tensor& query, const Tensor& key, const
 
   Tensor y = out_proj_.forward(context, cache ? &cache->out_proj : nullptr);
   if (cache) {
+    cache->key_is_query = &key == &query;
+    cache->value_is_key = &value == &key;
     cache->query = query;
-    cache->key = key;
-    cache->value = value;
+    cache->key = cache->key_is_query ? Tensor() : key;
+    cache->value = cache->value_is_key ? Tensor() : value;
     cache->q = std::move(q);
     cache->k = std::move(k);
     cache->v = std::move(v);
@@ -156,7 +169,9 @@ MultiheadAttentionGrads MultiheadAttention::backward(const Tensor& dy,
                                                      const MultiheadAttentionCache& cache,
                                                      bool need_input_grad) const {
   check_shape(dy, cache.query.shape(), name_, "dy");
-  const int64_t batch = cache.query.dim(0), length = cache.query.dim(1), keys = cache.key.dim(1);
+  const Tensor& key_input = cache.key_is_query ? cache.query : cache.key;
+  const Tensor& value_input = cache.value_is_key ? key_input : cache.value;
+  const int64_t batch = cache.query.dim(0), length = cache.query.dim(1), keys = key_input.dim(1);
   const int64_t heads = config_.num_heads, e = config_.embed_dim / heads;
   const float scale = 1.0f / std::sqrt(static_cast<float>(e));
   const bool need_projection_grads = need_input_grad || in_proj_weight_.requires_grad() ||
@@ -171,7 +186,7 @@ MultiheadAttentionGrads MultiheadAttention::backward(const Tensor& dy,
   const ConstMatrixMap dcm = std::as_const(d_context).matrix();  // (B·L, D)
   Tensor dq(cache.q.shape()), dk(cache.k.shape()), dv(cache.v.shape());
   MatrixMap dqm = dq.matrix(), dkm = dk.matrix(), dvm = dv.matrix();
-  Tensor d_used(cache.weights.shape());  // (B, H, L, S) d dropout(P)
+  Tensor d_used(cache.weights.shape());  // (B, H, L, S) d dropout(P), then dP, then dscores
   for (int64_t b = 0; b < batch; ++b)
     for (int64_t h = 0; h < heads; ++h) {
       const auto d_context_h = dcm.block(b * length, h * e, length, e);
@@ -181,11 +196,11 @@ MultiheadAttentionGrads MultiheadAttention::backward(const Tensor& dy,
       dvm.block(b * keys, h * e, keys, e).noalias() =
           head_weights(used, b, h).transpose() * d_context_h;
     }
-  Tensor d_weights = dropout_.backward(d_used, cache.dropout);
+  dropout_.backward_inplace(d_used, cache.dropout);  // now dP
   for (int64_t b = 0; b < batch; ++b)
     for (int64_t h = 0; h < heads; ++h) {
       const auto p = head_weights(cache.weights, b, h);
-      RowMatrixMap ds = head_weights(d_weights, b, h);
+      RowMatrixMap ds = head_weights(d_used, b, h);
       // P = softmax(scores): dscores = P ⊙ (dP − rowsum(dP ⊙ P)); 0 at ignored keys (P = 0)
       const Eigen::VectorXf dot = (ds.array() * p.array()).rowwise().sum();
       ds.array() = p.array() * (ds.array().colwise() - dot.array());
@@ -196,8 +211,8 @@ MultiheadAttentionGrads MultiheadAttention::backward(const Tensor& dy,
           scale * ds.transpose() * qm.block(b * length, h * e, length, e);
     }
   grads.query = project_backward(dq, cache.query, 0, need_input_grad);
-  grads.key = project_backward(dk, cache.key, 1, need_input_grad);
-  grads.value = project_backward(dv, cache.value, 2, need_input_grad);
+  grads.key = project_backward(dk, key_input, 1, need_input_grad);
+  grads.value = project_backward(dv, value_input, 2, need_input_grad);
   if (in_proj_weight_.requires_grad()) in_proj_weight_.gradient_ready();
   if (in_proj_bias_.requires_grad()) in_proj_bias_.gradient_ready();
   return grads;

@@ -2,6 +2,7 @@
 // statistics, the defined fully-masked attention row, frozen modules, closed forms of the GMM
 // loss, and bad input (shape errors naming the layer and both shapes, bad indices).
 #include "core/activations.h"
+#include "core/allocation_policy.h"
 #include "core/dropout.h"
 #include "core/embedding.h"
 #include "core/gmm_loss.h"
@@ -62,7 +63,9 @@ TEST(Dropout, StepLayerNameAndInvocationChangeTheMask) {
   const auto base = a.forward(x, step, nullptr).values();
   EXPECT_NE(base, a.forward(x, next, nullptr).values());
   EXPECT_NE(base, b.forward(x, step, nullptr).values());
-  EXPECT_NE(base, a.forward(x, step, nullptr, 1).values());
+  DropoutStep second_call = step;
+  second_call.invocation = 1;
+  EXPECT_NE(base, a.forward(x, second_call, nullptr).values());
 }
 
 TEST(Dropout, KeepsOneMinusPAndScalesTheSurvivors) {
@@ -135,6 +138,21 @@ TEST(MultiheadAttention, FrozenWithoutInputGradsDoesNoWork) {
   EXPECT_TRUE(grads.query.empty() && grads.key.empty() && grads.value.empty());
   for (float g : store.grads()) EXPECT_EQ(g, 0.0f);
   EXPECT_EQ(ready_calls, 0);
+}
+
+TEST(TransformerEncoderLayer, FrozenWithoutInputGradsReturnsAtOnce) {
+  ParameterStore store;
+  Rng rng(1);
+  TransformerEncoderLayer layer(store, "gftm.enc",
+                                {.d_model = 4, .num_heads = 2, .dim_feedforward = 8}, rng);
+  store.set_frozen("gftm", true);
+  const Tensor x = random_tensor({1, 3, 4}, 3);
+  TransformerEncoderLayerCache cache;
+  layer.forward(x, Mask(), {}, &cache);
+  // A wrongly shaped dy would throw if any backward work were attempted.
+  EXPECT_TRUE(layer.backward(Tensor({7}), cache, false).empty());
+  for (float g : store.grads()) EXPECT_EQ(g, 0.0f);
+  EXPECT_THROW(layer.backward(Tensor({7}), cache, true), std::invalid_argument);
 }
 
 TEST(MultiheadAttention, ReportsEveryTrainableParameterReady) {
@@ -295,6 +313,14 @@ TEST(GmmLoss, ShapeErrorsNameTheArgument) {
   });
   EXPECT_TRUE(contains(what, "gmm_loss") && contains(what, "scores") && contains(what, "(2, 3, 5)"))
       << what;
+}
+
+TEST(AllocationPolicy, GlibcAcceptsTheSettings) {
+#if defined(__GLIBC__)
+  EXPECT_TRUE(keep_freed_memory_for_reuse());
+#else
+  EXPECT_FALSE(keep_freed_memory_for_reuse());
+#endif
 }
 
 }  // namespace
