@@ -12,70 +12,51 @@
 //
 // Speed: the input projections of all T steps are one GEMM; each step does one (B, H)x(H, 4H)
 // GEMM and one fused pass over the gates; the weight gradients of all steps are one GEMM each.
-// Step 0 skips the recurrent GEMMs (h_{-1} = 0). Buffers are time-major (core/recurrent_layout.h)
+// Step 0 skips the recurrent GEMMs (h_{-1} = 0). Buffers are time-major (core/recurrent_common.h)
 // and live in the cache, so a training loop that reuses its cache allocates nothing per step.
 #pragma once
-
-#include "core/recurrent_common.h"
 
 #include <string>
 #include <vector>
 
+#include "core/recurrent_layer.h"
+
 namespace up {
 
-struct LstmConfig {
-  int64_t input_size = 0;
-  int64_t hidden_size = 0;
-  int64_t num_layers = 1;
-};
+using LstmConfig = RecurrentConfig;
 
 struct LstmLayerCache {  // every buffer time-major; layer l's input is layer l-1's hidden
-  Tensor gates;      // (T, B, 4H)  activated gates i, f, g, o
-  Tensor cell;       // (T, B, H)   c_t
-  Tensor cell_tanh;  // (T, B, H)   tanh(c_t)
-  Tensor hidden;     // (T, B, H)   h_t
+  Tensor gates;          // (T, B, 4H)  activated gates i, f, g, o
+  Tensor cell;           // (T, B, H)   c_t
+  Tensor cell_tanh;      // (T, B, H)   tanh(c_t)
+  Tensor hidden;         // (T, B, H)   h_t
 };
 
 struct LstmCache {
   Tensor input;  // (T, B, I) x, time-major
   std::vector<LstmLayerCache> layers;
   // Backward scratch, reused between calls.
-  Tensor gate_grads;   // (T, B, 4H) dL/da_t of the layer being back-propagated
-  Tensor output_grad;  // (T, B, H)  dL/dh_t from above (time-major)
-  Tensor hidden_carry; // (B, H)     dL/dh_{t-1} through the recurrence
-  Tensor cell_carry;   // (B, H)     dL/dc_{t-1}
+  Tensor gate_grads;         // (T, B, 4H)  dL/da_t of the layer being back-propagated
+  Tensor output_grad;        // (T, B, H)   dy, time-major (the batch-first entry point)
+  Tensor between_layers[2];  // (T, B, H)   dL/dh of the layer below, ping-pong
+  Tensor hidden_carry;       // (B, H)      dL/dh_{t-1} through the recurrence
+  Tensor cell_carry;         // (B, H)      dL/dc_{t-1}
 };
 
-class Lstm {
+class Lstm : public RecurrentLayer<Lstm, LstmCache> {
  public:
   Lstm() = default;
   Lstm(ParameterStore& store, const std::string& prefix, LstmConfig config, Rng& rng);
-
-  // cache may be null for inference.
-  Tensor forward(const Tensor& x, LstmCache* cache) const;
-  // dy (B, T, H) -> dx (B, T, I), or an empty tensor when need_input_grad is false. Accumulates
-  // the parameter gradients of trainable layers; does nothing at all when no layer is trainable
-  // and no input gradient is wanted. The cache's scratch buffers are reused.
-  Tensor backward(const Tensor& dy, LstmCache& cache, bool need_input_grad) const;
-
-  const LstmConfig& config() const { return config_; }
-  // Time steps back-propagated since construction (a frozen, input-grad-free LSTM adds none).
-  int64_t backward_time_steps() const { return backward_time_steps_; }
-  // True when some layer is trainable (a backward without input gradient would do work).
-  bool backward_needed() const { return lowest_layer_needing_backward(layers_, false) < static_cast<int>(layers_.size()); }
+  // forward, backward, forward_time_major, backward_time_major: core/recurrent_layer.h
 
  private:
-  using LayerParams = RecurrentLayerParams;  // weight_ih (4H, I_l), weight_hh (4H, H), biases (4H)
-  // input (T, B, I_l) -> layer's buffers.
-  void forward_layer(const LayerParams& p, const Tensor& input, LstmLayerCache& layer) const;
-  // scratch.output_grad (T, B, H) -> *input_grad (T, B, I_l) when input_grad is not null.
-  void backward_layer(const LayerParams& p, const Tensor& input, const LstmLayerCache& layer,
-                      LstmCache& scratch, Tensor* input_grad) const;
-
-  std::string name_;
-  LstmConfig config_;
-  std::vector<LayerParams> layers_;
-  mutable int64_t backward_time_steps_ = 0;
+  friend class RecurrentLayer<Lstm, LstmCache>;
+  // input (T, B, I_l) -> the layer's buffers. weight_ih (4H, I_l), weight_hh (4H, H), biases (4H).
+  void forward_layer(const RecurrentLayerParams& p, const Tensor& input, LstmLayerCache& layer,
+                     LstmCache& scratch) const;
+  // output_grad (T, B, H) -> *input_grad (T, B, I_l) when input_grad is not null.
+  void backward_layer(const RecurrentLayerParams& p, const Tensor& input, const LstmLayerCache& layer,
+                      const Tensor& output_grad, LstmCache& scratch, Tensor* input_grad) const;
 };
 
 }  // namespace up

@@ -1,13 +1,13 @@
 // Gate-isolation tests: with chosen weights one gate at a time is switched fully on or off, and
 // the LSTM / GRU output must match the closed form derived in each test's comment. They pin
 // PyTorch's gate order (i, f, g, o and r, z, n) and GRU's b_hn inside the reset product.
-#include "core/gru.h"
-#include "core/lstm.h"
-#include "tests/common/gradcheck.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "core/gru.h"
+#include "core/lstm.h"
+#include "tests/common/gradcheck.h"
 
 namespace up {
 namespace {
@@ -22,6 +22,13 @@ void set_gate_bias(ParameterStore& store, const std::string& name, int gate, int
 
 void zero_all(ParameterStore& store) {
   for (float& v : store.values()) v = 0.0f;
+}
+
+// Every LSTM parameter zero except W_ig = identity (input size = H): g_t = tanh(x_t).
+void only_candidate_identity(ParameterStore& store, int64_t H) {
+  zero_all(store);
+  float* w_ih = store.find("lstm.weight_ih_l0").value();  // (4H, H); rows 2H..3H are g
+  for (int64_t k = 0; k < H; ++k) w_ih[(2 * H + k) * H + k] = 1.0f;
 }
 
 TEST(LstmGates, InputGateClosedGivesZeroOutput) {
@@ -53,9 +60,7 @@ TEST(LstmGates, OpenGatesIntegrateTheCandidate) {
   ParameterStore store;
   Rng rng(1);
   Lstm lstm(store, "lstm", {.input_size = H, .hidden_size = H}, rng);
-  zero_all(store);
-  float* w_ih = store.find("lstm.weight_ih_l0").value();  // (4H, H); rows 2H..3H are g
-  for (int64_t k = 0; k < H; ++k) w_ih[(2 * H + k) * H + k] = 1.0f;
+  only_candidate_identity(store, H);
   for (int gate : {0, 1, 3}) set_gate_bias(store, "lstm.bias_ih_l0", gate, H, kSaturate);
   const Tensor x = testing::random_tensor({2, 4, H}, 3);
   const Tensor y = lstm.forward(x, nullptr);
@@ -76,9 +81,7 @@ TEST(LstmGates, HalfOpenForgetGateDecaysTheCell) {
   ParameterStore store;
   Rng rng(1);
   Lstm lstm(store, "lstm", {.input_size = H, .hidden_size = H}, rng);
-  zero_all(store);
-  float* w_ih = store.find("lstm.weight_ih_l0").value();
-  for (int64_t k = 0; k < H; ++k) w_ih[(2 * H + k) * H + k] = 1.0f;
+  only_candidate_identity(store, H);
   const Tensor x = testing::random_tensor({1, 6, H}, 4, -2.0f, 2.0f);
   const Tensor y = lstm.forward(x, nullptr);
   for (int64_t k = 0; k < H; ++k) {
