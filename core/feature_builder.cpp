@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace up {
@@ -60,6 +61,9 @@ void write_polyline(const std::vector<Vec2>& world_pts, const LocalFrame& frame,
   }
 }
 
+constexpr double kExcluded = std::numeric_limits<double>::max();  // a distance that never qualifies
+constexpr double kAnyDistance = kExcluded / 2;                     // a radius that admits every candidate
+
 // Indices of the `limit` candidates closest to p (distance function given), among those within radius.
 template <typename DistanceFn>
 std::vector<int> closest(int candidates, int limit, double radius, DistanceFn distance) {
@@ -74,11 +78,6 @@ std::vector<int> closest(int candidates, int limit, double radius, DistanceFn di
   return out;
 }
 
-double distance_to_points(const std::vector<Vec2>& pts, const Vec2& p) {
-  double best = 1e300;
-  for (const Vec2& q : pts) best = std::min(best, (q - p).squaredNorm());
-  return std::sqrt(best);
-}
 
 void build_ego(const SceneSource& src, const LocalFrame& frame, double offset, Scene& scene) {
   const AgentTrack& ego = src.tracks[static_cast<size_t>(src.ego)];
@@ -127,9 +126,9 @@ void write_agent_state(const AgentState& s, const AgentTrack& track, const Local
 void build_neighbors(const SceneSource& src, const LocalFrame& frame, Scene& scene) {
   const int count = static_cast<int>(src.tracks.size());
   const auto t0 = static_cast<size_t>(src.t0);
-  const std::vector<int> chosen = closest(count, kSceneNeighbors, 1e300, [&](int i) {
+  const std::vector<int> chosen = closest(count, kSceneNeighbors, kAnyDistance, [&](int i) {
     const AgentTrack& a = src.tracks[static_cast<size_t>(i)];
-    if (i == src.ego || a.states.size() <= t0 || !a.states[t0].valid) return 2e300;
+    if (i == src.ego || a.states.size() <= t0 || !a.states[t0].valid) return kExcluded;
     return (frame.point({a.states[t0].x, a.states[t0].y})).norm();
   });
   for (size_t slot = 0; slot < chosen.size(); ++slot) {
@@ -155,7 +154,7 @@ void build_neighbors(const SceneSource& src, const LocalFrame& frame, Scene& sce
 
 void build_map(const SceneSource& src, const LocalFrame& frame, const FeatureBuilderConfig& config, Scene& scene) {
   const world::RoadMap& map = *src.map;
-  const auto lane_distance = [&](int i) { return distance_to_points(map.lanes[static_cast<size_t>(i)].centerline.points(), frame.origin); };
+  const auto lane_distance = [&](int i) { return map.lanes[static_cast<size_t>(i)].centerline.distance_to(frame.origin); };
   const std::vector<int> lanes = closest(static_cast<int>(map.lanes.size()), kSceneLanes, config.map_radius, lane_distance);
   for (size_t k = 0; k < lanes.size(); ++k) {
     float* dst = scene.lanes.data() + k * kLanePoints * kLaneFeatures;
@@ -164,7 +163,7 @@ void build_map(const SceneSource& src, const LocalFrame& frame, const FeatureBui
     for (int j = 0; j < kLanePoints; ++j) dst[j * kLaneFeatures + lane_col::kGreen + light] = 1.0f;
   }
   const std::vector<int> crosswalks = closest(static_cast<int>(map.crosswalks.size()), kSceneCrosswalks, config.map_radius,
-                                              [&](int i) { return distance_to_points(map.crosswalks[static_cast<size_t>(i)].ring, frame.origin); });
+                                              [&](int i) { return world::Polyline(map.crosswalks[static_cast<size_t>(i)].ring).distance_to(frame.origin); });
   for (size_t k = 0; k < crosswalks.size(); ++k)
     write_polyline(map.crosswalks[static_cast<size_t>(crosswalks[k])].ring, frame, kCrosswalkPoints,
                    scene.crosswalks.data() + k * kCrosswalkPoints * kPoseFeatures, kPoseFeatures);
@@ -173,7 +172,7 @@ void build_map(const SceneSource& src, const LocalFrame& frame, const FeatureBui
     return std::find(src.route_roadblocks.begin(), src.route_roadblocks.end(), block) != src.route_roadblocks.end();
   };
   const std::vector<int> route = closest(static_cast<int>(map.lanes.size()), kSceneRouteLanes, config.map_radius,
-                                         [&](int i) { return on_route(i) ? lane_distance(i) : 2e300; });
+                                         [&](int i) { return on_route(i) ? lane_distance(i) : kExcluded; });
   for (size_t k = 0; k < route.size(); ++k)
     write_polyline(map.lanes[static_cast<size_t>(route[k])].centerline.points(), frame, kRoutePoints,
                    scene.route_lanes.data() + k * kRoutePoints * kPoseFeatures, kPoseFeatures);

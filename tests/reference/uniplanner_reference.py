@@ -9,9 +9,13 @@ Two uses:
   golden  python3 uniplanner_reference.py golden --phase {gftm,main,hftdn} --out FILE
           writes one safetensors file with the tiny-config inputs ("input.*"), every parameter
           ("param.*"), the forward outputs and loss terms ("output.*") and every parameter
-          gradient of the phase ("grad.*"); the C++ parity test loads it.
+          gradient of the phase ("grad.*"), computed in float64 from the float32 weights and
+          inputs; the C++ parity test loads it.
+  load    python3 uniplanner_reference.py load --weights FILE
+          loads a (C++-exported) safetensors state dict into the tiny reference, strict.
   bench   python3 uniplanner_reference.py bench --config paper --batch 32 --steps 3 --threads 1
-          times phase-II training steps (forward + loss + backward) and prints samples_per_s=<x>.
+          times phase-II training steps (forward + loss + backward, dropout on) after one warm-up
+          step; prints cpu_samples_per_s (process CPU time) and samples_per_s=<x> (wall) last.
 
 Dimensions: B batch, A actors (1 + neighbours encoded), N decoded agents (1 + neighbours
 predicted), M modes, H history frames, F future steps, d hidden size.
@@ -19,6 +23,7 @@ predicted), M modes, H history frames, F future steps, d hidden size.
 import argparse
 import math
 import os
+import resource
 import sys
 import time
 
@@ -244,6 +249,13 @@ class Encoder(nn.Module):
         return actors, encoding, mask
 
 
+def add_current_xy(trajs, current_states):
+    """(B, N, M, F, 4) offsets + each agent's current xy (B, A, 5) on the mu columns."""
+    offset = torch.zeros_like(trajs)
+    offset[..., :2] = current_states[:, :trajs.shape[1], None, None, :2]
+    return trajs + offset
+
+
 class InitialPredictionDecoder(nn.Module):
     def __init__(self, cfg):
         super().__init__()
@@ -261,9 +273,7 @@ class InitialPredictionDecoder(nn.Module):
         content = torch.stack([self.query_encoder(query[:, i], encoding, encoding, mask)
                                for i in range(N)], dim=1)
         trajs, scores = self.predictor(content)
-        offset = torch.zeros_like(trajs)
-        offset[..., :2] = current_states[:, :N, None, None, :2]
-        return content, trajs + offset, scores
+        return content, add_current_xy(trajs, current_states), scores
 
 
 class InteractionDecoder(nn.Module):
@@ -287,9 +297,7 @@ class InteractionDecoder(nn.Module):
         content = torch.stack([self.query_encoder(query[:, i], encoding, encoding, mask[:, i])
                                for i in range(N)], dim=1)
         trajs, scores = self.decoder(content)
-        offset = torch.zeros_like(trajs)
-        offset[..., :2] = current_states[:, :N, None, None, :2]
-        return content, trajs + offset, scores
+        return content, add_current_xy(trajs, current_states), scores
 
 
 class Decoder(nn.Module):
@@ -534,6 +542,10 @@ def golden(args):
     inputs = make_inputs(cfg, args.batch, generator)
     tensors = {f'input.{k}': v for k, v in inputs.items()}
     tensors.update({f'param.{k}': v.detach().clone() for k, v in model.state_dict().items()})
+    # The float32 weights and inputs are run in float64, so the golden is the exact answer rounded
+    # once to float32 and a parity error measures the C++ float32 arithmetic alone.
+    model.double()
+    inputs = {k: v.double() for k, v in inputs.items()}
     set_trainable(model, args.phase)
     if args.phase == 'gftm':
         history = inputs['ego_agent_past'][:, 1:, :5].clone()  # any (B, H-1, 5) history will do
@@ -556,6 +568,16 @@ def golden(args):
     print(f'wrote {len(tensors)} tensors to {args.out}; loss={loss.item():.6f}')
 
 
+def load(args):
+    """Loads a safetensors state dict (e.g. exported by the C++ model) into the tiny reference
+    with strict=True, so every name and shape must match a PyTorch module's."""
+    import safetensors_io
+    tensors, _ = safetensors_io.load(args.weights)
+    model = UniPlanner(dict(TINY))
+    model.load_state_dict({k: torch.from_numpy(v) for k, v in tensors.items()}, strict=True)
+    print(f'loaded {len(tensors)} tensors into the PyTorch reference (strict)')
+
+
 def bench(args):
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
@@ -572,12 +594,16 @@ def bench(args):
         phase_losses(model, inputs, 'main')['loss'].backward()
 
     step()  # warm-up
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     for _ in range(args.steps):
         step()
     elapsed = time.perf_counter() - start
+    cpu = time.process_time() - cpu_start
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     print(f'parameters={n_params}')
-    print(f'seconds_per_step={elapsed / args.steps:.4f}')
+    print(f'peak_rss_mb={peak_mb:.1f}')
+    print(f'seconds_per_step={elapsed / args.steps:.4f} cpu_seconds_per_step={cpu / args.steps:.4f}')
+    print(f'cpu_samples_per_s={args.batch * args.steps / cpu:.3f}')
     print(f'samples_per_s={args.batch * args.steps / elapsed:.3f}')
 
 
@@ -589,13 +615,15 @@ def main():
     g.add_argument('--out', required=True)
     g.add_argument('--batch', type=int, default=2)
     g.add_argument('--seed', type=int, default=3407)
+    w = sub.add_parser('load')
+    w.add_argument('--weights', required=True)
     b = sub.add_parser('bench')
     b.add_argument('--config', choices=['paper', 'tiny'], default='paper')
     b.add_argument('--batch', type=int, default=32)
     b.add_argument('--steps', type=int, default=3)
     b.add_argument('--threads', type=int, default=1)
     args = parser.parse_args()
-    golden(args) if args.command == 'golden' else bench(args)
+    {'golden': golden, 'load': load, 'bench': bench}[args.command](args)
 
 
 if __name__ == '__main__':
