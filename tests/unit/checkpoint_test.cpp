@@ -56,6 +56,13 @@ void write_bytes(const std::string& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary) << bytes;
 }
 
+// The bytes of sample_state() written as a checkpoint file `name`.
+std::string saved_sample_bytes(const std::string& name) {
+  const std::string path = temp_path(name);
+  write_checkpoint(path, sample_state());
+  return read_bytes(path);
+}
+
 // True when reading `path` throws a CheckpointError that names the file (and nothing else escapes).
 bool detected(const std::string& path) {
   try {
@@ -113,26 +120,20 @@ TEST(Checkpoint, ParameterHashSeesOneBitAndTheFrozenFlag) {
 }
 
 TEST(Checkpoint, EveryRandomTruncationIsDetected) {
-  const std::string path = temp_path("truncate.ckpt");
-  write_checkpoint(path, sample_state());
-  const std::string bytes = read_bytes(path);
+  const std::string bytes = saved_sample_bytes("truncate.ckpt");
   Rng rng(11);
   const std::string damaged = temp_path("truncated.ckpt");
-  int cases = 0;
-  for (int trial = 0; trial < 300; ++trial, ++cases) {
+  for (int trial = 0; trial < 300; ++trial) {  // every length below 60, then random ones
     const size_t keep = trial < 60 ? static_cast<size_t>(trial) : rng.below(bytes.size());
     write_bytes(damaged, bytes.substr(0, keep));
     ASSERT_TRUE(detected(damaged)) << "truncation to " << keep << " of " << bytes.size() << " bytes";
   }
   write_bytes(damaged, bytes + "x");
   EXPECT_TRUE(detected(damaged)) << "an appended byte";
-  EXPECT_EQ(cases, 300);
 }
 
 TEST(Checkpoint, EveryRandomBitFlipIsDetected) {
-  const std::string path = temp_path("flip.ckpt");
-  write_checkpoint(path, sample_state());
-  const std::string bytes = read_bytes(path);
+  const std::string bytes = saved_sample_bytes("flip.ckpt");
   Rng rng(13);
   const std::string damaged = temp_path("flipped.ckpt");
   for (int trial = 0; trial < 500; ++trial) {
