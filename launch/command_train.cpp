@@ -33,6 +33,7 @@ void list_keys() {
 }
 
 int train(const TrainOptions& options) {
+  phases::install_stop_signal_handlers();  // first: a SIGUSR1 during start-up must not kill us
   if (options.list_keys) {
     list_keys();
     return 0;
@@ -44,7 +45,6 @@ int train(const TrainOptions& options) {
   }
   dist::Communicator comm;
   dist::configure_rank_logging(comm, spdlog::level::from_str(config.logging.level));
-  phases::install_stop_signal_handlers();
   const auto started = std::chrono::steady_clock::now();
   if (comm.is_root()) spdlog::info("uniplanner train on {} rank(s), run_dir {}", comm.size(), config.run_dir);
   phases::UniPlannerPipeline pipeline;

@@ -3,7 +3,7 @@
 # reference params_sha256; then a second run is killed with SIGKILL (every rank at once, as a
 # node failure would) at random moments and restarted on the same run_dir each time, until it
 # finishes. Its final params_sha256 must equal the reference. At least KILLS (default 5) kills
-# must land mid-training; each one's resume point (phase and step) is printed. A last round sends
+# must land mid-phase (the newest file a periodic checkpoint; others are not counted); each one's resume point (phase and step) is printed. A last round sends
 # SIGUSR1 (what Slurm sends before preemption): every rank must checkpoint and exit 0.
 set -euo pipefail
 source "$UNIPLANNER_SOURCE_DIR/tests/common/tiny_run.sh"
@@ -31,7 +31,7 @@ kills=0
 attempts=0
 while true; do
   attempts=$((attempts + 1))
-  [ $attempts -le 60 ] || fail "no finish after 60 attempts"
+  [ $attempts -le 80 ] || fail "not enough mid-phase kills after 80 attempts"
   # A random delay within 80 % of the reference duration (milliseconds).
   max_ms=$(echo "$reference_seconds * 800 / 1" | bc)
   delay_ms=$(( (RANDOM * 32768 + RANDOM) % (max_ms > 500 ? max_ms : 500) + 200 ))
@@ -47,8 +47,11 @@ while true; do
   if [ $finished = 0 ]; then
     kill -KILL -- "-$group" 2>/dev/null || true
     wait "$group" 2>/dev/null || true
-    kills=$((kills + 1))
-    echo "kill $kills after ${delay_ms} ms: resumes from $(resume_point "$work/killed")"
+    point=$(resume_point "$work/killed")
+    case $point in
+      *-step-*) kills=$((kills + 1)); echo "kill $kills after ${delay_ms} ms: mid-phase, resumes from $point" ;;
+      *) echo "(a kill after ${delay_ms} ms landed outside a phase's training: $point; not counted)" ;;
+    esac
     continue
   fi
   wait "$group" || { tail -n 30 "$work/killed.log"; fail "a resumed run failed"; }
@@ -64,7 +67,7 @@ done
 "${MPIRUN[@]}" "$UNIPLANNER_BIN" train --config "$UNIPLANNER_SOURCE_DIR/launch/configs/quickstart.yaml" \
   "${TINY_OVERRIDES[@]}" run_dir="$work/signalled" data.dir="$work/data" > "$work/signalled.log" 2>&1 &
 mpirun_pid=$!
-sleep "$(echo "$reference_seconds / 3" | bc -l)"
+sleep "$(echo "$reference_seconds / 2" | bc -l)"
 kill -USR1 "$mpirun_pid" 2>/dev/null || true
 if wait "$mpirun_pid"; then
   if grep -q "stop requested: checkpointed" "$work/signalled.log"; then
