@@ -6,9 +6,9 @@ seed: 7
 data:
   dir: data/quickstart
   generate_when_absent: true
-  train_scenes: 96
+  train_scenes: 192
   heldout_scenes: 32
-  pairs: 1024
+  pairs: 2048
   heldout_pairs: 128
 model:
   d_model: 32
@@ -32,15 +32,15 @@ retrieval:
   groups: 3
   alpha: 0.3
 gftm:
-  epochs: 4
+  epochs: 8
   batch_size: 64
   lr: 2.0e-3
   weight_decay: 0.01
-  lr_milestones: [3]
+  lr_milestones: [6]
   lr_gamma: 0.5
   grad_clip: 0.0
 main:
-  epochs: 3
+  epochs: 8
   batch_size: 16
   lr: 1.0e-3
   weight_decay: 0.01
@@ -48,7 +48,7 @@ main:
   lr_gamma: 0.5
   grad_clip: 5.0
 hftdn:
-  epochs: 2
+  epochs: 4
   batch_size: 16
   lr: 1.0e-3
   weight_decay: 0.01
