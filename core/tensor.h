@@ -49,7 +49,8 @@ class Tensor {
   const float* data() const { return data_.data(); }
   float& operator[](int64_t i) { return data_[static_cast<size_t>(i)]; }
   float operator[](int64_t i) const { return data_[static_cast<size_t>(i)]; }
-  std::vector<float> values() const { return {data_.begin(), data_.end()}; }  // a copy, for tests and I/O
+  // A copy (for tests and I/O): never take begin() and end() of two calls; use data() and numel().
+  std::vector<float> values() const { return {data_.begin(), data_.end()}; }
 
   // Element access by full index, e.g. t.at({b, t, d}); bounds are checked.
   float& at(std::initializer_list<int64_t> index);

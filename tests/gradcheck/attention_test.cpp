@@ -18,7 +18,7 @@ void randomise_biases(ParameterStore& store, uint64_t seed) {
   for (const ParameterInfo& info : store.infos())
     if (info.shape.size() == 1 && info.name.find("norm") == std::string::npos) {
       Tensor values = random_tensor(info.shape, seed++, -0.5f, 0.5f);
-      std::copy(values.values().begin(), values.values().end(), store.value(store.find(info.name).id));
+      std::copy(values.data(), values.data() + values.numel(), store.value(store.find(info.name).id));
     }
 }
 

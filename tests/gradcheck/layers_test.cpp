@@ -66,8 +66,8 @@ TEST(LayerNormGradcheck, InputWeightAndBias) {
   LayerNorm norm(store, "norm", {.features = 6});
   // Non-trivial affine parameters, so a missing weight term in dx is visible.
   Tensor w = random_tensor({6}, 8, 0.5f, 1.5f), b = random_tensor({6}, 9);
-  std::copy(w.values().begin(), w.values().end(), store.find("norm.weight").value());
-  std::copy(b.values().begin(), b.values().end(), store.find("norm.bias").value());
+  std::copy(w.data(), w.data() + w.numel(), store.find("norm.weight").value());
+  std::copy(b.data(), b.data() + b.numel(), store.find("norm.bias").value());
   Tensor x = random_tensor({2, 3, 6}, 10, -2.0f, 2.0f);
   LayerNormCache cache;
   GradcheckCase c{.name = "LayerNorm",

@@ -108,7 +108,7 @@ TEST(MultiheadAttention, FullyMaskedElementOutputsTheBiasAndPassesNoGradient) {
   Rng rng(1);
   MultiheadAttention attention(store, "attn", {.embed_dim = 4, .num_heads = 2}, rng);
   Tensor bias = random_tensor({4}, 2);
-  std::copy(bias.values().begin(), bias.values().end(), store.find("attn.out_proj.bias").value());
+  std::copy(bias.data(), bias.data() + bias.numel(), store.find("attn.out_proj.bias").value());
   const Tensor x = random_tensor({2, 3, 4}, 3);
   Mask mask({2, 3});
   for (int64_t s = 3; s < 6; ++s) mask.set(s, true);  // batch 1: every key ignored
