@@ -14,6 +14,6 @@ if [ "${RESUME:-0}" != 1 ]; then rm -rf runs/quickstart; fi
 start=$(date +%s)
 mpirun -np "$ranks" --oversubscribe --bind-to none build/uniplanner train \
   --config launch/configs/quickstart.yaml "$@"
-echo "quickstart wall time: $(( $(date +%s) - start )) s on $ranks ranks ($(nproc) cores)"
+echo "quickstart wall time: $(( $(date +%s) - start )) s on $ranks ranks ($(nproc --all) cores)"
 echo "results table: runs/quickstart/results.md; final checkpoint: runs/quickstart/final.ckpt"
 build/uniplanner checkpoint inspect runs/quickstart/final.ckpt | tail -n 1
