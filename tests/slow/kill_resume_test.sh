@@ -14,6 +14,10 @@ seed=${KILL_SEED:-$RANDOM}
 RANDOM=$seed
 echo "kill schedule seed $seed"
 
+# More epochs than the other tiny runs: on an idle machine the tiny pipeline trains for well under
+# a second after mpirun's start-up, so most random kills would land between phases.
+TINY_OVERRIDES+=(gftm.epochs=6 main.epochs=6 hftdn.epochs=6)
+
 start=$(date +%s.%N)
 tiny_train "$work/reference" "$work/data" > "$work/reference.log" 2>&1 || { cat "$work/reference.log"; fail "reference run failed"; }
 reference_seconds=$(echo "$(date +%s.%N) - $start" | bc)
@@ -36,7 +40,7 @@ while true; do
   max_ms=$(echo "$reference_seconds * 800 / 1" | bc)
   delay_ms=$(( (RANDOM * 32768 + RANDOM) % (max_ms > 500 ? max_ms : 500) + 200 ))
   deadline=$(( $(date +%s%3N) + delay_ms ))
-  setsid bash -c "source '$UNIPLANNER_SOURCE_DIR/tests/common/tiny_run.sh'; tiny_train '$work/killed' '$work/data'" \
+  setsid bash -c "source '$UNIPLANNER_SOURCE_DIR/tests/common/tiny_run.sh'; tiny_train '$work/killed' '$work/data' gftm.epochs=6 main.epochs=6 hftdn.epochs=6" \
     >> "$work/killed.log" 2>&1 &
   group=$!
   finished=0
