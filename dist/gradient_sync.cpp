@@ -56,9 +56,9 @@ void GradientSync::reset_step_state() {
   for (size_t b = 0; b < state_.size(); ++b) {
     BucketState& s = state_[b];
     s.started = s.late = false;
-    s.waiting = 0;
-    for (int id : plan_.buckets[b].parameter_ids)
-      s.waiting += expected_arrivals_[static_cast<size_t>(id)] > 0 ? 1 : 0;
+    // A parameter that never reported while learning may still be written without a report (a
+    // layer that does not call gradient_ready): its bucket waits for finish(), never racing it.
+    s.waiting = static_cast<int>(plan_.buckets[b].parameter_ids.size());
   }
   next_to_start_ = 0;
   stats_ = GradientSyncStats();
@@ -119,20 +119,23 @@ SyncAgreement GradientSync::finish(float local_loss, float scale) {
   // Every status flag is known now: agree on them while the last buckets are still reducing
   // (the engines reduce on their own communicator), so the step pays one latency, not two.
   const std::vector<int32_t> status = agree_on_status(local_loss);
-  reducer_->wait_all();
 
+  // Each bucket is scaled (and checked) as soon as it is reduced, while the reducer is still
+  // summing the buckets after it: only the last bucket's pass is exposed.
   const size_t n_buckets = state_.size();
-  if (learning_arrivals_) relearn_expected_arrivals();
-  if (std::any_of(status.begin(), status.begin() + static_cast<std::ptrdiff_t>(n_buckets),
-                  [](int32_t late) { return late != 0; }))
-    throw_late(status);
-
   if (scale <= 0.0f) scale = 1.0f / static_cast<float>(comm_.size());
   SyncAgreement agreement;
   for (size_t b = 0; b < n_buckets; ++b) {
+    reducer_->wait_for(static_cast<int>(b) + 1);
     agreement.reduced_gradient_finite &= scale_in_place(static_cast<int>(b), scale);
     stats_.reduced_bytes += plan_.buckets[b].numel * static_cast<int64_t>(sizeof(float));
   }
+  reducer_->wait_all();
+
+  if (learning_arrivals_) relearn_expected_arrivals();
+  if (std::any_of(status.begin(), status.begin() + static_cast<std::ptrdiff_t>(n_buckets),
+                  [](int32_t late) { return late != 0; }))
+    throw_late(status);  // the step's (scaled) gradients are unusable: the caller skips it
   for (int r = 0; r < comm_.size(); ++r)
     if (status[n_buckets + static_cast<size_t>(r)]) agreement.ranks_with_non_finite_loss.push_back(r);
   stats_.finish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();

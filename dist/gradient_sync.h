@@ -18,8 +18,9 @@
 //   bucket has started was written while MPI was reducing it: finish() then throws
 //   LateGradientError on every rank (the step's gradients are unusable) and relearns, so the
 //   next step is correct. Layers report a parameter once, at the end of its last accumulation.
-// * finish() waits, agrees with every rank on a few status flags in one small all-reduce, and
-//   scales the SUM in place by `scale` (1 / world size by default, so the result is the
+// * finish() agrees with every rank on a few status flags in one small all-reduce, and scales
+//   each bucket's SUM in place as soon as that bucket is reduced (while later buckets still are)
+//   by `scale` (1 / world size by default, so the result is the
 //   gradient of the mean loss over the global batch), checking finiteness in the same pass.
 //
 // In a world of one there is nothing to reduce: finish() only checks finiteness and scales.

@@ -1,5 +1,7 @@
 #include "dist/thread_reducer.h"
 
+#include <limits>
+
 namespace up::dist {
 
 ThreadReducer::ThreadReducer(const Communicator& comm) : channel_(comm.duplicate()) {
@@ -29,14 +31,23 @@ int ThreadReducer::completed() {
   return completed_;
 }
 
-void ThreadReducer::wait_all() {
+void ThreadReducer::wait_for(int count) {
   if (!thread_.joinable()) {  // no thread: reduce here, in order
-    for (std::span<float> gradients : queue_) channel_->allreduce(gradients, ReduceOp::sum);
-    queue_.clear();
-    in_flight_ = 0;
+    while (completed_ < count && !queue_.empty()) {
+      channel_->allreduce(queue_.front(), ReduceOp::sum);
+      queue_.pop_front();
+      --in_flight_;
+      ++completed_;
+    }
+    return;
   }
   std::unique_lock<std::mutex> lock(mutex_);
-  work_done_.wait(lock, [this] { return in_flight_ == 0; });
+  work_done_.wait(lock, [this, count] { return completed_ >= count || in_flight_ == 0; });
+}
+
+void ThreadReducer::wait_all() {
+  wait_for(std::numeric_limits<int>::max());
+  std::lock_guard<std::mutex> lock(mutex_);
   completed_ = 0;
 }
 
@@ -52,7 +63,7 @@ void ThreadReducer::loop() {
     lock.lock();
     --in_flight_;
     ++completed_;
-    if (in_flight_ == 0) work_done_.notify_all();
+    work_done_.notify_all();  // wait_for() waits on single buckets
   }
 }
 

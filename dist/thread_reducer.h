@@ -22,6 +22,7 @@ class ThreadReducer final : public BucketReducer {
   void start(std::span<float> gradients) override;
   void poll() override {}
   int completed() override;
+  void wait_for(int count) override;
   void wait_all() override;
 
  private:

@@ -104,6 +104,16 @@ void verify_handed_over(const std::vector<HandedParameter>& handed, const Parame
   }
 }
 
+dist::DataParallelConfig data_parallel_config(const DistributedConfig& config) {
+  dist::DataParallelConfig data_parallel;
+  data_parallel.sync.bucket_bytes = config.bucket_bytes;
+  data_parallel.sync.overlap = config.overlap;
+  data_parallel.on_non_finite = config.non_finite == "stop" ? dist::NonFinitePolicy::stop : dist::NonFinitePolicy::skip_step;
+  data_parallel.step_timeout_seconds = config.step_timeout_seconds;
+  data_parallel.checksum_every_steps = config.checksum_every_steps;
+  return data_parallel;
+}
+
 class Pipeline {
  public:
   Pipeline(const RunConfig& config, PipelineSteps& steps, const dist::Communicator& comm)
@@ -154,7 +164,8 @@ class Pipeline {
                               config_text_,
                               config_.seed,
                               config_.checkpoint,
-                              config_.logging.progress_every_steps};
+                              config_.logging.progress_every_steps,
+                              data_parallel_config(config_.dist)};
     if (comm_.is_root()) spdlog::info("[{}] phase starts: {} parameters, {} trainable", name, model->store().numel(),
                                       model->store().trainable_numel());
     const PhaseResult result = run_phase(*model, settings, run_dir_, comm_);

@@ -28,6 +28,9 @@ struct MetricSums {
   std::vector<std::string> names;  // e.g. {"loss", "ade", "fde", "ahe", "fhe"}
   std::vector<double> sums;        // (names) summed over the evaluated examples
   int64_t count = 0;               // examples evaluated
+  // (names) each sum's denominator when it is not `count` (e.g. the predictor's minADE is a mean
+  // over valid neighbours); empty: every sum is a mean over `count`.
+  std::vector<double> weights;
 };
 
 class PhaseModel {

@@ -4,9 +4,9 @@
 #include "core/gradient_clipping.h"
 #include "core/lr_schedule.h"
 #include "core/random.h"
-#include "dist/parameter_agreement.h"
 #include "dist/distributed_sampler.h"
 #include "phases/stop_signal.h"
+#include "phases/test_fault_injection.h"
 #include "storage/sha256.h"
 
 #include <nlohmann/json.hpp>
@@ -30,7 +30,9 @@ struct LoopState {
   int64_t position = 0;        // batches of the current epoch done
   int64_t step = 0;            // optimiser steps in the phase
   Rng step_seeds;              // draws each step's seed
-  double epoch_loss_sum = 0;   // sum of the current epoch's step losses
+  double epoch_loss_sum = 0;   // sum of the current epoch's step losses (applied steps only)
+  int64_t epoch_applied = 0;   // steps of the current epoch whose update was applied
+  int64_t skipped = 0;         // steps of the phase skipped on every rank (non-finite)
   double last_epoch_loss = std::numeric_limits<double>::quiet_NaN();
 };
 
@@ -60,6 +62,8 @@ storage::CheckpointState make_checkpoint(const PhaseRunSettings& settings, const
   s.learning_rate = lr;
   s.metrics = metrics;
   s.metrics.push_back({"epoch_loss_sum", loop.epoch_loss_sum});
+  s.metrics.push_back({"epoch_applied_steps", static_cast<double>(loop.epoch_applied)});
+  s.metrics.push_back({"skipped_steps", static_cast<double>(loop.skipped)});
   s.metrics.push_back({"last_epoch_loss", loop.last_epoch_loss});
   return s;
 }
@@ -84,6 +88,10 @@ void restore_loop(const storage::CheckpointState& s, const std::string& path, Pa
     throw std::runtime_error(path + ": missing the step_seeds generator state");
   loop.step_seeds.set_state(s.rng_states[0].state);
   loop.epoch_loss_sum = metric_value(s.metrics, "epoch_loss_sum");
+  const double applied = metric_value(s.metrics, "epoch_applied_steps");  // NaN in older checkpoints
+  loop.epoch_applied = std::isnan(applied) ? loop.position : static_cast<int64_t>(applied);
+  const double skipped = metric_value(s.metrics, "skipped_steps");
+  loop.skipped = std::isnan(skipped) ? 0 : static_cast<int64_t>(skipped);
   loop.last_epoch_loss = metric_value(s.metrics, "last_epoch_loss");
 }
 
@@ -96,21 +104,6 @@ int64_t local_batch_size(int64_t batch_size, int64_t examples, int world_size) {
     throw std::invalid_argument("batch size " + std::to_string(batch_size) + " is larger than the " +
                                 std::to_string(examples) + " training examples");
   return batch_size / world_size;
-}
-
-// Held-out metrics: rank r evaluates examples r, r + W, ...; sums are all-reduced.
-std::vector<storage::NamedValue> evaluate_heldout(PhaseModel& model, const dist::Communicator& comm) {
-  std::vector<int64_t> indices;
-  for (int64_t i = comm.rank(); i < model.heldout_size(); i += comm.size()) indices.push_back(i);
-  MetricSums sums = model.evaluate(indices);
-  std::vector<double> reduced = sums.sums;
-  reduced.push_back(static_cast<double>(sums.count));
-  comm.allreduce(std::span<double>(reduced), dist::ReduceOp::sum);
-  const double count = reduced.back();
-  std::vector<storage::NamedValue> metrics;
-  for (size_t i = 0; i < sums.names.size(); ++i)
-    metrics.push_back({"heldout_" + sums.names[i], count > 0 ? reduced[i] / count : std::nan("")});
-  return metrics;
 }
 
 void append_metrics_line(const std::string& path, const nlohmann::json& line) {
@@ -132,7 +125,9 @@ class PhaseLoop {
                   .seed = splitmix64(settings.seed ^ (static_cast<uint64_t>(settings.phase) + 1)),
                   .shuffle = true, .drop_last = true}),
         local_batch_(local_batch_size(settings.schedule.batch_size, model.train_size(), comm.size())),
-        steps_per_epoch_(sampler_.samples_per_rank() / local_batch_) {
+        steps_per_epoch_(sampler_.samples_per_rank() / local_batch_),
+        data_parallel_(comm, model.store(), settings.data_parallel),
+        fault_(TestFaultInjection::from_environment()) {
     loop_.step_seeds = Rng(settings.seed, 0x5eed0000u + static_cast<uint64_t>(settings.phase));
   }
 
@@ -140,7 +135,7 @@ class PhaseLoop {
     std::string path;
     auto state = newest_good_checkpoint(run_dir_.step_checkpoints(name_), settings_.fingerprint, &path);
     if (state) restore_loop(*state, path, model_.store(), adam_, loop_, comm_.size());
-    dist::broadcast_parameters(comm_, model_.store());  // every rank continues from rank 0's parameters
+    data_parallel_.broadcast_parameters();  // every rank continues from rank 0's parameters
     if (state && comm_.is_root())
       spdlog::info("[{}] resuming from {} (epoch {}, step {})", name_, path, loop_.epoch, loop_.step);
   }
@@ -158,7 +153,12 @@ class PhaseLoop {
         const double loss = train_step(lr, std::span<const int64_t>(epoch_indices).subspan(
                                                    static_cast<size_t>(loop_.position * local_batch_),
                                                    static_cast<size_t>(local_batch_)));
-        loop_.epoch_loss_sum += loss;
+        if (std::isnan(loss)) {
+          ++loop_.skipped;
+        } else {
+          loop_.epoch_loss_sum += loss;
+          ++loop_.epoch_applied;
+        }
         ++loop_.position;
         ++loop_.step;
         log_progress(loss, total_steps);
@@ -171,9 +171,9 @@ class PhaseLoop {
   }
 
   PhaseResult finish() {
-    dist::check_parameters_agree(comm_, model_.store(), loop_.step);  // throws naming the ranks that differ
+    data_parallel_.check_parameters();  // throws naming the ranks that differ
     PhaseResult result;
-    result.metrics = {{"final_loss", loop_.last_epoch_loss}};
+    result.metrics = {{"final_loss", loop_.last_epoch_loss}, {"skipped_steps", static_cast<double>(loop_.skipped)}};
     for (const storage::NamedValue& metric : evaluate_heldout(model_, comm_)) result.metrics.push_back(metric);
     result.final_checkpoint = run_dir_.final_checkpoint(name_);
     if (comm_.is_root()) {
@@ -190,22 +190,25 @@ class PhaseLoop {
   }
 
  private:
-  // One optimiser step on this rank's `indices`: the gradient block is summed over the ranks in
-  // one MPI_Allreduce (a fixed reduction order, so a run is reproducible bit for bit) and
-  // divided by the world size. Returns the loss averaged over the ranks.
+  // One optimiser step on this rank's `indices` through dist::DataParallel: the buckets of the
+  // gradient block are summed over the ranks while backward runs (in the same order on every
+  // rank, so a run is reproducible bit for bit) and scaled by 1 / world size. Returns the loss
+  // averaged over the ranks, or NaN when every rank skipped the step (a non-finite loss or
+  // gradient on some rank; with dist.non_finite=stop every rank throws instead).
   double train_step(float lr, std::span<const int64_t> indices) {
-    ParameterStore& store = model_.store();
-    store.zero_grad();
-    const double local_loss = model_.train_batch(indices, loop_.step_seeds.next_u64());
-    comm_.allreduce(store.grads(), dist::ReduceOp::sum);
-    const float inverse_world = 1.0f / static_cast<float>(comm_.size());
-    for (float& g : store.grads()) g *= inverse_world;
-    if (settings_.schedule.grad_clip > 0) clip_grad_norm(store, settings_.schedule.grad_clip);
-    const double loss = comm_.allreduce(local_loss, dist::ReduceOp::sum) / comm_.size();
-    if (!std::isfinite(loss))  // the same reduced value on every rank: all ranks stop together
-      throw std::runtime_error("[" + std::string(name_) + "] the loss is not finite at step " + std::to_string(loop_.step));
-    adam_.step(lr);
-    return loss;
+    data_parallel_.begin_step(loop_.step);  // arms the watchdog, zeroes the gradients
+    double local_loss = model_.train_batch(indices, loop_.step_seeds.next_u64());
+    local_loss = fault_.apply(name_, comm_.rank(), loop_.step, local_loss);
+    const dist::StepOutcome outcome = data_parallel_.finish_gradients(static_cast<float>(local_loss));
+    if (outcome.apply) {
+      if (settings_.schedule.grad_clip > 0) clip_grad_norm(model_.store(), settings_.schedule.grad_clip);
+      adam_.step(lr);
+    } else {
+      spdlog::warn("[{}] {}", name_, outcome.reason);
+    }
+    data_parallel_.end_step();  // the periodic checksum; disarms the watchdog
+    if (!outcome.apply) return std::numeric_limits<double>::quiet_NaN();
+    return data_parallel_.mean_over_ranks(local_loss, 1.0);
   }
 
   bool stop_agreed() const {
@@ -230,8 +233,9 @@ class PhaseLoop {
   }
 
   void finish_epoch(float lr) {
-    loop_.last_epoch_loss = loop_.epoch_loss_sum / static_cast<double>(steps_per_epoch_);
+    loop_.last_epoch_loss = loop_.epoch_loss_sum / static_cast<double>(loop_.epoch_applied);  // NaN if none
     loop_.epoch_loss_sum = 0;
+    loop_.epoch_applied = 0;
     loop_.position = 0;
     ++loop_.epoch;
     if (comm_.is_root()) {
@@ -239,7 +243,8 @@ class PhaseLoop {
                    loop_.last_epoch_loss, lr);
       append_metrics_line(run_dir_.metrics(name_), {{"event", "epoch"}, {"phase", name_}, {"epoch", loop_.epoch},
                                                     {"step", loop_.step}, {"train_loss", loop_.last_epoch_loss},
-                                                    {"lr", lr}, {"world_size", comm_.size()}});
+                                                    {"lr", lr}, {"world_size", comm_.size()},
+                                                    {"skipped_steps", loop_.skipped}});
     }
   }
 
@@ -263,6 +268,8 @@ class PhaseLoop {
   dist::DistributedSampler sampler_;
   int64_t local_batch_;      // examples per rank per step
   int64_t steps_per_epoch_;  // full batches only: every step sees the same number of examples
+  dist::DataParallel data_parallel_;
+  TestFaultInjection fault_;
   LoopState loop_;
   Clock::time_point started_;
   int64_t start_step_ = 0;
@@ -305,6 +312,27 @@ void restore_parameters(ParameterStore& store, const std::vector<storage::Checkp
                                (info.frozen ? "frozen" : "trainable") + " in this phase");
     std::copy(tensor.values.begin(), tensor.values.end(), store.values().begin() + info.offset);
   }
+}
+
+std::vector<storage::NamedValue> evaluate_heldout(PhaseModel& model, const dist::Communicator& comm) {
+  std::vector<int64_t> indices;
+  for (int64_t i = comm.rank(); i < model.heldout_size(); i += comm.size()) indices.push_back(i);
+  return reduce_metric_sums(model.evaluate(indices), comm);
+}
+
+// reduced (names x 2 + 1): [sums..., denominators..., count], summed over the ranks.
+std::vector<storage::NamedValue> reduce_metric_sums(const MetricSums& sums, const dist::Communicator& comm) {
+  const size_t n = sums.names.size();
+  std::vector<double> reduced = sums.sums;
+  for (size_t i = 0; i < n; ++i)
+    reduced.push_back(sums.weights.empty() ? static_cast<double>(sums.count) : sums.weights[i]);
+  reduced.push_back(static_cast<double>(sums.count));
+  comm.allreduce(std::span<double>(reduced), dist::ReduceOp::sum);
+  std::vector<storage::NamedValue> metrics;
+  for (size_t i = 0; i < n; ++i)
+    metrics.push_back({"heldout_" + sums.names[i], reduced[n + i] > 0 ? reduced[i] / reduced[n + i] : std::nan("")});
+  metrics.push_back({"heldout_examples", reduced.back()});
+  return metrics;
 }
 
 double metric_value(const std::vector<storage::NamedValue>& metrics, std::string_view name) {

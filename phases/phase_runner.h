@@ -3,6 +3,12 @@
 // progress line and a per-phase metrics file, and open-loop evaluation on held-out examples at
 // the end.
 //
+// Every step goes through dist::DataParallel (dist/data_parallel.h): parameters broadcast from
+// rank 0 at the start and after every resume, bucketed all-reduces started from the layers'
+// gradient_ready hooks during backward (frozen parameters excluded), a non-finite loss or
+// gradient on any rank skipped (or stopped on) by every rank alike, the step watchdog, and the
+// periodic cross-rank parameter checksum.
+//
 // Exact resume: everything a step depends on is restored from the checkpoint (parameters,
 // AdamW moments and step, epoch and position in the epoch, the step-seed generator's state);
 // the sampler's permutation is a function of (seed, epoch); every reduction has a fixed order
@@ -10,6 +16,7 @@
 #pragma once
 
 #include "dist/communicator.h"
+#include "dist/data_parallel.h"
 #include "phases/phase_model.h"
 #include "phases/run_config.h"
 #include "phases/run_directory.h"
@@ -28,6 +35,7 @@ struct PhaseRunSettings {
   uint64_t seed = 0;
   CheckpointConfig checkpoint;
   int64_t progress_every_steps = 10;
+  dist::DataParallelConfig data_parallel;
 };
 
 enum class PhaseOutcome { completed, skipped, stopped };
@@ -51,6 +59,13 @@ void restore_parameters(ParameterStore& store, const std::vector<storage::Checkp
 
 // The store's parameters as checkpoint tensors (names, shapes, frozen flags, values).
 std::vector<storage::CheckpointTensor> snapshot_parameters(const ParameterStore& store);
+
+// Held-out metrics over ranks: rank r evaluates examples r, r + W, ...; the sums and their
+// denominators are all-reduced, so every rank returns the same "heldout_<name>" means (and
+// "heldout_examples"). Collective.
+std::vector<storage::NamedValue> evaluate_heldout(PhaseModel& model, const dist::Communicator& comm);
+// The "heldout_<name>" means of every rank's sums (the same names on every rank). Collective.
+std::vector<storage::NamedValue> reduce_metric_sums(const MetricSums& sums, const dist::Communicator& comm);
 
 double metric_value(const std::vector<storage::NamedValue>& metrics, std::string_view name);  // NaN if absent
 

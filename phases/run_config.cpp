@@ -200,6 +200,22 @@ std::vector<ConfigField> build_fields() {
                         [](auto& c) -> auto& { return c.checkpoint.every_steps; }, 0, 1 << 30));
   f.push_back(int_field("checkpoint.keep_last", "step checkpoints kept besides phase finals",
                         [](auto& c) -> auto& { return c.checkpoint.keep_last; }, 1, 1000));
+  f.push_back(int_field("dist.bucket_bytes", "gradient all-reduce bucket size in bytes",
+                        [](auto& c) -> auto& { return c.dist.bucket_bytes; }, 4, 1 << 30));
+  f.push_back(bool_field("dist.overlap", "start each bucket's all-reduce during backward",
+                         [](auto& c) -> auto& { return c.dist.overlap; }));
+  f.push_back({"dist.non_finite", "a non-finite loss or gradient on any rank: skip (the step) or stop",
+               [](RunConfig& c, std::string_view t) {
+                 const std::string policy(trim(t));
+                 if (policy != "skip" && policy != "stop")
+                   throw std::invalid_argument("expected skip or stop, got '" + policy + "'");
+                 c.dist.non_finite = policy;
+               },
+               [](const RunConfig& c) { return c.dist.non_finite; }});
+  f.push_back(real_field("dist.step_timeout_seconds", "watchdog: abort the job when a step takes longer (0 = off)",
+                         [](auto& c) -> auto& { return c.dist.step_timeout_seconds; }, 0.0, 1e7));
+  f.push_back(int_field("dist.checksum_every_steps", "steps between cross-rank parameter checksums (0 = off)",
+                        [](auto& c) -> auto& { return c.dist.checksum_every_steps; }, 0, 1 << 30));
   f.push_back(int_field("logging.progress_every_steps", "steps between progress lines",
                         [](auto& c) -> auto& { return c.logging.progress_every_steps; }, 1, 1 << 30));
   f.push_back({"logging.level", "trace, debug, info, warn or error",
@@ -274,6 +290,22 @@ void validate_config(const RunConfig& config) {
     for (size_t i = 1; i < schedule->lr_milestones.size(); ++i)
       if (schedule->lr_milestones[i] <= schedule->lr_milestones[i - 1])
         fail(std::string(name) + ".lr_milestones", "must be strictly increasing");
+}
+
+RunConfig run_config_from_canonical_text(std::string_view text, std::string_view where) {
+  RunConfig config;
+  while (!text.empty()) {
+    const size_t end = text.find('\n');
+    const std::string_view line = trim(text.substr(0, end));
+    text.remove_prefix(end == std::string_view::npos ? text.size() : end + 1);
+    if (line.empty()) continue;
+    const size_t equals = line.find('=');
+    if (equals == std::string_view::npos)
+      throw std::invalid_argument(std::string(where) + ": configuration line '" + std::string(line) + "' is not key=value");
+    set_config_value(config, line.substr(0, equals), line.substr(equals + 1), where);
+  }
+  validate_config(config);
+  return config;
 }
 
 std::string canonical_config_text(const RunConfig& config) { return canonical_config_text(config, {""}); }

@@ -72,6 +72,16 @@ struct CheckpointConfig {
   int64_t keep_last = 3;     // step checkpoints kept, besides each phase's final one
 };
 
+// How the phases train data-parallel (dist/data_parallel.h). In no phase fingerprint: with 2
+// ranks none of these changes a result, only how fast it comes and how a fault ends the job.
+struct DistributedConfig {
+  int64_t bucket_bytes = int64_t{1} << 20;  // gradient all-reduce bucket size
+  bool overlap = true;                      // start buckets during backward (false: all at the end)
+  std::string non_finite = "skip";          // a non-finite loss/gradient on any rank: skip | stop
+  double step_timeout_seconds = 1800.0;     // watchdog: MPI_Abort when a step takes longer (0 = off)
+  int64_t checksum_every_steps = 100;       // cross-rank parameter checksum period (0 = phase ends only)
+};
+
 struct LoggingConfig {
   int64_t progress_every_steps = 10;  // rank 0 progress line period
   std::string level = "info";         // spdlog level name
@@ -93,6 +103,7 @@ struct RunConfig {
   PhaseSchedule hftdn{.epochs = 2, .batch_size = 16, .lr = 1e-4, .weight_decay = 0.01, .lr_milestones = {},
                       .lr_gamma = 0.5, .grad_clip = 5.0};
   CheckpointConfig checkpoint;
+  DistributedConfig dist;
   LoggingConfig logging;
 };
 
@@ -116,6 +127,10 @@ void set_config_value(RunConfig& config, std::string_view key, std::string_view 
 
 // Cross-field checks (e.g. modes >= 1, milestones increasing); throws naming the key.
 void validate_config(const RunConfig& config);
+
+// The configuration stored as canonical text (a checkpoint's config_text): every "key=value" line
+// is set on the defaults; errors name `where` and the line's key.
+RunConfig run_config_from_canonical_text(std::string_view text, std::string_view where);
 
 // "key=value\n" for every key in table order: the text that is hashed and stored in checkpoints.
 std::string canonical_config_text(const RunConfig& config);

@@ -80,10 +80,15 @@ void prepare_synthetic_data(const RunConfig& config) {
 }
 
 std::vector<Scene> read_scenes(const RunConfig& config, const std::string& split) {
-  const fs::path directory = fs::path(config.data.dir) / "scenes" / split;
+  return read_scene_directory((fs::path(config.data.dir) / "scenes" / split).string());
+}
+
+std::vector<Scene> read_scene_directory(const std::string& directory, int rank, int world_size) {
+  const std::vector<fs::path> files = npz_files(directory);
+  if (files.empty()) throw std::runtime_error(directory + ": no scene .npz files");
   std::vector<Scene> scenes;
-  for (const fs::path& file : npz_files(directory)) scenes.push_back(read_scene_npz(file));
-  if (scenes.empty()) throw std::runtime_error(directory.string() + ": no scene .npz files");
+  for (size_t i = static_cast<size_t>(rank); i < files.size(); i += static_cast<size_t>(world_size))
+    scenes.push_back(read_scene_npz(files[i]));
   return scenes;
 }
 

@@ -31,6 +31,9 @@ void prepare_synthetic_data(const RunConfig& config);
 // Reads what prepare_synthetic_data wrote (or prepared real data in the same layout). Throws
 // std::runtime_error naming the directory when a part is missing.
 std::vector<Scene> read_scenes(const RunConfig& config, const std::string& split);
+// Every scene .npz file of `directory`, in file-name order; with world_size > 1 only the files
+// whose position p has p % world_size == rank. Throws naming the directory when it has none.
+std::vector<Scene> read_scene_directory(const std::string& directory, int rank = 0, int world_size = 1);
 std::vector<TrajectoryPair> read_pairs(const RunConfig& config, const std::string& split);
 
 }  // namespace up::phases

@@ -35,11 +35,19 @@ Tensor select_rows(const Tensor& all, std::span<const int64_t> indices) {
   return out;
 }
 
+// sums: loss, ADE, FDE, AHE, FHE (means over scenes), predictor minADE, minFDE (means over the
+// valid neighbours, weighted by their count).
 void add_metrics(MetricSums& sums, const model::StepResult& result, int64_t count) {
   const double n = static_cast<double>(count);
+  const double neighbors = static_cast<double>(result.metrics.valid_neighbors);
   const double values[] = {result.loss, result.metrics.planner_ade, result.metrics.planner_fde,
-                           result.metrics.planner_ahe, result.metrics.planner_fhe};
-  for (size_t i = 0; i < sums.sums.size(); ++i) sums.sums[i] += values[i] * n;
+                           result.metrics.planner_ahe, result.metrics.planner_fhe,
+                           result.metrics.predictor_ade, result.metrics.predictor_fde};
+  const double weights[] = {n, n, n, n, n, neighbors, neighbors};
+  for (size_t i = 0; i < sums.sums.size(); ++i) {
+    sums.sums[i] += values[i] * weights[i];
+    sums.weights[i] += weights[i];
+  }
   sums.count += count;
 }
 
@@ -63,7 +71,7 @@ class GftmPhaseModel : public PhaseModel {
   // The model exposes L_Plan only through the training step, so evaluation runs it and then
   // discards the gradients it accumulated (train_batch's caller zeroes them before each step).
   MetricSums evaluate(std::span<const int64_t> indices) override {
-    MetricSums sums{{"loss"}, {0.0}, 0};
+    MetricSums sums{{"loss"}, {0.0}, 0, {}};
     for (size_t begin = 0; begin < indices.size(); begin += kEvaluationChunk) {
       const auto chunk = indices.subspan(begin, std::min<size_t>(kEvaluationChunk, indices.size() - begin));
       const double loss = model_.gftm_pretrain_step(select_rows(heldout_.history, chunk), select_rows(heldout_.future, chunk));
@@ -90,8 +98,8 @@ class PlannerPhaseModel : public PhaseModel {
     if (phase == Phase::hftdn) {
       const TrajectoryDictionary dictionary = read_dictionary_file(dictionary_path);
       const DictionaryRetriever retriever(dictionary);
-      train_candidates_ = retrieve(retriever, train_);
-      heldout_candidates_ = retrieve(retriever, heldout_);
+      if (!train_.empty()) train_candidates_ = retrieve(retriever, train_);  // empty for evaluation
+      if (!heldout_.empty()) heldout_candidates_ = retrieve(retriever, heldout_);
     }
   }
   ParameterStore& store() override { return model_.parameters(); }
@@ -107,7 +115,8 @@ class PlannerPhaseModel : public PhaseModel {
   }
 
   MetricSums evaluate(std::span<const int64_t> indices) override {
-    MetricSums sums{{"loss", "ade", "fde", "ahe", "fhe"}, std::vector<double>(5, 0.0), 0};
+    MetricSums sums{{"loss", "ade", "fde", "ahe", "fhe", "min_ade", "min_fde"}, std::vector<double>(7, 0.0), 0,
+                    std::vector<double>(7, 0.0)};
     const model::UniPlannerConfig& network = model_.config();
     for (size_t begin = 0; begin < indices.size(); begin += kEvaluationChunk) {
       const auto chunk = indices.subspan(begin, std::min<size_t>(kEvaluationChunk, indices.size() - begin));
@@ -158,6 +167,12 @@ model::UniPlannerConfig network_config(const RunConfig& config) {
   network.use_hftdn = config.ablation.hftdn;
   network.validate();
   return network;
+}
+
+std::unique_ptr<PhaseModel> make_evaluation_model(Phase phase, const RunConfig& config, std::vector<Scene> heldout,
+                                                  const std::string& dictionary_path) {
+  if (phase == Phase::gftm) throw std::invalid_argument("a GFTM pre-training network has no planner to evaluate on scenes");
+  return std::make_unique<PlannerPhaseModel>(phase, config, std::vector<Scene>{}, std::move(heldout), dictionary_path);
 }
 
 void UniPlannerPipeline::prepare_data(const RunConfig& config, bool is_root) {

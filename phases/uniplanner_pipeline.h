@@ -12,12 +12,22 @@
 #pragma once
 
 #include "core/model/uniplanner_config.h"
+#include "core/scene.h"
 #include "phases/phase_model.h"
+
+#include <memory>
+#include <string>
+#include <vector>
 
 namespace up::phases {
 
 // The network configuration a run configuration describes (scene sizes stay GameFormer's).
 model::UniPlannerConfig network_config(const RunConfig& config);
+
+// The network of `phase` for evaluation only, on `heldout` scenes (no training data); for the
+// HFTDN phase `dictionary_path` gives the candidates. The caller loads its parameters.
+std::unique_ptr<PhaseModel> make_evaluation_model(Phase phase, const RunConfig& config, std::vector<Scene> heldout,
+                                                  const std::string& dictionary_path);
 
 class UniPlannerPipeline : public PipelineSteps {
  public:

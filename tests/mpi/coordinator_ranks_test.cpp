@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 namespace up::phases {
@@ -55,6 +57,32 @@ TEST(CoordinatorRanks, AStopOnOneRankStopsBothAndTheResumeIsBitIdentical) {
   ASSERT_TRUE(run_pipeline(config, last, world).finished);
   EXPECT_EQ(stops, 4);
   EXPECT_EQ(final_params(config), expected);
+}
+
+// The same global batch (8) split over 2 ranks through dist::DataParallel, against one process
+// alone (a world of one beside the 2-rank world): the final parameters agree to a relative 1e-5.
+TEST(CoordinatorRanks, TwoRanksTrainLikeOneProcessOnTheSameGlobalBatch) {
+  const dist::Communicator& world = testing::test_world();
+  const RunConfig two_ranks = toy_config("two_ranks");
+  testing::ToyPipeline pipeline({});
+  ASSERT_TRUE(run_pipeline(two_ranks, pipeline, world).finished);
+  if (!world.is_root()) return;
+  const dist::Communicator alone(dist::Communicator::Mode::single_process);
+  RunConfig one_process = two_ranks;
+  one_process.run_dir = "/tmp/uniplanner_coordinator_ranks_test_one_process";
+  std::filesystem::remove_all(one_process.run_dir);
+  testing::ToyPipeline single({});
+  ASSERT_TRUE(run_pipeline(one_process, single, alone).finished);
+  const auto expected = storage::read_checkpoint(one_process.run_dir + "/final.ckpt").parameters;
+  const auto actual = storage::read_checkpoint(two_ranks.run_dir + "/final.ckpt").parameters;
+  ASSERT_EQ(actual.size(), expected.size());
+  double max_relative = 0.0;
+  for (size_t t = 0; t < expected.size(); ++t)
+    for (size_t i = 0; i < expected[t].values.size(); ++i) {
+      const double scale = std::max(1e-3, std::abs(static_cast<double>(expected[t].values[i])));
+      max_relative = std::max(max_relative, std::abs(actual[t].values[i] - expected[t].values[i]) / scale);
+    }
+  EXPECT_LE(max_relative, 1e-5);
 }
 
 TEST(CoordinatorRanks, ACheckpointFromAnotherWorldSizeIsRefused) {

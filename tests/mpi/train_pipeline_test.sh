@@ -18,6 +18,16 @@ done
 first=$(params_of "$work/run/final.ckpt")
 "$UNIPLANNER_BIN" checkpoint inspect "$work/run/final.ckpt" | grep -q "^world_size=2$" || fail "world size not recorded"
 
+# eval of the final checkpoint on 2 ranks reproduces the results table's hftdn figures.
+"${MPIRUN[@]}" "$UNIPLANNER_BIN" eval --checkpoint "$work/run/final.ckpt" --csv "$work/eval.csv" > "$work/eval.log" 2>&1 ||
+  { cat "$work/eval.log"; fail "eval failed"; }
+grep -q "| checkpoint phase | scenes | loss | ADE (m) | FDE (m) | AHE (rad) | FHE (rad) | minADE (m) | minFDE (m) |" "$work/eval.log" ||
+  { cat "$work/eval.log"; fail "no eval table"; }
+[ "$(head -n 1 "$work/eval.csv")" = "phase,examples,loss,ade,fde,ahe,fhe,min_ade,min_fde" ] || fail "bad eval CSV header"
+table_row=$(grep -E "^\| hftdn \| trained \|" "$work/first.log" | cut -d'|' -f5-9)
+eval_row=$(grep -E "^\| hftdn \| 4 \|" "$work/eval.log" | cut -d'|' -f4-8)
+[ -n "$eval_row" ] && [ "$eval_row" = "$table_row" ] || { cat "$work/eval.log"; fail "eval ($eval_row) differs from the table ($table_row)"; }
+
 tiny_train "$work/run" "$work/data" > "$work/second.log" 2>&1 || { cat "$work/second.log"; fail "second run failed"; }
 [ "$(grep -c 'skipped (done)' "$work/second.log")" -ge 4 ] || { cat "$work/second.log"; fail "second run did not skip"; }
 [ "$(params_of "$work/run/final.ckpt")" = "$first" ] || fail "skipping changed the parameters"

@@ -1,6 +1,7 @@
 // The run configuration: YAML loading, key=value overrides, and the clear errors for unknown
 // keys and bad values (phases/config_file.h, phases/run_config.h).
 #include "phases/config_file.h"
+#include "phases/coordinator.h"
 
 #include <gtest/gtest.h>
 
@@ -77,6 +78,23 @@ TEST(Config, BadValuesSayWhatWasExpected) {
   EXPECT_NE(load_error(write_yaml("null", "seed:\n")).find(":1: key 'seed' has no value"), std::string::npos);
   EXPECT_NE(load_error(write_yaml("syntax", "seed: [1\n")).find("not valid YAML"), std::string::npos);
   EXPECT_NE(load_error("/nonexistent/x.yaml").find("no such configuration file"), std::string::npos);
+  EXPECT_NE(load_error("", {"dist.non_finite=ignore"}).find("key 'dist.non_finite': expected skip or stop, got 'ignore'"),
+            std::string::npos);
+  EXPECT_NE(load_error("", {"dist.bucket_bytes=2"}).find("key 'dist.bucket_bytes': expected an integer in [4,"), std::string::npos);
+  EXPECT_NE(load_error("", {"dist.step_timeout_seconds=-1"}).find("key 'dist.step_timeout_seconds': expected a number in [0,"),
+            std::string::npos);
+  EXPECT_NE(load_error("", {"dist.checksum_every_steps=x"}).find("expected an integer, got 'x'"), std::string::npos);
+}
+
+TEST(Config, DataParallelKeysAreInNoPhaseFingerprintButInTheCheckpointedText) {
+  const RunConfig config = load_run_config("", {"dist.bucket_bytes=4096", "dist.non_finite=stop"});
+  EXPECT_EQ(config.dist.bucket_bytes, 4096);
+  EXPECT_EQ(config.dist.non_finite, "stop");
+  EXPECT_NE(canonical_config_text(config).find("dist.non_finite=stop\n"), std::string::npos);
+  EXPECT_EQ(run_config_from_canonical_text(canonical_config_text(config), "test").dist.bucket_bytes, 4096);
+  const RunConfig defaults = load_run_config("", {});
+  for (const char* stage : {"gftm", "main", "dictionary", "hftdn"})
+    EXPECT_EQ(stage_fingerprint(config, stage), stage_fingerprint(defaults, stage)) << stage;
 }
 
 TEST(Config, CanonicalTextRoundTripsThroughOverrides) {

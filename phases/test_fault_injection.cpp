@@ -1,0 +1,61 @@
+#include "phases/test_fault_injection.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+namespace up::phases {
+namespace {
+
+constexpr const char* kVariable = "UNIPLANNER_TEST_FAULT";
+
+[[noreturn]] void malformed(const std::string& value) {
+  throw std::invalid_argument(std::string(kVariable) + "='" + value +
+                              "': expected KIND:PHASE:RANK:STEP with KIND nan_loss, stall or kill");
+}
+
+}  // namespace
+
+TestFaultInjection TestFaultInjection::from_environment() {
+  TestFaultInjection fault;
+  const char* text = std::getenv(kVariable);
+  if (text == nullptr || *text == '\0') return fault;
+  const std::string value(text);
+  std::vector<std::string> parts;
+  std::stringstream stream(value);
+  for (std::string part; std::getline(stream, part, ':');) parts.push_back(part);
+  if (parts.size() != 4) malformed(value);
+  if (parts[0] == "nan_loss") fault.kind_ = Kind::nan_loss;
+  else if (parts[0] == "stall") fault.kind_ = Kind::stall;
+  else if (parts[0] == "kill") fault.kind_ = Kind::kill;
+  else malformed(value);
+  fault.phase_ = parts[1];
+  try {
+    fault.rank_ = std::stoi(parts[2]);
+    fault.step_ = std::stoll(parts[3]);
+  } catch (const std::exception&) {
+    malformed(value);
+  }
+  return fault;
+}
+
+double TestFaultInjection::apply(std::string_view phase, int rank, int64_t step, double loss) const {
+  if (kind_ == Kind::none || phase != phase_ || rank != rank_ || step != step_) return loss;
+  spdlog::warn("{}: injecting a fault in phase {} step {}", kVariable, phase, step);
+  switch (kind_) {
+    case Kind::nan_loss: return std::numeric_limits<double>::quiet_NaN();
+    case Kind::stall: std::this_thread::sleep_for(std::chrono::hours(1)); break;
+    case Kind::kill: std::raise(SIGKILL); break;
+    case Kind::none: break;
+  }
+  return loss;
+}
+
+}  // namespace up::phases

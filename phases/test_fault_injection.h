@@ -1,0 +1,34 @@
+// TEST-ONLY fault injection for the mpi tests of the real trainer (tests/mpi/train_faults_test.sh).
+//
+//   UNIPLANNER_TEST_FAULT=KIND:PHASE:RANK:STEP     e.g.  nan_loss:gftm:1:3
+//
+// makes rank RANK, in phase PHASE ("gftm", "main", "hftdn") at optimiser step STEP, right after
+// its forward/backward:
+//   nan_loss  report a NaN loss for the step (what a diverging batch does);
+//   stall     sleep for an hour inside the step (what a stuck rank does);
+//   kill      SIGKILL itself (what a crashed node does).
+// Unset (the normal case) it does nothing. A malformed value is an error naming the variable.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+namespace up::phases {
+
+class TestFaultInjection {
+ public:
+  static TestFaultInjection from_environment();  // reads UNIPLANNER_TEST_FAULT
+
+  // The loss the step reports: `loss`, or NaN for nan_loss; never returns for stall and kill.
+  double apply(std::string_view phase, int rank, int64_t step, double loss) const;
+
+ private:
+  enum class Kind { none, nan_loss, stall, kill };
+  Kind kind_ = Kind::none;
+  std::string phase_;
+  int rank_ = -1;
+  int64_t step_ = -1;
+};
+
+}  // namespace up::phases
