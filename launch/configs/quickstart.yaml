@@ -58,6 +58,12 @@ hftdn:
 checkpoint:
   every_steps: 10
   keep_last: 3
+dist:                       # data parallelism (docs/distributed.md); in no phase fingerprint
+  bucket_bytes: 1048576     # gradient all-reduce bucket size
+  overlap: true             # start each bucket's all-reduce during backward
+  non_finite: skip          # a NaN/Inf loss or gradient on any rank: skip the step on every rank, or stop
+  step_timeout_seconds: 600  # watchdog: abort the job (naming rank and step) when one step takes longer
+  checksum_every_steps: 100  # cross-rank parameter checksum period (and at every phase end)
 logging:
   progress_every_steps: 5
   level: info

@@ -12,7 +12,7 @@ launch/scripts/setup.sh
 ranks=${RANKS:-2}
 if [ "${RESUME:-0}" != 1 ]; then rm -rf runs/quickstart; fi
 start=$(date +%s)
-mpirun -np "$ranks" --oversubscribe --bind-to none build/uniplanner train \
+mpirun -np "$ranks" --oversubscribe --bind-to none --mca mpi_yield_when_idle 1 build/uniplanner train \
   --config launch/configs/quickstart.yaml "$@"
 echo "quickstart wall time: $(( $(date +%s) - start )) s on $ranks ranks ($(nproc --all) cores)"
 echo "results table: runs/quickstart/results.md; final checkpoint: runs/quickstart/final.ckpt"
