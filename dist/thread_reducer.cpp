@@ -31,18 +31,36 @@ int ThreadReducer::completed() {
   return completed_;
 }
 
+bool ThreadReducer::reduce_next() {
+  std::lock_guard<std::mutex> issuing(issue_mutex_);
+  std::span<float> gradients;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (queue_.empty()) return false;
+    gradients = queue_.front();
+    queue_.pop_front();
+  }
+  channel_->allreduce(gradients, ReduceOp::sum);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    --in_flight_;
+    ++completed_;
+  }
+  work_done_.notify_all();  // wait_for() waits on single buckets
+  return true;
+}
+
 void ThreadReducer::wait_for(int count) {
-  if (!thread_.joinable()) {  // no thread: reduce here, in order
-    while (completed_ < count && !queue_.empty()) {
-      channel_->allreduce(queue_.front(), ReduceOp::sum);
-      queue_.pop_front();
-      --in_flight_;
-      ++completed_;
+  auto done = [this, count] { return completed_ >= count || in_flight_ == 0; };
+  while (true) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (done()) return;
     }
-    return;
+    if (!reduce_next()) break;  // nothing queued: the last ones are being reduced by the thread
   }
   std::unique_lock<std::mutex> lock(mutex_);
-  work_done_.wait(lock, [this, count] { return completed_ >= count || in_flight_ == 0; });
+  work_done_.wait(lock, done);
 }
 
 void ThreadReducer::wait_all() {
@@ -52,18 +70,13 @@ void ThreadReducer::wait_all() {
 }
 
 void ThreadReducer::loop() {
-  std::unique_lock<std::mutex> lock(mutex_);
   while (true) {
-    work_ready_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
-    if (queue_.empty()) return;  // stopping, nothing left
-    const std::span<float> gradients = queue_.front();
-    queue_.pop_front();
-    lock.unlock();
-    channel_->allreduce(gradients, ReduceOp::sum);
-    lock.lock();
-    --in_flight_;
-    ++completed_;
-    work_done_.notify_all();  // wait_for() waits on single buckets
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      work_ready_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stopping, nothing left
+    }
+    reduce_next();  // false when the caller took the bucket first
   }
 }
 

@@ -3,6 +3,11 @@
 // communicator (so it never pairs with the training thread's own collectives). The blocking
 // Allreduce uses Open MPI's tuned algorithms, and progress needs no polling.
 // Without MPI_THREAD_MULTIPLE the queue is reduced on the caller's thread in wait_all().
+// A caller that waits (wait_for, wait_all) does not sleep while buckets are still queued: it
+// takes the next one and reduces it itself. Taking a bucket and issuing its collective happen
+// under one lock (issue_mutex_), so each rank issues the collectives in FIFO order whichever
+// thread issues them, and a waiting step never pays a thread wake-up (milliseconds on a loaded
+// machine) before its communication starts.
 #pragma once
 
 #include "dist/bucket_reducer.h"
@@ -27,9 +32,11 @@ class ThreadReducer final : public BucketReducer {
 
  private:
   void loop();
+  bool reduce_next();  // takes the oldest queued bucket and reduces it; false when none is queued
 
   std::unique_ptr<Communicator> channel_;  // the duplicate the thread reduces on
-  std::mutex mutex_;
+  std::mutex issue_mutex_;  // held while a bucket is taken from the queue and reduced
+  std::mutex mutex_;        // guards the members below
   std::condition_variable work_ready_, work_done_;
   std::deque<std::span<float>> queue_;  // started, not yet taken by the thread
   int in_flight_ = 0;                    // started and not yet reduced

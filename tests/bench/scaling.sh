@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Data-parallel scaling of the GFTM pre-training step (paper size, d = 256) on this machine.
 #
-# Prints, from runs interleaved side by side (1 rank, 2 ranks, 2 ranks without overlap, repeated
-# ROUNDS times; medians), with the SAME per-rank batch:
-#   scaling_2v1=             global samples/s of 2 ranks / samples/s of 1 rank (target >= 1.9)
+# Prints, from runs interleaved side by side (1 rank, 2 ranks, 2 ranks with --split-wait, 2 ranks
+# without overlap, repeated ROUNDS times; medians), with the SAME per-rank batch:
+#   scaling_2v1=             global samples/s of 2 ranks / samples/s of 1 rank (target >= 1.9), both
+#                            plain runs of the trainer's step (no measuring barrier)
 #   exposed_comm_fraction=   time a 2-rank step waits on communication / step time (target <= 0.03);
 #                            the runs use --split-wait, so a timed barrier before the sync absorbs
 #                            the ranks' compute imbalance first (printed as imbalance_fraction=)
@@ -29,19 +30,22 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 [[ -x $BIN ]] || { echo "build $BIN first: cmake --build build --target uniplanner"; exit 1; }
 
 mpi_args=(-np 2 --bind-to none --mca mpi_yield_when_idle 1)
-bench_args=(bench gftm --batch "$BATCH" --hidden "$HIDDEN" --steps "$STEPS" --warmup "$WARMUP" --threads 1 --sync-rounds "${SYNC_ROUNDS:-60}")
+bench_args=(bench gftm --batch "$BATCH" --hidden "$HIDDEN" --steps "$STEPS" --warmup "$WARMUP" --threads 1
+            --bucket-mb "${BUCKET_MB:-1}" --sync-rounds "${SYNC_ROUNDS:-60}")
 field() { sed -n "s/^$1=//p" <<<"$2" | tail -1; }
 median() { python3 -c 'import sys,statistics; print(statistics.median(float(x) for x in sys.argv[1:]))' "$@"; }
 
 echo "machine: $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg) (shared by other work)"
+echo "bucket_mb=${BUCKET_MB:-1} (BUCKET_MB=4 tests/bench/scaling.sh for one bucket of the 3.4 MB)"
 echo "config: batch per rank $BATCH, hidden $HIDDEN, $STEPS timed steps after $WARMUP, $ROUNDS rounds"
 one=() two=() exposed=() imbalance=() efficiency=() exposed_no_overlap=()
 for round in $(seq "$ROUNDS"); do
   out1=$("$BIN" "${bench_args[@]}")
+  plain2=$(mpirun "${mpi_args[@]}" "$BIN" "${bench_args[@]}" --sync-rounds 1)
   out2=$(mpirun "${mpi_args[@]}" "$BIN" "${bench_args[@]}" --split-wait)
   out3=$(mpirun "${mpi_args[@]}" "$BIN" "${bench_args[@]}" --split-wait --no-overlap)
   one+=("$(field samples_per_s "$out1")")
-  two+=("$(field samples_per_s "$out2")")
+  two+=("$(field samples_per_s "$plain2")")
   exposed+=("$(field exposed_comm_fraction "$out2")")
   imbalance+=("$(field imbalance_fraction "$out2")")
   efficiency+=("$(field allreduce_efficiency "$out2")")
@@ -58,4 +62,5 @@ echo "exposed_comm_fraction_no_overlap=$(median "${exposed_no_overlap[@]}")"
 echo "imbalance_fraction=$(median "${imbalance[@]}")"
 python3 -c "print(f'scaling_2v1={$s2 / $s1:.3f}')"
 echo "exposed_comm_fraction=$(median "${exposed[@]}")"
+echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "allreduce_efficiency=$(median "${efficiency[@]}")"
