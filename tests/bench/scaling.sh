@@ -30,8 +30,9 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 [[ -x $BIN ]] || { echo "build $BIN first: cmake --build build --target uniplanner"; exit 1; }
 
 mpi_args=(-np 2 --bind-to none --mca mpi_yield_when_idle 1)
-bench_args=(bench gftm --batch "$BATCH" --hidden "$HIDDEN" --steps "$STEPS" --warmup "$WARMUP" --threads 1
-            --bucket-mb "${BUCKET_MB:-1}" --sync-rounds "${SYNC_ROUNDS:-60}")
+step_args=(bench gftm --batch "$BATCH" --hidden "$HIDDEN" --steps "$STEPS" --warmup "$WARMUP" --threads 1
+           --bucket-mb "${BUCKET_MB:-1}")
+bench_args=("${step_args[@]}" --sync-rounds "${SYNC_ROUNDS:-60}")
 field() { sed -n "s/^$1=//p" <<<"$2" | tail -1; }
 median() { python3 -c 'import sys,statistics; print(statistics.median(float(x) for x in sys.argv[1:]))' "$@"; }
 
@@ -41,7 +42,7 @@ echo "config: batch per rank $BATCH, hidden $HIDDEN, $STEPS timed steps after $W
 one=() two=() exposed=() imbalance=() efficiency=() exposed_no_overlap=()
 for round in $(seq "$ROUNDS"); do
   out1=$("$BIN" "${bench_args[@]}")
-  plain2=$(mpirun "${mpi_args[@]}" "$BIN" "${bench_args[@]}" --sync-rounds 1)
+  plain2=$(mpirun "${mpi_args[@]}" "$BIN" "${step_args[@]}" --sync-rounds 1)
   out2=$(mpirun "${mpi_args[@]}" "$BIN" "${bench_args[@]}" --split-wait)
   out3=$(mpirun "${mpi_args[@]}" "$BIN" "${bench_args[@]}" --split-wait --no-overlap)
   one+=("$(field samples_per_s "$out1")")
