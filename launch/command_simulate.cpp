@@ -3,6 +3,7 @@
 // Under mpirun the scenarios are spread over the ranks; rank 0 prints and writes.
 #include "launch/command_registry.h"
 #include "phases/closed_loop_evaluation.h"
+#include "phases/closed_loop_learned_planner.h"
 
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,7 @@ namespace {
 struct SimulateArgs {
   std::string planner = "idm";
   std::string checkpoint;
+  std::string dictionary;
   std::string agents = "non-reactive";
   std::string output = "runs/simulate";
   bool render = false;
@@ -26,13 +28,22 @@ void write_file(const std::filesystem::path& path, const std::string& text) {
   if (!out) throw std::runtime_error("cannot write " + path.string());
 }
 
-int run_simulate(const SimulateArgs& args) {
-  if (args.planner == "uniplanner")
-    throw std::invalid_argument("--planner uniplanner needs the learned planner, which this build does not have yet "
-                                "(known: log_replay, idm, pdm_closed)");
-  if (!args.checkpoint.empty())
-    throw std::invalid_argument("--checkpoint is only for the learned planner; " + args.planner + " takes none");
+// The planner factory of --planner; loads the checkpoint once (every scenario shares the network).
+phases::PlannerFactory planner_factory(const SimulateArgs& args) {
+  if (args.planner == "uniplanner") {
+    if (args.checkpoint.empty()) throw std::invalid_argument("--planner uniplanner needs --checkpoint CKPT");
+    auto loaded = std::make_shared<phases::LoadedLearnedPlanner>(args.checkpoint, args.dictionary);
+    return [loaded] { return loaded->make_planner(); };
+  }
+  if (!args.checkpoint.empty() || !args.dictionary.empty())
+    throw std::invalid_argument("--checkpoint and --dictionary are only for --planner uniplanner; " + args.planner +
+                                " takes none");
   sim::make_rule_based_planner(args.planner);  // fail fast on an unknown name
+  return [name = args.planner] { return sim::make_rule_based_planner(name); };
+}
+
+int run_simulate(const SimulateArgs& args) {
+  const phases::PlannerFactory make_planner = planner_factory(args);
   dist::Communicator comm;
   sim::SimulationConfig config;
   config.agents = sim::parse_agent_mode(args.agents);
@@ -41,7 +52,7 @@ int run_simulate(const SimulateArgs& args) {
   const std::filesystem::path out_dir(args.output);
   const std::string render_dir = args.render ? (out_dir / (stem + "_svg")).string() : "";
   const phases::ClosedLoopResult result =
-      phases::run_closed_loop(split, [&] { return sim::make_rule_based_planner(args.planner); }, config, comm, render_dir);
+      phases::run_closed_loop(split, make_planner, config, comm, render_dir);
   if (!comm.is_root()) return 0;
 
   const std::string column = config.agents == sim::AgentMode::reactive ? "R-CLS" : "NR-CLS";
@@ -62,13 +73,18 @@ int run_simulate(const SimulateArgs& args) {
 
 CommandRegistrar registrar("simulate", "Closed-loop evaluation (nuPlan NR-CLS / R-CLS) on a synthetic split", [](CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
-  app.add_option("--planner", args->planner, "log_replay | idm | pdm_closed")->capture_default_str();
-  app.add_option("--checkpoint", args->checkpoint, "checkpoint of the learned planner");
+  app.add_option("--planner", args->planner, "log_replay | idm | pdm_closed | uniplanner")->capture_default_str();
+  app.add_option("--checkpoint", args->checkpoint,
+                 "uniplanner: a trainer checkpoint (RUN_DIR/final.ckpt, a main or hftdn checkpoint)");
+  app.add_option("--dictionary", args->dictionary,
+                 "uniplanner with HFTDN: the dictionary file (default: the checkpoint's RUN_DIR/dictionary.bin)");
   app.add_option("--split", args->split.name, "synth-random | synth-hard")->capture_default_str();
   app.add_option("--agents", args->agents, "non-reactive (log replay) | reactive (IDM)")->capture_default_str();
   app.add_option("--per-type", args->split.per_type, "scenarios per type")->capture_default_str();
   app.add_option("--hard-candidates", args->split.hard_candidates_per_type,
                  "synth-hard: PDM-Closed candidates per type")->capture_default_str();
+  app.add_option("--types", args->split.types, "only these scenario types (comma-separated; default all)")
+      ->delimiter(',');
   app.add_option("--seed", args->split.seed, "split seed")->capture_default_str();
   app.add_option("--output", args->output, "directory for the tables")->capture_default_str();
   app.add_flag("--render", args->render, "write one SVG per scenario (map, agents, executed path, plans)");

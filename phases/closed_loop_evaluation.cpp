@@ -18,12 +18,18 @@
 namespace up::phases {
 namespace {
 
-std::vector<ScenarioSpec> sample_specs(int per_type, uint64_t seed) {
-  std::vector<ScenarioSpec> specs;
+// `per_type` seeded scenarios of each type in `only` (every type when empty).
+std::vector<ScenarioSpec> sample_specs(int per_type, uint64_t seed, const std::vector<std::string>& only) {
   const auto& types = sim::scenario_types();
-  for (size_t t = 0; t < types.size(); ++t)
+  for (const std::string& type : only)
+    if (std::find(types.begin(), types.end(), type) == types.end())
+      throw std::invalid_argument("split: unknown scenario type '" + type + "'");
+  std::vector<ScenarioSpec> specs;
+  for (size_t t = 0; t < types.size(); ++t) {
+    if (!only.empty() && std::find(only.begin(), only.end(), types[t]) == only.end()) continue;
     for (int i = 0; i < per_type; ++i)
       specs.push_back({types[t], sim::sample_seed(seed, t, i)});
+  }
   return specs;
 }
 
@@ -108,14 +114,14 @@ ClosedLoopResult run_closed_loop(const std::vector<ScenarioSpec>& split, const P
 
 std::vector<ScenarioSpec> build_split(const SplitOptions& options, const dist::Communicator& comm) {
   if (options.per_type <= 0) throw std::invalid_argument("split: per_type must be > 0, got " + std::to_string(options.per_type));
-  if (options.name == "synth-random") return sample_specs(options.per_type, options.seed);
+  if (options.name == "synth-random") return sample_specs(options.per_type, options.seed, options.types);
   if (options.name != "synth-hard")
     throw std::invalid_argument("unknown split '" + options.name + "' (known: synth-random, synth-hard)");
   if (options.hard_candidates_per_type < options.per_type)
     throw std::invalid_argument("synth-hard: hard_candidates_per_type (" + std::to_string(options.hard_candidates_per_type) +
                                 ") must be >= per_type (" + std::to_string(options.per_type) + ")");
   // Candidates from a seed stream disjoint from synth-random's; PDM-Closed non-reactive scores them.
-  const std::vector<ScenarioSpec> candidates = sample_specs(options.hard_candidates_per_type, splitmix64(options.seed ^ 0x4841524455ull));
+  const std::vector<ScenarioSpec> candidates = sample_specs(options.hard_candidates_per_type, splitmix64(options.seed ^ 0x4841524455ull), options.types);
   const ClosedLoopResult pdm = run_closed_loop(
       candidates, [] { return sim::make_rule_based_planner("pdm_closed"); }, sim::SimulationConfig{}, comm);
   std::vector<ScenarioSpec> hard;

@@ -27,6 +27,7 @@ struct SplitOptions {
   int per_type = 4;                   // scenarios per type in the split
   int hard_candidates_per_type = 12;  // synth-hard: PDM-Closed runs per type, the lowest per_type kept
   uint64_t seed = 2026;
+  std::vector<std::string> types;     // only these scenario types (empty: all); seeds as in the full split
 };
 
 using PlannerFactory = std::function<std::unique_ptr<sim::Planner>()>;

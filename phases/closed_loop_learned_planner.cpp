@@ -1,0 +1,74 @@
+#include "phases/closed_loop_learned_planner.h"
+
+#include "phases/phase_runner.h"
+#include "phases/uniplanner_pipeline.h"
+#include "storage/checkpoint.h"
+#include "storage/dictionary_file.h"
+
+#include <filesystem>
+#include <sstream>
+
+namespace up::phases {
+namespace {
+
+// RUN_DIR/dictionary.bin of the run holding `checkpoint_path`.
+std::string dictionary_next_to(const std::string& checkpoint_path) {
+  std::filesystem::path dir = std::filesystem::path(checkpoint_path).parent_path();
+  if (dir.filename() == "checkpoints") dir = dir.parent_path();
+  return (dir / "dictionary.bin").string();
+}
+
+}  // namespace
+
+RunConfig run_config_from_text(const std::string& text, const std::string& source) {
+  RunConfig config;
+  std::istringstream lines(text);
+  std::string line;
+  int number = 0;
+  while (std::getline(lines, line)) {
+    ++number;
+    if (line.empty()) continue;
+    const size_t equals = line.find('=');
+    if (equals == std::string::npos || equals == 0)
+      throw std::runtime_error(source + ": stored configuration line " + std::to_string(number) + " is not key=value: '" +
+                               line + "'");
+    try {
+      set_config_value(config, line.substr(0, equals), line.substr(equals + 1), "stored configuration");
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(source + ": " + e.what());
+    }
+  }
+  validate_config(config);
+  return config;
+}
+
+LoadedLearnedPlanner::LoadedLearnedPlanner(const std::string& checkpoint_path, const std::string& dictionary_path) {
+  if (!std::filesystem::is_regular_file(checkpoint_path))
+    throw std::runtime_error(checkpoint_path + ": no such checkpoint file (--checkpoint)");
+  const storage::CheckpointState state = storage::read_checkpoint(checkpoint_path);
+  phase_ = state.phase;
+  if (phase_ != "main" && phase_ != "hftdn")
+    throw std::runtime_error(checkpoint_path + ": a '" + phase_ +
+                             "' checkpoint holds no planner; pass a main or hftdn checkpoint (or RUN_DIR/final.ckpt)");
+  config_ = run_config_from_text(state.config_text, checkpoint_path);
+  model::UniPlannerConfig network = network_config(config_);
+  network.use_hftdn = network.use_hftdn && phase_ == "hftdn";
+  model_ = std::make_unique<model::UniPlannerModel>(network, config_.seed);
+  model_->set_phase(model::Phase::kInference);
+  restore_parameters(model_->parameters(), state.parameters, checkpoint_path, false);
+  if (!network.use_hftdn) return;
+  const std::string path = dictionary_path.empty() ? dictionary_next_to(checkpoint_path) : dictionary_path;
+  if (!std::filesystem::is_regular_file(path))
+    throw std::runtime_error(checkpoint_path + ": the network has HFTDN but its dictionary " + path +
+                             " does not exist (pass --dictionary)");
+  retriever_ = std::make_unique<DictionaryRetriever>(read_dictionary_file(path));
+}
+
+std::unique_ptr<sim::Planner> LoadedLearnedPlanner::make_planner() const {
+  return std::make_unique<sim::LearnedPlanner>(sim::LearnedPlannerNetwork{
+      model_.get(), retriever_.get(),
+      up::RetrievalConfig{.top_k = static_cast<int>(config_.retrieval.top_k),
+                      .alpha = static_cast<float>(config_.retrieval.alpha)}});
+}
+
+}  // namespace up::phases

@@ -1,0 +1,42 @@
+// Loading the learned planner for closed-loop runs from any checkpoint the trainer writes
+// (RUN_DIR/final.ckpt, RUN_DIR/checkpoints/<phase>-final.ckpt or a step checkpoint). The network's
+// sizes and ablation switches come from the configuration stored in the checkpoint; the phase
+// decides whether HFTDN runs:
+//   main   the phase II network (HFTDN not trained yet, so not run)
+//   hftdn  the whole network, HFTDN fed by the run's dictionary
+//   gftm   refused (a GFTM pre-training checkpoint holds no planner)
+// The dictionary is `dictionary_path` when given, else RUN_DIR/dictionary.bin of the run the
+// checkpoint sits in (next to final.ckpt, or one level above checkpoints/).
+#pragma once
+
+#include "core/dictionary/dictionary_retrieval.h"
+#include "core/model/uniplanner_model.h"
+#include "core/simulation/learned_planner.h"
+#include "phases/run_config.h"
+
+#include <memory>
+#include <string>
+
+namespace up::phases {
+
+class LoadedLearnedPlanner {
+ public:
+  // Throws std::runtime_error naming the checkpoint (or dictionary) file and what is wrong.
+  explicit LoadedLearnedPlanner(const std::string& checkpoint_path, const std::string& dictionary_path = "");
+
+  const RunConfig& run_config() const { return config_; }
+  const std::string& phase() const { return phase_; }
+  const model::UniPlannerModel& model() const { return *model_; }
+  std::unique_ptr<sim::Planner> make_planner() const;
+
+ private:
+  RunConfig config_;
+  std::string phase_;
+  std::unique_ptr<model::UniPlannerModel> model_;
+  std::unique_ptr<DictionaryRetriever> retriever_;
+};
+
+// The run configuration stored in a checkpoint's canonical text ("key=value" lines).
+RunConfig run_config_from_text(const std::string& text, const std::string& source);
+
+}  // namespace up::phases
