@@ -130,7 +130,7 @@ TEST(IdmAgents, KeepTheIdmGapBehindASlowerEgo) {
 }
 
 TEST(ClosedLoop, LogReplayScoresCloseToOneHundredNonReactive) {
-  const phases::SplitOptions split{"synth-random", 1, 1, 11};
+  const phases::SplitOptions split{"synth-random", 1, 1, 11, {}};
   const dist::Communicator comm(dist::Communicator::Mode::single_process);
   const auto result = phases::run_closed_loop(phases::build_split(split, comm),
                                               [] { return make_rule_based_planner("log_replay"); }, {}, comm);
