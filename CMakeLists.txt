@@ -56,6 +56,12 @@ endfunction()
 uniplanner_room(uniplanner_core core Eigen3::Eigen Threads::Threads)
 uniplanner_room(uniplanner_storage storage uniplanner_core ZLIB::ZLIB OpenSSL::Crypto
                 nlohmann_json::nlohmann_json PkgConfig::BLOSC spdlog::spdlog)
+# Waymo Scenario records: storage/importers/waymo_scenario.proto compiled by Debian's protoc.
+find_package(Protobuf REQUIRED)
+protobuf_generate(TARGET uniplanner_storage LANGUAGE cpp PROTOS storage/importers/waymo_scenario.proto
+                  IMPORT_DIRS ${CMAKE_SOURCE_DIR} PROTOC_OUT_DIR ${CMAKE_BINARY_DIR}/generated)
+target_include_directories(uniplanner_storage PUBLIC ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(uniplanner_storage PUBLIC protobuf::libprotobuf-lite)
 uniplanner_room(uniplanner_dist dist uniplanner_core MPI::MPI_CXX spdlog::spdlog)
 uniplanner_room(uniplanner_phases phases uniplanner_core uniplanner_storage uniplanner_dist
                 yaml-cpp spdlog::spdlog)

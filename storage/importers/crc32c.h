@@ -1,0 +1,16 @@
+// CRC-32C (Castagnoli) and TFRecord's checksum mask (datasets.md §2.1). Debian ships no C++
+// CRC-32C library at this release (zlib's crc32 is the other polynomial), so the table form is here.
+//   crc32c: reflected polynomial 0x82F63B78, initial value and final xor 0xFFFFFFFF;
+//           crc32c("123456789") = 0xE3069283.
+//   mask:   rotr32(crc, 15) + 0xA282EAD8 (mod 2^32).
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+namespace up {
+
+uint32_t crc32c(std::span<const uint8_t> bytes);
+uint32_t masked_crc32c(std::span<const uint8_t> bytes);
+
+}  // namespace up
