@@ -58,6 +58,7 @@ uniplanner_room(uniplanner_storage storage uniplanner_core ZLIB::ZLIB OpenSSL::C
                 nlohmann_json::nlohmann_json PkgConfig::BLOSC spdlog::spdlog)
 # Waymo Scenario records: storage/importers/waymo_scenario.proto compiled by Debian's protoc.
 find_package(Protobuf REQUIRED)
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/generated)
 protobuf_generate(TARGET uniplanner_storage LANGUAGE cpp PROTOS storage/importers/waymo_scenario.proto
                   IMPORT_DIRS ${CMAKE_SOURCE_DIR} PROTOC_OUT_DIR ${CMAKE_BINARY_DIR}/generated)
 target_include_directories(uniplanner_storage PUBLIC ${CMAKE_BINARY_DIR}/generated)

@@ -20,15 +20,6 @@ std::string shape_text(const std::vector<int64_t>& shape) {
   return s + "]";
 }
 
-json read_json(const std::filesystem::path& path) {
-  const std::vector<uint8_t> bytes = read_file_bytes(path);
-  try {
-    return json::parse(bytes.begin(), bytes.end());
-  } catch (const json::exception& e) {
-    throw std::runtime_error(path.string() + ": not valid JSON: " + e.what());
-  }
-}
-
 // One positive extent: the 1-D "shape" or "chunks" key.
 int64_t single_extent(const json& meta, const char* key, const std::string& where, bool allow_zero) {
   const json& v = meta.at(key);
@@ -82,28 +73,41 @@ int64_t zarr_field_bytes(const ZarrField& field) {
   return each;
 }
 
-ZarrArray::ZarrArray(const std::filesystem::path& dir, std::span<const ZarrField> expected_dtype) : dir_(dir) {
-  const std::filesystem::path meta_path = dir / ".zarray";
-  if (!std::filesystem::exists(meta_path)) throw std::runtime_error(meta_path.string() + ": missing (not a zarr array)");
-  const std::string where = meta_path.string();
-  const json meta = read_json(meta_path);
+ZarrMetadata parse_zarr_metadata(std::string_view json_text, std::span<const ZarrField> expected_dtype,
+                                 const std::string& where) {
+  ZarrMetadata out;
+  json meta;
+  try {
+    meta = json::parse(json_text);
+  } catch (const json::exception& e) {
+    throw std::runtime_error(where + ": not valid JSON: " + e.what());
+  }
   try {
     if (!meta.is_object()) throw std::runtime_error(where + ": expected a JSON object");
     if (meta.at("zarr_format") != 2) throw std::runtime_error(where + ": zarr_format: expected 2, got " + meta.at("zarr_format").dump());
     if (meta.at("order") != "C") throw std::runtime_error(where + ": order: expected \"C\", got " + meta.at("order").dump());
     if (!meta.at("filters").is_null()) throw std::runtime_error(where + ": filters: not supported: " + meta.at("filters").dump());
     const json& compressor = meta.at("compressor");
-    if (compressor.is_object() && compressor.value("id", "") == "blosc") blosc_ = true;
+    if (compressor.is_object() && compressor.value("id", "") == "blosc") out.blosc = true;
     else if (!compressor.is_null()) throw std::runtime_error(where + ": compressor: only blosc or null, got " + compressor.dump());
-    size_ = single_extent(meta, "shape", where, true);
-    chunk_records_ = single_extent(meta, "chunks", where, false);
+    out.size = single_extent(meta, "shape", where, true);
+    out.chunk_records = single_extent(meta, "chunks", where, false);
     check_dtype(meta.at("dtype"), expected_dtype, where);
   } catch (const json::exception& e) {
     throw std::runtime_error(where + ": " + e.what());
   }
-  for (const ZarrField& f : expected_dtype) record_bytes_ += zarr_field_bytes(f);
-  if (chunk_records_ > kMaxChunkBytes / record_bytes_)
-    throw std::runtime_error(where + ": chunks: " + std::to_string(chunk_records_) + " records per chunk exceed 1 GiB");
+  for (const ZarrField& f : expected_dtype) out.record_bytes += zarr_field_bytes(f);
+  if (out.chunk_records > kMaxChunkBytes / out.record_bytes)
+    throw std::runtime_error(where + ": chunks: " + std::to_string(out.chunk_records) + " records per chunk exceed 1 GiB");
+  return out;
+}
+
+ZarrArray::ZarrArray(const std::filesystem::path& dir, std::span<const ZarrField> expected_dtype) : dir_(dir) {
+  const std::filesystem::path meta_path = dir / ".zarray";
+  if (!std::filesystem::exists(meta_path)) throw std::runtime_error(meta_path.string() + ": missing (not a zarr array)");
+  const std::vector<uint8_t> text = read_file_bytes(meta_path);
+  meta_ = parse_zarr_metadata(std::string_view(reinterpret_cast<const char*>(text.data()), text.size()), expected_dtype,
+                              meta_path.string());
 }
 
 const std::vector<uint8_t>& ZarrArray::chunk(int64_t k) {
@@ -111,9 +115,9 @@ const std::vector<uint8_t>& ZarrArray::chunk(int64_t k) {
   const std::filesystem::path path = dir_ / std::to_string(k);
   if (!std::filesystem::exists(path)) throw std::runtime_error(path.string() + ": missing chunk file");
   std::vector<uint8_t> bytes = read_file_bytes(path);
-  const size_t full = static_cast<size_t>(chunk_records_ * record_bytes_);
-  if (blosc_) {
-    cached_ = decompress_blosc_chunk(bytes, full, static_cast<size_t>(record_bytes_), path.string());
+  const size_t full = static_cast<size_t>(meta_.chunk_records * meta_.record_bytes);
+  if (meta_.blosc) {
+    cached_ = decompress_blosc_chunk(bytes, full, static_cast<size_t>(meta_.record_bytes), path.string());
   } else {
     if (bytes.size() != full)
       throw std::runtime_error(path.string() + ": raw chunk of " + std::to_string(bytes.size()) + " bytes (expected " +
@@ -125,15 +129,15 @@ const std::vector<uint8_t>& ZarrArray::chunk(int64_t k) {
 }
 
 std::vector<uint8_t> ZarrArray::read(int64_t begin, int64_t end) {
-  if (begin < 0 || end < begin || end > size_)
+  if (begin < 0 || end < begin || end > meta_.size)
     throw std::runtime_error(dir_.string() + ": records [" + std::to_string(begin) + ", " + std::to_string(end) +
-                             ") out of range for " + std::to_string(size_) + " records");
-  std::vector<uint8_t> out(static_cast<size_t>((end - begin) * record_bytes_));
+                             ") out of range for " + std::to_string(meta_.size) + " records");
+  std::vector<uint8_t> out(static_cast<size_t>((end - begin) * meta_.record_bytes));
   for (int64_t r = begin; r < end;) {
-    const int64_t k = r / chunk_records_, in_chunk = r - k * chunk_records_;
-    const int64_t n = std::min(end - r, chunk_records_ - in_chunk);
+    const int64_t k = r / meta_.chunk_records, in_chunk = r - k * meta_.chunk_records;
+    const int64_t n = std::min(end - r, meta_.chunk_records - in_chunk);
     const std::vector<uint8_t>& c = chunk(k);
-    std::copy_n(c.begin() + in_chunk * record_bytes_, n * record_bytes_, out.begin() + (r - begin) * record_bytes_);
+    std::copy_n(c.begin() + in_chunk * meta_.record_bytes, n * meta_.record_bytes, out.begin() + (r - begin) * meta_.record_bytes);
     r += n;
   }
   return out;

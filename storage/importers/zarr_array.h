@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace up {
@@ -23,12 +24,24 @@ struct ZarrField {
 
 int64_t zarr_field_bytes(const ZarrField& field);  // throws on an unknown typestr
 
+// What .zarray says, once checked against the expected record layout.
+struct ZarrMetadata {
+  int64_t size = 0;           // shape[0], records
+  int64_t chunk_records = 0;  // chunks[0]
+  int64_t record_bytes = 0;   // sum of the fields' sizes
+  bool blosc = false;         // compressor blosc (else null: raw chunks)
+};
+
+// Parses and checks .zarray text; `where` (the file) starts every error message.
+ZarrMetadata parse_zarr_metadata(std::string_view json_text, std::span<const ZarrField> expected_dtype,
+                                 const std::string& where);
+
 class ZarrArray {
  public:
   ZarrArray(const std::filesystem::path& dir, std::span<const ZarrField> expected_dtype);
 
-  int64_t size() const { return size_; }                  // records (shape[0])
-  int64_t record_bytes() const { return record_bytes_; }  // bytes per record
+  int64_t size() const { return meta_.size; }                  // records (shape[0])
+  int64_t record_bytes() const { return meta_.record_bytes; }  // bytes per record
   const std::filesystem::path& dir() const { return dir_; }
 
   // Records [begin, end) as packed bytes, (end - begin) × record_bytes(). Decompresses the chunks
@@ -39,10 +52,9 @@ class ZarrArray {
   const std::vector<uint8_t>& chunk(int64_t k);
 
   std::filesystem::path dir_;
-  int64_t size_ = 0, chunk_records_ = 0, record_bytes_ = 0;
-  bool blosc_ = false;
+  ZarrMetadata meta_;
   int64_t cached_chunk_ = -1;
-  std::vector<uint8_t> cached_;  // chunk_records_ × record_bytes_
+  std::vector<uint8_t> cached_;  // chunk_records × record_bytes
 };
 
 }  // namespace up
