@@ -4,6 +4,7 @@
 #include "storage/importers/waymo_scenario.pb.h"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace up {
@@ -58,6 +59,8 @@ void check_index(int index, size_t count, const std::string& where) {
 }  // namespace
 
 WaymoScenario decode_waymo_scenario(std::span<const uint8_t> record, const std::string& where) {
+  if (record.size() > static_cast<size_t>(std::numeric_limits<int>::max()))
+    throw std::runtime_error(where + ": record of " + std::to_string(record.size()) + " bytes exceeds protobuf's 2 GiB limit");
   wod::Scenario proto;
   if (!proto.ParseFromArray(record.data(), static_cast<int>(record.size())))
     throw std::runtime_error(where + ": not a valid Scenario protobuf (" + std::to_string(record.size()) + " bytes)");

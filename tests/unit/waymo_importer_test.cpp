@@ -8,6 +8,7 @@
 #include "storage/importers/waymo_reader.h"
 #include "storage/importers/waymo_scenario.pb.h"
 #include "tests/common/real_datasets.h"
+#include "tests/common/scratch_dir.h"
 
 #include <gtest/gtest.h>
 
@@ -125,9 +126,7 @@ TEST(WaymoScenario, InvalidStatesKeepOnlyTheirFlag) {
 }
 
 TEST(WaymoScenario, WrittenFileImportsToTheExpectedPairs) {
-  const std::filesystem::path dir = std::filesystem::path(UNIPLANNER_BUILD_DIR) / "test_scratch" / "waymo_import";
-  std::filesystem::create_directories(dir);
-  const std::filesystem::path file = dir / "two.tfrecord";
+  const std::filesystem::path file = testing::scratch_dir() / "two.tfrecord";
   {
     std::ofstream out(file, std::ios::binary);
     out << frame_tfrecord(bytes_of(serialized(small_scenario(100)))) << frame_tfrecord(bytes_of(serialized(small_scenario(91))));
