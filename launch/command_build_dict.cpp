@@ -1,4 +1,5 @@
 // `uniplanner build-dict`: the trajectory dictionary from auxiliary pairs, across MPI ranks.
+//   mpirun -np R build/uniplanner build-dict --pairs DIR/pairs-*.shard --out dictionary.updict
 //   mpirun -np R build/uniplanner build-dict --pairs a.npz b.npz ... --out dictionary.updict
 //   build/uniplanner build-dict --synthetic-pairs 100000 --out dictionary.updict --report table1
 #include "core/dictionary/dictionary_table.h"
@@ -49,7 +50,7 @@ int run_build_dict(const BuildDictOptions& options) {
 
 CommandRegistrar registrar("build-dict", "Build the trajectory dictionary (paper Algorithm 1) from pair files", [](CLI::App& app) {
   auto options = std::make_shared<BuildDictOptions>();
-  app.add_option("--pairs", options->inputs.pair_files, "Pair .npz files (history, future, source)")->check(CLI::ExistingFile);
+  app.add_option("--pairs", options->inputs.pair_files, "Pair shards (*.shard, from pack) or pair .npz files (history, future, source)")->check(CLI::ExistingFile);
   app.add_option("--synthetic-pairs", options->inputs.synthetic_pairs, "Instead of files: this many synthetic pairs")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--synthetic-seed", options->inputs.synthetic_seed, "Seed of the synthetic pairs");

@@ -1,57 +1,23 @@
 #include "phases/dictionary_build.h"
 
 #include "core/dictionary/synthetic_pairs.h"
+#include "phases/dictionary_build_mpi.h"
+#include "phases/dictionary_build_shards.h"
 #include "storage/pair_npz.h"
 
-#include <mpi.h>
-
-#include <chrono>
-#include <exception>
+#include <algorithm>
 #include <numeric>
 #include <stdexcept>
-#include <type_traits>
 
 namespace up {
 namespace {
 
-static_assert(std::is_trivially_copyable_v<BinnedPair>, "BinnedPair travels between ranks as bytes");
+using dictionary_build::gather_records;
+using dictionary_build::RecordType;
+using dictionary_build::run_agreed;
+using dictionary_build::seconds_since;
+
 constexpr int64_t kExchangeRecordsPerRound = 1 << 17;  // ≈ 185 MB of BinnedPair per destination and round
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-// Runs `step` on every rank; if it threw on any rank, every rank throws (the failing rank its own
-// message, the others a pointer to it). Keeps ranks out of collectives that others never reach.
-template <typename Step>
-void run_agreed(const dist::Communicator& comm, const char* what, Step step) {
-  std::string error;
-  try {
-    step();
-  } catch (const std::exception& e) {
-    error = e.what();
-  }
-  const int32_t failed_rank = comm.allreduce<int32_t>(error.empty() ? comm.size() : comm.rank(), dist::ReduceOp::min);
-  if (failed_rank == comm.size()) return;
-  if (!error.empty()) throw std::runtime_error(error);
-  throw std::runtime_error(std::string(what) + " failed on rank " + std::to_string(failed_rank));
-}
-
-// One contiguous MPI datatype of sizeof(BinnedPair) bytes.
-class BinnedPairType {
- public:
-  BinnedPairType() {
-    MPI_Type_contiguous(static_cast<int>(sizeof(BinnedPair)), MPI_BYTE, &type_);
-    MPI_Type_commit(&type_);
-  }
-  ~BinnedPairType() { MPI_Type_free(&type_); }
-  BinnedPairType(const BinnedPairType&) = delete;
-  BinnedPairType& operator=(const BinnedPairType&) = delete;
-  MPI_Datatype get() const { return type_; }
-
- private:
-  MPI_Datatype type_ = MPI_DATATYPE_NULL;
-};
 
 // Step 1: this rank's share, with pair indices over the whole input.
 std::vector<BinnedPair> load_share(const dist::Communicator& comm, const DictionaryBuildInputs& inputs,
@@ -109,7 +75,7 @@ void exchange_bins(const dist::Communicator& comm, std::vector<BinnedPair>& pair
   int64_t largest = 0;
   for (const auto& out : outgoing) largest = std::max<int64_t>(largest, static_cast<int64_t>(out.size()));
   const int64_t rounds = (comm.allreduce(largest, dist::ReduceOp::max) + kExchangeRecordsPerRound - 1) / kExchangeRecordsPerRound;
-  const BinnedPairType type;
+  const RecordType<BinnedPair> type;
   std::vector<int> send_counts(ranks), send_offsets(ranks), receive_counts(ranks), receive_offsets(ranks);
   std::vector<BinnedPair> send, receive;
   for (int64_t round = 0; round < rounds; ++round) {
@@ -130,17 +96,13 @@ void exchange_bins(const dist::Communicator& comm, std::vector<BinnedPair>& pair
   }
 }
 
-// Step 5: every rank's kept pairs, concatenated on rank 0.
-std::vector<BinnedPair> gather_on_root(const dist::Communicator& comm, std::vector<BinnedPair> kept) {
-  if (comm.size() == 1) return kept;
-  const int count = static_cast<int>(kept.size());
-  std::vector<int> counts(comm.size()), offsets(comm.size());
-  MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
-  std::exclusive_scan(counts.begin(), counts.end(), offsets.begin(), 0);
-  std::vector<BinnedPair> all(comm.is_root() ? offsets.back() + counts.back() : 0);
-  const BinnedPairType type;
-  MPI_Gatherv(kept.data(), count, type.get(), all.data(), counts.data(), offsets.data(), type.get(), 0, MPI_COMM_WORLD);
-  return all;
+// True when every input is a pair shard, false when none is; throws on a mix.
+bool inputs_are_shards(const std::vector<std::string>& files) {
+  const auto is_shard = [](const std::string& f) { return f.ends_with(".shard"); };
+  const auto shards = std::count_if(files.begin(), files.end(), is_shard);
+  if (shards != 0 && shards != static_cast<std::ptrdiff_t>(files.size()))
+    throw std::invalid_argument("build-dict: give either pair shards (.shard) or pair .npz files, not both");
+  return shards != 0;
 }
 
 }  // namespace
@@ -149,6 +111,8 @@ std::optional<TrajectoryDictionary> build_dictionary_across_ranks(const dist::Co
                                                                   const DictionaryBuildInputs& inputs,
                                                                   const DictionaryBuildConfig& config,
                                                                   DictionaryBuildTimings* timings) {
+  if (!inputs.pair_files.empty() && inputs_are_shards(inputs.pair_files))
+    return build_dictionary_from_shards(comm, inputs.pair_files, config, timings);
   DictionaryBuildTimings local;
   const auto start = std::chrono::steady_clock::now();
   auto stage = start;
@@ -177,9 +141,9 @@ std::optional<TrajectoryDictionary> build_dictionary_across_ranks(const dist::Co
   std::vector<BinnedPair>().swap(pairs);
   bins = comm.allreduce(bins, dist::ReduceOp::sum);
   lap(local.cluster);
-  std::vector<BinnedPair> all = gather_on_root(comm, std::move(kept));
+  const std::vector<BinnedPair> all = gather_records(comm, kept, /*root=*/0);
   std::optional<TrajectoryDictionary> dictionary;
-  if (comm.is_root()) dictionary = assemble_dictionary(std::move(all), total_pairs, bins, unflatten_motion_counts(motion_counts), config);
+  if (comm.is_root()) dictionary = assemble_dictionary(all, total_pairs, bins, unflatten_motion_counts(motion_counts), config);
   lap(local.gather);
   local.total = seconds_since(start);
   if (timings) *timings = local;

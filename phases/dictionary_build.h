@@ -1,5 +1,8 @@
 // The distributed dictionary build (uniplanner.md §6; `uniplanner build-dict`).
 //
+// Pair shards (*.shard) take the path of phases/dictionary_build_shards.h: each rank maps them,
+// reads only its record range, and only (bin key, pair index) records travel. For pair .npz
+// files and synthetic pairs:
 //   1. each rank loads its share of the pairs: pair .npz files are dealt round-robin by file
 //      (file f to rank f mod R), synthetic pairs by contiguous index range; a pair's index is its
 //      position in the whole input (files in the order given), whichever rank loaded it;
@@ -25,7 +28,7 @@
 namespace up {
 
 struct DictionaryBuildInputs {
-  std::vector<std::string> pair_files;  // pair .npz files (storage/pair_npz.h), or
+  std::vector<std::string> pair_files;  // pair shards (storage/shard.h) or pair .npz files (storage/pair_npz.h), or
   int64_t synthetic_pairs = 0;          // this many synthetic pairs (core/dictionary/synthetic_pairs.h)
   uint64_t synthetic_seed = 1;
 };

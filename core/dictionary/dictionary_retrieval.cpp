@@ -1,5 +1,7 @@
 #include "core/dictionary/dictionary_retrieval.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -12,8 +14,14 @@ namespace {
 
 constexpr int kHistoryValues = kHistorySteps * kHistoryFeatures;  // 100
 constexpr int kFutureValues = kFutureSteps * kFutureFeatures;     // 240
-constexpr int64_t kQueryBlock = 256;  // queries per matrix product (amortises GEMM packing)
-constexpr int kRescoredExtra = 16;  // candidates beyond K that are re-scored exactly
+constexpr int kBasis = 16;            // principal directions of the bounds
+constexpr int64_t kQueryBlock = 32;   // queries per GEMM; keeps the (b, M) block in L2
+constexpr int64_t kScanBlock = 32;    // entries per block maximum in the partial selections
+// Float rounding of the bounds: relative to the squared norms that enter ||y_q − y_i||² (the
+// GEMM expansion's error is below 1e-6 of them), and absolute on scores (all within [−1, 1]).
+constexpr float kSquaredDistanceSlack = 1e-5f;
+constexpr float kScoreSlack = 1e-5f;
+enum WorkspaceRow { kLower, kUpper, kSimilarity, kScoreLow, kScoreHigh, kRows };
 
 // Standardised features scaled to unit length; a zero vector stays zero (its cosine is 0).
 Eigen::RowVectorXf unit_standardised(const MotionFeatures& f, const MotionFeatures& mean, const MotionFeatures& std_dev) {
@@ -23,12 +31,26 @@ Eigen::RowVectorXf unit_standardised(const MotionFeatures& f, const MotionFeatur
   return norm > 0 ? Eigen::RowVectorXf(z / norm) : Eigen::RowVectorXf(z.setZero());
 }
 
-// Keeps the best K (score, entry) of a row scanned in entry order; a later entry must score
-// strictly higher to displace, which breaks ties towards the lower entry.
+// The top kBasis principal directions (kBasis, D) of the rows of `centred` (M, D), orthonormal.
+RowMatrix principal_basis(const RowMatrix& centred) {
+  const Eigen::MatrixXd x = centred.cast<double>();
+  const Eigen::MatrixXd covariance = x.transpose() * x;  // (D, D)
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(covariance);  // ascending eigenvalues
+  const int64_t d = centred.cols();
+  RowMatrix basis(kBasis, d);
+  for (int r = 0; r < kBasis; ++r) basis.row(r) = solver.eigenvectors().col(d - 1 - r).transpose().cast<float>();
+  return basis;
+}
+
+// Keeps the best K (score, entry) of entries offered in ascending order; a later entry must score
+// strictly higher to displace, which breaks ties towards the lower entry. No allocation.
 struct TopK {
-  explicit TopK(int k) : scores(k, -std::numeric_limits<float>::infinity()), entries(k, -1) {}
+  TopK(int k, float* scores, int32_t* entries) : k(k), scores(scores), entries(entries) {
+    std::fill_n(scores, k, -std::numeric_limits<float>::infinity());
+    std::fill_n(entries, k, -1);
+  }
   void offer(float score, int32_t entry) {
-    int slot = static_cast<int>(scores.size()) - 1;
+    int slot = k - 1;
     if (!(score > scores[slot])) return;
     while (slot > 0 && score > scores[slot - 1]) {
       scores[slot] = scores[slot - 1], entries[slot] = entries[slot - 1];
@@ -36,38 +58,48 @@ struct TopK {
     }
     scores[slot] = score, entries[slot] = entry;
   }
-  std::vector<float> scores;
-  std::vector<int32_t> entries;
+  int k;
+  float* scores;
+  int32_t* entries;
 };
 
-// The best `pool` entries of a score row (M), ties to the lower entry, returned in entry order.
-// Two passes: the pool-th largest of the per-block maxima is a lower bound t on the pool-th
-// largest score (those block maxima are pool distinct scores >= t), so only scores >= t can be
-// among the best; they are few, and a partial sort picks the best among them.
-std::vector<int32_t> best_entries(const float* scores, int64_t m, int pool, std::vector<float>& block_maxima,
-                                  std::vector<float>& scratch, std::vector<int32_t>& survivors) {
-  constexpr int64_t kBlock = 32;
-  block_maxima.clear();
-  for (int64_t begin = 0; begin < m; begin += kBlock)
-    block_maxima.push_back(ConstVectorMap(scores + begin, std::min(kBlock, m - begin)).maxCoeff());
+// Maxima of `values` (M) over blocks of kScanBlock, into *maxima (resized, so no allocation
+// once it has grown).
+void block_maxima(const float* values, int64_t m, std::vector<float>* maxima) {
+  using Block = Eigen::Map<const Eigen::Matrix<float, kScanBlock, 1>>;
+  const int64_t full = m / kScanBlock;
+  maxima->resize((m + kScanBlock - 1) / kScanBlock);
+  for (int64_t b = 0; b < full; ++b) (*maxima)[b] = Block(values + b * kScanBlock).maxCoeff();
+  if (full * kScanBlock < m) (*maxima)[full] = ConstVectorMap(values + full * kScanBlock, m - full * kScanBlock).maxCoeff();
+}
+
+// Entries (ascending) whose value is >= threshold, visiting only blocks whose maximum reaches it.
+void entries_at_least(const float* values, int64_t m, const std::vector<float>& maxima, float threshold,
+                      std::vector<int32_t>* out) {
+  out->clear();
+  for (size_t block = 0; block < maxima.size(); ++block) {
+    if (maxima[block] < threshold) continue;
+    const int64_t end = std::min<int64_t>(m, (block + 1) * kScanBlock);
+    for (int64_t i = block * kScanBlock; i < end; ++i)
+      if (values[i] >= threshold) out->push_back(static_cast<int32_t>(i));
+  }
+}
+
+// The k-th largest of `values` (M), k <= M. The k-th largest block maximum t is a lower bound
+// (k blocks reach it), so only values >= t need a partial selection.
+float kth_largest(const float* values, int64_t m, int k, RetrievalWorkspace& w) {
+  block_maxima(values, m, &w.block_maxima);
   float threshold = -std::numeric_limits<float>::infinity();
-  if (static_cast<int64_t>(block_maxima.size()) >= pool) {
-    scratch = block_maxima;
-    std::nth_element(scratch.begin(), scratch.begin() + (pool - 1), scratch.end(), std::greater<>());
-    threshold = scratch[pool - 1];
+  if (static_cast<int64_t>(w.block_maxima.size()) >= k) {
+    w.scratch = w.block_maxima;
+    std::nth_element(w.scratch.begin(), w.scratch.begin() + (k - 1), w.scratch.end(), std::greater<>());
+    threshold = w.scratch[k - 1];
   }
-  survivors.clear();
-  for (size_t block = 0; block < block_maxima.size(); ++block) {
-    if (block_maxima[block] < threshold) continue;  // nothing in this block can be among the best
-    for (int64_t i = block * kBlock; i < std::min<int64_t>(m, (block + 1) * kBlock); ++i)
-      if (scores[i] >= threshold) survivors.push_back(static_cast<int32_t>(i));
-  }
-  auto better = [&](int32_t a, int32_t b) { return scores[a] != scores[b] ? scores[a] > scores[b] : a < b; };
-  const int keep = std::min<int>(pool, static_cast<int>(survivors.size()));
-  std::partial_sort(survivors.begin(), survivors.begin() + keep, survivors.end(), better);
-  std::vector<int32_t> best(survivors.begin(), survivors.begin() + keep);
-  std::sort(best.begin(), best.end());
-  return best;
+  entries_at_least(values, m, w.block_maxima, threshold, &w.survivors);
+  w.scratch.clear();
+  for (int32_t i : w.survivors) w.scratch.push_back(values[i]);
+  std::nth_element(w.scratch.begin(), w.scratch.begin() + (k - 1), w.scratch.end(), std::greater<>());
+  return w.scratch[k - 1];
 }
 
 }  // namespace
@@ -77,7 +109,7 @@ DictionaryRetriever::DictionaryRetriever(const TrajectoryDictionary& dictionary)
       feature_config_(dictionary.config.features),
       feature_mean_(dictionary.feature_mean),
       feature_std_(dictionary.feature_std),
-      unit_features_(entries_, kMotionFeatures),
+      unit_features_(kMotionFeatures, entries_),
       futures_(dictionary.futures) {
   if (entries_ == 0) throw std::invalid_argument("DictionaryRetriever: the dictionary is empty");
   const ConstMatrixMap histories(dictionary.histories.data(), entries_, kHistoryValues);
@@ -86,15 +118,26 @@ DictionaryRetriever::DictionaryRetriever(const TrajectoryDictionary& dictionary)
   for (int64_t i = 0; i < entries_; ++i) {
     MotionFeatures f;
     std::copy_n(dictionary.features.data() + i * kMotionFeatures, kMotionFeatures, f.begin());
-    unit_features_.row(i) = unit_standardised(f, feature_mean_, feature_std_);
+    unit_features_.col(i) = unit_standardised(f, feature_mean_, feature_std_).transpose();
   }
-  history_norms_ = histories_.rowwise().squaredNorm().transpose();
+  basis_ = principal_basis(histories_);
+  projected_ = histories_ * basis_.transpose();
+  projected_norms_ = projected_.rowwise().squaredNorm().transpose();
+  residual_norms_.resize(entries_);
+  const Eigen::MatrixXd basis = basis_.cast<double>();
+  for (int64_t i = 0; i < entries_; ++i)  // h_i − Pᵀ y_i with the stored y_i, in double
+    residual_norms_(i) = static_cast<float>(
+        (histories_.row(i).cast<double>() - projected_.row(i).cast<double>() * basis).norm());
 }
 
 RetrievalResult DictionaryRetriever::retrieve(const Tensor& query_histories, const RetrievalConfig& config) const {
   RetrievalResult result;
   retrieve_into(query_histories, config, &result);
   return result;
+}
+
+float DictionaryRetriever::direct_distance(const float* centred_query, int64_t entry) const {
+  return (Eigen::Map<const Eigen::RowVectorXf>(centred_query, kHistoryValues) - histories_.row(entry)).norm();
 }
 
 void DictionaryRetriever::retrieve_into(const Tensor& query_histories, const RetrievalConfig& config,
@@ -116,42 +159,68 @@ void DictionaryRetriever::retrieve_into(const Tensor& query_histories, const Ret
   if (result.scores.shape() != Shape{batch, k}) result.scores = Tensor({batch, k});
   if (result.futures.shape() != Shape{batch, k, kFutureSteps, kFutureFeatures})
     result.futures = Tensor({batch, k, kFutureSteps, kFutureFeatures});
+  RetrievalWorkspace& w = result.workspace;
+  w.centred.resize(kQueryBlock, kHistoryValues);
+  w.projected.resize(kQueryBlock, kBasis);
+  w.cross.resize(kQueryBlock, entries_);
+  w.rows.resize(kRows, entries_);
 
-  RowMatrix query_units(kQueryBlock, kMotionFeatures);  // (b, 5)
-  RowMatrix centred(kQueryBlock, kHistoryValues);        // (b, 100) queries minus the mean history
-  RowMatrix cosines(kQueryBlock, entries_);              // (b, M)
-  RowMatrix distances(kQueryBlock, entries_);            // (b, M) ||h_q − h_i|| (expansion)
-  const float similarity_weight = 0.5f * config.alpha, distance_weight = 1.0f - config.alpha;
-  const int pool = static_cast<int>(std::min<int64_t>(entries_, k + kRescoredExtra));
-  std::vector<float> block_maxima, scratch;
-  std::vector<int32_t> survivors;
+  Eigen::RowVectorXf query_units(kMotionFeatures);  // (5)
   for (int64_t begin = 0; begin < batch; begin += kQueryBlock) {
     const int64_t rows = std::min(kQueryBlock, batch - begin);
-    for (int64_t r = 0; r < rows; ++r)
-      query_units.row(r) = unit_standardised(
+    w.centred.topRows(rows) = queries.middleRows(begin, rows).rowwise() - mean_history_;
+    w.projected.topRows(rows).noalias() = w.centred.topRows(rows) * basis_.transpose();
+    w.cross.topRows(rows).noalias() = w.projected.topRows(rows) * projected_.transpose();
+    for (int64_t r = 0; r < rows; ++r) {
+      query_units = unit_standardised(
           compute_motion_features(query_histories.data() + (begin + r) * kHistoryValues, feature_config_), feature_mean_,
           feature_std_);
-    centred.topRows(rows) = queries.middleRows(begin, rows).rowwise() - mean_history_;
-    cosines.topRows(rows).noalias() = query_units.topRows(rows) * unit_features_.transpose();
-    distances.topRows(rows).noalias() = -2.0f * centred.topRows(rows) * histories_.transpose();
-    for (int64_t r = 0; r < rows; ++r) {
-      auto row = distances.row(r);  // (M) distances, then scores
-      row = ((row + history_norms_).array() + centred.row(r).squaredNorm()).max(0.0f).sqrt().matrix();
-      const float largest = row.maxCoeff();
-      const float distance_scale = largest > 0 ? distance_weight / largest : 0.0f;
-      row = (similarity_weight * (cosines.row(r).array() + 1.0f) - distance_scale * row.array()).matrix();
-      TopK top(static_cast<int>(k));  // the best `pool` re-scored with directly computed distances
-      for (int32_t i : best_entries(row.data(), entries_, pool, block_maxima, scratch, survivors))
-        top.offer(similarity_weight * (1.0f + cosines(r, i)) - distance_scale * (centred.row(r) - histories_.row(i)).norm(), i);
-      const int64_t q = begin + r;
-      for (int64_t j = 0; j < k; ++j) {
-        result.indices[q * k + j] = top.entries[j];
-        result.scores[q * k + j] = top.scores[j];
-        std::copy_n(futures_.data() + top.entries[j] * kFutureValues, kFutureValues,
-                    result.futures.data() + (q * k + j) * kFutureValues);
-      }
+      retrieve_one(r, begin + r, query_units.data(), config, result);
     }
   }
+}
+
+void DictionaryRetriever::retrieve_one(int64_t r, int64_t q, const float* query_units, const RetrievalConfig& config,
+                                       RetrievalResult& result) const {
+  RetrievalWorkspace& w = result.workspace;
+  const int k = config.top_k;
+  const float similarity_weight = 0.5f * config.alpha, distance_weight = 1.0f - config.alpha;
+  const float* centred = w.centred.row(r).data();
+  const float projected_norm = w.projected.row(r).squaredNorm();
+  const float residual = (w.centred.row(r) - w.projected.row(r) * basis_).norm();  // ρ_q
+  auto lower = w.rows.row(kLower).array(), upper = w.rows.row(kUpper).array();
+  auto similarity = w.rows.row(kSimilarity).array();
+  auto score_low = w.rows.row(kScoreLow).array(), score_high = w.rows.row(kScoreHigh).array();
+
+  // Bounds on every distance: ||y_q − y_i||² by the expansion, widened by the rounding slack.
+  const auto projected_distance = (projected_norm + projected_norms_.array() - 2.0f * w.cross.row(r).array()).max(0.0f);
+  const auto slack = kSquaredDistanceSlack * (projected_norm + projected_norms_.array() +
+                                              residual * residual + residual_norms_.array().square());
+  lower = (projected_distance + (residual - residual_norms_.array()).square() - slack).max(0.0f).sqrt();
+  upper = (projected_distance + (residual + residual_norms_.array()).square() + slack).sqrt();
+
+  // 1. The largest distance, from the entries that can be the farthest.
+  block_maxima(upper.data(), entries_, &w.block_maxima);
+  entries_at_least(upper.data(), entries_, w.block_maxima, lower.maxCoeff(), &w.survivors);
+  float largest = 0;
+  for (int32_t i : w.survivors) largest = std::max(largest, direct_distance(centred, i));
+  const float distance_scale = largest > 0 ? distance_weight / largest : 0.0f;
+
+  // 2. Score bounds; τ = the K-th best lower bound; candidates = entries whose upper bound reaches it.
+  similarity = similarity_weight *
+               ((Eigen::Map<const Eigen::RowVectorXf>(query_units, kMotionFeatures) * unit_features_).array() + 1.0f);
+  score_low = similarity - distance_scale * upper;
+  score_high = similarity - distance_scale * lower;
+  const float tau = kth_largest(score_low.data(), entries_, k, w);
+  block_maxima(score_high.data(), entries_, &w.block_maxima);
+  entries_at_least(score_high.data(), entries_, w.block_maxima, tau - kScoreSlack, &w.survivors);
+
+  // 3. The top K of the candidates, scored with direct distances.
+  TopK top(k, result.scores.data() + q * k, result.indices.data() + q * k);
+  for (int32_t i : w.survivors) top.offer(similarity(i) - distance_scale * direct_distance(centred, i), i);
+  for (int64_t j = 0; j < k; ++j)
+    std::copy_n(futures_.data() + top.entries[j] * kFutureValues, kFutureValues,
+                result.futures.data() + (q * k + j) * kFutureValues);
 }
 
 Tensor DictionaryRetriever::candidate_futures(const Tensor& query_histories, const RetrievalConfig& config) const {

@@ -7,12 +7,19 @@
 // when every distance is 0. The top K entries by S (ties: lower entry index) are returned, best
 // first, with their futures: the (B, K, 80, 3) tensor of candidate futures that HFTDN consumes.
 //
-// Scores are computed for a block of queries at once with two matrix products,
-// (b, 5)·(5, M) for the cosines and (b, 100)·(100, M) for ||h_q||² + ||h_i||² − 2 h_q·h_i, on
-// histories centred by the dictionary's mean history (distances are unchanged; the expansion's
-// float32 cancellation is much smaller on centred vectors). The best candidates of that pass
-// are then re-scored with their distances computed directly, so the reported scores and the
-// order of the top K do not carry the expansion's rounding.
+// Exact top K at a fraction of a full distance GEMM: the centred entry histories are split into
+// their projection y on the top 16 principal directions P (16, 100) of the dictionary and a
+// residual r of norm ρ, so that ||h_q − h_i||² = ||y_q − y_i||² + ||r_q − r_i||² lies between
+// ||y_q − y_i||² + (ρ_q − ρ_i)² and ||y_q − y_i||² + (ρ_q + ρ_i)² (plus a float rounding
+// slack). One (b, 16)·(16, M) GEMM gives these bounds for a block of queries; the cosines come
+// from the (5, M) standardised features. Per query:
+//   1. the largest distance: only entries whose upper bound reaches the largest lower bound can
+//      be the farthest; their distances are computed directly and the largest is the normaliser;
+//   2. the score's lower bounds give τ, the K-th best lower bound (partial selection); every
+//      entry whose upper bound reaches τ is scored with its directly computed distance;
+//   3. the top K of those (ties: lower entry index) are the result.
+// The pruning drops only entries that provably cannot be in the top K, so the result is the one
+// of scoring every entry with direct distances (tests/unit/dictionary_retrieval_test.cpp).
 #pragma once
 
 #include "core/dictionary/trajectory_dictionary.h"
@@ -28,10 +35,19 @@ struct RetrievalConfig {
   float alpha = 0.3f;
 };
 
+// Buffers of one query block, kept between calls so that a batch allocates nothing.
+struct RetrievalWorkspace {
+  RowMatrix centred, projected, cross;  // (b, 100), (b, 16), (b, M)
+  RowMatrix rows;                       // (6, M) per query: lower, upper, similarity, score bounds
+  std::vector<float> block_maxima, scratch;
+  std::vector<int32_t> survivors;
+};
+
 struct RetrievalResult {
   std::vector<int32_t> indices;  // (B, K) dictionary entry of each candidate, best first
   Tensor scores;                 // (B, K)
   Tensor futures;                // (B, K, 80, 3) the candidates' futures
+  RetrievalWorkspace workspace;  // reused by retrieve_into
 };
 
 class DictionaryRetriever {
@@ -48,14 +64,22 @@ class DictionaryRetriever {
   int64_t size() const { return entries_; }
 
  private:
-  int64_t entries_ = 0;               // M
+  // The top K of one query (row r of the block) into result row q.
+  void retrieve_one(int64_t r, int64_t q, const float* query_units, const RetrievalConfig& config,
+                    RetrievalResult& result) const;
+  float direct_distance(const float* centred_query, int64_t entry) const;
+
+  int64_t entries_ = 0;                // M
   MotionFeatureConfig feature_config_;
   MotionFeatures feature_mean_{}, feature_std_{};
-  RowMatrix unit_features_;           // (M, 5) standardised features scaled to unit length (or zero)
-  Eigen::RowVectorXf mean_history_;   // (100) mean over the entries
-  RowMatrix histories_;               // (M, 100) centred by mean_history_
-  Eigen::RowVectorXf history_norms_;  // (M) ||h_i||² of the centred histories
-  Tensor futures_;                    // (M, 80, 3)
+  RowMatrix unit_features_;            // (5, M) standardised features scaled to unit length (or zero), by column
+  Eigen::RowVectorXf mean_history_;    // (100) mean over the entries
+  RowMatrix histories_;                // (M, 100) centred by mean_history_
+  RowMatrix basis_;                    // (16, 100) P: top principal directions of histories_, orthonormal rows
+  RowMatrix projected_;                // (M, 16) y_i = P h_i
+  Eigen::RowVectorXf projected_norms_;  // (M) ||y_i||²
+  Eigen::RowVectorXf residual_norms_;   // (M) ρ_i = ||h_i − Pᵀ y_i||
+  Tensor futures_;                     // (M, 80, 3)
 };
 
 }  // namespace up

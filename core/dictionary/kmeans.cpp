@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -16,13 +17,10 @@ using RowMatrixD = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::
 
 double uniform_double(Rng& rng) { return static_cast<double>(rng.next_u64() >> 11) * (1.0 / 9007199254740992.0); }
 
+// ||x − c||² in double; Eigen's packet reduction (a fixed order, so deterministic).
 double squared_distance(const float* x, const double* c, int64_t d) {
-  double s = 0;
-  for (int64_t j = 0; j < d; ++j) {
-    const double diff = static_cast<double>(x[j]) - c[j];
-    s += diff * diff;
-  }
-  return s;
+  return (Eigen::Map<const Eigen::RowVectorXf>(x, d).cast<double>() - Eigen::Map<const Eigen::RowVectorXd>(c, d))
+      .squaredNorm();
 }
 
 // Index of the first cumulative value >= target, clipped to N-1 (numpy's searchsorted, as
@@ -38,55 +36,131 @@ void check_sizes(int64_t n, int64_t d, int k, const char* where) {
                                 " K=" + std::to_string(k) + " D=" + std::to_string(d));
 }
 
-// Mean over dimensions of the per-dimension variance of the points (scikit-learn's _tolerance).
-double mean_variance(const float* points, int64_t n, int64_t d) {
-  std::vector<double> mean(d, 0.0), sq(d, 0.0);
-  for (int64_t i = 0; i < n; ++i)
-    for (int64_t j = 0; j < d; ++j) mean[j] += points[i * d + j];
-  for (double& m : mean) m /= static_cast<double>(n);
-  for (int64_t i = 0; i < n; ++i)
-    for (int64_t j = 0; j < d; ++j) {
-      const double diff = points[i * d + j] - mean[j];
-      sq[j] += diff * diff;
-    }
-  return std::accumulate(sq.begin(), sq.end(), 0.0) / static_cast<double>(n * d);
+// Bound on the float32 rounding of a score x·c − ½||c||² (Eigen's 16-wide packet dot products of
+// D <= 240 terms err by far less), relative to |x|·|c| + |c|².
+constexpr double kScoreRoundoff = 4e-6;
+
+// Per-dimension mean (D) of the points, in double.
+Eigen::RowVectorXd column_mean(ConstMatrixMap points) {
+  return points.cast<double>().colwise().sum() / static_cast<double>(points.rows());
 }
 
-// One assignment pass: labels (N) of the nearest centroid, per-cluster sums (K, D) and counts (K).
-void assign_and_accumulate(ConstMatrixMap points, const RowMatrixD& centroids, std::vector<int32_t>& labels,
-                           RowMatrixD* sums, std::vector<int64_t>* counts) {
-  constexpr int64_t kChunkRows = 256;
-  const int64_t n = points.rows(), k = centroids.rows();
-  const RowMatrix centroids_f = centroids.cast<float>();                 // (K, D)
-  const Eigen::RowVectorXf half_norms = 0.5f * centroids_f.rowwise().squaredNorm().transpose();  // (K)
-  RowMatrix scores(kChunkRows, k);                                       // (chunk, K) x·c − ½||c||²
-  for (int64_t begin = 0; begin < n; begin += kChunkRows) {
-    const int64_t rows = std::min(kChunkRows, n - begin);
-    scores.topRows(rows).noalias() = points.middleRows(begin, rows) * centroids_f.transpose();
-    for (int64_t r = 0; r < rows; ++r) {
-      int32_t best = 0;
-      float best_score = scores(r, 0) - half_norms(0);
-      for (int64_t c = 1; c < k; ++c) {
-        const float s = scores(r, c) - half_norms(c);
-        if (s > best_score) best_score = s, best = static_cast<int32_t>(c);
+// Mean over dimensions of the per-dimension variance of the points (scikit-learn's _tolerance).
+double mean_variance(ConstMatrixMap points, const Eigen::RowVectorXd& mean) {
+  double sum = 0;
+  for (int64_t i = 0; i < points.rows(); ++i) sum += (points.row(i).cast<double>() - mean).squaredNorm();
+  return sum / static_cast<double>(points.rows() * points.cols());
+}
+
+// The float32 centroids the scores use, and how far they moved since the previous ones.
+struct ScoringCentroids {
+  RowMatrix values;                // (K, D) float32 copies of the centroids
+  Eigen::RowVectorXf half_norms;   // (K) ½||c||²
+  double largest_norm = 0;         // max ||c||
+  std::vector<double> moved;       // (K) ||c − c_previous||, 0 on the first iteration
+  double moved_most = 0, moved_second = 0;  // the two largest of `moved`
+
+  void update(const RowMatrixD& centroids) {
+    RowMatrix next = centroids.cast<float>();
+    const int64_t k = next.rows();
+    moved.assign(k, 0.0);
+    if (values.rows() == k)
+      for (int64_t c = 0; c < k; ++c) moved[c] = (next.row(c) - values.row(c)).cast<double>().norm();
+    std::vector<double> sorted = moved;
+    std::sort(sorted.begin(), sorted.end(), std::greater<>());
+    moved_most = sorted[0], moved_second = k > 1 ? sorted[1] : 0.0;
+    values = std::move(next);
+    half_norms = 0.5f * values.rowwise().squaredNorm().transpose();
+    largest_norm = std::sqrt(static_cast<double>(values.rowwise().squaredNorm().maxCoeff()));
+  }
+  // How far any centroid other than `c` moved at most.
+  double moved_other_than(int32_t c) const { return moved[c] == moved_most ? moved_second : moved_most; }
+};
+
+// Labels with Hamerly's bounds (2010): upper[i] >= the exact distance of point i to its
+// centroid, lower[i] <= its exact distance to every other centroid. When the bounds show a gap
+// wider than the float32 rounding of both scores, the float32 rule (the largest x·c − ½||c||²,
+// ties to the lower cluster) must pick the same centroid, so the point is skipped; the labels
+// are therefore those of scoring every point each iteration, at a fraction of the passes.
+class BoundedAssignment {
+ public:
+  explicit BoundedAssignment(ConstMatrixMap points) : points_(points), norms_(points.rows()) {
+    for (int64_t i = 0; i < points.rows(); ++i) norms_[i] = points.row(i).cast<double>().norm();
+    labels_.assign(points.rows(), -1);
+    upper_.assign(points.rows(), std::numeric_limits<double>::infinity());
+    lower_.assign(points.rows(), 0.0);
+  }
+
+  // Moves the bounds by the centroids' shift, then relabels every point the bounds cannot vouch
+  // for; calls moved(i, from, to) for each label that changed (from = −1 on the first call).
+  template <typename Moved>
+  int64_t assign(const ScoringCentroids& centroids, Moved moved) {
+    int64_t changed = 0;
+    for (int64_t i = 0; i < points_.rows(); ++i) {
+      const int32_t label = labels_[i];
+      if (label >= 0) {
+        upper_[i] += centroids.moved[label];
+        lower_[i] = std::max(0.0, lower_[i] - centroids.moved_other_than(label));
+        if (lower_[i] > 0 && lower_[i] * lower_[i] - upper_[i] * upper_[i] > 4 * roundoff(i, centroids)) continue;
       }
-      labels[begin + r] = best;
-      if (sums) {
-        sums->row(best) += points.row(begin + r).cast<double>();
-        ++(*counts)[best];
+      const int32_t now = score(i, centroids);
+      if (now != label) {
+        moved(i, label, now);
+        labels_[i] = now;
+        ++changed;
       }
     }
+    return changed;
+  }
+  const std::vector<int32_t>& labels() const { return labels_; }
+
+ private:
+  double roundoff(int64_t i, const ScoringCentroids& c) const {
+    return kScoreRoundoff * (norms_[i] * c.largest_norm + c.largest_norm * c.largest_norm);
+  }
+  // The float32 rule for point i; resets its bounds from the scores (widened by their rounding).
+  int32_t score(int64_t i, const ScoringCentroids& c) {
+    const auto x = points_.row(i);
+    int32_t best = 0;
+    float best_score = x.dot(c.values.row(0)) - c.half_norms(0);
+    float second_score = -std::numeric_limits<float>::infinity();
+    for (int64_t k = 1; k < c.values.rows(); ++k) {
+      const float s = x.dot(c.values.row(k)) - c.half_norms(k);
+      if (s > best_score) second_score = best_score, best_score = s, best = static_cast<int32_t>(k);
+      else second_score = std::max(second_score, s);
+    }
+    const double squared_norm = norms_[i] * norms_[i], slack = 2 * roundoff(i, c);  // d² = |x|² − 2s
+    upper_[i] = std::sqrt(std::max(0.0, squared_norm - 2.0 * best_score + slack));
+    lower_[i] = std::isinf(second_score) ? std::numeric_limits<double>::infinity()
+                                         : std::sqrt(std::max(0.0, squared_norm - 2.0 * second_score - slack));
+    return best;
+  }
+
+  ConstMatrixMap points_;
+  std::vector<double> norms_;  // (N) |x_i|
+  std::vector<int32_t> labels_;
+  std::vector<double> upper_, lower_;  // (N) each
+};
+
+// Per-cluster sums (K, D) and counts (K) of the points under `labels`, from scratch.
+void accumulate(ConstMatrixMap points, const std::vector<int32_t>& labels, RowMatrixD& sums, std::vector<int64_t>& counts) {
+  sums.setZero();
+  std::fill(counts.begin(), counts.end(), 0);
+  for (int64_t i = 0; i < points.rows(); ++i) {
+    sums.row(labels[i]) += points.row(i).cast<double>();
+    ++counts[labels[i]];
   }
 }
 
 // scikit-learn's _relocate_empty_clusters_dense: each empty cluster takes the point farthest from
 // the centroid it was assigned to (before this iteration's update).
-void relocate_empty_clusters(ConstMatrixMap points, const RowMatrixD& old_centroids, const std::vector<int32_t>& labels,
+// Returns whether any cluster was empty.
+bool relocate_empty_clusters(ConstMatrixMap points, const RowMatrixD& old_centroids, const std::vector<int32_t>& labels,
                              RowMatrixD& sums, std::vector<int64_t>& counts) {
   std::vector<int64_t> empty;
   for (int64_t c = 0; c < static_cast<int64_t>(counts.size()); ++c)
     if (counts[c] == 0) empty.push_back(c);
-  if (empty.empty()) return;
+  if (empty.empty()) return false;
   const int64_t n = points.rows(), d = points.cols();
   std::vector<double> distance(n);
   for (int64_t i = 0; i < n; ++i) distance[i] = squared_distance(points.data() + i * d, old_centroids.data() + labels[i] * d, d);
@@ -100,6 +174,7 @@ void relocate_empty_clusters(ConstMatrixMap points, const RowMatrixD& old_centro
     --counts[from];
     counts[to] = 1;
   }
+  return true;
 }
 
 }  // namespace
@@ -111,29 +186,31 @@ std::vector<double> kmeans_plus_plus(const float* points, int64_t n, int64_t d, 
     for (int64_t j = 0; j < d; ++j) centroids[c * d + j] = points[point * d + j];
   };
   set_centroid(0, static_cast<int64_t>(rng.below(static_cast<uint64_t>(n))));
-  std::vector<double> closest(n), candidate_distance(n), cumulative(n);  // (N) each
+  std::vector<double> closest(n), cumulative(n);  // (N) each
   for (int64_t i = 0; i < n; ++i) closest[i] = squared_distance(points + i * d, centroids.data(), d);
   const int trials = 2 + static_cast<int>(std::log(static_cast<double>(k)));
+  RowMatrixD candidates(trials, d);                    // (T, D) the candidate centres of one step
+  std::vector<double> candidate_distance(trials * n);  // (T, N) min(closest, distance to candidate)
+  std::vector<double> candidate_potential(trials);
+  std::vector<int64_t> candidate_point(trials);
   for (int c = 1; c < k; ++c) {
     std::partial_sum(closest.begin(), closest.end(), cumulative.begin());
     const double potential = cumulative.back();
-    int64_t best_point = -1;
-    double best_potential = std::numeric_limits<double>::infinity();
-    std::vector<double> best_closest;
-    for (int t = 0; t < trials; ++t) {
-      const int64_t candidate = sample_by_potential(cumulative, uniform_double(rng) * potential);
-      const std::vector<double> candidate_row(points + candidate * d, points + (candidate + 1) * d);  // (D)
-      double candidate_potential = 0;
-      for (int64_t i = 0; i < n; ++i) {
-        candidate_distance[i] = std::min(closest[i], squared_distance(points + i * d, candidate_row.data(), d));
-        candidate_potential += candidate_distance[i];
-      }
-      if (candidate_potential < best_potential) {
-        best_potential = candidate_potential, best_point = candidate, best_closest = candidate_distance;
-      }
+    for (int t = 0; t < trials; ++t) {  // all candidates are drawn first, as scikit-learn does
+      candidate_point[t] = sample_by_potential(cumulative, uniform_double(rng) * potential);
+      candidates.row(t) = Eigen::Map<const Eigen::RowVectorXf>(points + candidate_point[t] * d, d).cast<double>();
     }
-    set_centroid(c, best_point);
-    closest = std::move(best_closest);
+    std::fill(candidate_potential.begin(), candidate_potential.end(), 0.0);
+    for (int64_t i = 0; i < n; ++i)  // one pass over the points for all candidates
+      for (int t = 0; t < trials; ++t) {
+        const double distance = std::min(closest[i], squared_distance(points + i * d, candidates.row(t).data(), d));
+        candidate_distance[t * n + i] = distance;
+        candidate_potential[t] += distance;
+      }
+    const int best = static_cast<int>(std::min_element(candidate_potential.begin(), candidate_potential.end()) -
+                                      candidate_potential.begin());  // ties: the earlier candidate
+    set_centroid(c, candidate_point[best]);
+    std::copy_n(candidate_distance.begin() + best * n, n, closest.begin());
   }
   return centroids;
 }
@@ -144,34 +221,51 @@ KMeansResult lloyd_kmeans(const float* points_data, int64_t n, int64_t d, const 
   check_sizes(n, d, k, "lloyd_kmeans");
   if (static_cast<int64_t>(initial_centroids.size()) != k * d)
     throw std::invalid_argument("lloyd_kmeans: initial centroids must be (K, D)");
-  const ConstMatrixMap points(points_data, n, d);
-  const double tolerance = config.tolerance * mean_variance(points_data, n, d);
+  const ConstMatrixMap raw(points_data, n, d);
+  const Eigen::RowVectorXd mean = column_mean(raw);
+  const double tolerance = config.tolerance * mean_variance(raw, mean);
+  // Centred as scikit-learn does (X −= X.mean() in float32): smaller scores, smaller rounding.
+  const Eigen::RowVectorXf mean_f = mean.cast<float>();
+  const RowMatrix centred = raw.rowwise() - mean_f;  // (N, D)
+  const ConstMatrixMap points(centred.data(), n, d);
+  const Eigen::RowVectorXd offset = mean_f.cast<double>();
 
   KMeansResult result;
   RowMatrixD centroids = Eigen::Map<const RowMatrixD>(initial_centroids.data(), k, d);  // (K, D)
-  RowMatrixD sums(k, d);                                                              // (K, D)
-  std::vector<int64_t> counts(k);
-  result.labels.assign(n, -1);
-  std::vector<int32_t> previous_labels(n, -1);
+  centroids.rowwise() -= offset;
+  RowMatrixD sums = RowMatrixD::Zero(k, d);  // (K, D) per-cluster sums of the current labels
+  std::vector<int64_t> counts(k, 0);
+  ScoringCentroids scoring;
+  BoundedAssignment assignment(points);
+  bool sums_stale = false;  // after a relocation the sums no longer follow the labels
+  auto move_point = [&](int64_t i, int32_t from, int32_t to) {
+    if (sums_stale) return;
+    if (from >= 0) sums.row(from) -= points.row(i).cast<double>(), --counts[from];
+    sums.row(to) += points.row(i).cast<double>(), ++counts[to];
+  };
   for (int iteration = 0; iteration < config.max_iterations; ++iteration) {
-    sums.setZero();
-    std::fill(counts.begin(), counts.end(), 0);
-    assign_and_accumulate(points, centroids, result.labels, &sums, &counts);
-    relocate_empty_clusters(points, centroids, result.labels, sums, counts);
+    scoring.update(centroids);
+    const int64_t changed = assignment.assign(scoring, move_point);
+    if (sums_stale) accumulate(points, assignment.labels(), sums, counts), sums_stale = false;
+    sums_stale = relocate_empty_clusters(points, centroids, assignment.labels(), sums, counts);
     RowMatrixD updated = centroids;
     for (int c = 0; c < k; ++c)
       if (counts[c] > 0) updated.row(c) = sums.row(c) / static_cast<double>(counts[c]);
     const double shift = (updated - centroids).squaredNorm();
     centroids = std::move(updated);
     result.iterations = iteration + 1;
-    if (result.labels == previous_labels) {
+    if (iteration > 0 && changed == 0) {
       result.strictly_converged = true;
       break;
     }
     if (shift <= tolerance) break;
-    previous_labels = result.labels;
   }
-  if (!result.strictly_converged) assign_and_accumulate(points, centroids, result.labels, nullptr, nullptr);
+  if (!result.strictly_converged) {
+    scoring.update(centroids);
+    assignment.assign(scoring, [](int64_t, int32_t, int32_t) {});
+  }
+  result.labels = assignment.labels();
+  centroids.rowwise() += offset;
   result.centroids.assign(centroids.data(), centroids.data() + k * d);
   return result;
 }

@@ -15,7 +15,11 @@
 //   - it stops when the labels did not change (strict convergence), or when the summed squared
 //     centroid shift is <= tolerance · mean per-dimension variance of the points, or after
 //     max_iterations; unless strictly converged, labels are reassigned to the final centroids.
-// Distances to centroids use ||c||² − 2 x·c in float32 (a GEMM per chunk); sums are in double.
+// As scikit-learn, Lloyd runs on the points centred by their mean (float32). A point's centroid
+// is the one with the largest x·c − ½||c||² in float32 (ties: lowest cluster); Hamerly's
+// triangle-inequality bounds skip the points whose centroid provably cannot change, and the
+// per-cluster sums (double) follow the points that moved, so late iterations touch few points.
+// The labels are exactly those of scoring every point in every iteration.
 #pragma once
 
 #include "core/random.h"

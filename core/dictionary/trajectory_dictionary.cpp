@@ -21,21 +21,20 @@ void check_finite(const float* values, int count, int columns, int64_t pair_inde
                                   "][" + std::to_string(i % columns) + "] is not finite");
 }
 
-bool bin_then_index_less(const BinnedPair& a, const BinnedPair& b) {
-  return a.key != b.key ? a.key < b.key : a.pair_index < b.pair_index;
-}
-
-// Row of `points` (N, D) nearest to `centroid` (D); ties go to the lowest row.
-int64_t nearest_row(const float* points, int64_t n, int64_t d, const double* centroid) {
-  int64_t best = 0;
-  double best_distance = std::numeric_limits<double>::infinity();
+// For each of the K centroids (K, D), the row of `points` (N, D) nearest to it (ties: the lowest
+// row), in one pass over the points.
+std::vector<int64_t> nearest_rows(const float* points, int64_t n, int64_t d, const std::vector<double>& centroids) {
+  const int64_t k = static_cast<int64_t>(centroids.size()) / d;
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> c(centroids.data(), k, d);
+  std::vector<int64_t> best(k, 0);
+  std::vector<double> best_distance(k, std::numeric_limits<double>::infinity());
+  Eigen::RowVectorXd x(d);  // (D) the current point in double
   for (int64_t i = 0; i < n; ++i) {
-    double s = 0;
-    for (int64_t j = 0; j < d; ++j) {
-      const double diff = points[i * d + j] - centroid[j];
-      s += diff * diff;
+    x = Eigen::Map<const Eigen::RowVectorXf>(points + i * d, d).cast<double>();
+    for (int64_t r = 0; r < k; ++r) {
+      const double s = (x - c.row(r)).squaredNorm();
+      if (s < best_distance[r]) best_distance[r] = s, best[r] = i;
     }
-    if (s < best_distance) best_distance = s, best = i;
   }
   return best;
 }
@@ -46,7 +45,7 @@ void add_centroid_representatives(const float* points, int64_t n, int64_t d, uin
   Rng rng(config.seed, stream);
   const std::vector<double> initial = kmeans_plus_plus(points, n, d, config.kmeans.n_clusters, rng);
   const KMeansResult result = lloyd_kmeans(points, n, d, initial, config.kmeans);
-  for (int c = 0; c < config.kmeans.n_clusters; ++c) kept.push_back(nearest_row(points, n, d, &result.centroids[c * d]));
+  for (int64_t row : nearest_rows(points, n, d, result.centroids)) kept.push_back(row);
 }
 
 MotionFeatures population_mean(const Tensor& features) {
@@ -77,6 +76,10 @@ MotionFeatures population_std(const Tensor& features, const MotionFeatures& mean
 
 }  // namespace
 
+bool bin_then_index_less(const BinnedIndex& a, const BinnedIndex& b) {
+  return a.key != b.key ? a.key < b.key : a.pair_index < b.pair_index;
+}
+
 void bin_pair(BinnedPair& binned, const DictionaryBuildConfig& config) {
   check_finite(binned.pair.history.data(), kHistoryValues, kHistoryFeatures, binned.pair_index, "history");
   check_finite(binned.pair.future.data(), kFutureValues, kFutureFeatures, binned.pair_index, "future");
@@ -87,7 +90,9 @@ void bin_pair(BinnedPair& binned, const DictionaryBuildConfig& config) {
 std::vector<int64_t> order_by_bin(std::span<const BinnedPair> pairs) {
   std::vector<int64_t> order(pairs.size());
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int64_t a, int64_t b) { return bin_then_index_less(pairs[a], pairs[b]); });
+  std::sort(order.begin(), order.end(), [&](int64_t a, int64_t b) {
+    return bin_then_index_less({pairs[a].key, pairs[a].pair_index}, {pairs[b].key, pairs[b].pair_index});
+  });
   return order;
 }
 
@@ -107,27 +112,38 @@ std::vector<int64_t> select_bin_representatives(const float* histories, const fl
   return kept;
 }
 
-std::vector<BinnedPair> cluster_bins(std::span<const BinnedPair> pairs, const DictionaryBuildConfig& config,
-                                     int64_t* bins) {
-  const std::vector<int64_t> order = order_by_bin(pairs);
-  std::vector<BinnedPair> kept;
+std::vector<int64_t> cluster_sorted_bins(std::span<const BinnedIndex> sorted, const BinPairReader& read,
+                                         const DictionaryBuildConfig& config, int64_t* bins) {
+  std::vector<int64_t> kept;
   std::vector<float> histories, futures;  // (n, 100), (n, 240) of the current bin
-  for (size_t begin = 0; begin < order.size();) {
-    size_t end = begin + 1;
-    while (end < order.size() && pairs[order[end]].key == pairs[order[begin]].key) ++end;
-    const int64_t n = static_cast<int64_t>(end - begin);
+  const int64_t total = static_cast<int64_t>(sorted.size());
+  for (int64_t begin = 0; begin < total;) {
+    int64_t end = begin + 1;
+    while (end < total && sorted[end].key == sorted[begin].key) ++end;
+    const int64_t n = end - begin;
     histories.resize(n * kHistoryValues);
     futures.resize(n * kFutureValues);
-    for (int64_t i = 0; i < n; ++i) {
-      const TrajectoryPair& pair = pairs[order[begin + i]].pair;
-      std::copy(pair.history.begin(), pair.history.end(), histories.begin() + i * kHistoryValues);
-      std::copy(pair.future.begin(), pair.future.end(), futures.begin() + i * kFutureValues);
-    }
-    for (int64_t row : select_bin_representatives(histories.data(), futures.data(), n, pairs[order[begin]].key, config))
-      kept.push_back(pairs[order[begin + row]]);
+    for (int64_t i = 0; i < n; ++i) read(begin + i, histories.data() + i * kHistoryValues, futures.data() + i * kFutureValues);
+    for (int64_t row : select_bin_representatives(histories.data(), futures.data(), n, sorted[begin].key, config))
+      kept.push_back(begin + row);
     ++*bins;
     begin = end;
   }
+  return kept;
+}
+
+std::vector<BinnedPair> cluster_bins(std::span<const BinnedPair> pairs, const DictionaryBuildConfig& config,
+                                     int64_t* bins) {
+  const std::vector<int64_t> order = order_by_bin(pairs);
+  std::vector<BinnedIndex> sorted(order.size());  // (N) the pairs' keys in bin order
+  for (size_t i = 0; i < order.size(); ++i) sorted[i] = {pairs[order[i]].key, pairs[order[i]].pair_index};
+  const BinPairReader read = [&](int64_t position, float* history, float* future) {
+    const TrajectoryPair& pair = pairs[order[position]].pair;
+    std::copy(pair.history.begin(), pair.history.end(), history);
+    std::copy(pair.future.begin(), pair.future.end(), future);
+  };
+  std::vector<BinnedPair> kept;
+  for (int64_t position : cluster_sorted_bins(sorted, read, config, bins)) kept.push_back(pairs[order[position]]);
   return kept;
 }
 
@@ -171,7 +187,9 @@ SourceMotionStatistics unflatten_motion_counts(std::span<const int64_t> counts) 
 TrajectoryDictionary assemble_dictionary(std::vector<BinnedPair> kept, int64_t input_pairs, int64_t bins,
                                          const SourceMotionStatistics& input_motion, const DictionaryBuildConfig& config) {
   if (kept.empty()) throw std::invalid_argument("assemble_dictionary: no entries (were there any pairs?)");
-  std::sort(kept.begin(), kept.end(), bin_then_index_less);
+  std::sort(kept.begin(), kept.end(), [](const BinnedPair& a, const BinnedPair& b) {
+    return bin_then_index_less({a.key, a.pair_index}, {b.key, b.pair_index});
+  });
   const int64_t m = static_cast<int64_t>(kept.size());
   TrajectoryDictionary dictionary;
   dictionary.config = config;

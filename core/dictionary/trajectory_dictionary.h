@@ -21,6 +21,7 @@
 #include "core/trajectory_pair.h"
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -43,6 +44,13 @@ struct BinnedPair {
   int64_t pair_index = 0;  // position in the whole input
   MotionFeatures features{};
   BinKey key{};
+};
+
+// A pair's place in the build without its trajectories: what ranks exchange when every rank can
+// read any pair itself (memory-mapped shards). Trivially copyable.
+struct BinnedIndex {
+  BinKey key{};
+  int64_t pair_index = 0;
 };
 
 struct TrajectoryDictionary {
@@ -74,6 +82,18 @@ std::vector<int64_t> order_by_bin(std::span<const BinnedPair> pairs);
 // order; returns the kept rows, ascending.
 std::vector<int64_t> select_bin_representatives(const float* histories, const float* futures, int64_t n,
                                                 const BinKey& key, const DictionaryBuildConfig& config);
+
+// Copies the pair at `position` of a bin-ordered run into history (100) and future (240).
+using BinPairReader = std::function<void(int64_t position, float* history, float* future)>;
+
+// Runs select_bin_representatives over every bin of `sorted`, which is in (bin key, pair index)
+// order; returns the positions of the kept pairs in `sorted`, ascending, and adds the number of
+// bins to *bins.
+std::vector<int64_t> cluster_sorted_bins(std::span<const BinnedIndex> sorted, const BinPairReader& read,
+                                         const DictionaryBuildConfig& config, int64_t* bins);
+
+// (bin key, pair index) order, the order of everything the build produces.
+bool bin_then_index_less(const BinnedIndex& a, const BinnedIndex& b);
 
 // Runs select_bin_representatives over every bin of `pairs` (any order); returns the kept pairs
 // ordered by (bin key, pair index) and adds the number of bins to *bins.

@@ -1,11 +1,20 @@
 #!/usr/bin/env bash
 # Dictionary benchmark (not a ctest): Algorithm 1 at paper scale and retrieval throughput.
-#   tests/bench/dict_bench.sh                    3.2 M pairs (DICT_BENCH_PAIRS to change), 16 files
-# Prints build_seconds_2ranks=, build_speedup_2v1=, retrieval_queries_per_s= (4,096 queries per
-# batch, one thread) and speedup_vs_sklearn= (the numpy + scikit-learn reference of
-# tests/reference/dictionary_reference.py on the same pair files, one thread, run side by side).
-# The speed-up compares compute time (binning + clustering, pairs already in memory) for both;
-# build_seconds_* are end to end. The machine is shared: the load average is printed with them.
+#   tests/bench/dict_bench.sh        3.2 M pairs (DICT_BENCH_PAIRS to change) in 16 .npz files,
+#                                    packed into pair shards that build-dict maps (DICT_BENCH_DIR
+#                                    keeps and reuses them between runs)
+# Prints build_seconds_2ranks=, build_speedup_2v1=, speedup_vs_sklearn= and
+# retrieval_queries_per_s= (4,096 queries per batch, one thread), each with the load average.
+#
+# The baseline is tests/reference/dictionary_reference.py build: the same Algorithm 1 in numpy +
+# scikit-learn on the same pairs (the .npz files the shards were packed from), one thread
+# (threadpoolctl), with the same settings as build-dict: bins floor(F / [2, 1, 0.02, 0.1, 0.1]);
+# per bin of >= 2 pairs, KMeans(n_clusters=2, init="k-means++" with scikit-learn's 2 + ln(k)
+# local trials as ours, n_init=1, algorithm="lloyd", max_iter=300, tol=1e-4) on the flattened
+# histories and separately on the futures; the pair nearest to each centroid kept.
+# speedup_vs_sklearn = its compute time (pairs already in memory) / our 2-rank end-to-end time
+# (which includes mapping and reading the shards). The 2-rank figures need two idle cores: on a
+# loaded machine the two ranks do not get two cores and build_speedup_2v1 says nothing.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 bin=${UNIPLANNER_BIN:-build/uniplanner}
@@ -15,26 +24,32 @@ work=${DICT_BENCH_DIR:-$(mktemp -d)}
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
 mpirun=(mpirun --oversubscribe --allow-run-as-root --bind-to none)
 field() { grep -o "^$1=[0-9.]*" | head -1 | cut -d= -f2; }
+load() { echo "load average $(cut -d' ' -f1-3 /proc/loadavg) on $(getconf _NPROCESSORS_ONLN) cores"; }
 
-echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg) on $(getconf _NPROCESSORS_ONLN) cores"
+echo "before: $(load)"
 [ -f "$work/pairs/pairs_000.npz" ] ||
   /usr/bin/python3 tests/reference/dictionary_reference.py generate --pairs "$pairs" --files "$files" --out "$work/pairs"
+[ -f "$work/shards/pairs-00000.shard" ] || "$bin" pack "$work"/pairs/pairs_*.npz --out "$work/shards" --records-per-shard 200000
 
-"${mpirun[@]}" -np 1 "$bin" build-dict --pairs "$work"/pairs/*.npz --out "$work/one.updict" | tee "$work/one.txt"
-"${mpirun[@]}" -np 2 "$bin" build-dict --pairs "$work"/pairs/*.npz --out "$work/two.updict" | tee "$work/two.txt"
+"${mpirun[@]}" -np 1 "$bin" build-dict --pairs "$work"/shards/pairs-*.shard --out "$work/one.updict" \
+  --report "$work/table1" | tee "$work/one.txt"
+echo "after the 1-rank build: $(load)"
+"${mpirun[@]}" -np 2 "$bin" build-dict --pairs "$work"/shards/pairs-*.shard --out "$work/two.updict" | tee "$work/two.txt"
+echo "after the 2-rank build: $(load)"
 cmp "$work/one.updict" "$work/two.updict" && echo "dictionary_identical_1v2=yes"
-/usr/bin/python3 tests/reference/dictionary_reference.py build "$work"/pairs/*.npz | tee "$work/sklearn.txt"
+/usr/bin/python3 tests/reference/dictionary_reference.py build "$work"/pairs/pairs_*.npz | tee "$work/sklearn.txt"
+echo "after scikit-learn: $(load)"
 "$bin" query-dict --dict "$work/two.updict" --synthetic-queries 4096 --repeat 20 --show 0 | tee "$work/query.txt"
 
 one=$(field build_seconds < "$work/one.txt")
 two=$(field build_seconds < "$work/two.txt")
-two_compute=$(field compute_seconds < "$work/two.txt")
 sklearn=$(field compute_seconds < "$work/sklearn.txt")
-echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg) on $(getconf _NPROCESSORS_ONLN) cores (8 engineers share this machine)"
+echo "after: $(load) (six engineers share this machine)"
 echo "build_seconds_1rank=$one"
 echo "build_seconds_2ranks=$two"
 echo "build_speedup_2v1=$(python3 -c "print(f'{$one / $two:.2f}')")"
-echo "sklearn_compute_seconds=$sklearn uniplanner_compute_seconds_2ranks=$two_compute"
-echo "speedup_vs_sklearn=$(python3 -c "print(f'{$sklearn / $two_compute:.1f}')")"
+echo "sklearn_compute_seconds=$sklearn"
+echo "speedup_vs_sklearn=$(python3 -c "print(f'{$sklearn / $two:.1f}')") (1 rank: $(python3 -c "print(f'{$sklearn / $one:.1f}')"))"
 echo "retrieval_queries_per_s=$(field retrieval_queries_per_s < "$work/query.txt") (wall clock, shared cores)"
 echo "retrieval_queries_per_cpu_s=$(field retrieval_queries_per_cpu_s < "$work/query.txt") (per second of the process's CPU time)"
+echo "table1: $work/table1.md"

@@ -48,8 +48,8 @@ std::vector<double> brute_force_scores(const TrajectoryDictionary& d, const floa
 TEST(DictionaryRetrieval, MatchesBruteForce) {
   const TrajectoryDictionary d = small_dictionary();
   const DictionaryRetriever retriever(d);
-  const Tensor queries = query_histories(300, 77);  // more than one block of 256
-  for (const RetrievalConfig config : {RetrievalConfig{9, 0.3f}, RetrievalConfig{4, 0.9f}, RetrievalConfig{1, 0.0f}}) {
+  const Tensor queries = query_histories(300, 77);  // several query blocks
+  for (const RetrievalConfig config : {RetrievalConfig{9, 0.3f}, RetrievalConfig{4, 0.9f}, RetrievalConfig{1, 0.0f}, RetrievalConfig{3, 1.0f}}) {
     const RetrievalResult r = retriever.retrieve(queries, config);
     const int k = config.top_k;
     for (int64_t q = 0; q < queries.dim(0); ++q) {

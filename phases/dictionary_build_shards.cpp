@@ -1,0 +1,182 @@
+#include "phases/dictionary_build_shards.h"
+
+#include "phases/dictionary_build_mpi.h"
+#include "storage/shard.h"
+
+#include <algorithm>
+#include <memory>
+
+namespace up {
+namespace {
+
+using dictionary_build::exchange_records;
+using dictionary_build::gather_records;
+using dictionary_build::run_agreed;
+using dictionary_build::seconds_since;
+
+constexpr int kHistoryValues = kHistorySteps * kHistoryFeatures;  // 100
+constexpr int kFutureValues = kFutureSteps * kFutureFeatures;     // 240
+
+// All pair shards of the input as one sequence of records, memory-mapped.
+class PairShards {
+ public:
+  explicit PairShards(const std::vector<std::string>& paths) : offsets_{0} {
+    for (const std::string& path : paths) {
+      readers_.push_back(std::make_unique<ShardReader>(path));
+      if (readers_.back()->kind() != ShardKind::kPair)
+        throw std::invalid_argument(path + ": not a pair shard (build-dict needs pair records)");
+      offsets_.push_back(offsets_.back() + readers_.back()->size());
+    }
+  }
+  int64_t size() const { return offsets_.back(); }
+  // (341) history (100), future (240), source of pair `pair_index`; `check` also rejects NaN
+  // pairs and bad source codes, naming the file and record.
+  std::span<const float> record(int64_t pair_index, bool check = false) const {
+    const auto shard = std::upper_bound(offsets_.begin(), offsets_.end(), pair_index) - offsets_.begin() - 1;
+    const int64_t local = pair_index - offsets_[shard];
+    if (check) readers_[shard]->validate_record(local);
+    return readers_[shard]->record(local);
+  }
+
+ private:
+  std::vector<std::unique_ptr<ShardReader>> readers_;
+  std::vector<int64_t> offsets_;  // (F + 1) first pair index of each shard
+};
+
+struct BinSize {
+  BinKey key{};
+  int64_t pairs = 0;
+};
+
+// Step 1: features and bin keys of pairs [begin, end), in pair-index order; adds their motion
+// types to *motion.
+std::vector<BinnedIndex> bin_range(const PairShards& shards, int64_t begin, int64_t end,
+                                   const DictionaryBuildConfig& config, SourceMotionStatistics* motion) {
+  std::vector<BinnedIndex> binned(end - begin);
+  for (int64_t i = begin; i < end; ++i) {
+    const std::span<const float> record = shards.record(i, /*check=*/true);
+    binned[i - begin] = {compute_bin_key(compute_motion_features(record.data(), config.features), config.resolution), i};
+    const TrajectoryPair pair = record_to_pair(record);
+    (*motion)[static_cast<int>(pair.source)].add(pair, config.motion);
+  }
+  return binned;
+}
+
+// Sizes of the bins of a (bin key, pair index)-sorted run, in key order.
+std::vector<BinSize> bin_sizes(const std::vector<BinnedIndex>& sorted) {
+  std::vector<BinSize> sizes;
+  for (const BinnedIndex& b : sorted) {
+    if (sizes.empty() || sizes.back().key != b.key) sizes.push_back({b.key, 0});
+    ++sizes.back().pairs;
+  }
+  return sizes;
+}
+
+// Step 2: the owning rank of each bin of `bins` (key order, summed over ranks), largest bin first
+// to the least-loaded rank (longest-processing-time scheduling; deterministic ties).
+std::vector<int> assign_bins(const std::vector<BinSize>& bins, int ranks) {
+  std::vector<size_t> order(bins.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return bins[a].pairs > bins[b].pairs; });
+  std::vector<int64_t> load(ranks, 0);
+  std::vector<int> owner(bins.size());
+  for (size_t bin : order) {
+    const int rank = static_cast<int>(std::min_element(load.begin(), load.end()) - load.begin());
+    owner[bin] = rank;
+    load[rank] += bins[bin].pairs;
+  }
+  return owner;
+}
+
+// Bins of all ranks, merged by key, from every rank's sorted local sizes.
+std::vector<BinSize> global_bin_sizes(const dist::Communicator& comm, const std::vector<BinnedIndex>& sorted) {
+  std::vector<BinSize> all = gather_records(comm, bin_sizes(sorted));
+  std::sort(all.begin(), all.end(), [](const BinSize& a, const BinSize& b) { return a.key < b.key; });
+  std::vector<BinSize> merged;
+  for (const BinSize& b : all) {
+    if (merged.empty() || merged.back().key != b.key) merged.push_back({b.key, 0});
+    merged.back().pairs += b.pairs;
+  }
+  return merged;
+}
+
+// Steps 2-3: returns the (bin key, pair index) records of the bins this rank owns, sorted.
+std::vector<BinnedIndex> exchange_bins(const dist::Communicator& comm, std::vector<BinnedIndex> sorted) {
+  if (comm.size() == 1) return sorted;
+  const std::vector<BinSize> bins = global_bin_sizes(comm, sorted);
+  const std::vector<int> owner = assign_bins(bins, comm.size());
+  std::vector<std::vector<BinnedIndex>> outgoing(comm.size());  // (R) records for each rank
+  size_t bin = 0;
+  for (const BinnedIndex& b : sorted) {  // both in key order: walk the bins alongside
+    while (bins[bin].key != b.key) ++bin;
+    outgoing[owner[bin]].push_back(b);
+  }
+  std::vector<BinnedIndex>().swap(sorted);
+  std::vector<BinnedIndex> mine = exchange_records(comm, outgoing);
+  std::sort(mine.begin(), mine.end(), bin_then_index_less);
+  return mine;
+}
+
+}  // namespace
+
+std::optional<TrajectoryDictionary> build_dictionary_from_shards(const dist::Communicator& comm,
+                                                                 const std::vector<std::string>& shard_files,
+                                                                 const DictionaryBuildConfig& config,
+                                                                 DictionaryBuildTimings* timings) {
+  DictionaryBuildTimings local;
+  const auto start = std::chrono::steady_clock::now();
+  auto stage = start;
+  auto lap = [&](double& slot) {
+    slot = seconds_since(stage);
+    stage = std::chrono::steady_clock::now();
+  };
+  std::unique_ptr<PairShards> shards;
+  run_agreed(comm, "opening pair shards", [&] { shards = std::make_unique<PairShards>(shard_files); });
+  const int64_t n = shards->size();
+  if (n == 0) throw std::invalid_argument("build-dict: no pairs in the input");
+  lap(local.load);
+
+  const int64_t begin = n * comm.rank() / comm.size(), end = n * (comm.rank() + 1) / comm.size();
+  std::vector<BinnedIndex> binned;
+  SourceMotionStatistics share_motion;
+  add_input_motion(share_motion, {}, config.motion);  // names the sources
+  run_agreed(comm, "binning pairs", [&] { binned = bin_range(*shards, begin, end, config, &share_motion); });
+  local.pairs_loaded = end - begin;
+  std::vector<int64_t> motion_counts = flatten_motion_counts(share_motion);
+  comm.allreduce(std::span<int64_t>(motion_counts), dist::ReduceOp::sum);
+  std::sort(binned.begin(), binned.end(), bin_then_index_less);
+  lap(local.bin);
+
+  const std::vector<BinnedIndex> mine = exchange_bins(comm, std::move(binned));
+  local.pairs_clustered = static_cast<int64_t>(mine.size());
+  lap(local.exchange);
+
+  const BinPairReader read = [&](int64_t position, float* history, float* future) {
+    const float* record = shards->record(mine[position].pair_index).data();
+    std::copy_n(record, kHistoryValues, history);
+    std::copy_n(record + kHistoryValues, kFutureValues, future);
+  };
+  int64_t bins = 0;
+  std::vector<BinnedIndex> kept;
+  for (int64_t position : cluster_sorted_bins(mine, read, config, &bins)) kept.push_back(mine[position]);
+  bins = comm.allreduce(bins, dist::ReduceOp::sum);
+  lap(local.cluster);
+
+  const std::vector<BinnedIndex> all_kept = gather_records(comm, kept, /*root=*/0);
+  std::optional<TrajectoryDictionary> dictionary;
+  if (comm.is_root()) {
+    std::vector<BinnedPair> entries(all_kept.size());
+    for (size_t i = 0; i < all_kept.size(); ++i) {
+      entries[i].pair = record_to_pair(shards->record(all_kept[i].pair_index));
+      entries[i].pair_index = all_kept[i].pair_index;
+      bin_pair(entries[i], config);
+    }
+    dictionary = assemble_dictionary(std::move(entries), n, bins, unflatten_motion_counts(motion_counts), config);
+  }
+  lap(local.gather);
+  local.total = seconds_since(start);
+  if (timings) *timings = local;
+  return dictionary;
+}
+
+}  // namespace up
