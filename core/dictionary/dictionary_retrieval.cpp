@@ -24,11 +24,25 @@ constexpr float kScoreSlack = 1e-5f;
 enum WorkspaceRow { kLower, kUpper, kSimilarity, kScoreLow, kScoreHigh, kRows };
 
 // Standardised features scaled to unit length; a zero vector stays zero (its cosine is 0).
-Eigen::RowVectorXf unit_standardised(const MotionFeatures& f, const MotionFeatures& mean, const MotionFeatures& std_dev) {
-  Eigen::RowVectorXf z(kMotionFeatures);
+using FeatureRow = Eigen::Matrix<float, 1, kMotionFeatures>;
+using Chunk = Eigen::Array<float, kScanBlock, 1>;  // one scan block of a per-entry row
+using ChunkMap = Eigen::Map<Chunk>;
+using ConstChunkMap = Eigen::Map<const Chunk>;
+
+// Largest value of a scan block, by halving (elementwise maxima vectorise; a plain reduction
+// of a Map did not).
+float chunk_max(const float* values) {
+  const Eigen::Array<float, 16, 1> m16 = ConstChunkMap(values).head<16>().max(ConstChunkMap(values).tail<16>());
+  const Eigen::Array<float, 8, 1> m8 = m16.head<8>().max(m16.tail<8>());
+  const Eigen::Array<float, 4, 1> m4 = m8.head<4>().max(m8.tail<4>());
+  return std::max(std::max(m4[0], m4[1]), std::max(m4[2], m4[3]));
+}
+
+FeatureRow unit_standardised(const MotionFeatures& f, const MotionFeatures& mean, const MotionFeatures& std_dev) {
+  FeatureRow z;
   for (int j = 0; j < kMotionFeatures; ++j) z(j) = (f[j] - mean[j]) / std_dev[j];
   const float norm = z.norm();
-  return norm > 0 ? Eigen::RowVectorXf(z / norm) : Eigen::RowVectorXf(z.setZero());
+  return norm > 0 ? FeatureRow(z / norm) : FeatureRow::Zero();
 }
 
 // The top kBasis principal directions (kBasis, D) of the rows of `centred` (M, D), orthonormal.
@@ -63,17 +77,8 @@ struct TopK {
   int32_t* entries;
 };
 
-// Maxima of `values` (M) over blocks of kScanBlock, into *maxima (resized, so no allocation
-// once it has grown).
-void block_maxima(const float* values, int64_t m, std::vector<float>* maxima) {
-  using Block = Eigen::Map<const Eigen::Matrix<float, kScanBlock, 1>>;
-  const int64_t full = m / kScanBlock;
-  maxima->resize((m + kScanBlock - 1) / kScanBlock);
-  for (int64_t b = 0; b < full; ++b) (*maxima)[b] = Block(values + b * kScanBlock).maxCoeff();
-  if (full * kScanBlock < m) (*maxima)[full] = ConstVectorMap(values + full * kScanBlock, m - full * kScanBlock).maxCoeff();
-}
-
-// Entries (ascending) whose value is >= threshold, visiting only blocks whose maximum reaches it.
+// Entries (ascending, below m) whose value is >= threshold, visiting only the blocks whose
+// maximum reaches it.
 void entries_at_least(const float* values, int64_t m, const std::vector<float>& maxima, float threshold,
                       std::vector<int32_t>* out) {
   out->clear();
@@ -85,31 +90,38 @@ void entries_at_least(const float* values, int64_t m, const std::vector<float>& 
   }
 }
 
-// The k-th largest of `values` (M), k <= M. The k-th largest block maximum t is a lower bound
-// (k blocks reach it), so only values >= t need a partial selection.
-float kth_largest(const float* values, int64_t m, int k, RetrievalWorkspace& w) {
-  block_maxima(values, m, &w.block_maxima);
+// The k-th largest of `values` (M) given their block maxima, k <= M. The k-th largest block
+// maximum t is a lower bound (k blocks reach it), so only values >= t need a partial selection.
+float kth_largest(const float* values, int64_t m, const std::vector<float>& maxima, int k, RetrievalWorkspace& w) {
   float threshold = -std::numeric_limits<float>::infinity();
-  if (static_cast<int64_t>(w.block_maxima.size()) >= k) {
-    w.scratch = w.block_maxima;
+  if (static_cast<int64_t>(maxima.size()) >= k) {
+    w.scratch.assign(maxima.begin(), maxima.end());
     std::nth_element(w.scratch.begin(), w.scratch.begin() + (k - 1), w.scratch.end(), std::greater<>());
     threshold = w.scratch[k - 1];
   }
-  entries_at_least(values, m, w.block_maxima, threshold, &w.survivors);
+  entries_at_least(values, m, maxima, threshold, &w.survivors);
   w.scratch.clear();
   for (int32_t i : w.survivors) w.scratch.push_back(values[i]);
   std::nth_element(w.scratch.begin(), w.scratch.begin() + (k - 1), w.scratch.end(), std::greater<>());
   return w.scratch[k - 1];
 }
 
+// Sets row[m, padded) to `value` and recomputes the last block's maximum.
+void fill_padding(float* row, int64_t m, int64_t padded, float value, std::vector<float>& maxima) {
+  if (m == padded) return;
+  std::fill(row + m, row + padded, value);
+  maxima.back() = chunk_max(row + padded - kScanBlock);
+}
+
 }  // namespace
 
 DictionaryRetriever::DictionaryRetriever(const TrajectoryDictionary& dictionary)
     : entries_(dictionary.size()),
+      padded_((entries_ + kScanBlock - 1) / kScanBlock * kScanBlock),
       feature_config_(dictionary.config.features),
       feature_mean_(dictionary.feature_mean),
       feature_std_(dictionary.feature_std),
-      unit_features_(kMotionFeatures, entries_),
+      unit_features_(RowMatrix::Zero(kMotionFeatures, padded_)),
       futures_(dictionary.futures) {
   if (entries_ == 0) throw std::invalid_argument("DictionaryRetriever: the dictionary is empty");
   const ConstMatrixMap histories(dictionary.histories.data(), entries_, kHistoryValues);
@@ -121,9 +133,10 @@ DictionaryRetriever::DictionaryRetriever(const TrajectoryDictionary& dictionary)
     unit_features_.col(i) = unit_standardised(f, feature_mean_, feature_std_).transpose();
   }
   basis_ = principal_basis(histories_);
-  projected_ = histories_ * basis_.transpose();
+  projected_ = RowMatrix::Zero(padded_, kBasis);
+  projected_.topRows(entries_) = histories_ * basis_.transpose();
   projected_norms_ = projected_.rowwise().squaredNorm().transpose();
-  residual_norms_.resize(entries_);
+  residual_norms_ = Eigen::RowVectorXf::Zero(padded_);
   const Eigen::MatrixXd basis = basis_.cast<double>();
   for (int64_t i = 0; i < entries_; ++i)  // h_i − Pᵀ y_i with the stored y_i, in double
     residual_norms_(i) = static_cast<float>(
@@ -162,10 +175,12 @@ void DictionaryRetriever::retrieve_into(const Tensor& query_histories, const Ret
   RetrievalWorkspace& w = result.workspace;
   w.centred.resize(kQueryBlock, kHistoryValues);
   w.projected.resize(kQueryBlock, kBasis);
-  w.cross.resize(kQueryBlock, entries_);
-  w.rows.resize(kRows, entries_);
+  w.cross.resize(kQueryBlock, padded_);
+  w.rows.resize(kRows, padded_);
+  for (auto* maxima : {&w.lower_maxima, &w.upper_maxima, &w.low_maxima, &w.high_maxima})
+    maxima->resize(padded_ / kScanBlock);
 
-  Eigen::RowVectorXf query_units(kMotionFeatures);  // (5)
+  FeatureRow query_units;
   for (int64_t begin = 0; begin < batch; begin += kQueryBlock) {
     const int64_t rows = std::min(kQueryBlock, batch - begin);
     w.centred.topRows(rows) = queries.middleRows(begin, rows).rowwise() - mean_history_;
@@ -184,40 +199,60 @@ void DictionaryRetriever::retrieve_one(int64_t r, int64_t q, const float* query_
                                        RetrievalResult& result) const {
   RetrievalWorkspace& w = result.workspace;
   const int k = config.top_k;
+  const int64_t blocks = padded_ / kScanBlock;
   const float similarity_weight = 0.5f * config.alpha, distance_weight = 1.0f - config.alpha;
   const float* centred = w.centred.row(r).data();
+  const float* cross = w.cross.row(r).data();
   const float projected_norm = w.projected.row(r).squaredNorm();
   const float residual = (w.centred.row(r) - w.projected.row(r) * basis_).norm();  // ρ_q
-  auto lower = w.rows.row(kLower).array(), upper = w.rows.row(kUpper).array();
-  auto similarity = w.rows.row(kSimilarity).array();
-  auto score_low = w.rows.row(kScoreLow).array(), score_high = w.rows.row(kScoreHigh).array();
+  const float residual_slack = kSquaredDistanceSlack * (projected_norm + residual * residual);
+  float* lower = w.rows.row(kLower).data();
+  float* upper = w.rows.row(kUpper).data();
+  float* similarity = w.rows.row(kSimilarity).data();
+  float* score_low = w.rows.row(kScoreLow).data();
+  float* score_high = w.rows.row(kScoreHigh).data();
 
   // Bounds on every distance: ||y_q − y_i||² by the expansion, widened by the rounding slack.
-  const auto projected_distance = (projected_norm + projected_norms_.array() - 2.0f * w.cross.row(r).array()).max(0.0f);
-  const auto slack = kSquaredDistanceSlack * (projected_norm + projected_norms_.array() +
-                                              residual * residual + residual_norms_.array().square());
-  lower = (projected_distance + (residual - residual_norms_.array()).square() - slack).max(0.0f).sqrt();
-  upper = (projected_distance + (residual + residual_norms_.array()).square() + slack).sqrt();
+  for (int64_t b = 0, at = 0; b < blocks; ++b, at += kScanBlock) {
+    const ConstChunkMap norms(projected_norms_.data() + at), residuals(residual_norms_.data() + at);
+    const Chunk projected = (projected_norm + norms - 2.0f * ConstChunkMap(cross + at)).max(0.0f);
+    const Chunk slack = residual_slack + kSquaredDistanceSlack * (norms + residuals.square());
+    ChunkMap low(lower + at), high(upper + at);
+    low = (projected + (residual - residuals).square() - slack).max(0.0f).sqrt();
+    high = (projected + (residual + residuals).square() + slack).sqrt();
+    w.lower_maxima[b] = chunk_max(lower + at);
+    w.upper_maxima[b] = chunk_max(upper + at);
+  }
+  fill_padding(lower, entries_, padded_, 0.0f, w.lower_maxima);
+  fill_padding(upper, entries_, padded_, 0.0f, w.upper_maxima);
 
   // 1. The largest distance, from the entries that can be the farthest.
-  block_maxima(upper.data(), entries_, &w.block_maxima);
-  entries_at_least(upper.data(), entries_, w.block_maxima, lower.maxCoeff(), &w.survivors);
+  const float largest_lower = *std::max_element(w.lower_maxima.begin(), w.lower_maxima.end());
+  entries_at_least(upper, entries_, w.upper_maxima, largest_lower, &w.survivors);
   float largest = 0;
   for (int32_t i : w.survivors) largest = std::max(largest, direct_distance(centred, i));
   const float distance_scale = largest > 0 ? distance_weight / largest : 0.0f;
 
   // 2. Score bounds; τ = the K-th best lower bound; candidates = entries whose upper bound reaches it.
-  similarity = similarity_weight *
-               ((Eigen::Map<const Eigen::RowVectorXf>(query_units, kMotionFeatures) * unit_features_).array() + 1.0f);
-  score_low = similarity - distance_scale * upper;
-  score_high = similarity - distance_scale * lower;
-  const float tau = kth_largest(score_low.data(), entries_, k, w);
-  block_maxima(score_high.data(), entries_, &w.block_maxima);
-  entries_at_least(score_high.data(), entries_, w.block_maxima, tau - kScoreSlack, &w.survivors);
+  for (int64_t b = 0, at = 0; b < blocks; ++b, at += kScanBlock) {
+    Chunk cosine = query_units[0] * ConstChunkMap(unit_features_.row(0).data() + at);
+    for (int f = 1; f < kMotionFeatures; ++f) cosine += query_units[f] * ConstChunkMap(unit_features_.row(f).data() + at);
+    ChunkMap sim(similarity + at), low(score_low + at), high(score_high + at);
+    sim = similarity_weight * (cosine + 1.0f);
+    low = sim - distance_scale * ConstChunkMap(upper + at);
+    high = sim - distance_scale * ConstChunkMap(lower + at);
+    w.low_maxima[b] = chunk_max(score_low + at);
+    w.high_maxima[b] = chunk_max(score_high + at);
+  }
+  constexpr float kNever = -std::numeric_limits<float>::infinity();
+  fill_padding(score_low, entries_, padded_, kNever, w.low_maxima);
+  fill_padding(score_high, entries_, padded_, kNever, w.high_maxima);
+  const float tau = kth_largest(score_low, entries_, w.low_maxima, k, w);
+  entries_at_least(score_high, entries_, w.high_maxima, tau - kScoreSlack, &w.survivors);
 
   // 3. The top K of the candidates, scored with direct distances.
   TopK top(k, result.scores.data() + q * k, result.indices.data() + q * k);
-  for (int32_t i : w.survivors) top.offer(similarity(i) - distance_scale * direct_distance(centred, i), i);
+  for (int32_t i : w.survivors) top.offer(similarity[i] - distance_scale * direct_distance(centred, i), i);
   for (int64_t j = 0; j < k; ++j)
     std::copy_n(futures_.data() + top.entries[j] * kFutureValues, kFutureValues,
                 result.futures.data() + (q * k + j) * kFutureValues);

@@ -35,11 +35,13 @@ struct RetrievalConfig {
   float alpha = 0.3f;
 };
 
-// Buffers of one query block, kept between calls so that a batch allocates nothing.
+// Buffers of one query block, kept between calls so that a batch allocates nothing. Per-entry
+// rows are padded to P = M rounded up to a multiple of 32 (one scan block).
 struct RetrievalWorkspace {
-  RowMatrix centred, projected, cross;  // (b, 100), (b, 16), (b, M)
-  RowMatrix rows;                       // (6, M) per query: lower, upper, similarity, score bounds
-  std::vector<float> block_maxima, scratch;
+  RowMatrix centred, projected, cross;  // (b, 100), (b, 16), (b, P)
+  RowMatrix rows;                       // (5, P) per query: distance bounds, similarity, score bounds
+  std::vector<float> lower_maxima, upper_maxima, low_maxima, high_maxima;  // (P / 32) block maxima
+  std::vector<float> scratch;
   std::vector<int32_t> survivors;
 };
 
@@ -70,15 +72,16 @@ class DictionaryRetriever {
   float direct_distance(const float* centred_query, int64_t entry) const;
 
   int64_t entries_ = 0;                // M
+  int64_t padded_ = 0;                 // P: M rounded up to a multiple of the scan block
   MotionFeatureConfig feature_config_;
   MotionFeatures feature_mean_{}, feature_std_{};
-  RowMatrix unit_features_;            // (5, M) standardised features scaled to unit length (or zero), by column
+  RowMatrix unit_features_;            // (5, P) standardised features scaled to unit length (or zero), by column
   Eigen::RowVectorXf mean_history_;    // (100) mean over the entries
   RowMatrix histories_;                // (M, 100) centred by mean_history_
-  RowMatrix basis_;                    // (16, 100) P: top principal directions of histories_, orthonormal rows
-  RowMatrix projected_;                // (M, 16) y_i = P h_i
-  Eigen::RowVectorXf projected_norms_;  // (M) ||y_i||²
-  Eigen::RowVectorXf residual_norms_;   // (M) ρ_i = ||h_i − Pᵀ y_i||
+  RowMatrix basis_;                    // (16, 100) top principal directions of histories_, orthonormal rows
+  RowMatrix projected_;                // (P, 16) y_i = P h_i (zero rows past M)
+  Eigen::RowVectorXf projected_norms_;  // (P) ||y_i||²
+  Eigen::RowVectorXf residual_norms_;   // (P) ρ_i = ||h_i − Pᵀ y_i||
   Tensor futures_;                     // (M, 80, 3)
 };
 
