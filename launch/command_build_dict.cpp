@@ -8,6 +8,7 @@
 #include "storage/dictionary_file.h"
 
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <memory>
 
@@ -30,6 +31,7 @@ int run_build_dict(const BuildDictOptions& options) {
   if (options.inputs.pair_files.empty() == (options.inputs.synthetic_pairs == 0))
     throw std::invalid_argument("build-dict: give either --pairs or --synthetic-pairs");
   dist::Communicator comm;
+  const std::clock_t cpu_start = std::clock();
   DictionaryBuildTimings timings;
   const std::optional<TrajectoryDictionary> dictionary =
       build_dictionary_across_ranks(comm, options.inputs, options.config, &timings);
@@ -45,6 +47,8 @@ int run_build_dict(const BuildDictOptions& options) {
   std::printf("build_seconds=%.3f (rank 0: load %.3f, bin %.3f, exchange %.3f, cluster %.3f, gather %.3f)\n",
               timings.total, timings.load, timings.bin, timings.exchange, timings.cluster, timings.gather);
   std::printf("compute_seconds=%.3f (build_seconds without loading the pairs)\n", timings.total - timings.load);
+  // CPU time of rank 0, writing the file included: what one core does, even on a shared machine.
+  std::printf("cpu_seconds=%.3f (rank 0)\n", static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC);
   return 0;
 }
 

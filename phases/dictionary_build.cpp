@@ -15,7 +15,6 @@ namespace {
 using dictionary_build::gather_records;
 using dictionary_build::RecordType;
 using dictionary_build::run_agreed;
-using dictionary_build::seconds_since;
 
 constexpr int64_t kExchangeRecordsPerRound = 1 << 17;  // ≈ 185 MB of BinnedPair per destination and round
 
@@ -114,17 +113,12 @@ std::optional<TrajectoryDictionary> build_dictionary_across_ranks(const dist::Co
   if (!inputs.pair_files.empty() && inputs_are_shards(inputs.pair_files))
     return build_dictionary_from_shards(comm, inputs.pair_files, config, timings);
   DictionaryBuildTimings local;
-  const auto start = std::chrono::steady_clock::now();
-  auto stage = start;
-  auto lap = [&](double& slot) {
-    slot = seconds_since(stage);
-    stage = std::chrono::steady_clock::now();
-  };
+  dictionary_build::StageClock clock;
   int64_t total_pairs = 0;
   std::vector<BinnedPair> pairs = load_share(comm, inputs, &total_pairs);
   local.pairs_loaded = static_cast<int64_t>(pairs.size());
   if (total_pairs == 0) throw std::invalid_argument("build-dict: no pairs in the input");
-  lap(local.load);
+  clock.lap(local.load);
   run_agreed(comm, "binning pairs", [&] {
     for (BinnedPair& p : pairs) bin_pair(p, config);
   });
@@ -132,20 +126,20 @@ std::optional<TrajectoryDictionary> build_dictionary_across_ranks(const dist::Co
   add_input_motion(share_motion, pairs, config.motion);
   std::vector<int64_t> motion_counts = flatten_motion_counts(share_motion);
   comm.allreduce(std::span<int64_t>(motion_counts), dist::ReduceOp::sum);
-  lap(local.bin);
+  clock.lap(local.bin);
   exchange_bins(comm, pairs);
   local.pairs_clustered = static_cast<int64_t>(pairs.size());
-  lap(local.exchange);
+  clock.lap(local.exchange);
   int64_t bins = 0;
   std::vector<BinnedPair> kept = cluster_bins(pairs, config, &bins);
   std::vector<BinnedPair>().swap(pairs);
   bins = comm.allreduce(bins, dist::ReduceOp::sum);
-  lap(local.cluster);
+  clock.lap(local.cluster);
   const std::vector<BinnedPair> all = gather_records(comm, kept, /*root=*/0);
   std::optional<TrajectoryDictionary> dictionary;
   if (comm.is_root()) dictionary = assemble_dictionary(all, total_pairs, bins, unflatten_motion_counts(motion_counts), config);
-  lap(local.gather);
-  local.total = seconds_since(start);
+  clock.lap(local.gather);
+  local.total = clock.total();
   if (timings) *timings = local;
   return dictionary;
 }

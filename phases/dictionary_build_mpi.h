@@ -20,6 +20,19 @@ inline double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// Wall-clock laps of the build's stages.
+class StageClock {
+ public:
+  void lap(double& slot) {
+    slot = seconds_since(stage_);
+    stage_ = std::chrono::steady_clock::now();
+  }
+  double total() const { return seconds_since(start_); }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), stage_ = start_;
+};
+
 // Runs `step` on every rank; if it threw on any rank, every rank throws (the failing rank its own
 // message, the others a pointer to it). Keeps ranks out of collectives that others never reach.
 template <typename Step>

@@ -12,7 +12,6 @@ namespace {
 using dictionary_build::exchange_records;
 using dictionary_build::gather_records;
 using dictionary_build::run_agreed;
-using dictionary_build::seconds_since;
 
 constexpr int kHistoryValues = kHistorySteps * kHistoryFeatures;  // 100
 constexpr int kFutureValues = kFutureSteps * kFutureFeatures;     // 240
@@ -124,17 +123,12 @@ std::optional<TrajectoryDictionary> build_dictionary_from_shards(const dist::Com
                                                                  const DictionaryBuildConfig& config,
                                                                  DictionaryBuildTimings* timings) {
   DictionaryBuildTimings local;
-  const auto start = std::chrono::steady_clock::now();
-  auto stage = start;
-  auto lap = [&](double& slot) {
-    slot = seconds_since(stage);
-    stage = std::chrono::steady_clock::now();
-  };
+  dictionary_build::StageClock clock;
   std::unique_ptr<PairShards> shards;
   run_agreed(comm, "opening pair shards", [&] { shards = std::make_unique<PairShards>(shard_files); });
   const int64_t n = shards->size();
   if (n == 0) throw std::invalid_argument("build-dict: no pairs in the input");
-  lap(local.load);
+  clock.lap(local.load);
 
   const int64_t begin = n * comm.rank() / comm.size(), end = n * (comm.rank() + 1) / comm.size();
   std::vector<BinnedIndex> binned;
@@ -145,11 +139,11 @@ std::optional<TrajectoryDictionary> build_dictionary_from_shards(const dist::Com
   std::vector<int64_t> motion_counts = flatten_motion_counts(share_motion);
   comm.allreduce(std::span<int64_t>(motion_counts), dist::ReduceOp::sum);
   std::sort(binned.begin(), binned.end(), bin_then_index_less);
-  lap(local.bin);
+  clock.lap(local.bin);
 
   const std::vector<BinnedIndex> mine = exchange_bins(comm, std::move(binned));
   local.pairs_clustered = static_cast<int64_t>(mine.size());
-  lap(local.exchange);
+  clock.lap(local.exchange);
 
   const BinPairReader read = [&](int64_t position, float* history, float* future) {
     const float* record = shards->record(mine[position].pair_index).data();
@@ -160,7 +154,7 @@ std::optional<TrajectoryDictionary> build_dictionary_from_shards(const dist::Com
   std::vector<BinnedIndex> kept;
   for (int64_t position : cluster_sorted_bins(mine, read, config, &bins)) kept.push_back(mine[position]);
   bins = comm.allreduce(bins, dist::ReduceOp::sum);
-  lap(local.cluster);
+  clock.lap(local.cluster);
 
   const std::vector<BinnedIndex> all_kept = gather_records(comm, kept, /*root=*/0);
   std::optional<TrajectoryDictionary> dictionary;
@@ -173,8 +167,8 @@ std::optional<TrajectoryDictionary> build_dictionary_from_shards(const dist::Com
     }
     dictionary = assemble_dictionary(std::move(entries), n, bins, unflatten_motion_counts(motion_counts), config);
   }
-  lap(local.gather);
-  local.total = seconds_since(start);
+  clock.lap(local.gather);
+  local.total = clock.total();
   if (timings) *timings = local;
   return dictionary;
 }

@@ -13,8 +13,10 @@
 # local trials as ours, n_init=1, algorithm="lloyd", max_iter=300, tol=1e-4) on the flattened
 # histories and separately on the futures; the pair nearest to each centroid kept.
 # speedup_vs_sklearn = its compute time (pairs already in memory) / our 2-rank end-to-end time
-# (which includes mapping and reading the shards). The 2-rank figures need two idle cores: on a
-# loaded machine the two ranks do not get two cores and build_speedup_2v1 says nothing.
+# (which includes mapping, checking and reading the shards, and the Table 1 motion statistics,
+# which the baseline does not compute). speedup_vs_sklearn_per_cpu_second compares CPU times
+# (ours: 1 rank, end to end), which a loaded machine distorts less. The 2-rank figures need two
+# idle cores: on a loaded machine the ranks do not get two cores and build_speedup_2v1 says nothing.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 bin=${UNIPLANNER_BIN:-build/uniplanner}
@@ -44,12 +46,16 @@ echo "after scikit-learn: $(load)"
 one=$(field build_seconds < "$work/one.txt")
 two=$(field build_seconds < "$work/two.txt")
 sklearn=$(field compute_seconds < "$work/sklearn.txt")
+one_cpu=$(field cpu_seconds < "$work/one.txt")
+sklearn_cpu=$(field compute_cpu_seconds < "$work/sklearn.txt")
 echo "after: $(load) (six engineers share this machine)"
 echo "build_seconds_1rank=$one"
 echo "build_seconds_2ranks=$two"
 echo "build_speedup_2v1=$(python3 -c "print(f'{$one / $two:.2f}')")"
 echo "sklearn_compute_seconds=$sklearn"
 echo "speedup_vs_sklearn=$(python3 -c "print(f'{$sklearn / $two:.1f}')") (1 rank: $(python3 -c "print(f'{$sklearn / $one:.1f}')"))"
+echo "build_cpu_seconds_1rank=$one_cpu sklearn_compute_cpu_seconds=$sklearn_cpu"
+echo "speedup_vs_sklearn_per_cpu_second=$(python3 -c "print(f'{$sklearn_cpu / $one_cpu:.1f}')")"
 echo "retrieval_queries_per_s=$(field retrieval_queries_per_s < "$work/query.txt") (wall clock, shared cores)"
 echo "retrieval_queries_per_cpu_s=$(field retrieval_queries_per_cpu_s < "$work/query.txt") (per second of the process's CPU time)"
 echo "table1: $work/table1.md"

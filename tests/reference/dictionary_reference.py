@@ -6,7 +6,8 @@
       (history (n, 20, 5) float32, future (n, 80, 3) float32, source (n,) int32; 2 waymo, 3 lyft)
   dictionary_reference.py build PAIRS.npz ...
       runs Algorithm 1 with numpy features/binning and sklearn KMeans (k-means++, Lloyd, n_init=1,
-      tol 1e-4, max_iter 300, one thread) per bin; prints pairs=, bins=, entries=, build_seconds=
+      tol 1e-4, max_iter 300, one thread) per bin; prints pairs=, bins=, entries=, build_seconds=,
+      compute_seconds= and compute_cpu_seconds= (without loading the pairs)
 
 The generator follows core/dictionary/synthetic_pairs.cpp in distribution (Table 1 shares per
 source, unicycle with a speed ramp and an optional turn), not bit for bit: both implementations
@@ -90,7 +91,7 @@ def build(args):
     history, future = np.concatenate(histories), np.concatenate(futures)
     del histories, futures
     n = len(history)
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     with threadpool_limits(1):
         keys = np.floor(motion_features(history).astype(np.float64) / RESOLUTION).astype(np.int64)
         order = np.lexsort(keys.T[::-1])  # stable: pair order within a bin
@@ -110,10 +111,13 @@ def build(args):
                 for centre in model.cluster_centers_:
                     chosen.add(int(members[np.argmin(((data - centre) ** 2).sum(axis=1))]))
             kept.extend(sorted(chosen))
-    seconds = time.perf_counter() - start
+    seconds, cpu_seconds = time.perf_counter() - start, time.process_time() - cpu_start
+    print("settings: KMeans(n_clusters=2, init='k-means++' (2 + ln k local trials), n_init=1, algorithm='lloyd', "
+          "max_iter=300, tol=1e-4), one thread, histories and futures per bin of >= 2 pairs")
     print(f"pairs={n} bins={len(bounds) - 1} entries={len(kept)}")
     print(f"build_seconds={seconds + start - load_start:.3f} (load {start - load_start:.3f})")
     print(f"compute_seconds={seconds:.3f} (build_seconds without loading the pairs)")
+    print(f"compute_cpu_seconds={cpu_seconds:.3f} (CPU time of compute_seconds)")
 
 
 def main():
