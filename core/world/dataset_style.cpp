@@ -31,24 +31,32 @@ StyleProfile style_profile(DatasetStyle style) {
       p.layout_weights = {0.2, 0.3, 0.5};
       p.global_offset = {664000.0, 3997000.0};
       p.position_noise = 0.02;
-      p.traffic.vehicles = 45;
+      p.traffic.vehicles = 30;
       p.traffic.pedestrians = 8;
       p.traffic.parked = 4;
-      p.traffic.turn_weight = 0.6;
+      p.traffic.turn_weight = 1.0;
+      p.arm_length = 120.0;
+      p.traffic.approach_weight = 2;
+      p.junction_radius_low = 14.0;
+      p.junction_radius_high = 20.0;
       break;
     case DatasetStyle::kWaymo:
       p.native_dt = 0.1;
       p.scene_seconds = 20.0;
-      p.layout_weights = {0.2, 0.3, 0.5};
+      p.layout_weights = {0.1, 0.3, 0.6};
       p.speed_limit_low = 11.0;
       p.speed_limit_high = 18.0;
       p.global_offset = {-7800.0, -6700.0};
       p.position_noise = 0.03;
       p.heading_noise = 0.008;
-      p.traffic.vehicles = 55;
+      p.traffic.vehicles = 30;
       p.traffic.pedestrians = 10;
-      p.traffic.parked = 3;
-      p.traffic.turn_weight = 0.8;
+      p.traffic.parked = 2;
+      p.traffic.turn_weight = 2.0;
+      p.arm_length = 120.0;
+      p.traffic.approach_weight = 3;
+      p.junction_radius_low = 15.0;
+      p.junction_radius_high = 22.0;
       p.traffic.lane_change_per_s = 0.04;
       break;
     case DatasetStyle::kLyft:
@@ -63,10 +71,14 @@ StyleProfile style_profile(DatasetStyle style) {
       p.global_offset_spread = 1500.0;
       p.position_noise = 0.08;
       p.heading_noise = 0.02;
-      p.traffic.vehicles = 35;
+      p.traffic.vehicles = 25;
       p.traffic.pedestrians = 5;
-      p.traffic.parked = 6;
-      p.traffic.turn_weight = 0.5;
+      p.traffic.parked = 4;
+      p.traffic.turn_weight = 0.6;
+      p.arm_length = 140.0;
+      p.traffic.approach_weight = 2;
+      p.junction_radius_low = 12.0;
+      p.junction_radius_high = 18.0;
       p.traffic.lane_change_per_s = 0.02;
       p.traffic.speed_factor_mean = 0.95;
       break;
@@ -74,6 +86,7 @@ StyleProfile style_profile(DatasetStyle style) {
   p.traffic.dt = p.native_dt;
   p.traffic.warmup_steps = static_cast<int>(std::lround(5.0 / p.native_dt));
   p.traffic.steps = static_cast<int>(std::lround(p.scene_seconds / p.native_dt)) + 1;
+  p.traffic.record_every = static_cast<int>(std::lround(0.1 / p.native_dt));  // logs at 10 Hz, as nuPlan subsamples
   return p;
 }
 

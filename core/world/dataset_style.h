@@ -28,6 +28,8 @@ struct StyleProfile {
   std::array<double, 3> layout_weights{};       // straight, 3-way, 4-way
   int min_lanes = 1, max_lanes = 3;
   double speed_limit_low = 11.0, speed_limit_high = 16.7;  // m/s
+  double arm_length = 140.0;                    // m of road from the junction outwards (straight roads: 2×)
+  double junction_radius_low = 14.0, junction_radius_high = 14.0;  // m, drawn per log
   Vec2 global_offset;                           // centre of the logs' coordinate range
   double global_offset_spread = 2000.0;         // m, uniform ± around it per log
   double position_noise = 0.02;                 // m, σ of the (time-correlated) noise on x, y

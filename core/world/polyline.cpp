@@ -8,6 +8,7 @@
 namespace up::world {
 
 double wrap_angle(double angle) {
+  if (angle >= -M_PI && angle < M_PI) return angle;  // already wrapped: the common case, no fmod
   angle = std::fmod(angle + M_PI, 2.0 * M_PI);
   if (angle < 0) angle += 2.0 * M_PI;
   return angle - M_PI;
@@ -19,6 +20,14 @@ Polyline::Polyline(std::vector<Vec2> points) : points_(std::move(points)) {
   arc_[0] = 0.0;
   for (size_t i = 1; i < points_.size(); ++i) arc_[i] = arc_[i - 1] + (points_[i] - points_[i - 1]).norm();
   if (arc_.back() <= 0.0) throw std::invalid_argument("Polyline: zero length");
+  segment_heading_.resize(points_.size() - 1);
+  segment_direction_.resize(points_.size() - 1);
+  for (size_t i = 0; i + 1 < points_.size(); ++i) {
+    const Vec2 d = points_[i + 1] - points_[i];
+    const double span = arc_[i + 1] - arc_[i];
+    segment_heading_[i] = std::atan2(d.y(), d.x());
+    segment_direction_[i] = span > 0 ? Vec2(d / span) : Vec2::Zero();
+  }
 }
 
 size_t Polyline::segment_at(double s) const {
@@ -35,10 +44,14 @@ Vec2 Polyline::point_at(double s) const {
   return points_[i] + t * (points_[i + 1] - points_[i]);
 }
 
-double Polyline::heading_at(double s) const {
-  const size_t i = segment_at(std::clamp(s, 0.0, length()));
-  const Vec2 d = points_[i + 1] - points_[i];
-  return std::atan2(d.y(), d.x());
+double Polyline::heading_at(double s) const { return segment_heading_[segment_at(std::clamp(s, 0.0, length()))]; }
+
+Polyline::Pose Polyline::pose_at(double s) const {
+  s = std::clamp(s, 0.0, length());
+  const size_t i = segment_at(s);
+  const double span = arc_[i + 1] - arc_[i];
+  return {points_[i] + (span > 0 ? (s - arc_[i]) / span : 0.0) * (points_[i + 1] - points_[i]), segment_direction_[i],
+          segment_heading_[i]};
 }
 
 void Polyline::project(const Vec2& p, double& s, double& lateral) const {

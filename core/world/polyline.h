@@ -22,6 +22,13 @@ class Polyline {
 
   Vec2 point_at(double s) const;     // clamped to [0, length]
   double heading_at(double s) const; // direction of the segment containing s
+  // point_at, heading_at and the segment's unit direction with one lookup (the simulator's hot path).
+  struct Pose {
+    Vec2 point;
+    Vec2 direction;
+    double heading = 0;
+  };
+  Pose pose_at(double s) const;
   // Arc length of the closest point and the signed lateral offset (left positive).
   void project(const Vec2& p, double& s, double& lateral) const;
   double distance_to(const Vec2& p) const;  // distance from p to the nearest point on the line
@@ -30,6 +37,8 @@ class Polyline {
   size_t segment_at(double s) const;
   std::vector<Vec2> points_;
   std::vector<double> arc_;  // arc_[i] = length from points_[0] to points_[i]
+  std::vector<double> segment_heading_;    // (n−1): atan2 of segment i
+  std::vector<Vec2> segment_direction_;    // (n−1): unit vector of segment i (0 for a repeated point)
 };
 
 }  // namespace up::world

@@ -106,7 +106,8 @@ class MapBuilder {
       const double t = static_cast<double>(i) / n, m = 1 - t;
       pts.push_back(m * m * m * p0 + 3 * m * m * t * p1 + 3 * m * t * t * p2 + t * t * t * p3);
     }
-    const double limit = turn == Lane::Turn::kStraight ? c_.speed_limit : 0.6 * c_.speed_limit;
+    const double limit = c_.speed_limit * (turn == Lane::Turn::kStraight ? 1.0
+                                           : turn == Lane::Turn::kLeft ? c_.left_turn_speed : c_.right_turn_speed);
     const int id = add_lane(Polyline(std::move(pts)), limit, roadblock);
     Lane& lane = map_.lanes[static_cast<size_t>(id)];
     lane.is_connector = true;

@@ -23,6 +23,8 @@ RoadLayoutConfig draw_layout(const StyleProfile& p, Rng& rng) {
              : pick < p.layout_weights[0] + p.layout_weights[1] ? Layout::kThreeWay : Layout::kFourWay;
   c.lanes_per_direction = p.min_lanes + static_cast<int>(rng.below(static_cast<uint64_t>(p.max_lanes - p.min_lanes + 1)));
   c.speed_limit = rng.uniform(static_cast<float>(p.speed_limit_low), static_cast<float>(p.speed_limit_high));
+  c.arm_length = p.arm_length;
+  c.junction_radius = rng.uniform(static_cast<float>(p.junction_radius_low), static_cast<float>(p.junction_radius_high));
   c.signalized = rng.uniform() < 0.85;
   c.mid_block_crosswalk = rng.uniform() < 0.5;
   return c;
@@ -49,6 +51,16 @@ int choose_ego(const WorldLog& log, Rng& rng) {
   return candidates.empty() ? -1 : candidates.back().first;
 }
 
+// An approximately standard normal from one 64-bit draw: the sum of its four 16-bit quarters
+// (Irwin-Hall, n = 4), centred and scaled to unit variance, tails cut at ±3.46σ. Tracker jitter
+// needs no exact tails, and this is ~10× cheaper than Box-Muller on the generator's hottest loop.
+double jitter_normal(Rng& rng) {
+  constexpr double kSqrt3 = 1.7320508075688772;
+  const uint64_t x = rng.next_u64();
+  const double sum = static_cast<double>((x & 0xFFFF) + ((x >> 16) & 0xFFFF) + ((x >> 32) & 0xFFFF) + (x >> 48));
+  return (sum / 65536.0 - 2.0) * kSqrt3;
+}
+
 void apply_offset_and_noise(WorldLog& log, const StyleProfile& p, Rng& rng) {
   const Vec2 offset = p.global_offset + p.global_offset_spread * Vec2(rng.uniform(-1.0f, 1.0f), rng.uniform(-1.0f, 1.0f));
   translate_map(log.map, offset);
@@ -57,14 +69,15 @@ void apply_offset_and_noise(WorldLog& log, const StyleProfile& p, Rng& rng) {
   const double innovation = std::sqrt(1.0 - kNoiseCorrelation * kNoiseCorrelation);
   for (size_t i = 0; i < log.tracks.size(); ++i) {
     const bool noisy = static_cast<int>(i) != log.ego;  // the ego's own localisation is precise
-    double nx = p.position_noise * rng.normal(), ny = p.position_noise * rng.normal(), nh = p.heading_noise * rng.normal();
+    double nx = p.position_noise * jitter_normal(rng), ny = p.position_noise * jitter_normal(rng),
+           nh = p.heading_noise * jitter_normal(rng);
     for (AgentState& s : log.tracks[i].states) {
       s.x += offset.x();
       s.y += offset.y();
       if (!noisy || !s.valid) continue;
-      nx = kNoiseCorrelation * nx + innovation * p.position_noise * rng.normal();
-      ny = kNoiseCorrelation * ny + innovation * p.position_noise * rng.normal();
-      nh = kNoiseCorrelation * nh + innovation * p.heading_noise * rng.normal();
+      nx = kNoiseCorrelation * nx + innovation * p.position_noise * jitter_normal(rng);
+      ny = kNoiseCorrelation * ny + innovation * p.position_noise * jitter_normal(rng);
+      nh = kNoiseCorrelation * nh + innovation * p.heading_noise * jitter_normal(rng);
       s.x += nx;
       s.y += ny;
       s.heading = wrap_angle(s.heading + nh);
@@ -79,7 +92,6 @@ WorldLog generate_world(DatasetStyle style, uint64_t seed, uint64_t index) {
   const StyleProfile profile = style_profile(style);
   Rng rng(seed, index);
   WorldLog log = simulate_traffic(build_road_map(draw_layout(profile, rng), rng), profile.traffic, rng);
-  downsample(log, static_cast<int>(std::lround(0.1 / profile.native_dt)));
   log.ego = choose_ego(log, rng);
   apply_offset_and_noise(log, profile, rng);
   return log;

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 namespace up {
 namespace {
@@ -146,6 +147,52 @@ TEST(SyntheticWorld, AllFourMotionTypesAndTurnsRarerThanForward) {
     EXPECT_LT(s.history_share(MotionType::kLeftTurn), s.history_share(MotionType::kForward));
     EXPECT_LT(s.history_share(MotionType::kRightTurn), s.history_share(MotionType::kForward));
   }
+}
+
+
+// The junction rules of the traffic simulation act: over a few worlds of each kind, vehicles stop
+// at red lights, at all-way stops, give way, stop for pedestrians, change lanes and turn both ways.
+world::TrafficEvents events_of(world::Layout layout, bool signalized, int worlds) {
+  world::TrafficEvents sum;
+  for (int w = 0; w < worlds; ++w) {
+    Rng rng(5, static_cast<uint64_t>(w));
+    world::RoadLayoutConfig layout_config;
+    layout_config.layout = layout;
+    layout_config.signalized = signalized;
+    world::TrafficConfig traffic;
+    traffic.steps = 200;
+    world::TrafficEvents e;
+    world::simulate_traffic(world::build_road_map(layout_config, rng), traffic, rng, &e);
+    sum.red_light_stops += e.red_light_stops;
+    sum.stop_sign_stops += e.stop_sign_stops;
+    sum.give_way_waits += e.give_way_waits;
+    sum.crosswalk_stops += e.crosswalk_stops;
+    sum.queue_stops += e.queue_stops;
+    sum.lane_changes += e.lane_changes;
+    sum.left_turns += e.left_turns;
+    sum.right_turns += e.right_turns;
+    sum.straight_crossings += e.straight_crossings;
+  }
+  std::printf("layout %d signalized %d: red %d, stop sign %d, give way %d, crosswalk %d, queue %d, lane changes %d, "
+              "left %d, right %d, straight %d\n", static_cast<int>(layout), signalized, sum.red_light_stops, sum.stop_sign_stops,
+              sum.give_way_waits, sum.crosswalk_stops, sum.queue_stops, sum.lane_changes, sum.left_turns, sum.right_turns,
+              sum.straight_crossings);
+  return sum;
+}
+
+TEST(TrafficSimulation, JunctionRulesReallyAct) {
+  const auto signalized = events_of(world::Layout::kFourWay, true, 4);
+  EXPECT_GT(signalized.red_light_stops, 0);
+  EXPECT_GT(signalized.give_way_waits, 0) << "left turns give way to oncoming traffic";
+  EXPECT_GT(signalized.crosswalk_stops, 0);
+  EXPECT_GT(signalized.lane_changes, 0);
+  EXPECT_GT(signalized.left_turns, 0);
+  EXPECT_GT(signalized.right_turns, 0);
+  EXPECT_EQ(signalized.stop_sign_stops, 0) << "no all-way stop at a signalised junction";
+  const auto all_way_stop = events_of(world::Layout::kFourWay, false, 4);
+  EXPECT_GT(all_way_stop.stop_sign_stops, 0);
+  EXPECT_GT(all_way_stop.give_way_waits, 0) << "the later arrival waits";
+  EXPECT_EQ(all_way_stop.red_light_stops, 0) << "no lights";
 }
 
 }  // namespace
