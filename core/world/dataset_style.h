@@ -2,10 +2,10 @@
 // scene length, the road layouts drawn, traffic density and maneuver mix, the global coordinate
 // offset of its logs and the observation noise, so the multi-dataset path sees real differences:
 //
-//   style   native rate  scene   layouts (straight/3-way/4-way)  offset (m)          noise σ (m, AR(1))
-//   nuplan  20 Hz        10.1 s  0.2 / 0.3 / 0.5                  ~ 6.6e5, 3.99e6 UTM 0.02
-//   waymo   10 Hz        20 s    0.2 / 0.3 / 0.5 (busy junctions) ~ −7.8e3, −6.7e3    0.03
-//   lyft    10 Hz        25 s    0.5 / 0.3 / 0.2 (suburban)       ~ −660, 1070        0.08
+//   style   native rate  scene   layouts (straight/3-way/4-way)  offset (m)          noise σ (m, AR(1))  turn weight  straight pairs kept
+//   nuplan  20 Hz        10.1 s  0.2 / 0.3 / 0.5                  ~ 6.6e5, 3.99e6 UTM 0.02                1.5          (scenes: turning egos 6:1)
+//   waymo   10 Hz        20 s    0.1 / 0.3 / 0.6 (busy junctions) ~ −7.8e3, −6.7e3    0.03                3.0          0.1
+//   lyft    10 Hz        25 s    0.5 / 0.3 / 0.2 (suburban)       ~ −660, 1070        0.08                1.0          0.25
 #pragma once
 
 #include "core/trajectory_pair.h"
@@ -34,6 +34,10 @@ struct StyleProfile {
   double global_offset_spread = 2000.0;         // m, uniform ± around it per log
   double position_noise = 0.02;                 // m, σ of the (time-correlated) noise on x, y
   double heading_noise = 0.005;                 // rad
+  // Dataset curation of the pairs: a pair whose history goes straight or stands is kept with this
+  // probability, one whose history turns always (Waymo's motion set is mined for interactions;
+  // the paper subsamples Lyft), which sets the style's maneuver mix.
+  double keep_straight_pairs = 1.0;
   TrafficConfig traffic;                        // dt/steps are filled from the rates above
 };
 

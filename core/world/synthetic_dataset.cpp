@@ -1,6 +1,7 @@
 #include "core/world/synthetic_dataset.h"
 
 #include "core/feature_builder.h"
+#include "core/motion_type.h"
 
 #include <algorithm>
 #include <cmath>
@@ -39,7 +40,7 @@ int choose_ego(const WorldLog& log, Rng& rng) {
     if (t.type != AgentType::kVehicle || t.length > 6.0 || !t.valid_over(0, log.steps() - 1)) continue;
     if (std::any_of(t.lanes.begin(), t.lanes.end(), [](int lane) { return lane < 0; })) continue;  // parked
     const bool turns = std::any_of(t.lanes.begin(), t.lanes.end(), [&](int lane) { return log.map.lanes[static_cast<size_t>(lane)].is_connector; });
-    const double weight = turns ? 3.0 : 1.0;
+    const double weight = turns ? 6.0 : 1.0;
     candidates.push_back({static_cast<int>(i), weight});
     total += weight;
   }
@@ -85,6 +86,11 @@ void apply_offset_and_noise(WorldLog& log, const StyleProfile& p, Rng& rng) {
     derive_motion(log.tracks[i], log.dt);
   }
 }
+
+bool is_turn(MotionType type) { return type == MotionType::kLeftTurn || type == MotionType::kRightTurn; }
+
+// Whether the pair's history is a turn (uniplanner.md §2 thresholds; Fig. 1 counts histories).
+bool turns(const TrajectoryPair& pair) { return is_turn(classify_motion(pair.history, kHistoryFeatures, kStepSeconds)); }
 
 }  // namespace
 
@@ -148,12 +154,15 @@ std::vector<TrajectoryPair> extract_pairs(const AgentTrack& track, PairSource so
 }
 
 std::vector<TrajectoryPair> generate_pairs(DatasetStyle style, uint64_t seed, uint64_t index) {
+  const StyleProfile profile = style_profile(style);
   const WorldLog log = generate_world(style, seed, index);
+  const uint64_t curation_seed = splitmix64(seed ^ splitmix64(index));
+  uint64_t candidate = 0;
   std::vector<TrajectoryPair> pairs;
   for (const AgentTrack& track : log.tracks) {
     if (track.type != AgentType::kVehicle || track.states.size() < static_cast<size_t>(kPairWindow)) continue;
-    const std::vector<TrajectoryPair> more = extract_pairs(track, pair_source_of(style), kPairStride);
-    pairs.insert(pairs.end(), more.begin(), more.end());
+    for (const TrajectoryPair& pair : extract_pairs(track, pair_source_of(style), kPairStride))
+      if (turns(pair) || counter_uniform(curation_seed, candidate++) < profile.keep_straight_pairs) pairs.push_back(pair);
   }
   return pairs;
 }
