@@ -14,18 +14,17 @@ using world::Vec2;
 
 // The ego rear-axle frame at t0: world → local.
 struct LocalFrame {
+  LocalFrame(const Vec2& origin_, double heading_)
+      : origin(origin_), heading(heading_), c(std::cos(heading_)), s(std::sin(heading_)) {}
   Vec2 origin;
   double heading = 0;
+  double c = 1, s = 0;  // cos, sin of heading
 
   Vec2 point(const Vec2& p) const {
     const Vec2 d = p - origin;
-    const double c = std::cos(heading), s = std::sin(heading);
     return {c * d.x() + s * d.y(), -s * d.x() + c * d.y()};
   }
-  Vec2 vector(double x, double y) const {
-    const double c = std::cos(heading), s = std::sin(heading);
-    return {c * x + s * y, -s * x + c * y};
-  }
+  Vec2 vector(double x, double y) const { return {c * x + s * y, -s * x + c * y}; }
   double angle(double h) const { return world::wrap_angle(h - heading); }
 };
 

@@ -54,6 +54,10 @@ Polyline::Pose Polyline::pose_at(double s) const {
           segment_heading_[i]};
 }
 
+void Polyline::translate(const Vec2& offset) {
+  for (Vec2& p : points_) p += offset;
+}
+
 void Polyline::project(const Vec2& p, double& s, double& lateral) const {
   double best = std::numeric_limits<double>::max();
   for (size_t i = 0; i + 1 < points_.size(); ++i) {

@@ -29,6 +29,7 @@ class Polyline {
     double heading = 0;
   };
   Pose pose_at(double s) const;
+  void translate(const Vec2& offset);  // moves every point; lengths and headings are unchanged
   // Arc length of the closest point and the signed lateral offset (left positive).
   void project(const Vec2& p, double& s, double& lateral) const;
   double distance_to(const Vec2& p) const;  // distance from p to the nearest point on the line

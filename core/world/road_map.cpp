@@ -42,15 +42,10 @@ int RoadMap::match_lane(const Vec2& p, double heading) const {
 }
 
 void translate_map(RoadMap& map, const Vec2& offset) {
-  auto moved = [&](const std::vector<Vec2>& pts) {
-    std::vector<Vec2> out;
-    for (const Vec2& p : pts) out.push_back(p + offset);
-    return out;
-  };
-  for (Lane& lane : map.lanes) lane.centerline = Polyline(moved(lane.centerline.points()));
+  for (Lane& lane : map.lanes) lane.centerline.translate(offset);
   for (Crosswalk& cw : map.crosswalks) {
-    cw.ring = moved(cw.ring);
-    cw.walk_path = Polyline(moved(cw.walk_path.points()));
+    for (Vec2& p : cw.ring) p += offset;
+    cw.walk_path.translate(offset);
   }
 }
 
