@@ -138,10 +138,14 @@ TEST(SyntheticWorld, StylesHaveTheirOwnCharacter) {
 }
 
 TEST(SyntheticWorld, AllFourMotionTypesAndTurnsRarerThanForward) {
-  for (DatasetStyle style : {DatasetStyle::kWaymo, DatasetStyle::kLyft}) {
+  for (DatasetStyle style : {DatasetStyle::kNuplan, DatasetStyle::kWaymo, DatasetStyle::kLyft}) {
     MotionStatistics s;
-    for (uint64_t w = 0; w < 40; ++w)
-      for (const TrajectoryPair& p : world::generate_pairs(style, 11, w)) s.add(p, {});
+    if (style == DatasetStyle::kNuplan) {
+      for (uint64_t i = 0; i < 300; ++i) s.add(ego_pair_from_scene(world::generate_scene(style, 11, i)), {});
+    } else {
+      for (uint64_t w = 0; w < 40; ++w)
+        for (const TrajectoryPair& p : world::generate_pairs(style, 11, w)) s.add(p, {});
+    }
     SCOPED_TRACE(static_cast<int>(style));
     for (MotionType m : kAllMotionTypes) EXPECT_GT(s.history[static_cast<size_t>(m)], 0) << motion_type_name(m);
     EXPECT_LT(s.history_share(MotionType::kLeftTurn), s.history_share(MotionType::kForward));
