@@ -1,6 +1,7 @@
 #include "core/world/synthetic_dataset.h"
 
 #include "core/feature_builder.h"
+#include "core/motion_type.h"
 
 #include <algorithm>
 #include <cmath>
@@ -23,6 +24,8 @@ RoadLayoutConfig draw_layout(const StyleProfile& p, Rng& rng) {
              : pick < p.layout_weights[0] + p.layout_weights[1] ? Layout::kThreeWay : Layout::kFourWay;
   c.lanes_per_direction = p.min_lanes + static_cast<int>(rng.below(static_cast<uint64_t>(p.max_lanes - p.min_lanes + 1)));
   c.speed_limit = rng.uniform(static_cast<float>(p.speed_limit_low), static_cast<float>(p.speed_limit_high));
+  c.arm_length = p.arm_length;
+  c.junction_radius = rng.uniform(static_cast<float>(p.junction_radius_low), static_cast<float>(p.junction_radius_high));
   c.signalized = rng.uniform() < 0.85;
   c.mid_block_crosswalk = rng.uniform() < 0.5;
   return c;
@@ -37,7 +40,7 @@ int choose_ego(const WorldLog& log, Rng& rng) {
     if (t.type != AgentType::kVehicle || t.length > 6.0 || !t.valid_over(0, log.steps() - 1)) continue;
     if (std::any_of(t.lanes.begin(), t.lanes.end(), [](int lane) { return lane < 0; })) continue;  // parked
     const bool turns = std::any_of(t.lanes.begin(), t.lanes.end(), [&](int lane) { return log.map.lanes[static_cast<size_t>(lane)].is_connector; });
-    const double weight = turns ? 3.0 : 1.0;
+    const double weight = turns ? 6.0 : 1.0;
     candidates.push_back({static_cast<int>(i), weight});
     total += weight;
   }
@@ -49,6 +52,16 @@ int choose_ego(const WorldLog& log, Rng& rng) {
   return candidates.empty() ? -1 : candidates.back().first;
 }
 
+// An approximately standard normal from one 64-bit draw: the sum of its four 16-bit quarters
+// (Irwin-Hall, n = 4), centred and scaled to unit variance, tails cut at ±3.46σ. Tracker jitter
+// needs no exact tails, and this is ~10× cheaper than Box-Muller on the generator's hottest loop.
+double jitter_normal(Rng& rng) {
+  constexpr double kSqrt3 = 1.7320508075688772;
+  const uint64_t x = rng.next_u64();
+  const double sum = static_cast<double>((x & 0xFFFF) + ((x >> 16) & 0xFFFF) + ((x >> 32) & 0xFFFF) + (x >> 48));
+  return (sum / 65536.0 - 2.0) * kSqrt3;
+}
+
 void apply_offset_and_noise(WorldLog& log, const StyleProfile& p, Rng& rng) {
   const Vec2 offset = p.global_offset + p.global_offset_spread * Vec2(rng.uniform(-1.0f, 1.0f), rng.uniform(-1.0f, 1.0f));
   translate_map(log.map, offset);
@@ -57,14 +70,15 @@ void apply_offset_and_noise(WorldLog& log, const StyleProfile& p, Rng& rng) {
   const double innovation = std::sqrt(1.0 - kNoiseCorrelation * kNoiseCorrelation);
   for (size_t i = 0; i < log.tracks.size(); ++i) {
     const bool noisy = static_cast<int>(i) != log.ego;  // the ego's own localisation is precise
-    double nx = p.position_noise * rng.normal(), ny = p.position_noise * rng.normal(), nh = p.heading_noise * rng.normal();
+    double nx = p.position_noise * jitter_normal(rng), ny = p.position_noise * jitter_normal(rng),
+           nh = p.heading_noise * jitter_normal(rng);
     for (AgentState& s : log.tracks[i].states) {
       s.x += offset.x();
       s.y += offset.y();
       if (!noisy || !s.valid) continue;
-      nx = kNoiseCorrelation * nx + innovation * p.position_noise * rng.normal();
-      ny = kNoiseCorrelation * ny + innovation * p.position_noise * rng.normal();
-      nh = kNoiseCorrelation * nh + innovation * p.heading_noise * rng.normal();
+      nx = kNoiseCorrelation * nx + innovation * p.position_noise * jitter_normal(rng);
+      ny = kNoiseCorrelation * ny + innovation * p.position_noise * jitter_normal(rng);
+      nh = kNoiseCorrelation * nh + innovation * p.heading_noise * jitter_normal(rng);
       s.x += nx;
       s.y += ny;
       s.heading = wrap_angle(s.heading + nh);
@@ -73,13 +87,17 @@ void apply_offset_and_noise(WorldLog& log, const StyleProfile& p, Rng& rng) {
   }
 }
 
+bool is_turn(MotionType type) { return type == MotionType::kLeftTurn || type == MotionType::kRightTurn; }
+
+// Whether the pair's history is a turn (uniplanner.md §2 thresholds; Fig. 1 counts histories).
+bool turns(const TrajectoryPair& pair) { return is_turn(classify_motion(pair.history, kHistoryFeatures, kStepSeconds)); }
+
 }  // namespace
 
 WorldLog generate_world(DatasetStyle style, uint64_t seed, uint64_t index) {
   const StyleProfile profile = style_profile(style);
   Rng rng(seed, index);
   WorldLog log = simulate_traffic(build_road_map(draw_layout(profile, rng), rng), profile.traffic, rng);
-  downsample(log, static_cast<int>(std::lround(0.1 / profile.native_dt)));
   log.ego = choose_ego(log, rng);
   apply_offset_and_noise(log, profile, rng);
   return log;
@@ -136,12 +154,15 @@ std::vector<TrajectoryPair> extract_pairs(const AgentTrack& track, PairSource so
 }
 
 std::vector<TrajectoryPair> generate_pairs(DatasetStyle style, uint64_t seed, uint64_t index) {
+  const StyleProfile profile = style_profile(style);
   const WorldLog log = generate_world(style, seed, index);
+  const uint64_t curation_seed = splitmix64(seed ^ splitmix64(index));
+  uint64_t candidate = 0;
   std::vector<TrajectoryPair> pairs;
   for (const AgentTrack& track : log.tracks) {
     if (track.type != AgentType::kVehicle || track.states.size() < static_cast<size_t>(kPairWindow)) continue;
-    const std::vector<TrajectoryPair> more = extract_pairs(track, pair_source_of(style), kPairStride);
-    pairs.insert(pairs.end(), more.begin(), more.end());
+    for (const TrajectoryPair& pair : extract_pairs(track, pair_source_of(style), kPairStride))
+      if (turns(pair) || counter_uniform(curation_seed, candidate++) < profile.keep_straight_pairs) pairs.push_back(pair);
   }
   return pairs;
 }
