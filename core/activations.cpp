@@ -56,7 +56,7 @@ Tensor activation_forward(Activation kind, const Tensor& x, ActivationCache* cac
 
 Tensor activation_forward(Activation kind, Tensor&& x, ActivationCache* cache) {
   const bool keeps_input = kind == Activation::kGelu && cache;
-  Tensor y = keeps_input ? Tensor(x.shape()) : std::move(x);
+  Tensor y = keeps_input ? Tensor::uninitialized(x.shape()) : std::move(x);
   if (kind == Activation::kGelu) {
     // y = ½ x (1 + erf(x / √2)), vectorised (GELU dominates the FFN's element-wise cost)
     const auto in = (keeps_input ? x : y).vector().array();
@@ -75,7 +75,7 @@ Tensor activation_backward(Activation kind, const Tensor& dy, const ActivationCa
                                 shape_string(dy.shape()) + " does not match the forward shape " +
                                 shape_string(cache.saved.shape()));
   // dx = dy * f'(x)
-  Tensor dx(dy.shape());
+  Tensor dx = Tensor::uninitialized(dy.shape());  // every element written below
   if (kind == Activation::kGelu) {
     // f'(x) = Φ(x) + x φ(x), vectorised
     const auto x = cache.saved.vector().array();

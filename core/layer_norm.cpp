@@ -16,7 +16,7 @@ Tensor LayerNorm::forward(const Tensor& x, LayerNormCache* cache) const {
   check_last_dim(x, config_.features, name_, "x");
   const ConstMatrixMap in = x.matrix();                 // (rows, D)
   const float inv_d = 1.0f / static_cast<float>(config_.features);
-  Tensor normalized(x.shape());
+  Tensor normalized = Tensor::uninitialized(x.shape());  // every row written below
   MatrixMap xhat = normalized.matrix();                 // (rows, D)
   Eigen::VectorXf inv_std(in.rows());                   // (rows)
   for (Eigen::Index r = 0; r < in.rows(); ++r) {
@@ -26,7 +26,7 @@ Tensor LayerNorm::forward(const Tensor& x, LayerNormCache* cache) const {
     inv_std[r] = 1.0f / std::sqrt(var + config_.eps);
     xhat.row(r) *= inv_std[r];
   }
-  Tensor y(x.shape());
+  Tensor y = Tensor::uninitialized(x.shape());
   // y = x̂ ⊙ weight + bias
   y.matrix().array() = (xhat.array().rowwise() * weight_.value_vector().transpose().array())
                            .rowwise() + bias_.value_vector().transpose().array();
@@ -57,7 +57,7 @@ Tensor LayerNorm::backward(const Tensor& dy, const LayerNormCache& cache,
   }
   if (!need_input_grad) return Tensor();
   // dx̂ = dy ⊙ weight ; dx = rstd (dx̂ − mean(dx̂) − x̂ mean(dx̂ ⊙ x̂))
-  Tensor dx(dy.shape());
+  Tensor dx = Tensor::uninitialized(dy.shape());
   MatrixMap out = dx.matrix();
   const float inv_d = 1.0f / static_cast<float>(config_.features);
   const auto weight = weight_.value_vector().transpose().array();

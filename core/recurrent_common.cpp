@@ -71,7 +71,7 @@ ConstMatrixMap row_block(const Tensor& t, int64_t first_row, int64_t rows) {
 }
 
 void reuse_or_allocate(Tensor& t, const Shape& shape) {
-  if (t.shape() != shape) t = Tensor(shape);
+  if (t.shape() != shape) t = Tensor::uninitialized(shape);
 }
 
 }  // namespace up

@@ -27,6 +27,13 @@ int64_t shape_numel(const Shape& shape) {
 Tensor::Tensor(Shape shape, float fill)
     : shape_(std::move(shape)), data_(static_cast<size_t>(shape_numel(shape_)), fill) {}
 
+Tensor Tensor::uninitialized(Shape shape) {
+  Tensor t;
+  t.data_.resize(static_cast<size_t>(shape_numel(shape)));  // default-initialised: no fill
+  t.shape_ = std::move(shape);
+  return t;
+}
+
 Tensor::Tensor(Shape shape, std::vector<float> values)
     : shape_(std::move(shape)), data_(values.begin(), values.end()) {
   if (static_cast<int64_t>(data_.size()) != shape_numel(shape_))

@@ -16,6 +16,7 @@
 #include <initializer_list>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace up {
@@ -28,16 +29,42 @@ using VectorMap = Eigen::Map<Eigen::VectorXf>;
 using ConstVectorMap = Eigen::Map<const Eigen::VectorXf>;
 using AlignedFloats = std::vector<float, Eigen::aligned_allocator<float>>;
 
+// Eigen's aligned allocator, except that constructing an element with no value leaves it
+// uninitialised (default- instead of value-initialisation), so a tensor's storage can be sized
+// without a zero-filling pass (Tensor::uninitialized). Every other construction is unchanged.
+template <typename T>
+struct UninitialisingAlignedAllocator : Eigen::aligned_allocator<T> {
+  template <typename U>
+  struct rebind {
+    using other = UninitialisingAlignedAllocator<U>;
+  };
+  UninitialisingAlignedAllocator() = default;
+  template <typename U>
+  UninitialisingAlignedAllocator(const UninitialisingAlignedAllocator<U>&) noexcept {}
+  template <typename U>
+  void construct(U* where) noexcept {
+    ::new (static_cast<void*>(where)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* where, Args&&... args) {
+    ::new (static_cast<void*>(where)) U(std::forward<Args>(args)...);
+  }
+};
+using TensorStorage = std::vector<float, UninitialisingAlignedAllocator<float>>;
+
 std::string shape_string(const Shape& shape);   // "(2, 3, 4)"
 int64_t shape_numel(const Shape& shape);         // product of the extents; 1 for a scalar
 
 class Tensor {
  public:
   Tensor() = default;
-  explicit Tensor(Shape shape, float fill = 0.0f);
+  explicit Tensor(Shape shape, float fill = 0.0f);  // every element = fill
   Tensor(Shape shape, std::vector<float> values);  // values.size() must equal the shape's numel
 
   static Tensor zeros_like(const Tensor& other) { return Tensor(other.shape_); }
+  // A tensor whose elements are NOT initialised (arbitrary values): only for outputs of which
+  // the caller writes every element before anything reads one (saves the zero-filling pass).
+  static Tensor uninitialized(Shape shape);
 
   const Shape& shape() const { return shape_; }
   int rank() const { return static_cast<int>(shape_.size()); }
@@ -71,7 +98,7 @@ class Tensor {
 
  private:
   Shape shape_;
-  AlignedFloats data_;
+  TensorStorage data_;
 };
 
 // Throws std::invalid_argument "<where>: expected <name> of shape (..), got (..)" on mismatch.

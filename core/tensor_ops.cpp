@@ -55,7 +55,7 @@ Tensor concat(const std::vector<const Tensor*>& parts, int axis) {
     check_shape(*parts[k], expected, "concat", "part " + std::to_string(k));
     out_shape[first.axis] += parts[k]->dim(first.axis);
   }
-  Tensor y(out_shape);
+  Tensor y = Tensor::uninitialized(out_shape);  // the parts tile it exactly
   const int64_t out_run = out_shape[first.axis] * first.inner;  // floats per outer row of y
   int64_t offset = 0;                                            // within an outer row of y
   for (const Tensor* part : parts) {
