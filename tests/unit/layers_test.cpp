@@ -85,6 +85,19 @@ TEST(Dropout, KeepsOneMinusPAndScalesTheSurvivors) {
   EXPECT_NEAR(static_cast<double>(kept), 0.7 * n, 5.0 * std::sqrt(n * p * (1.0 - p)));
 }
 
+TEST(Dropout, AnElementsDrawDoesNotDependOnTheTensorSize) {
+  // 1000 = 31 whole blocks of 32 + a partial block of 8; 1003 ends in a partial block of 11.
+  Dropout dropout("d", {.p = 0.5f});
+  const DropoutStep step{.seed = 3, .step = 9, .training = true};
+  const Tensor short_y = dropout.forward(Tensor({1000}, 1.0f), step, nullptr);
+  const Tensor long_y = dropout.forward(Tensor({1003}, 1.0f), step, nullptr);
+  int64_t kept_in_tail = 0;
+  for (int64_t i = 0; i < 1000; ++i) ASSERT_EQ(short_y[i], long_y[i]) << "element " << i;
+  for (int64_t i = 992; i < 1003; ++i) kept_in_tail += long_y[i] != 0.0f;
+  EXPECT_GT(kept_in_tail, 0);   // the partial block draws real bits (P(all 11 equal) = 2^-10)
+  EXPECT_LT(kept_in_tail, 11);
+}
+
 TEST(Dropout, EvaluationIsTheIdentity) {
   Dropout dropout("d", {.p = 0.9f});
   const Tensor x = random_tensor({4, 5}, 3);
