@@ -81,11 +81,11 @@ void MultiheadAttention::check_inputs(const Tensor& query, const Tensor& key, co
 
 Tensor MultiheadAttention::project(const Tensor& x, int part) const {
   const int64_t d = config_.embed_dim;
-  Tensor projected(x.shape());
-  // projected = x W_part^T + b_part
-  projected.matrix().noalias() =
+  Tensor projected = Tensor::uninitialized(x.shape());
+  // projected = b_part + x W_part^T (the GEMM accumulates onto the broadcast bias)
+  projected.matrix().rowwise() = in_proj_bias_.value_vector().segment(part * d, d).transpose();
+  projected.matrix().noalias() +=
       x.matrix() * in_proj_weight_.value_matrix().middleRows(part * d, d).transpose();
-  projected.matrix().rowwise() += in_proj_bias_.value_vector().segment(part * d, d).transpose();
   return projected;
 }
 
@@ -99,40 +99,40 @@ Tensor MultiheadAttention::forward(const Tensor& query, const Tensor& key, const
   Tensor q = project(query, 0), k = project(key, 1), v = project(value, 2);
   const ConstMatrixMap qm = std::as_const(q).matrix();  // (B·L, D)
   const ConstMatrixMap km = std::as_const(k).matrix();  // (B·S, D)
-
-  Tensor weights({batch, heads, length, keys});  // (B, H, L, S)
+  const ConstMatrixMap vm = std::as_const(v).matrix();  // (B·S, D)
+  // (B, H, L, S) every head written, kept for backward; without a cache one (L, S) head at a time
+  const Shape weights_shape = {batch, heads, length, keys};
+  Tensor weights = Tensor::uninitialized(cache ? weights_shape : Shape{1, 1, length, keys});
+  Tensor context = Tensor::uninitialized({batch, length, config_.embed_dim});  // (B, L, D) all heads
+  MatrixMap cm = context.matrix();
+  const DropoutCache dropout_cache = dropout_.plan(step, weights_shape);
+  RowMatrix dropped(dropout_cache.active ? length : 0, keys);  // (L, S) dropout(P_h), when active
   for (int64_t b = 0; b < batch; ++b) {
     const bool masked = !key_padding_mask.empty();
     const KeyRow keep = masked ? kept_keys(key_padding_mask, b, keys) : KeyRow();
     for (int64_t h = 0; h < heads; ++h) {
-      RowMatrixMap p = head_weights(weights, b, h);
-      // scores = q_h k_h^T / sqrt(E)
+      RowMatrixMap p = cache ? head_weights(weights, b, h) : head_weights(weights, 0, 0);
+      // scores = q_h k_h^T / sqrt(E); P = softmax(scores)
       p.noalias() = scale * qm.block(b * length, h * e, length, e) *
                     km.block(b * keys, h * e, keys, e).transpose();
       if (masked)
         masked_softmax_rows(p, keep);
       else
         softmax_rows_inplace(p);
+      // context_h = dropout(P) v_h
+      auto context_h = cm.block(b * length, h * e, length, e);
+      const auto v_h = vm.block(b * keys, h * e, keys, e);
+      if (dropout_cache.active) {
+        dropped = p;
+        dropout_.apply_to_range(dropped.data(), (b * heads + h) * length * keys, length * keys, dropout_cache);
+        context_h.noalias() = dropped * v_h;
+      } else {
+        context_h.noalias() = p * v_h;
+      }
     }
   }
-  DropoutCache dropout_cache;
-  Tensor dropped;  // dropout(P), only when dropout is active: P itself is kept for backward
-  if (dropout_.active(step))
-    dropped = dropout_.forward(weights, step, &dropout_cache);
-  else
-    dropout_.forward_inplace(weights, step, &dropout_cache);  // the identity; fills the cache
-  const Tensor& used = dropout_cache.active ? dropped : weights;
 
-  Tensor context({batch, length, config_.embed_dim});  // (B, L, D)
-  MatrixMap cm = context.matrix();
-  const ConstMatrixMap vm = std::as_const(v).matrix();  // (B·S, D)
-  for (int64_t b = 0; b < batch; ++b)
-    for (int64_t h = 0; h < heads; ++h)
-      // context_h = P_h v_h
-      cm.block(b * length, h * e, length, e).noalias() =
-          head_weights(used, b, h) * vm.block(b * keys, h * e, keys, e);
-
-  Tensor y = out_proj_.forward(context, cache ? &cache->out_proj : nullptr);
+  Tensor y = out_proj_.forward(std::move(context), cache ? &cache->out_proj : nullptr);
   if (cache) {
     cache->key_is_query = &key == &query;
     cache->value_is_key = &value == &key;
@@ -142,7 +142,6 @@ Tensor MultiheadAttention::forward(const Tensor& query, const Tensor& key, const
     cache->q = std::move(q);
     cache->k = std::move(k);
     cache->v = std::move(v);
-    cache->dropped_weights = dropout_cache.active ? std::move(dropped) : Tensor();
     cache->weights = std::move(weights);
     cache->dropout = dropout_cache;
   }
@@ -160,7 +159,7 @@ Tensor MultiheadAttention::project_backward(const Tensor& d_projected, const Ten
     in_proj_bias_.grad_vector().segment(part * d, d) += g.colwise().sum().transpose();
   if (!need_input_grad) return Tensor();
   // dx = dproj W_part
-  Tensor dx(x.shape());
+  Tensor dx = Tensor::uninitialized(x.shape());
   dx.matrix().noalias() = g * in_proj_weight_.value_matrix().middleRows(part * d, d);
   return dx;
 }
@@ -181,26 +180,31 @@ MultiheadAttentionGrads MultiheadAttention::backward(const Tensor& dy,
   Tensor d_context = out_proj_.backward(dy, cache.out_proj, need_projection_grads);
   if (!need_projection_grads) return grads;
 
-  const Tensor& used = cache.dropout.active ? cache.dropped_weights : cache.weights;
   const ConstMatrixMap qm = cache.q.matrix(), km = cache.k.matrix(), vm = cache.v.matrix();
   const ConstMatrixMap dcm = std::as_const(d_context).matrix();  // (B·L, D)
-  Tensor dq(cache.q.shape()), dk(cache.k.shape()), dv(cache.v.shape());
+  Tensor dq = Tensor::uninitialized(cache.q.shape());  // every head's columns written below
+  Tensor dk = Tensor::uninitialized(cache.k.shape());
+  Tensor dv = Tensor::uninitialized(cache.v.shape());
   MatrixMap dqm = dq.matrix(), dkm = dk.matrix(), dvm = dv.matrix();
-  Tensor d_used(cache.weights.shape());  // (B, H, L, S) d dropout(P), then dP, then dscores
-  for (int64_t b = 0; b < batch; ++b)
-    for (int64_t h = 0; h < heads; ++h) {
-      const auto d_context_h = dcm.block(b * length, h * e, length, e);
-      // context_h = P̃ v_h :  dP̃ = dcontext_h v_h^T ;  dv_h = P̃^T dcontext_h
-      head_weights(d_used, b, h).noalias() =
-          d_context_h * vm.block(b * keys, h * e, keys, e).transpose();
-      dvm.block(b * keys, h * e, keys, e).noalias() =
-          head_weights(used, b, h).transpose() * d_context_h;
-    }
-  dropout_.backward_inplace(d_used, cache.dropout);  // now dP
+  RowMatrix ds(length, keys);       // (L, S) d dropout(P_h), then dP_h, then dscores_h
+  RowMatrix dropped(cache.dropout.active ? length : 0, keys);  // (L, S) dropout(P_h), when active
   for (int64_t b = 0; b < batch; ++b)
     for (int64_t h = 0; h < heads; ++h) {
       const auto p = head_weights(cache.weights, b, h);
-      RowMatrixMap ds = head_weights(d_used, b, h);
+      const int64_t first = (b * heads + h) * length * keys;  // the head's offset in (B, H, L, S)
+      const auto d_context_h = dcm.block(b * length, h * e, length, e);
+      const auto v_h = vm.block(b * keys, h * e, keys, e);
+      // context_h = P̃ v_h :  dP̃ = dcontext_h v_h^T ;  dv_h = P̃^T dcontext_h
+      ds.noalias() = d_context_h * v_h.transpose();
+      auto dv_h = dvm.block(b * keys, h * e, keys, e);
+      if (cache.dropout.active) {
+        dropped = p;
+        dropout_.apply_to_range(dropped.data(), first, length * keys, cache.dropout);
+        dv_h.noalias() = dropped.transpose() * d_context_h;
+        dropout_.apply_to_range(ds.data(), first, length * keys, cache.dropout);  // now dP
+      } else {
+        dv_h.noalias() = p.transpose() * d_context_h;
+      }
       // P = softmax(scores): dscores = P ⊙ (dP − rowsum(dP ⊙ P)); 0 at ignored keys (P = 0)
       const Eigen::VectorXf dot = (ds.array() * p.array()).rowwise().sum();
       ds.array() = p.array() * (ds.array().colwise() - dot.array());

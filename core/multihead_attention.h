@@ -18,6 +18,8 @@
 // gradient flows through its attention (only out_proj.bias receives its dy). Parity tests
 // compare only the rows PyTorch defines.
 // Attention-weight dropout uses the counter-based Dropout (core/dropout.h); p = 0 in parity.
+// Work is done per (batch element, head): scores, softmax, dropout and context of one (L, S)
+// head at a time while it is in cache; dropout(P) is never stored (backward re-applies the mask).
 #pragma once
 
 #include "core/dropout.h"
@@ -44,8 +46,7 @@ struct MultiheadAttentionCache {
   Tensor query, key, value;  // (B, L, D), (B, S, D), (B, S, D) the forward inputs
   Tensor q, k, v;            // (B, L, D), (B, S, D), (B, S, D) the projections
   Tensor weights;            // (B, H, L, S) softmax attention weights P (0 at ignored keys)
-  Tensor dropped_weights;    // (B, H, L, S) dropout(P), empty when dropout was inactive
-  DropoutCache dropout;
+  DropoutCache dropout;      // dropout(P) is recomputed per head from P and this key
   LinearCache out_proj;      // holds context (B, L, D)
 };
 
