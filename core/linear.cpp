@@ -1,6 +1,7 @@
 #include "core/linear.h"
 
 #include <cmath>
+#include <utility>
 
 namespace up {
 
@@ -15,15 +16,31 @@ Linear::Linear(ParameterStore& store, const std::string& prefix, LinearConfig co
   }
 }
 
-Tensor Linear::forward(const Tensor& x, LinearCache* cache) const {
+Tensor Linear::apply(const Tensor& x) const {
   check_last_dim(x, config_.in_features, name_, "x");
   Shape out_shape = x.shape();
   out_shape.back() = config_.out_features;
-  Tensor y(out_shape);
-  // y = x W^T (+ b)
-  y.matrix().noalias() = x.matrix() * weight_.value_matrix().transpose();
-  if (config_.bias) y.matrix().rowwise() += bias_.value_vector().transpose();
+  Tensor y = Tensor::uninitialized(out_shape);  // every element written below
+  // y = b + x W^T: the GEMM accumulates onto the broadcast bias (one pass over y fewer than
+  // Eigen's zero-fill, GEMM, then adding b)
+  if (!config_.bias) {
+    y.matrix().noalias() = x.matrix() * weight_.value_matrix().transpose();
+    return y;
+  }
+  y.matrix().rowwise() = bias_.value_vector().transpose();
+  y.matrix().noalias() += x.matrix() * weight_.value_matrix().transpose();
+  return y;
+}
+
+Tensor Linear::forward(const Tensor& x, LinearCache* cache) const {
+  Tensor y = apply(x);
   if (cache) cache->input = x;
+  return y;
+}
+
+Tensor Linear::forward(Tensor&& x, LinearCache* cache) const {
+  Tensor y = apply(x);
+  if (cache) cache->input = std::move(x);
   return y;
 }
 
@@ -44,7 +61,7 @@ Tensor Linear::backward(const Tensor& dy, const LinearCache& cache, bool need_in
   }
   if (!need_input_grad) return Tensor();
   // dx = dy W
-  Tensor dx(x.shape());
+  Tensor dx = Tensor::uninitialized(x.shape());
   dx.matrix().noalias() = dy.matrix() * weight_.value_matrix();
   return dx;
 }

@@ -30,8 +30,10 @@ class Linear {
   Linear() = default;
   Linear(ParameterStore& store, const std::string& prefix, LinearConfig config, Rng& rng);
 
-  // cache may be null when no backward will follow (inference).
+  // cache may be null when no backward will follow (inference). The cache keeps a copy of x;
+  // pass x as an rvalue when the caller is done with it, and the cache takes its buffer instead.
   Tensor forward(const Tensor& x, LinearCache* cache) const;
+  Tensor forward(Tensor&& x, LinearCache* cache) const;
   // dy (N..., O) -> dx (N..., I), or an empty tensor when need_input_grad is false.
   Tensor backward(const Tensor& dy, const LinearCache& cache, bool need_input_grad) const;
 
@@ -40,6 +42,8 @@ class Linear {
   ParamRef bias() const { return bias_; }
 
  private:
+  Tensor apply(const Tensor& x) const;  // y = x W^T + b, nothing cached
+
   std::string name_;
   LinearConfig config_;
   ParamRef weight_;  // (O, I)

@@ -71,8 +71,8 @@ void Lstm::forward_layer(const RecurrentLayerParams& p, const Tensor& input, Lst
   reuse_or_allocate(layer.cell_tanh, {T, B, H});
   reuse_or_allocate(layer.hidden, {T, B, H});
   // a = x W_ih^T + (b_ih + b_hh) for every step at once; the recurrent term is added per step.
-  layer.gates.matrix().noalias() = input.matrix() * p.weight_ih.value_matrix().transpose();
-  layer.gates.matrix().rowwise() += (p.bias_ih.value_vector() + p.bias_hh.value_vector()).transpose();
+  layer.gates.matrix().rowwise() = (p.bias_ih.value_vector() + p.bias_hh.value_vector()).transpose();
+  layer.gates.matrix().noalias() += input.matrix() * p.weight_ih.value_matrix().transpose();
   const auto w_hh = p.weight_hh.value_matrix();
   for (int64_t t = 0; t < T; ++t) {
     if (t > 0)

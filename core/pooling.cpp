@@ -2,7 +2,7 @@
 
 #include "core/tensor_ops.h"
 
-#include <limits>
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -35,23 +35,28 @@ void check_dy(const Tensor& dy, const Shape& input_shape, int axis, const char* 
 Tensor max_pool_forward(const Tensor& x, int axis, const Mask& mask, MaxPoolCache* cache) {
   const AxisView view = axis_view(x.shape(), axis, "max_pool");
   check_pool_mask(mask, x.shape(), view.axis, "max_pool");
-  Tensor y(pooled_shape(x.shape(), view.axis));
+  Tensor y = Tensor::uninitialized(pooled_shape(x.shape(), view.axis));  // every row written
   std::vector<int64_t> argmax(static_cast<size_t>(view.outer * view.inner), -1);
   for (int64_t o = 0; o < view.outer; ++o) {
     float* out = y.data() + o * view.inner;
     int64_t* chosen = argmax.data() + o * view.inner;
-    for (int64_t i = 0; i < view.inner; ++i) out[i] = -std::numeric_limits<float>::infinity();
-    for (int64_t a = 0; a < view.extent; ++a) {
+    int64_t first = 0;  // the first position not ignored starts the maximum
+    while (first < view.extent && is_ignored(mask, o * view.extent + first)) ++first;
+    if (first == view.extent) {  // fully masked row: y = 0, no argmax
+      std::fill_n(out, view.inner, 0.0f);
+      continue;
+    }
+    std::copy_n(x.data() + (o * view.extent + first) * view.inner, view.inner, out);
+    std::fill_n(chosen, view.inner, first);
+    for (int64_t a = first + 1; a < view.extent; ++a) {
       if (is_ignored(mask, o * view.extent + a)) continue;
       const float* in = x.data() + (o * view.extent + a) * view.inner;
-      for (int64_t i = 0; i < view.inner; ++i)
-        if (chosen[i] < 0 || in[i] > out[i]) {
-          out[i] = in[i];
-          chosen[i] = a;
-        }
+      for (int64_t i = 0; i < view.inner; ++i) {  // strictly greater: ties keep the first
+        const bool greater = in[i] > out[i];
+        out[i] = greater ? in[i] : out[i];
+        chosen[i] = greater ? a : chosen[i];
+      }
     }
-    for (int64_t i = 0; i < view.inner; ++i)
-      if (chosen[i] < 0) out[i] = 0.0f;  // fully masked row
   }
   if (cache) *cache = MaxPoolCache{x.shape(), view.axis, std::move(argmax)};
   return y;

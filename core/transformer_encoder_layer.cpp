@@ -40,7 +40,7 @@ Tensor TransformerEncoderLayer::forward(const Tensor& x, const Mask& key_padding
   Tensor hidden = activation_forward(Activation::kGelu, linear1_.forward(x1, &c.linear1),
                                      &c.activation);
   dropout_.forward_inplace(hidden, step, &c.dropout);
-  Tensor s = linear2_.forward(hidden, &c.linear2);
+  Tensor s = linear2_.forward(std::move(hidden), &c.linear2);
   dropout2_.forward_inplace(s, step, &c.dropout2);
   add_into(s, x1);
   return norm2_.forward(s, &c.norm2);

@@ -27,16 +27,17 @@ FeedForward::FeedForward(ParameterStore& store, const std::string& prefix, const
 
 Tensor FeedForward::forward(const Tensor& x, const DropoutStep& step, FeedForwardCache* cache) const {
   Tensor h = linear1_.forward(x, cache ? &cache->linear1 : nullptr);                   // (.., F)
-  h = activation_forward(Activation::kGelu, h, cache ? &cache->gelu : nullptr);
-  h = dropout1_.forward(h, step, cache ? &cache->dropout1 : nullptr);
-  Tensor y = linear2_.forward(h, cache ? &cache->linear2 : nullptr);                   // (.., d)
-  return dropout2_.forward(y, step, cache ? &cache->dropout2 : nullptr);
+  h = activation_forward(Activation::kGelu, std::move(h), cache ? &cache->gelu : nullptr);
+  dropout1_.forward_inplace(h, step, cache ? &cache->dropout1 : nullptr);
+  Tensor y = linear2_.forward(std::move(h), cache ? &cache->linear2 : nullptr);        // (.., d)
+  dropout2_.forward_inplace(y, step, cache ? &cache->dropout2 : nullptr);
+  return y;
 }
 
 Tensor FeedForward::backward(const Tensor& dy, const FeedForwardCache& cache) const {
   Tensor d = dropout2_.backward(dy, cache.dropout2);
   d = linear2_.backward(d, cache.linear2, true);
-  d = dropout1_.backward(d, cache.dropout1);
+  dropout1_.backward_inplace(d, cache.dropout1);
   d = activation_backward(Activation::kGelu, d, cache.gelu);
   return linear1_.backward(d, cache.linear1, true);
 }
@@ -53,9 +54,11 @@ SelfTransformer::SelfTransformer(ParameterStore& store, const std::string& prefi
 Tensor SelfTransformer::forward(const Tensor& x, const Mask& mask, const DropoutStep& step,
                                 SelfTransformerCache* cache) const {
   Tensor a = self_attention_.forward(x, x, x, mask, step, cache ? &cache->attention : nullptr);
-  Tensor h = norm_1_.forward(add(a, x), cache ? &cache->norm_1 : nullptr);  // h = norm_1(a + x)
+  add_into(a, x);
+  Tensor h = norm_1_.forward(a, cache ? &cache->norm_1 : nullptr);  // h = norm_1(a + x)
   Tensor f = ffn_.forward(h, step, cache ? &cache->ffn : nullptr);
-  return norm_2_.forward(add(f, h), cache ? &cache->norm_2 : nullptr);     // y = norm_2(f + h)
+  add_into(f, h);
+  return norm_2_.forward(f, cache ? &cache->norm_2 : nullptr);     // y = norm_2(f + h)
 }
 
 Tensor SelfTransformer::backward(const Tensor& dy, const SelfTransformerCache& cache) const {
@@ -85,7 +88,8 @@ Tensor CrossTransformer::forward(const Tensor& query, const Tensor& key_value, c
                                       cache ? &cache->attention : nullptr);
   Tensor h = norm_1_.forward(a, cache ? &cache->norm_1 : nullptr);
   Tensor f = transformer_.forward(h, step, cache ? &cache->transformer : nullptr);
-  return norm_2_.forward(add(f, h), cache ? &cache->norm_2 : nullptr);
+  add_into(f, h);
+  return norm_2_.forward(f, cache ? &cache->norm_2 : nullptr);  // y = norm_2(f + h)
 }
 
 CrossTransformerGrads CrossTransformer::backward(const Tensor& dy, const CrossTransformerCache& cache) const {

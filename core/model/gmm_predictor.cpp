@@ -16,18 +16,18 @@ GmmPredictor::GmmPredictor(ParameterStore& store, const std::string& prefix, con
 GmmPrediction GmmPredictor::forward(const Tensor& x, const DropoutStep& step, GmmPredictorCache* cache) const {
   const bool keep = cache != nullptr;
   Tensor g = gaussian_0_.forward(x, keep ? &cache->gaussian_0 : nullptr);
-  g = activation_forward(Activation::kElu, g, keep ? &cache->gaussian_elu : nullptr);
-  g = dropout_.forward(g, step, keep ? &cache->dropout : nullptr);
+  g = activation_forward(Activation::kElu, std::move(g), keep ? &cache->gaussian_elu : nullptr);
+  dropout_.forward_inplace(g, step, keep ? &cache->dropout : nullptr);
   Tensor s = score_0_.forward(x, keep ? &cache->score_0 : nullptr);
-  s = activation_forward(Activation::kElu, s, keep ? &cache->score_elu : nullptr);
-  return {gaussian_3_.forward(g, keep ? &cache->gaussian_3 : nullptr),
-          score_2_.forward(s, keep ? &cache->score_2 : nullptr)};
+  s = activation_forward(Activation::kElu, std::move(s), keep ? &cache->score_elu : nullptr);
+  return {gaussian_3_.forward(std::move(g), keep ? &cache->gaussian_3 : nullptr),
+          score_2_.forward(std::move(s), keep ? &cache->score_2 : nullptr)};
 }
 
 Tensor GmmPredictor::backward(const Tensor& dtrajectory, const Tensor& dscore,
                               const GmmPredictorCache& cache) const {
   Tensor dg = gaussian_3_.backward(dtrajectory, cache.gaussian_3, true);
-  dg = dropout_.backward(dg, cache.dropout);
+  dropout_.backward_inplace(dg, cache.dropout);
   dg = activation_backward(Activation::kElu, dg, cache.gaussian_elu);
   Tensor dx = gaussian_0_.backward(dg, cache.gaussian_0, true);
   Tensor ds = score_2_.backward(dscore, cache.score_2, true);

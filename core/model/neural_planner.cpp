@@ -32,9 +32,9 @@ Tensor NeuralPlanner::forward(const Tensor& env_encoding, const Tensor& route_la
     add_into(pooled, guide);
   }
   Tensor h = decoder_0_.forward(pooled, keep ? &cache->decoder_0 : nullptr);
-  h = activation_forward(Activation::kElu, h, keep ? &cache->elu : nullptr);
-  h = dropout_.forward(h, step, keep ? &cache->dropout : nullptr);
-  Tensor control = decoder_3_.forward(h, keep ? &cache->decoder_3 : nullptr).reshaped({B, config_.future, 2});
+  h = activation_forward(Activation::kElu, std::move(h), keep ? &cache->elu : nullptr);
+  dropout_.forward_inplace(h, step, keep ? &cache->dropout : nullptr);
+  Tensor control = decoder_3_.forward(std::move(h), keep ? &cache->decoder_3 : nullptr).reshaped({B, config_.future, 2});
   return rollout_forward(control, initial_state, keep ? &cache->rollout : nullptr);
 }
 
@@ -43,7 +43,7 @@ NeuralPlannerGrads NeuralPlanner::backward(const Tensor& dplan, const NeuralPlan
   const int64_t d = config_.d;
   Tensor dcontrol = rollout_backward(dplan, cache.rollout);
   Tensor dh = decoder_3_.backward(dcontrol.reshaped({-1, config_.future * 2}), cache.decoder_3, true);
-  dh = dropout_.backward(dh, cache.dropout);
+  dropout_.backward_inplace(dh, cache.dropout);
   dh = activation_backward(Activation::kElu, dh, cache.elu);
   const bool need_pooled = need_env_grad || need_guide_grad;
   Tensor dpooled = decoder_0_.backward(dh, cache.decoder_0, need_pooled);  // (B, 2d)

@@ -63,8 +63,8 @@ Tensor FutureEncoder::forward(const Tensor& trajectory, const Tensor& current, F
       }
   const bool keep = cache != nullptr;
   Tensor h = linear_0_.forward(features, keep ? &cache->linear_0 : nullptr);
-  h = activation_forward(Activation::kRelu, h, keep ? &cache->relu : nullptr);
-  h = linear_2_.forward(h, keep ? &cache->linear_2 : nullptr);  // (B·N·M, F, d)
+  h = activation_forward(Activation::kRelu, std::move(h), keep ? &cache->relu : nullptr);
+  h = linear_2_.forward(std::move(h), keep ? &cache->linear_2 : nullptr);  // (B·N·M, F, d)
   Tensor pooled = max_pool_forward(h, 1, Mask(), keep ? &cache->time_max : nullptr);
   return std::move(pooled).reshaped({B, N, M, -1});
 }

@@ -20,12 +20,12 @@ MapTokens VectorMapEncoder::forward(const Tensor& polylines, const DropoutStep& 
   const int64_t segments = points_ / segment_;
   const bool keep = cache != nullptr;
   Tensor h = linear_0_.forward(polylines, keep ? &cache->linear_0 : nullptr);
-  h = activation_forward(Activation::kRelu, h, keep ? &cache->relu_1 : nullptr);
-  h = linear_2_.forward(h, keep ? &cache->linear_2 : nullptr);
-  h = activation_forward(Activation::kRelu, h, keep ? &cache->relu_3 : nullptr);
-  h = linear_4_.forward(h, keep ? &cache->linear_4 : nullptr);  // (B, E, P, d)
+  h = activation_forward(Activation::kRelu, std::move(h), keep ? &cache->relu_1 : nullptr);
+  h = linear_2_.forward(std::move(h), keep ? &cache->linear_2 : nullptr);
+  h = activation_forward(Activation::kRelu, std::move(h), keep ? &cache->relu_3 : nullptr);
+  h = linear_4_.forward(std::move(h), keep ? &cache->linear_4 : nullptr);  // (B, E, P, d)
   add_positional_encoding(h, positional_table_);
-  h = dropout_.forward(h, step, keep ? &cache->dropout : nullptr);
+  dropout_.forward_inplace(h, step, keep ? &cache->dropout : nullptr);
   // (B, E, P, d) viewed as (B·E·P/S, S, d), max over the S points of each segment
   Tensor segmented = std::move(h).reshaped({B * E * segments, segment_, d_});
   Tensor tokens = max_pool_forward(segmented, 1, Mask(), keep ? &cache->segment_max : nullptr);
@@ -45,7 +45,8 @@ void VectorMapEncoder::backward(const Tensor& dtokens, const VectorMapEncoderCac
   const int64_t segments = points_ / segment_;
   check_shape(dtokens, {B, E * segments, d_}, name_, "dtokens");
   Tensor dh = max_pool_backward(dtokens.reshaped({B * E * segments, d_}), cache.segment_max);
-  dh = dropout_.backward(std::move(dh).reshaped({B, E, points_, d_}), cache.dropout);
+  dh = std::move(dh).reshaped({B, E, points_, d_});
+  dropout_.backward_inplace(dh, cache.dropout);
   dh = linear_4_.backward(dh, cache.linear_4, true);
   dh = activation_backward(Activation::kRelu, dh, cache.relu_3);
   dh = linear_2_.backward(dh, cache.linear_2, true);
