@@ -1,11 +1,13 @@
 // `uniplanner bench main`: one phase-II training step of the UniPlanner network (frozen GFTM
-// prior, S2D mask, encoder, level-k decoder, planner head, L_Main, full backward) on a random scene
+// prior, S2D mask, encoder, level-k decoder, planner head, L_Main, full backward, AdamW update of
+// the trainable parameters; the PyTorch side runs torch.optim.AdamW) on a random scene
 // batch at the chosen preset's sizes, timed after a warm-up step. Dropout is on, as in training.
 // Prints the configuration, the parameter count, seconds per step, the peak memory per sample
 // (peak resident set growth over the step, divided by the batch), the CPU-time rate
 // cpu_samples_per_s= (steadier on a shared machine) and the wall-clock samples_per_s= last.
 // tests/bench/main_vs_torch.sh runs it beside tests/reference/uniplanner_reference.py bench.
 // The preset comes from core/model/uniplanner_config.h (the coordinator's YAML is not read here).
+#include "core/adamw.h"
 #include "core/model/uniplanner_model.h"
 #include "launch/bench_registry.h"
 
@@ -71,6 +73,7 @@ int run_main_bench(const MainBenchOptions& o) {
   const model::UniPlannerConfig config = model::config_preset(o.config);
   model::UniPlannerModel net(config, 42);
   net.set_phase(model::Phase::kMain);
+  AdamW optimizer(net.parameters(), AdamWConfig{});
   Rng rng(7);
   const SceneBatch scene = random_scene(config, o.batch, rng);
   const model::ModelInputs inputs{&scene, nullptr};
@@ -89,6 +92,7 @@ int run_main_bench(const MainBenchOptions& o) {
         net.train_step(inputs, DropoutStep{.seed = 1, .step = static_cast<uint64_t>(step), .training = true});
     loss = r.loss;
     masked_share = r.s2d_masked_share;
+    optimizer.step();
   }
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count() / static_cast<double>(o.steps);
   const double cpu_seconds =

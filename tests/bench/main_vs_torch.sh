@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# UniPlanner phase-II training step (forward, L_Main, backward; dropout on), native vs the PyTorch
+# UniPlanner phase-II training step (forward, L_Main, backward, AdamW; dropout on), native vs the PyTorch
 # reference network (tests/reference/uniplanner_reference.py), same preset, batch and threads,
 # run one after the other in this script:
 #   tests/bench/main_vs_torch.sh [--config paper|tiny] [--batch B] [--steps N] [--threads T]

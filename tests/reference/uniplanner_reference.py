@@ -589,9 +589,12 @@ def bench(args):
     inputs = make_inputs(cfg, args.batch, generator)
     n_params = sum(p.numel() for p in model.parameters())
 
+    optimizer = torch.optim.AdamW([p for p in model.parameters() if p.requires_grad])
+
     def step():
         model.zero_grad(set_to_none=False)
         phase_losses(model, inputs, 'main')['loss'].backward()
+        optimizer.step()
 
     step()  # warm-up
     start, cpu_start = time.perf_counter(), time.process_time()
