@@ -96,6 +96,26 @@ TEST(UniPlannerModel, S2dMasksOnlyInPhaseTwoAndReportsItsShare) {
   EXPECT_EQ(model.evaluate(inputs).s2d_masked_share, 0.0f);
 }
 
+TEST(UniPlannerModel, InferenceForwardWithoutCachesEqualsTheTrainingForwardBitForBit) {
+  // The cache-free forward (evaluate, closed loop) runs the same arithmetic as the forward a
+  // training step caches for backward; in evaluation mode (no dropout) every output is identical.
+  const GoldenBatch batch = golden_batch();
+  UniPlannerModel model(tiny_config(), 3);
+  const ModelInputs inputs{&batch.scene, &batch.candidates};
+  for (Phase phase : {Phase::kMain, Phase::kHftdn, Phase::kInference}) {
+    ModelCache cache;
+    const ModelOutputs cached = model.forward(inputs, phase, DropoutStep{}, &cache);
+    const ModelOutputs uncached = model.forward(inputs, phase, DropoutStep{}, nullptr);
+    EXPECT_EQ(cached.plan.values(), uncached.plan.values()) << phase_name(phase);
+    EXPECT_EQ(cached.s2d_mask.values(), uncached.s2d_mask.values()) << phase_name(phase);
+    ASSERT_EQ(cached.levels.size(), uncached.levels.size());
+    for (size_t k = 0; k < cached.levels.size(); ++k) {
+      EXPECT_EQ(cached.levels[k].trajectory.values(), uncached.levels[k].trajectory.values()) << k;
+      EXPECT_EQ(cached.levels[k].score.values(), uncached.levels[k].score.values()) << k;
+    }
+  }
+}
+
 TEST(UniPlannerModel, ZeroInitialisedHftdnLeavesPhaseTwoOutputsBitIdentical) {
   // Phase III changes the phase-II computation only by adding HFTDN's guide to the planner's
   // pooled feature. The zero-initialised injection makes that guide exactly +0.0 in every bit, and
