@@ -40,7 +40,7 @@ Tensor TransformerEncoderLayer::forward(const Tensor& x, const Mask& key_padding
   Tensor hidden = activation_forward(Activation::kGelu, linear1_.forward(x1, &c.linear1),
                                      &c.activation);
   dropout_.forward_inplace(hidden, step, &c.dropout);
-  Tensor s = linear2_.forward(std::move(hidden), &c.linear2);
+  Tensor s = linear2_.forward(hidden, nullptr);  // backward recomputes hidden (one GELU pass)
   dropout2_.forward_inplace(s, step, &c.dropout2);
   add_into(s, x1);
   return norm2_.forward(s, &c.norm2);
@@ -53,7 +53,10 @@ Tensor TransformerEncoderLayer::backward(const Tensor& dy, const TransformerEnco
   Tensor ds = norm2_.backward(dy, c.norm2, true);
   Tensor df = ds;
   dropout2_.backward_inplace(df, c.dropout2);
-  Tensor d_hidden = linear2_.backward(df, c.linear2, true);
+  // linear2's input hidden = dropout(gelu(pre)), recomputed from the cached GELU input
+  LinearCache linear2_input{.input = activation_forward(Activation::kGelu, c.activation.saved, nullptr)};
+  dropout_.apply_to_range(linear2_input.input.data(), 0, linear2_input.input.numel(), c.dropout);
+  Tensor d_hidden = linear2_.backward(df, linear2_input, true);
   dropout_.backward_inplace(d_hidden, c.dropout);
   Tensor dx1 = linear1_.backward(activation_backward(Activation::kGelu, d_hidden, c.activation),
                                  c.linear1, true);

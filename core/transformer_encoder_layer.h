@@ -34,8 +34,8 @@ struct TransformerEncoderLayerCache {
   MultiheadAttentionCache self_attn;
   DropoutCache dropout1, dropout, dropout2;
   LayerNormCache norm1, norm2;
-  LinearCache linear1, linear2;
-  ActivationCache activation;  // GELU on (B, T, F)
+  LinearCache linear1;          // linear2's input dropout(gelu(·)) is not cached: backward
+  ActivationCache activation;  // recomputes it from the GELU input (B, T, F) kept here
 };
 
 class TransformerEncoderLayer {
