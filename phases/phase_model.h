@@ -10,10 +10,12 @@
 
 #include "core/parameter_store.h"
 #include "phases/run_config.h"
+#include "storage/shard_loader.h"
 
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -39,11 +41,21 @@ class PhaseModel {
 
   // Every parameter of the phase's network, with frozen flags already set for this phase.
   virtual ParameterStore& store() = 0;
-  virtual int64_t train_size() const = 0;    // examples in the training set
   virtual int64_t heldout_size() const = 0;  // examples in the held-out set
-  // Forward + backward on training examples `indices` (see the contract above). `step_seed`
-  // seeds anything random in this step (dropout), so a resumed step repeats exactly.
-  virtual double train_batch(std::span<const int64_t> indices, uint64_t step_seed) = 0;
+
+  // The training examples come either from packed shards (train_shards() non-empty: the phase
+  // runner streams this rank's share through a ShardLoader into train_records, see
+  // phases/training_batches.h) or from memory (train_size() examples, drawn by index into
+  // train_batch). A model implements one of the two pairs. Both train calls follow the contract
+  // above; `step_seed` seeds anything random in the step (dropout), so a resumed step repeats.
+  virtual std::vector<std::string> train_shards() const { return {}; }
+  virtual double train_records(const RecordBatch& /*batch*/, uint64_t /*step_seed*/) {
+    throw std::logic_error("this phase model trains from examples in memory, not from shards");
+  }
+  virtual int64_t train_size() const { return 0; }
+  virtual double train_batch(std::span<const int64_t> /*indices*/, uint64_t /*step_seed*/) {
+    throw std::logic_error("this phase model trains from shards, not from examples in memory");
+  }
   // Open-loop metrics over held-out examples `indices` (no gradients).
   virtual MetricSums evaluate(std::span<const int64_t> indices) = 0;
 };

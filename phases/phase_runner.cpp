@@ -4,9 +4,9 @@
 #include "core/gradient_clipping.h"
 #include "core/lr_schedule.h"
 #include "core/random.h"
-#include "dist/distributed_sampler.h"
 #include "phases/stop_signal.h"
 #include "phases/test_fault_injection.h"
+#include "phases/training_batches.h"
 #include "storage/sha256.h"
 
 #include <nlohmann/json.hpp>
@@ -95,17 +95,6 @@ void restore_loop(const storage::CheckpointState& s, const std::string& path, Pa
   loop.last_epoch_loss = metric_value(s.metrics, "last_epoch_loss");
 }
 
-// The per-rank share of the global batch; throws when it does not divide or fit.
-int64_t local_batch_size(int64_t batch_size, int64_t examples, int world_size) {
-  if (batch_size % world_size != 0)
-    throw std::invalid_argument("batch size " + std::to_string(batch_size) + " is not a multiple of the " +
-                                std::to_string(world_size) + " ranks");
-  if (batch_size > examples)
-    throw std::invalid_argument("batch size " + std::to_string(batch_size) + " is larger than the " +
-                                std::to_string(examples) + " training examples");
-  return batch_size / world_size;
-}
-
 void append_metrics_line(const std::string& path, const nlohmann::json& line) {
   std::ofstream out(path, std::ios::app);
   out << line.dump() << "\n";
@@ -121,11 +110,9 @@ class PhaseLoop {
                                          .weight_decay = static_cast<float>(settings.schedule.weight_decay)}),
         schedule_(static_cast<float>(settings.schedule.lr), settings.schedule.lr_milestones,
                   static_cast<float>(settings.schedule.lr_gamma)),
-        sampler_({.dataset_size = model.train_size(), .world_size = comm.size(), .rank = comm.rank(),
-                  .seed = splitmix64(settings.seed ^ (static_cast<uint64_t>(settings.phase) + 1)),
-                  .shuffle = true, .drop_last = true}),
-        local_batch_(local_batch_size(settings.schedule.batch_size, model.train_size(), comm.size())),
-        steps_per_epoch_(sampler_.samples_per_rank() / local_batch_),
+        batches_(model, settings.schedule.batch_size,
+                 splitmix64(settings.seed ^ (static_cast<uint64_t>(settings.phase) + 1)), comm.rank(), comm.size()),
+        steps_per_epoch_(batches_.steps_per_epoch()),
         data_parallel_(comm, model.store(), settings.data_parallel),
         fault_(TestFaultInjection::from_environment()) {
     loop_.step_seeds = Rng(settings.seed, 0x5eed0000u + static_cast<uint64_t>(settings.phase));
@@ -146,13 +133,11 @@ class PhaseLoop {
     started_ = Clock::now();
     start_step_ = loop_.step;
     while (loop_.epoch < settings_.schedule.epochs) {
-      const std::vector<int64_t> epoch_indices = sampler_.indices(loop_.epoch);
+      batches_.start_epoch(loop_.epoch, loop_.position);
       const float lr = schedule_.lr_at(loop_.epoch);
       while (loop_.position < steps_per_epoch_) {
         if (stop_agreed()) return stop(lr);
-        const double loss = train_step(lr, std::span<const int64_t>(epoch_indices).subspan(
-                                                   static_cast<size_t>(loop_.position * local_batch_),
-                                                   static_cast<size_t>(local_batch_)));
+        const double loss = train_step(lr);
         if (std::isnan(loss)) {
           ++loop_.skipped;
         } else {
@@ -190,14 +175,14 @@ class PhaseLoop {
   }
 
  private:
-  // One optimiser step on this rank's `indices` through dist::DataParallel: the buckets of the
+  // One optimiser step on this rank's next batch through dist::DataParallel: the buckets of the
   // gradient block are summed over the ranks while backward runs (in the same order on every
   // rank, so a run is reproducible bit for bit) and scaled by 1 / world size. Returns the loss
   // averaged over the ranks, or NaN when every rank skipped the step (a non-finite loss or
   // gradient on some rank; with dist.non_finite=stop every rank throws instead).
-  double train_step(float lr, std::span<const int64_t> indices) {
+  double train_step(float lr) {
     data_parallel_.begin_step(loop_.step);  // arms the watchdog, zeroes the gradients
-    double local_loss = model_.train_batch(indices, loop_.step_seeds.next_u64());
+    double local_loss = batches_.train_next(loop_.step_seeds.next_u64());
     local_loss = fault_.apply(name_, comm_.rank(), loop_.step, local_loss);
     const dist::StepOutcome outcome = data_parallel_.finish_gradients(static_cast<float>(local_loss));
     if (outcome.apply) {
@@ -265,8 +250,7 @@ class PhaseLoop {
   std::string_view name_;
   AdamW adam_;
   MultiStepLr schedule_;
-  dist::DistributedSampler sampler_;
-  int64_t local_batch_;      // examples per rank per step
+  TrainingBatches batches_;  // this rank's batches, from shards or from memory
   int64_t steps_per_epoch_;  // full batches only: every step sees the same number of examples
   dist::DataParallel data_parallel_;
   TestFaultInjection fault_;

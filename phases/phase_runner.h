@@ -11,7 +11,7 @@
 //
 // Exact resume: everything a step depends on is restored from the checkpoint (parameters,
 // AdamW moments and step, epoch and position in the epoch, the step-seed generator's state);
-// the sampler's permutation is a function of (seed, epoch); every reduction has a fixed order
+// the batches are a function of (seed, epoch, position) (phases/training_batches.h); every reduction has a fixed order
 // for a fixed world size. A resumed run therefore repeats the uninterrupted run bit for bit.
 #pragma once
 

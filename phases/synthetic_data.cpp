@@ -4,6 +4,7 @@
 #include "storage/atomic_file.h"
 #include "storage/pair_npz.h"
 #include "storage/scene_npz.h"
+#include "storage/shard.h"
 
 #include <spdlog/spdlog.h>
 
@@ -52,7 +53,55 @@ void write_pairs(const fs::path& directory, uint64_t seed, int64_t count) {
   write_pairs_npz(directory / "pairs_00000.npz", pairs);
 }
 
+// What a training shard was packed from: one "name size mtime" line per source .npz file.
+std::string source_manifest(const std::vector<fs::path>& files) {
+  std::string text;
+  for (const fs::path& file : files)
+    text += file.filename().string() + " " + std::to_string(fs::file_size(file)) + " " +
+            std::to_string(fs::last_write_time(file).time_since_epoch().count()) + "\n";
+  return text;
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Packs the .npz files of `source` into `shard` unless the shard's manifest says it already
+// holds exactly these files.
+void pack_split(const fs::path& source, const fs::path& shard, ShardKind kind) {
+  const std::vector<fs::path> files = npz_files(source);
+  if (files.empty()) throw std::runtime_error(source.string() + ": no .npz files to pack into " + shard.string());
+  const fs::path manifest_path = fs::path(shard.string() + ".source");
+  const std::string manifest = source_manifest(files);
+  if (fs::exists(shard) && fs::exists(manifest_path) && read_text(manifest_path) == manifest) return;
+  spdlog::info("packing {} .npz files of {} into {}", files.size(), source.string(), shard.string());
+  fs::create_directories(shard.parent_path());
+  fs::remove(manifest_path);
+  ShardWriter writer(shard, kind);
+  for (const fs::path& file : files) {
+    if (kind == ShardKind::kScene) {
+      writer.append(read_scene_npz(file));
+    } else {
+      for (const TrajectoryPair& pair : read_pairs_npz(file)) writer.append(pair);
+    }
+  }
+  writer.finish();
+  storage::write_file_atomically(manifest_path.string(), manifest);
+}
+
 }  // namespace
+
+std::string training_shard(const RunConfig& config, ShardKind kind) {
+  return (fs::path(config.data.dir) / "shards" / (kind == ShardKind::kScene ? "scenes-train.shard" : "pairs-train.shard"))
+      .string();
+}
+
+void pack_training_shards(const RunConfig& config) {
+  const fs::path root(config.data.dir);
+  pack_split(root / "scenes" / "train", training_shard(config, ShardKind::kScene), ShardKind::kScene);
+  pack_split(root / "pairs" / "train", training_shard(config, ShardKind::kPair), ShardKind::kPair);
+}
 
 void prepare_synthetic_data(const RunConfig& config) {
   const fs::path root(config.data.dir);
@@ -71,6 +120,7 @@ void prepare_synthetic_data(const RunConfig& config) {
                config.data.train_scenes, config.data.heldout_scenes, config.data.pairs, config.data.heldout_pairs);
   fs::remove_all(root / "scenes");
   fs::remove_all(root / "pairs");
+  fs::remove_all(root / "shards");
   fs::remove(marker);
   write_scenes(root / "scenes" / "train", config.seed, 0, config.data.train_scenes);
   write_scenes(root / "scenes" / "heldout", config.seed, config.data.train_scenes, config.data.heldout_scenes);

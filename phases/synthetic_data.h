@@ -2,6 +2,10 @@
 //
 //   scenes/train/*.npz, scenes/heldout/*.npz   GameFormer scenes (primary dataset)
 //   pairs/train/*.npz,  pairs/heldout/*.npz    auxiliary trajectory pairs (GFTM, dictionary)
+//   shards/scenes-train.shard, shards/pairs-train.shard
+//                                              the training splits packed (storage/shard.h) for
+//                                              phases/training_batches.h; each with a ".source"
+//                                              manifest (file names and sizes) of what it holds
 //   SYNTHETIC                                  present when the data was generated here; holds the
 //                                              data.* configuration it was generated from
 //
@@ -15,6 +19,7 @@
 #include "core/scene.h"
 #include "core/trajectory_pair.h"
 #include "phases/run_config.h"
+#include "storage/shard.h"
 
 #include <string>
 #include <vector>
@@ -28,6 +33,11 @@ struct RunData {
 
 // Generates the synthetic data when it is absent or stale (call on rank 0 only).
 void prepare_synthetic_data(const RunConfig& config);
+// Packs scenes/train and pairs/train into their training shards (rank 0 only), unless the
+// shards' manifests show they already hold exactly those files.
+void pack_training_shards(const RunConfig& config);
+// The training shard of `kind` (kScene: scenes/train, kPair: pairs/train).
+std::string training_shard(const RunConfig& config, ShardKind kind);
 // Reads what prepare_synthetic_data wrote (or prepared real data in the same layout). Throws
 // std::runtime_error naming the directory when a part is missing.
 std::vector<Scene> read_scenes(const RunConfig& config, const std::string& split);

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <optional>
 
 namespace up::phases {
 namespace {
@@ -51,25 +52,25 @@ void add_metrics(MetricSums& sums, const model::StepResult& result, int64_t coun
   sums.count += count;
 }
 
-// Phase I: GFTM pre-training on the auxiliary pairs.
+// Phase I: GFTM pre-training on the auxiliary pairs, streamed from their training shard.
 class GftmPhaseModel : public PhaseModel {
  public:
-  GftmPhaseModel(const RunConfig& config, std::vector<TrajectoryPair> train, std::vector<TrajectoryPair> heldout)
-      : model_(network_config(config), config.seed),
-        train_(stack_pairs(train)),
+  GftmPhaseModel(const RunConfig& config, std::string train_shard, std::vector<TrajectoryPair> heldout)
+      : model_(network_config(config), config.seed), train_shard_(std::move(train_shard)),
         heldout_(stack_pairs(heldout)) {
     model_.set_phase(model::Phase::kGftmPretrain);
   }
   ParameterStore& store() override { return model_.parameters(); }
-  int64_t train_size() const override { return train_.size(); }
   int64_t heldout_size() const override { return heldout_.size(); }
+  std::vector<std::string> train_shards() const override { return {train_shard_}; }
 
-  double train_batch(std::span<const int64_t> indices, uint64_t) override {
-    return model_.gftm_pretrain_step(select_rows(train_.history, indices), select_rows(train_.future, indices));
+  double train_records(const RecordBatch& records, uint64_t) override {
+    const PairBatch batch = pair_batch_from_records(records);
+    return model_.gftm_pretrain_step(batch.history, batch.future);
   }
 
   // The model exposes L_Plan only through the training step, so evaluation runs it and then
-  // discards the gradients it accumulated (train_batch's caller zeroes them before each step).
+  // discards the gradients it accumulated (the trainer zeroes them before each step).
   MetricSums evaluate(std::span<const int64_t> indices) override {
     MetricSums sums{{"loss"}, {0.0}, 0, {}};
     for (size_t begin = 0; begin < indices.size(); begin += kEvaluationChunk) {
@@ -84,32 +85,34 @@ class GftmPhaseModel : public PhaseModel {
 
  private:
   model::UniPlannerModel model_;
-  PairBatch train_, heldout_;
+  std::string train_shard_;
+  PairBatch heldout_;
 };
 
-// Phases II and III on the primary scenes.
+// Phases II and III on the primary scenes, streamed from their training shard (none for a
+// network built only for evaluation). Phase III retrieves each batch's candidates.
 class PlannerPhaseModel : public PhaseModel {
  public:
-  PlannerPhaseModel(Phase phase, const RunConfig& config, std::vector<Scene> train, std::vector<Scene> heldout,
+  PlannerPhaseModel(Phase phase, const RunConfig& config, std::string train_shard, std::vector<Scene> heldout,
                     const std::string& dictionary_path)
       : phase_(phase), config_(config), model_(network_config(config), config.seed),
-        train_(std::move(train)), heldout_(std::move(heldout)) {
+        train_shard_(std::move(train_shard)), heldout_(std::move(heldout)) {
     model_.set_phase(phase == Phase::main ? model::Phase::kMain : model::Phase::kHftdn);
     if (phase == Phase::hftdn) {
-      const TrajectoryDictionary dictionary = read_dictionary_file(dictionary_path);
-      const DictionaryRetriever retriever(dictionary);
-      if (!train_.empty()) train_candidates_ = retrieve(retriever, train_);  // empty for evaluation
-      if (!heldout_.empty()) heldout_candidates_ = retrieve(retriever, heldout_);
+      retriever_.emplace(read_dictionary_file(dictionary_path));
+      if (!heldout_.empty()) heldout_candidates_ = retrieve(stack_scenes(heldout_));
     }
   }
   ParameterStore& store() override { return model_.parameters(); }
-  int64_t train_size() const override { return static_cast<int64_t>(train_.size()); }
   int64_t heldout_size() const override { return static_cast<int64_t>(heldout_.size()); }
+  std::vector<std::string> train_shards() const override {
+    return train_shard_.empty() ? std::vector<std::string>{} : std::vector<std::string>{train_shard_};
+  }
 
-  double train_batch(std::span<const int64_t> indices, uint64_t step_seed) override {
-    const SceneBatch batch = stack_scenes(select_scenes(train_, indices));
+  double train_records(const RecordBatch& records, uint64_t step_seed) override {
+    const SceneBatch batch = scene_batch_from_records(records);
     Tensor candidates;
-    if (phase_ == Phase::hftdn) candidates = select_rows(train_candidates_, indices);
+    if (phase_ == Phase::hftdn) candidates = retrieve(batch);
     const DropoutStep dropout{.seed = step_seed, .step = 0, .training = true};
     return model_.train_step({&batch, phase_ == Phase::hftdn ? &candidates : nullptr}, dropout).loss;
   }
@@ -133,19 +136,20 @@ class PlannerPhaseModel : public PhaseModel {
   }
 
  private:
-  // (N, K, 80, 3) the top-K futures of each scene's ego history.
-  Tensor retrieve(const DictionaryRetriever& retriever, const std::vector<Scene>& scenes) const {
-    const SceneBatch batch = stack_scenes(scenes);
+  // (B, K, 80, 3) the top-K futures of each scene's ego history.
+  Tensor retrieve(const SceneBatch& batch) const {
     const Tensor histories = model::gftm_history_from_ego_past(batch.ego_agent_past);
-    return retriever.candidate_futures(
+    return retriever_->candidate_futures(
         histories, {.top_k = static_cast<int>(config_.retrieval.top_k), .alpha = static_cast<float>(config_.retrieval.alpha)});
   }
 
   Phase phase_;
   const RunConfig& config_;
   model::UniPlannerModel model_;
-  std::vector<Scene> train_, heldout_;
-  Tensor train_candidates_, heldout_candidates_;  // (N, K, 80, 3) in phase III
+  std::string train_shard_;
+  std::vector<Scene> heldout_;
+  std::optional<DictionaryRetriever> retriever_;  // phase III
+  Tensor heldout_candidates_;                     // (N, K, 80, 3) in phase III
 };
 
 }  // namespace
@@ -172,19 +176,21 @@ model::UniPlannerConfig network_config(const RunConfig& config) {
 std::unique_ptr<PhaseModel> make_evaluation_model(Phase phase, const RunConfig& config, std::vector<Scene> heldout,
                                                   const std::string& dictionary_path) {
   if (phase == Phase::gftm) throw std::invalid_argument("a GFTM pre-training network has no planner to evaluate on scenes");
-  return std::make_unique<PlannerPhaseModel>(phase, config, std::vector<Scene>{}, std::move(heldout), dictionary_path);
+  return std::make_unique<PlannerPhaseModel>(phase, config, std::string{}, std::move(heldout), dictionary_path);
 }
 
 void UniPlannerPipeline::prepare_data(const RunConfig& config, bool is_root) {
-  if (is_root) prepare_synthetic_data(config);
+  if (!is_root) return;
+  prepare_synthetic_data(config);
+  pack_training_shards(config);
 }
 
 std::unique_ptr<PhaseModel> UniPlannerPipeline::make_model(Phase phase, const RunConfig& config,
                                                            const std::string& dictionary_path) {
   if (phase == Phase::gftm)
-    return std::make_unique<GftmPhaseModel>(config, read_pairs(config, "train"), read_pairs(config, "heldout"));
-  return std::make_unique<PlannerPhaseModel>(phase, config, read_scenes(config, "train"), read_scenes(config, "heldout"),
-                                             dictionary_path);
+    return std::make_unique<GftmPhaseModel>(config, training_shard(config, ShardKind::kPair), read_pairs(config, "heldout"));
+  return std::make_unique<PlannerPhaseModel>(phase, config, training_shard(config, ShardKind::kScene),
+                                             read_scenes(config, "heldout"), dictionary_path);
 }
 
 void UniPlannerPipeline::build_dictionary(const RunConfig& config, const std::string& path) {

@@ -1,7 +1,10 @@
 // The real pipeline steps: the UniPlanner network (core/model/) trained in its three phases on
 // the run's data (phases/synthetic_data.h), and the trajectory dictionary (core/dictionary/).
 //
-//   phase  examples              train_batch                         held-out metrics
+// Training examples are streamed from the packed training shards (training_shard(), packed by
+// prepare_data); held-out examples are read from their .npz files into memory.
+//
+//   phase  examples              train_records                       held-out metrics
 //   gftm   auxiliary pairs       L_Plan of the GFTM pre-training     loss (L_Plan)
 //   main   primary scenes        L_Main (GFTM frozen, S2D mask on)   loss, ADE, FDE, AHE, FHE
 //   hftdn  primary scenes + the  L_Plan (all but HFTDN frozen)       loss, ADE, FDE, AHE, FHE
