@@ -1,7 +1,8 @@
 // The training data path of the phases: the run's training .npz files packed once into shards
 // (phases/synthetic_data.h), and the batches a phase trains on streamed from them through the
 // ShardLoader (phases/training_batches.h): every rank the same number of disjoint batches whose
-// records are exactly the packed scenes, and a resume position that continues with the very
+// records are exactly the packed scenes, whose union is the one-process global batch, and a
+// resume position that continues with the very
 // batches the uninterrupted stream had.
 #include "phases/training_batches.h"
 
@@ -94,6 +95,27 @@ TEST(TrainingBatches, RanksGetEqualDisjointBatchesOfExactlyThePackedScenes) {
     }
   }
   EXPECT_EQ(seen.size(), 12u);
+}
+
+// What makes 2 ranks equal one process on the same global batch: step k's two rank batches
+// together are the one-process step k batch.
+TEST(TrainingBatches, TwoRanksTogetherTrainOnTheOneProcessGlobalBatch) {
+  const RunConfig config = prepared_data("global_batch");
+  RecordingModel model(training_shard(config, ShardKind::kScene));
+  const auto one = stream(model, 4, 0, 1, 2);
+  const auto rank0 = stream(model, 4, 0, 2, 2);
+  const auto rank1 = stream(model, 4, 1, 2, 2);
+  ASSERT_EQ(one.size(), 3u);
+  ASSERT_EQ(rank0.size(), one.size());
+  ASSERT_EQ(rank1.size(), one.size());
+  for (size_t step = 0; step < one.size(); ++step) {
+    std::vector<int64_t> both = rank0[step];
+    both.insert(both.end(), rank1[step].begin(), rank1[step].end());
+    std::vector<int64_t> global = one[step];
+    std::sort(both.begin(), both.end());
+    std::sort(global.begin(), global.end());
+    EXPECT_EQ(both, global) << "step " << step;
+  }
 }
 
 TEST(TrainingBatches, EpochsReshuffleAndAResumePositionContinuesTheSameBatches) {
