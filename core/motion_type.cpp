@@ -17,7 +17,9 @@ std::string_view motion_type_name(MotionType type) {
 }
 
 namespace {
-double wrap(double a) { return std::remainder(a, 2.0 * M_PI); }
+// Successive headings almost always differ by less than pi, where std::remainder returns its
+// argument unchanged; skipping the call there gives the same bits at a fraction of the cost.
+double wrap(double a) { return std::abs(a) <= M_PI ? a : std::remainder(a, 2.0 * M_PI); }
 }  // namespace
 
 MotionType classify_motion(std::span<const float> poses, int stride, double dt, const MotionThresholds& t) {
