@@ -33,6 +33,11 @@ std::vector<ScenarioSpec> sample_specs(int per_type, uint64_t seed, const std::v
   return specs;
 }
 
+// synth-hard's candidates: `hard_candidates_per_type` per type from the split seed's hard stream.
+std::vector<ScenarioSpec> hard_candidate_specs(const SplitOptions& options) {
+  return sample_specs(options.hard_candidates_per_type, splitmix64(options.seed ^ 0x4841524455ull), options.types);
+}
+
 // The metrics of one scenario packed as doubles, for the cross-rank sum.
 constexpr size_t kPacked = 11;
 void pack(const sim::ScenarioMetrics& m, double failed, double* out) {
@@ -112,6 +117,13 @@ ClosedLoopResult run_closed_loop(const std::vector<ScenarioSpec>& split, const P
   return result;
 }
 
+std::vector<ScenarioSpec> evaluation_candidate_specs(const SplitOptions& options) {
+  std::vector<ScenarioSpec> specs = sample_specs(options.per_type, options.seed, options.types);
+  const std::vector<ScenarioSpec> hard = hard_candidate_specs(options);
+  specs.insert(specs.end(), hard.begin(), hard.end());
+  return specs;
+}
+
 std::vector<ScenarioSpec> build_split(const SplitOptions& options, const dist::Communicator& comm) {
   if (options.per_type <= 0) throw std::invalid_argument("split: per_type must be > 0, got " + std::to_string(options.per_type));
   if (options.name == "synth-random") return sample_specs(options.per_type, options.seed, options.types);
@@ -121,7 +133,7 @@ std::vector<ScenarioSpec> build_split(const SplitOptions& options, const dist::C
     throw std::invalid_argument("synth-hard: hard_candidates_per_type (" + std::to_string(options.hard_candidates_per_type) +
                                 ") must be >= per_type (" + std::to_string(options.per_type) + ")");
   // Candidates from a seed stream disjoint from synth-random's; PDM-Closed non-reactive scores them.
-  const std::vector<ScenarioSpec> candidates = sample_specs(options.hard_candidates_per_type, splitmix64(options.seed ^ 0x4841524455ull), options.types);
+  const std::vector<ScenarioSpec> candidates = hard_candidate_specs(options);
   const ClosedLoopResult pdm = run_closed_loop(
       candidates, [] { return sim::make_rule_based_planner("pdm_closed"); }, sim::SimulationConfig{}, comm);
   std::vector<ScenarioSpec> hard;

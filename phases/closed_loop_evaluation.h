@@ -43,6 +43,10 @@ struct ClosedLoopResult {
 // candidates: the same split on every rank and every run with the same seed.
 std::vector<ScenarioSpec> build_split(const SplitOptions& options, const dist::Communicator& comm);
 
+// Every scenario a split with these options can contain, without running anything: synth-random's
+// sample and all of synth-hard's candidates (options.name is ignored). Training data must avoid them.
+std::vector<ScenarioSpec> evaluation_candidate_specs(const SplitOptions& options);
+
 // Simulates and scores every scenario; rank r takes scenarios r, r + size, ...
 // When render_dir is non-empty, writes <render_dir>/<scenario>.svg per scenario.
 ClosedLoopResult run_closed_loop(const std::vector<ScenarioSpec>& split, const PlannerFactory& make_planner,

@@ -8,6 +8,7 @@
 #include "core/simulation/simulation_log.h"
 #include "core/world/road_map.h"
 
+#include <span>
 #include <vector>
 
 namespace up::sim {
@@ -16,9 +17,10 @@ class ObservationBuilder {
  public:
   explicit ObservationBuilder(const Scenario& scenario, const VehicleParameters& vehicle = {});
 
-  // The Scene at input.now(): the last 21 frames as the past (frames before t0 come from the log),
-  // future rows zero (closed loop).
-  Scene build(const PlannerInput& input);
+  // The Scene at input.now(): the last 21 frames as the past (frames before t0 come from the log).
+  // `future` (the frames after now, at most 80 used) fills the ego and neighbour future rows — the
+  // training label of a logged scene (expert_scenes.h); empty in closed loop, so the rows are zero.
+  Scene build(const PlannerInput& input, std::span<const SimulationFrame> future = {});
 
  private:
   world::RoadMap map_;                // lanes resampled every 2 m (the builder searches by vertex)

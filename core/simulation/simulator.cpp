@@ -31,12 +31,16 @@ std::vector<TrafficLight> lights_at(const Scenario& scenario, int frame) {
 
 }  // namespace
 
+SimulationFrame logged_frame(const Scenario& scenario, int frame) {
+  return {scenario.expert[static_cast<size_t>(frame)], logged_agents(scenario, frame), lights_at(scenario, frame)};
+}
+
 SimulationLog simulate_scenario(const Scenario& scenario, Planner& planner, const SimulationConfig& config) {
   validate_scenario(scenario);
   const int start = scenario.start_frame();
   std::vector<SimulationFrame> history;
   for (int f = 0; f <= start; ++f)
-    history.push_back({scenario.expert[static_cast<size_t>(f)], logged_agents(scenario, f), lights_at(scenario, f)});
+    history.push_back(logged_frame(scenario, f));
 
   std::optional<IdmAgents> idm_agents;
   if (config.agents == AgentMode::reactive) idm_agents.emplace(scenario, history.back().ego);

@@ -28,6 +28,9 @@ struct ScenarioError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The logged frame `frame` of the scenario: the expert ego, the agents present, the lights.
+SimulationFrame logged_frame(const Scenario& scenario, int frame);
+
 // Throws ScenarioError when the planner throws or returns an invalid plan.
 SimulationLog simulate_scenario(const Scenario& scenario, Planner& planner, const SimulationConfig& config);
 
