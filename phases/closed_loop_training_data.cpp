@@ -3,9 +3,8 @@
 #include "core/random.h"
 #include "core/simulation/expert_scenes.h"
 #include "core/simulation/scenario_catalog.h"
-#include "core/world/synthetic_dataset.h"
+#include "phases/synthetic_data.h"
 #include "storage/atomic_file.h"
-#include "storage/pair_npz.h"
 #include "storage/scene_npz.h"
 
 #include <spdlog/spdlog.h>
@@ -32,20 +31,6 @@ int write_scenes(const fs::path& directory, const std::vector<ScenarioSpec>& spe
       write_scene_npz(directory / name, scene);
     }
   return written;
-}
-
-// `count` GFTM pairs from data's generator, alternating Waymo-style and Lyft-style worlds.
-void write_pairs(const fs::path& directory, uint64_t seed, int count) {
-  fs::create_directories(directory);
-  std::vector<TrajectoryPair> pairs;
-  for (uint64_t world_index = 0; static_cast<int>(pairs.size()) < count; ++world_index) {
-    const auto style = world_index % 2 == 0 ? world::DatasetStyle::kWaymo : world::DatasetStyle::kLyft;
-    const std::vector<TrajectoryPair> more = world::generate_pairs(style, seed, world_index / 2);
-    pairs.insert(pairs.end(), more.begin(), more.end());
-    if (world_index > 100000) throw std::runtime_error("synthetic world yields no trajectory pairs");
-  }
-  pairs.resize(static_cast<size_t>(count));
-  write_pairs_npz(directory / "pairs_00000.npz", pairs);
 }
 
 std::string description(const ClosedLoopDataOptions& o, const TrainingSpecs& specs) {

@@ -39,20 +39,6 @@ void write_scenes(const fs::path& directory, uint64_t seed, int64_t first, int64
   }
 }
 
-// `count` pairs, alternating Waymo-style and Lyft-style worlds.
-void write_pairs(const fs::path& directory, uint64_t seed, int64_t count) {
-  fs::create_directories(directory);
-  std::vector<TrajectoryPair> pairs;
-  for (uint64_t world_index = 0; static_cast<int64_t>(pairs.size()) < count; ++world_index) {
-    const auto style = world_index % 2 == 0 ? world::DatasetStyle::kWaymo : world::DatasetStyle::kLyft;
-    const std::vector<TrajectoryPair> more = world::generate_pairs(style, seed, world_index / 2);
-    pairs.insert(pairs.end(), more.begin(), more.end());
-    if (world_index > 100000) throw std::runtime_error("synthetic world yields no trajectory pairs");
-  }
-  pairs.resize(static_cast<size_t>(count));
-  write_pairs_npz(directory / "pairs_00000.npz", pairs);
-}
-
 // What a training shard was packed from: one "name size mtime" line per source .npz file.
 std::string source_manifest(const std::vector<fs::path>& files) {
   std::string text;
@@ -91,6 +77,20 @@ void pack_split(const fs::path& source, const fs::path& shard, ShardKind kind) {
 }
 
 }  // namespace
+
+void write_pairs(const std::string& directory_name, uint64_t seed, int64_t count) {
+  const fs::path directory(directory_name);
+  fs::create_directories(directory);
+  std::vector<TrajectoryPair> pairs;
+  for (uint64_t world_index = 0; static_cast<int64_t>(pairs.size()) < count; ++world_index) {
+    const auto style = world_index % 2 == 0 ? world::DatasetStyle::kWaymo : world::DatasetStyle::kLyft;
+    const std::vector<TrajectoryPair> more = world::generate_pairs(style, seed, world_index / 2);
+    pairs.insert(pairs.end(), more.begin(), more.end());
+    if (world_index > 100000) throw std::runtime_error("synthetic world yields no trajectory pairs");
+  }
+  pairs.resize(static_cast<size_t>(count));
+  write_pairs_npz(directory / "pairs_00000.npz", pairs);
+}
 
 std::string training_shard(const RunConfig& config, ShardKind kind) {
   return (fs::path(config.data.dir) / "shards" / (kind == ShardKind::kScene ? "scenes-train.shard" : "pairs-train.shard"))

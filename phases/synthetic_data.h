@@ -31,6 +31,9 @@ struct RunData {
   std::vector<TrajectoryPair> train_pairs, heldout_pairs;
 };
 
+// Writes `count` synthetic trajectory pairs to DIRECTORY/pairs_00000.npz, alternating Waymo-style
+// and Lyft-style worlds of `seed` (also the GFTM pairs of closed-loop training data).
+void write_pairs(const std::string& directory, uint64_t seed, int64_t count);
 // Generates the synthetic data when it is absent or stale (call on rank 0 only).
 void prepare_synthetic_data(const RunConfig& config);
 // Packs scenes/train and pairs/train into their training shards (rank 0 only), unless the

@@ -24,13 +24,6 @@ cp "$out"/seed_data/*.npz "$out/corpus_npz/"
 "$bin" pack "$out"/seed_data/pairs_waymo_00000.npz --out "$out/seed_shard" > /dev/null
 cp "$out"/seed_shard/*.shard "$out/corpus_shard/"
 
-status=0
-for target in npz shard; do
-  log="$out/${target}_fuzz.log"
-  if ! "$out/${target}_fuzz" "$out/corpus_$target" -max_total_time="$seconds" -max_len=200000 -rss_limit_mb=2048 \
-       -artifact_prefix="$out/${target}_" > "$log" 2>&1; then
-    echo "$target: CRASH, see $log"; status=1
-  fi
-  echo "$target: $(grep -E '^(#[0-9]+|Done)' "$log" | tail -1)"
-done
-exit $status
+source tests/fuzz/run_targets.sh
+run_fuzz_targets "$out" "$seconds" npz shard
+exit $fuzz_status

@@ -26,13 +26,6 @@ if [ -d "$datasets/lyft/single_scene.zarr" ]; then
   { printf '\1'; cat "$datasets/lyft/single_scene.zarr/agents/1"; } > "$out/corpus_lyft/real_chunk"
 fi
 
-status=0
-for target in waymo lyft; do
-  log="$out/${target}_fuzz.log"
-  if ! "$out/${target}_fuzz" "$out/corpus_$target" -max_total_time="$seconds" -max_len=200000 -rss_limit_mb=2048 \
-       -artifact_prefix="$out/${target}_" > "$log" 2>&1; then
-    echo "$target: CRASH, see $log"; status=1
-  fi
-  echo "$target: $(grep -E '^(#[0-9]+|Done)' "$log" | tail -1)"
-done
-exit $status
+source tests/fuzz/run_targets.sh
+run_fuzz_targets "$out" "$seconds" waymo lyft
+exit $fuzz_status
