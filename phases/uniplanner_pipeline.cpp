@@ -38,6 +38,14 @@ Tensor select_rows(const Tensor& all, std::span<const int64_t> indices) {
 
 // sums: loss, ADE, FDE, AHE, FHE (means over scenes), predictor minADE, minFDE (means over the
 // valid neighbours, weighted by their count).
+// The first `figures` evaluation figures, in add_metrics' order: all 7 for phases II and III, the
+// first 5 for phase I (the GFTM head predicts no neighbours).
+MetricSums empty_metric_sums(size_t figures) {
+  const std::vector<std::string> names = {"loss", "ade", "fde", "ahe", "fhe", "min_ade", "min_fde"};
+  return {{names.begin(), names.begin() + static_cast<std::ptrdiff_t>(figures)}, std::vector<double>(figures, 0.0), 0,
+          std::vector<double>(figures, 0.0)};
+}
+
 void add_metrics(MetricSums& sums, const model::StepResult& result, int64_t count) {
   const double n = static_cast<double>(count);
   const double neighbors = static_cast<double>(result.metrics.valid_neighbors);
@@ -69,17 +77,14 @@ class GftmPhaseModel : public PhaseModel {
     return model_.gftm_pretrain_step(batch.history, batch.future);
   }
 
-  // The model exposes L_Plan only through the training step, so evaluation runs it and then
-  // discards the gradients it accumulated (the trainer zeroes them before each step).
+  // L_Plan and the planner figures of the pre-training head's predicted futures on held-out pairs.
   MetricSums evaluate(std::span<const int64_t> indices) override {
-    MetricSums sums{{"loss"}, {0.0}, 0, {}};
+    MetricSums sums = empty_metric_sums(5);
     for (size_t begin = 0; begin < indices.size(); begin += kEvaluationChunk) {
       const auto chunk = indices.subspan(begin, std::min<size_t>(kEvaluationChunk, indices.size() - begin));
-      const double loss = model_.gftm_pretrain_step(select_rows(heldout_.history, chunk), select_rows(heldout_.future, chunk));
-      sums.sums[0] += loss * static_cast<double>(chunk.size());
-      sums.count += static_cast<int64_t>(chunk.size());
+      add_metrics(sums, model_.gftm_pretrain_evaluate(select_rows(heldout_.history, chunk), select_rows(heldout_.future, chunk)),
+                  static_cast<int64_t>(chunk.size()));
     }
-    model_.parameters().zero_grad();
     return sums;
   }
 
@@ -118,8 +123,7 @@ class PlannerPhaseModel : public PhaseModel {
   }
 
   MetricSums evaluate(std::span<const int64_t> indices) override {
-    MetricSums sums{{"loss", "ade", "fde", "ahe", "fhe", "min_ade", "min_fde"}, std::vector<double>(7, 0.0), 0,
-                    std::vector<double>(7, 0.0)};
+    MetricSums sums = empty_metric_sums(7);
     const model::UniPlannerConfig& network = model_.config();
     for (size_t begin = 0; begin < indices.size(); begin += kEvaluationChunk) {
       const auto chunk = indices.subspan(begin, std::min<size_t>(kEvaluationChunk, indices.size() - begin));

@@ -29,16 +29,18 @@ using Chunk = Eigen::Array<float, kScanBlock, 1>;  // one scan block of a per-en
 using ChunkMap = Eigen::Map<Chunk>;
 using ConstChunkMap = Eigen::Map<const Chunk>;
 
-// Largest value of a scan block (kScanBlock = 32 floats), by halving: the elementwise maxima
-// vectorise, a plain running reduction does not.
+// Largest value of a scan block, by halving (elementwise maxima vectorise; a plain reduction
+// of a Map did not, and plain loops over float arrays were slower here). GCC 12 warns,
+// wrongly, that AVX-512 max's undefined pass-through operand is uninitialised.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
 float chunk_max(const float* values) {
-  static_assert(kScanBlock == 32);
-  float m[16];  // (16) maxima of the two halves
-  for (int i = 0; i < 16; ++i) m[i] = std::max(values[i], values[i + 16]);
-  for (int width = 8; width >= 1; width /= 2)
-    for (int i = 0; i < width; ++i) m[i] = std::max(m[i], m[i + width]);
-  return m[0];
+  const Eigen::Array<float, 16, 1> m16 = ConstChunkMap(values).head<16>().max(ConstChunkMap(values).tail<16>());
+  const Eigen::Array<float, 8, 1> m8 = m16.head<8>().max(m16.tail<8>());
+  const Eigen::Array<float, 4, 1> m4 = m8.head<4>().max(m8.tail<4>());
+  return std::max(std::max(m4[0], m4[1]), std::max(m4[2], m4[3]));
 }
+#pragma GCC diagnostic pop
 
 FeatureRow unit_standardised(const MotionFeatures& f, const MotionFeatures& mean, const MotionFeatures& std_dev) {
   FeatureRow z;

@@ -146,4 +146,15 @@ float UniPlannerModel::gftm_pretrain_step(const Tensor& history, const Tensor& f
   return loss;
 }
 
+StepResult UniPlannerModel::gftm_pretrain_evaluate(const Tensor& history, const Tensor& future) const {
+  if (!gftm_) throw std::logic_error("UniPlannerModel: gftm_pretrain_evaluate with use_gftm off");
+  const Tensor predicted = gftm_head_->forward(gftm_->forward(history, nullptr), nullptr);  // (B, F, 3)
+  const int64_t B = predicted.dim(0), F = predicted.dim(1);
+  StepResult result;
+  result.loss = result.loss_plan = plan_loss_forward(predicted, future, nullptr);
+  // No neighbours: (B, 0, F, 2) and (B, 0, F, 3) leave the predictor figures at zero.
+  result.metrics = open_loop_metrics(predicted, future, Tensor({B, 0, F, 2}), Tensor({B, 0, F, 3}));
+  return result;
+}
+
 }  // namespace up::model

@@ -88,6 +88,9 @@ class UniPlannerModel {
 
   // Phase I on trajectory pairs: history (B, T, 5), future (B, F, 3) -> L_Plan, with backward.
   float gftm_pretrain_step(const Tensor& history, const Tensor& future);
+  // Phase I evaluation, no caches and no gradients: L_Plan of the pre-training head's predicted
+  // future and its planner ADE, FDE, AHE, FHE against `future` (no predictor figures).
+  StepResult gftm_pretrain_evaluate(const Tensor& history, const Tensor& future) const;
 
   int64_t parameter_count() const { return store_.numel(); }
   const Gftm& gftm() const { return *gftm_; }
