@@ -45,12 +45,11 @@ void TrainingBatches::start_epoch(int64_t epoch, int64_t position) {
     position_ = position;
     return;
   }
-  loader_->start_epoch(static_cast<int>(epoch));
-  for (position_ = 0; position_ < position; ++position_)
-    if (!loader_->next(records_))
-      throw std::runtime_error("training shards: epoch " + std::to_string(epoch) + " ended after " +
-                               std::to_string(position_) + " batches, before the resume position " +
-                               std::to_string(position));
+  if (position > steps_per_epoch_)
+    throw std::runtime_error("training shards: resume position " + std::to_string(position) + " is past epoch " +
+                             std::to_string(epoch) + "'s " + std::to_string(steps_per_epoch_) + " batches");
+  loader_->start_epoch(static_cast<int>(epoch), position);
+  position_ = position;
 }
 
 double TrainingBatches::train_next(uint64_t step_seed) {

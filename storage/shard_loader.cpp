@@ -39,7 +39,10 @@ void ShardLoader::stop() {
   stopping_ = false;
 }
 
-void ShardLoader::start_epoch(int epoch) {
+void ShardLoader::start_epoch(int epoch, int64_t first_batch) {
+  if (first_batch < 0 || (first_batch > 0 && config_.skip_bad_records))
+    throw std::invalid_argument("shard loader: cannot start epoch " + std::to_string(epoch) + " at batch " +
+                                std::to_string(first_batch) + (first_batch < 0 ? "" : " while skipping bad records"));
   stop();
   std::vector<int64_t> order(static_cast<size_t>(total_));
   std::iota(order.begin(), order.end(), 0);
@@ -51,6 +54,8 @@ void ShardLoader::start_epoch(int epoch) {
   std::vector<int64_t> mine;
   for (size_t i = static_cast<size_t>(config_.rank); i < order.size(); i += static_cast<size_t>(config_.world_size))
     mine.push_back(order[i]);
+  mine.erase(mine.begin(), mine.begin() + static_cast<std::ptrdiff_t>(std::min<size_t>(
+                                              mine.size(), static_cast<size_t>(first_batch * config_.batch_size))));
   error_ = nullptr;
   producer_done_ = false;
   producer_ = std::thread(&ShardLoader::produce, this, std::move(mine));

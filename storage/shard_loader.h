@@ -45,7 +45,9 @@ class ShardLoader {
   int64_t total_records() const { return total_; }
   int64_t rank_records() const;  // this rank's records per epoch (before bad-record skipping)
 
-  void start_epoch(int epoch);
+  // Starts `epoch` at its batch `first_batch` (a resume mid-epoch) without reading the batches
+  // before it; first_batch > 0 needs skip_bad_records off, since skipped records shift batches.
+  void start_epoch(int epoch, int64_t first_batch = 0);
   bool next(RecordBatch& batch);  // false at the end of the epoch; rethrows a producer error
   int64_t bad_records() const { return bad_records_.load(); }
 

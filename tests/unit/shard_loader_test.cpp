@@ -31,9 +31,9 @@ std::filesystem::path write_pair_shard(const std::filesystem::path& path, const 
   return path;
 }
 
-std::vector<int64_t> epoch_ids(ShardLoader& loader, int epoch) {
+std::vector<int64_t> epoch_ids(ShardLoader& loader, int epoch, int64_t first_batch = 0) {
   std::vector<int64_t> ids;
-  loader.start_epoch(epoch);
+  loader.start_epoch(epoch, first_batch);
   RecordBatch batch;
   while (loader.next(batch)) {
     const PairBatch pairs = pair_batch_from_records(batch);
@@ -105,6 +105,24 @@ TEST(ShardLoader, DropLastKeepsFullBatches) {
   ASSERT_TRUE(loader.next(batch));
   loader.start_epoch(2);
   EXPECT_EQ(epoch_ids(loader, 3).size(), 8u);
+}
+
+// A resume mid-epoch starts at its batch without reading the ones before: the same records follow.
+TEST(ShardLoader, AnEpochStartedAtABatchContinuesTheSameOrder) {
+  const auto dir = testing::scratch_dir();
+  LoaderConfig c;
+  c.batch_size = 4;
+  c.seed = 5;
+  c.rank = 1;
+  c.world_size = 2;
+  ShardLoader loader({write_pair_shard(dir / "a.shard", numbered_pairs(37))}, c);
+  const std::vector<int64_t> whole = epoch_ids(loader, 2);
+  ASSERT_EQ(whole.size(), 16u);  // 18 records on this rank, 4 full batches
+  EXPECT_EQ(epoch_ids(loader, 2, 3), std::vector<int64_t>(whole.begin() + 12, whole.end()));
+  EXPECT_TRUE(epoch_ids(loader, 2, 4).empty());
+  c.skip_bad_records = true;
+  ShardLoader skipping({dir / "a.shard"}, c);
+  EXPECT_THROW(skipping.start_epoch(2, 1), std::invalid_argument);
 }
 
 TEST(ShardLoader, BadRecordsAreReportedOrSkippedAndCounted) {
