@@ -1,10 +1,12 @@
 // Lyft Level 5 importer: zarr v2 metadata and blosc chunks, the packed record layouts against the
-// decoded facts of the real test scene (datasets.md §5.2), the RecordedLog it becomes, and bad
-// input (missing .zarray, wrong dtype or shape, bad or missing chunks, out-of-range intervals):
-// clear errors naming the file and the record or field, never a crash.
+// decoded facts of the real test scene (datasets.md §5.2), the RecordedLog it becomes, a zarr the
+// test writes itself with a known answer, and bad input on that written zarr (missing .zarray,
+// wrong dtype or shape, bad or missing chunks, out-of-range intervals): clear errors naming the
+// file and the record or field, never a crash. Only the real-file tests skip without ../shared.
 #include "storage/file_bytes.h"
 #include "storage/importers/lyft_reader.h"
 #include "storage/importers/recorded_pairs.h"
+#include "tests/common/lyft_zarr_writer.h"
 #include "tests/common/real_datasets.h"
 #include "tests/common/scratch_dir.h"
 
@@ -24,13 +26,10 @@ using testing::expect_error_naming;
 
 constexpr const char* kScene = "lyft/single_scene.zarr";
 
-// A writable copy of the real zarr in this test's scratch dir.
-fs::path copy_of(const fs::path& zarr) {
+// The straight-drive zarr of lyft_zarr_writer.h, freshly written into this test's scratch dir.
+fs::path written_zarr() {
   const fs::path dir = testing::scratch_dir() / "scene.zarr";
-  fs::copy(zarr, dir, fs::copy_options::recursive);
-  for (const auto& entry : fs::recursive_directory_iterator(dir))
-    fs::permissions(entry.path(), fs::perms::owner_write, fs::perm_options::add);
-  fs::permissions(dir, fs::perms::owner_write, fs::perm_options::add);
+  testing::write_straight_drive_zarr(dir);
   return dir;
 }
 
@@ -143,9 +142,45 @@ TEST(LyftRealFile, SceneBecomesARecordedLogWithTheEgoFirst) {
   EXPECT_EQ(counts.skipped_off_grid, 0);
 }
 
+TEST(LyftWrittenFile, StraightDriveImportsToTheKnownLogAndPairs) {
+  LyftZarr lyft(written_zarr());
+  ASSERT_EQ(lyft.scenes().size(), 1u);
+  EXPECT_EQ(lyft.scenes()[0].host, "host-test");
+  const RecordedLog log = lyft.recorded_scene(0);
+  ASSERT_EQ(log.timestamps_s.size(), static_cast<size_t>(testing::kStraightDriveFrames));
+  EXPECT_NEAR(log.timestamps_s[129], 12.9, 1e-9);
+  ASSERT_EQ(log.tracks.size(), 3u);  // ego, car 7, pedestrian 9 (sorted by id)
+  const RecordedTrack& ego = log.tracks[0];
+  EXPECT_TRUE(ego.is_ego);
+  EXPECT_NEAR(ego.states[0].heading, testing::kEgoHeading, 1e-9);
+  EXPECT_NEAR(ego.states[50].vx, testing::kEgoSpeed * std::cos(testing::kEgoHeading), 1e-6);
+  EXPECT_NEAR(ego.states[50].vy, testing::kEgoSpeed * std::sin(testing::kEgoHeading), 1e-6);
+  EXPECT_EQ(log.tracks[1].type, RecordedAgentType::kVehicle);
+  EXPECT_EQ(log.tracks[2].type, RecordedAgentType::kPedestrian);
+  int pedestrian_states = 0;
+  for (const RecordedState& state : log.tracks[2].states) pedestrian_states += state.valid;
+  EXPECT_EQ(pedestrian_states, 60);
+
+  // The ego's pairs, in its own frame at t0: straight ahead at 0.8 m per step, no lateral motion.
+  std::vector<TrajectoryPair> pairs;
+  PairCounts counts;
+  RecordedLog ego_only = log;
+  ego_only.tracks.resize(1);
+  extract_recorded_pairs(ego_only, PairSource::kLyft, {}, pairs, counts);
+  ASSERT_EQ(counts.pairs, testing::kStraightDriveFrames - 99);
+  for (const TrajectoryPair& pair : pairs) {
+    for (int k = 0; k < kFutureSteps; ++k) {
+      EXPECT_NEAR(pair.future_at(k, 0), testing::kEgoSpeed * 0.1 * (k + 1), 1e-3) << "step " << k;
+      EXPECT_NEAR(pair.future_at(k, 1), 0.0, 1e-3) << "step " << k;
+      EXPECT_NEAR(pair.future_at(k, 2), 0.0, 1e-5) << "step " << k;
+    }
+    EXPECT_NEAR(pair.history_at(0, 0), -testing::kEgoSpeed * 0.1 * (kHistorySteps - 1), 1e-3);
+    EXPECT_NEAR(pair.history_at(kHistorySteps - 1, 3), testing::kEgoSpeed, 1e-3);  // v
+  }
+}
+
 TEST(LyftBadInput, MissingZarrayWrongDtypeAndShapeNameFileAndField) {
-  UP_REAL_DATASET_OR_SKIP(zarr, kScene);
-  const fs::path dir = copy_of(zarr);
+  const fs::path dir = written_zarr();
   const fs::path meta_path = dir / "agents" / ".zarray";
   const nlohmann::json good = read_json(meta_path);
 
@@ -160,7 +195,7 @@ TEST(LyftBadInput, MissingZarrayWrongDtypeAndShapeNameFileAndField) {
   expect_error_naming([&] { LyftZarr{dir}; }, {"field 0 'centroid'", "expected shape [2], got [3]"});
 
   nlohmann::json two_d = good;
-  two_d["shape"] = {20802, 2};
+  two_d["shape"] = {testing::kStraightDriveAgentRecords, 2};
   write_text(meta_path, two_d.dump());
   expect_error_naming([&] { LyftZarr{dir}; }, {"agents/.zarray", "shape", "one-dimensional"});
 
@@ -177,10 +212,10 @@ TEST(LyftBadInput, MissingZarrayWrongDtypeAndShapeNameFileAndField) {
 }
 
 TEST(LyftBadInput, BadOrMissingBloscChunksNameTheChunkFile) {
-  UP_REAL_DATASET_OR_SKIP(zarr, kScene);
-  const fs::path dir = copy_of(zarr);
+  const fs::path dir = written_zarr();
   const fs::path chunk = dir / "agents" / "1";
   const std::vector<uint8_t> good = read_file_bytes(chunk);
+  ASSERT_GT(good.size(), 400u) << "the damage below needs a chunk of some size";
 
   std::vector<uint8_t> cut(good.begin(), good.end() - 100);
   write_file_atomic(chunk, cut);
@@ -211,11 +246,10 @@ TEST(LyftBadInput, BadOrMissingBloscChunksNameTheChunkFile) {
 }
 
 TEST(LyftBadInput, FrameIntervalOutsideTheAgentsNamesTheRecord) {
-  UP_REAL_DATASET_OR_SKIP(zarr, kScene);
-  const fs::path dir = copy_of(zarr);
+  const fs::path dir = written_zarr();
   const fs::path chunk = dir / "frames" / "0";
   const std::vector<uint8_t> packed = read_file_bytes(chunk);
-  std::vector<uint8_t> raw(10000 * 136);
+  std::vector<uint8_t> raw(testing::kStraightDriveFrameChunk * 136);
   ASSERT_EQ(blosc_decompress_ctx(packed.data(), raw.data(), raw.size(), 1), static_cast<int>(raw.size()));
   const int64_t beyond = 1'000'000;
   std::memcpy(raw.data() + 5 * 136 + 16, &beyond, 8);  // frame 5 agent_index_interval end
@@ -225,7 +259,8 @@ TEST(LyftBadInput, FrameIntervalOutsideTheAgentsNamesTheRecord) {
   repacked.resize(static_cast<size_t>(n));
   write_file_atomic(chunk, repacked);
   expect_error_naming([&] { LyftZarr(dir).recorded_scene(0); },
-                      {"frames: record 5", "agent_index_interval [", "outside agents (20802 records)"});
+                      {"frames: record 5", "agent_index_interval [",
+                       "outside agents (" + std::to_string(testing::kStraightDriveAgentRecords) + " records)"});
 }
 
 }  // namespace
