@@ -60,7 +60,8 @@ CheckpointEvaluation evaluate_checkpoint(const CheckpointEvaluationRequest& requ
   const std::string dictionary =
       request.dictionary.empty() ? RunDirectory(config.run_dir).dictionary() : request.dictionary;
   std::unique_ptr<PhaseModel> model =
-      make_evaluation_model(phase, config, read_scene_directory(evaluation.scene_directory, comm.rank(), comm.size()),
+      make_evaluation_model(phase, config,
+                            HeldoutExamples::from_scene_files(scene_files(evaluation.scene_directory, comm.rank(), comm.size())),
                             dictionary);
   restore_parameters(model->store(), state.parameters, request.checkpoint, false);
   std::vector<int64_t> mine(static_cast<size_t>(model->heldout_size()));

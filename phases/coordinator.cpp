@@ -180,13 +180,16 @@ class Pipeline {
 
   void build_dictionary() {
     const std::string fingerprint = stage_fingerprint(config_, "dictionary");
-    const bool done = std::filesystem::exists(run_dir_.dictionary()) &&
-                      read_text_file(run_dir_.dictionary_fingerprint()) == fingerprint;
-    if (!done && comm_.is_root()) {
-      spdlog::info("[dictionary] building from the auxiliary pairs");
-      steps_.build_dictionary(config_, run_dir_.dictionary());
-      storage::write_file_atomically(run_dir_.dictionary_fingerprint(), fingerprint);
-    } else if (done && comm_.is_root()) {
+    // Rank 0's view decides, so that every rank takes the same (collective) branch.
+    int done_flag = comm_.is_root() && std::filesystem::exists(run_dir_.dictionary()) &&
+                    read_text_file(run_dir_.dictionary_fingerprint()) == fingerprint;
+    comm_.broadcast(std::span(&done_flag, 1));
+    const bool done = done_flag != 0;
+    if (!done) {
+      if (comm_.is_root()) spdlog::info("[dictionary] building from the auxiliary pairs on {} ranks", comm_.size());
+      steps_.build_dictionary(config_, run_dir_.dictionary(), comm_);
+      if (comm_.is_root()) storage::write_file_atomically(run_dir_.dictionary_fingerprint(), fingerprint);
+    } else if (comm_.is_root()) {
       spdlog::info("[dictionary] already built with this configuration: skipped");
     }
     comm_.barrier();

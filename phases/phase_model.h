@@ -9,6 +9,7 @@
 #pragma once
 
 #include "core/parameter_store.h"
+#include "dist/communicator.h"
 #include "phases/run_config.h"
 #include "storage/shard_loader.h"
 
@@ -71,7 +72,8 @@ class PipelineSteps {
   virtual std::unique_ptr<PhaseModel> make_model(Phase phase, const RunConfig& config,
                                                  const std::string& dictionary_path) = 0;
   // Builds the trajectory dictionary from the auxiliary pairs into `path` (atomically).
-  virtual void build_dictionary(const RunConfig& config, const std::string& path) = 0;
+  // Collective: every rank calls it; rank 0 writes the file.
+  virtual void build_dictionary(const RunConfig& config, const std::string& path, const dist::Communicator& comm) = 0;
 };
 
 }  // namespace up::phases

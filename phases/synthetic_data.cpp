@@ -92,15 +92,17 @@ void write_pairs(const std::string& directory_name, uint64_t seed, int64_t count
   write_pairs_npz(directory / "pairs_00000.npz", pairs);
 }
 
-std::string training_shard(const RunConfig& config, ShardKind kind) {
-  return (fs::path(config.data.dir) / "shards" / (kind == ShardKind::kScene ? "scenes-train.shard" : "pairs-train.shard"))
-      .string();
+std::string split_shard(const RunConfig& config, ShardKind kind, const std::string& split) {
+  const std::string examples = kind == ShardKind::kScene ? "scenes" : "pairs";
+  return (fs::path(config.data.dir) / "shards" / (examples + "-" + split + ".shard")).string();
 }
 
-void pack_training_shards(const RunConfig& config) {
+void pack_data_shards(const RunConfig& config) {
   const fs::path root(config.data.dir);
-  pack_split(root / "scenes" / "train", training_shard(config, ShardKind::kScene), ShardKind::kScene);
-  pack_split(root / "pairs" / "train", training_shard(config, ShardKind::kPair), ShardKind::kPair);
+  for (const std::string split : {"train", "heldout"}) {
+    pack_split(root / "scenes" / split, split_shard(config, ShardKind::kScene, split), ShardKind::kScene);
+    pack_split(root / "pairs" / split, split_shard(config, ShardKind::kPair, split), ShardKind::kPair);
+  }
 }
 
 void prepare_synthetic_data(const RunConfig& config) {
@@ -130,16 +132,19 @@ void prepare_synthetic_data(const RunConfig& config) {
 }
 
 std::vector<Scene> read_scenes(const RunConfig& config, const std::string& split) {
-  return read_scene_directory((fs::path(config.data.dir) / "scenes" / split).string());
+  std::vector<Scene> scenes;
+  for (const fs::path& file : scene_files((fs::path(config.data.dir) / "scenes" / split).string()))
+    scenes.push_back(read_scene_npz(file));
+  return scenes;
 }
 
-std::vector<Scene> read_scene_directory(const std::string& directory, int rank, int world_size) {
+std::vector<fs::path> scene_files(const std::string& directory, int rank, int world_size) {
   const std::vector<fs::path> files = npz_files(directory);
   if (files.empty()) throw std::runtime_error(directory + ": no scene .npz files");
-  std::vector<Scene> scenes;
+  std::vector<fs::path> mine;
   for (size_t i = static_cast<size_t>(rank); i < files.size(); i += static_cast<size_t>(world_size))
-    scenes.push_back(read_scene_npz(files[i]));
-  return scenes;
+    mine.push_back(files[i]);
+  return mine;
 }
 
 std::vector<TrajectoryPair> read_pairs(const RunConfig& config, const std::string& split) {

@@ -2,9 +2,10 @@
 //
 //   scenes/train/*.npz, scenes/heldout/*.npz   GameFormer scenes (primary dataset)
 //   pairs/train/*.npz,  pairs/heldout/*.npz    auxiliary trajectory pairs (GFTM, dictionary)
-//   shards/scenes-train.shard, shards/pairs-train.shard
-//                                              the training splits packed (storage/shard.h) for
-//                                              phases/training_batches.h; each with a ".source"
+//   shards/{scenes,pairs}-{train,heldout}.shard
+//                                              both splits packed (storage/shard.h): train for
+//                                              phases/training_batches.h, heldout for
+//                                              phases/heldout_examples.h; each with a ".source"
 //                                              manifest (file names and sizes) of what it holds
 //   SYNTHETIC                                  present when the data was generated here; holds the
 //                                              data.* configuration it was generated from
@@ -21,6 +22,7 @@
 #include "phases/run_config.h"
 #include "storage/shard.h"
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -36,17 +38,18 @@ struct RunData {
 void write_pairs(const std::string& directory, uint64_t seed, int64_t count);
 // Generates the synthetic data when it is absent or stale (call on rank 0 only).
 void prepare_synthetic_data(const RunConfig& config);
-// Packs scenes/train and pairs/train into their training shards (rank 0 only), unless the
-// shards' manifests show they already hold exactly those files.
-void pack_training_shards(const RunConfig& config);
-// The training shard of `kind` (kScene: scenes/train, kPair: pairs/train).
-std::string training_shard(const RunConfig& config, ShardKind kind);
+// Packs scenes/{train,heldout} and pairs/{train,heldout} into their shards (rank 0 only), unless
+// the shards' manifests show they already hold exactly those files.
+void pack_data_shards(const RunConfig& config);
+// The shard of `kind` and `split` ("train" or "heldout"; kScene: scenes/SPLIT, kPair: pairs/SPLIT).
+std::string split_shard(const RunConfig& config, ShardKind kind, const std::string& split);
+inline std::string training_shard(const RunConfig& config, ShardKind kind) { return split_shard(config, kind, "train"); }
 // Reads what prepare_synthetic_data wrote (or prepared real data in the same layout). Throws
 // std::runtime_error naming the directory when a part is missing.
 std::vector<Scene> read_scenes(const RunConfig& config, const std::string& split);
-// Every scene .npz file of `directory`, in file-name order; with world_size > 1 only the files
-// whose position p has p % world_size == rank. Throws naming the directory when it has none.
-std::vector<Scene> read_scene_directory(const std::string& directory, int rank = 0, int world_size = 1);
 std::vector<TrajectoryPair> read_pairs(const RunConfig& config, const std::string& split);
+// The scene .npz files of `directory`, in file-name order; with world_size > 1 only the files
+// whose position p has p % world_size == rank. Throws naming the directory when it has none.
+std::vector<std::filesystem::path> scene_files(const std::string& directory, int rank = 0, int world_size = 1);
 
 }  // namespace up::phases

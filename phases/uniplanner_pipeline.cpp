@@ -5,36 +5,17 @@
 #include "core/model/gftm_history.h"
 #include "core/model/uniplanner_model.h"
 #include "core/pair_batch.h"
+#include "phases/dictionary_build.h"
 #include "phases/synthetic_data.h"
 #include "storage/dictionary_file.h"
 
 #include <algorithm>
-#include <cstring>
 #include <optional>
 
 namespace up::phases {
 namespace {
 
 constexpr int64_t kEvaluationChunk = 32;  // held-out examples per forward pass
-
-std::vector<Scene> select_scenes(const std::vector<Scene>& scenes, std::span<const int64_t> indices) {
-  std::vector<Scene> selected;
-  selected.reserve(indices.size());
-  for (int64_t i : indices) selected.push_back(scenes[static_cast<size_t>(i)]);
-  return selected;
-}
-
-// Rows `indices` of a (N, rest...) tensor as a (len(indices), rest...) tensor.
-Tensor select_rows(const Tensor& all, std::span<const int64_t> indices) {
-  Shape shape = all.shape();
-  const int64_t row = all.numel() / shape[0];
-  shape[0] = static_cast<int64_t>(indices.size());
-  Tensor out(shape);
-  for (size_t k = 0; k < indices.size(); ++k)
-    std::memcpy(out.data() + static_cast<int64_t>(k) * row, all.data() + indices[k] * row,
-                static_cast<size_t>(row) * sizeof(float));
-  return out;
-}
 
 // sums: loss, ADE, FDE, AHE, FHE (means over scenes), predictor minADE, minFDE (means over the
 // valid neighbours, weighted by their count).
@@ -63,9 +44,9 @@ void add_metrics(MetricSums& sums, const model::StepResult& result, int64_t coun
 // Phase I: GFTM pre-training on the auxiliary pairs, streamed from their training shard.
 class GftmPhaseModel : public PhaseModel {
  public:
-  GftmPhaseModel(const RunConfig& config, std::string train_shard, std::vector<TrajectoryPair> heldout)
+  GftmPhaseModel(const RunConfig& config, std::string train_shard, HeldoutExamples heldout)
       : model_(network_config(config), config.seed), train_shard_(std::move(train_shard)),
-        heldout_(stack_pairs(heldout)) {
+        heldout_(std::move(heldout)) {
     model_.set_phase(model::Phase::kGftmPretrain);
   }
   ParameterStore& store() override { return model_.parameters(); }
@@ -82,8 +63,8 @@ class GftmPhaseModel : public PhaseModel {
     MetricSums sums = empty_metric_sums(5);
     for (size_t begin = 0; begin < indices.size(); begin += kEvaluationChunk) {
       const auto chunk = indices.subspan(begin, std::min<size_t>(kEvaluationChunk, indices.size() - begin));
-      add_metrics(sums, model_.gftm_pretrain_evaluate(select_rows(heldout_.history, chunk), select_rows(heldout_.future, chunk)),
-                  static_cast<int64_t>(chunk.size()));
+      const PairBatch batch = pair_batch_from_records(heldout_.records(chunk));
+      add_metrics(sums, model_.gftm_pretrain_evaluate(batch.history, batch.future), static_cast<int64_t>(chunk.size()));
     }
     return sums;
   }
@@ -91,25 +72,22 @@ class GftmPhaseModel : public PhaseModel {
  private:
   model::UniPlannerModel model_;
   std::string train_shard_;
-  PairBatch heldout_;
+  HeldoutExamples heldout_;
 };
 
 // Phases II and III on the primary scenes, streamed from their training shard (none for a
 // network built only for evaluation). Phase III retrieves each batch's candidates.
 class PlannerPhaseModel : public PhaseModel {
  public:
-  PlannerPhaseModel(Phase phase, const RunConfig& config, std::string train_shard, std::vector<Scene> heldout,
+  PlannerPhaseModel(Phase phase, const RunConfig& config, std::string train_shard, HeldoutExamples heldout,
                     const std::string& dictionary_path)
       : phase_(phase), config_(config), model_(network_config(config), config.seed),
         train_shard_(std::move(train_shard)), heldout_(std::move(heldout)) {
     model_.set_phase(phase == Phase::main ? model::Phase::kMain : model::Phase::kHftdn);
-    if (phase == Phase::hftdn) {
-      retriever_.emplace(read_dictionary_file(dictionary_path));
-      if (!heldout_.empty()) heldout_candidates_ = retrieve(stack_scenes(heldout_));
-    }
+    if (phase == Phase::hftdn) retriever_.emplace(read_dictionary_file(dictionary_path));
   }
   ParameterStore& store() override { return model_.parameters(); }
-  int64_t heldout_size() const override { return static_cast<int64_t>(heldout_.size()); }
+  int64_t heldout_size() const override { return heldout_.size(); }
   std::vector<std::string> train_shards() const override {
     return train_shard_.empty() ? std::vector<std::string>{} : std::vector<std::string>{train_shard_};
   }
@@ -127,10 +105,10 @@ class PlannerPhaseModel : public PhaseModel {
     const model::UniPlannerConfig& network = model_.config();
     for (size_t begin = 0; begin < indices.size(); begin += kEvaluationChunk) {
       const auto chunk = indices.subspan(begin, std::min<size_t>(kEvaluationChunk, indices.size() - begin));
-      const SceneBatch batch = stack_scenes(select_scenes(heldout_, chunk));
+      const SceneBatch batch = scene_batch_from_records(heldout_.records(chunk));
       Tensor candidates;
       if (network.use_hftdn)
-        candidates = phase_ == Phase::hftdn ? select_rows(heldout_candidates_, chunk)
+        candidates = phase_ == Phase::hftdn ? retrieve(batch)
                                             : Tensor({static_cast<int64_t>(chunk.size()), network.candidates,
                                                       network.future, 3});
       add_metrics(sums, model_.evaluate({&batch, network.use_hftdn ? &candidates : nullptr}),
@@ -151,9 +129,8 @@ class PlannerPhaseModel : public PhaseModel {
   const RunConfig& config_;
   model::UniPlannerModel model_;
   std::string train_shard_;
-  std::vector<Scene> heldout_;
+  HeldoutExamples heldout_;
   std::optional<DictionaryRetriever> retriever_;  // phase III
-  Tensor heldout_candidates_;                     // (N, K, 80, 3) in phase III
 };
 
 }  // namespace
@@ -177,7 +154,7 @@ model::UniPlannerConfig network_config(const RunConfig& config) {
   return network;
 }
 
-std::unique_ptr<PhaseModel> make_evaluation_model(Phase phase, const RunConfig& config, std::vector<Scene> heldout,
+std::unique_ptr<PhaseModel> make_evaluation_model(Phase phase, const RunConfig& config, HeldoutExamples heldout,
                                                   const std::string& dictionary_path) {
   if (phase == Phase::gftm) throw std::invalid_argument("a GFTM pre-training network has no planner to evaluate on scenes");
   return std::make_unique<PlannerPhaseModel>(phase, config, std::string{}, std::move(heldout), dictionary_path);
@@ -186,22 +163,27 @@ std::unique_ptr<PhaseModel> make_evaluation_model(Phase phase, const RunConfig& 
 void UniPlannerPipeline::prepare_data(const RunConfig& config, bool is_root) {
   if (!is_root) return;
   prepare_synthetic_data(config);
-  pack_training_shards(config);
+  pack_data_shards(config);
 }
 
 std::unique_ptr<PhaseModel> UniPlannerPipeline::make_model(Phase phase, const RunConfig& config,
                                                            const std::string& dictionary_path) {
   if (phase == Phase::gftm)
-    return std::make_unique<GftmPhaseModel>(config, training_shard(config, ShardKind::kPair), read_pairs(config, "heldout"));
-  return std::make_unique<PlannerPhaseModel>(phase, config, training_shard(config, ShardKind::kScene),
-                                             read_scenes(config, "heldout"), dictionary_path);
+    return std::make_unique<GftmPhaseModel>(config, training_shard(config, ShardKind::kPair),
+                                            HeldoutExamples::from_shard(split_shard(config, ShardKind::kPair, "heldout")));
+  return std::make_unique<PlannerPhaseModel>(
+      phase, config, training_shard(config, ShardKind::kScene),
+      HeldoutExamples::from_shard(split_shard(config, ShardKind::kScene, "heldout")), dictionary_path);
 }
 
-void UniPlannerPipeline::build_dictionary(const RunConfig& config, const std::string& path) {
+void UniPlannerPipeline::build_dictionary(const RunConfig& config, const std::string& path,
+                                          const dist::Communicator& comm) {
   DictionaryBuildConfig build;
   std::copy(config.dictionary.bin_resolution.begin(), config.dictionary.bin_resolution.end(), build.resolution.begin());
   build.kmeans.n_clusters = static_cast<int>(config.dictionary.clusters);
-  write_dictionary_file(path, build_trajectory_dictionary(read_pairs(config, "train"), build));
+  const DictionaryBuildInputs inputs{.pair_files = {training_shard(config, ShardKind::kPair)}};
+  const std::optional<TrajectoryDictionary> dictionary = build_dictionary_across_ranks(comm, inputs, build);
+  if (comm.is_root()) write_dictionary_file(path, *dictionary);
 }
 
 }  // namespace up::phases

@@ -1,8 +1,10 @@
 // The real pipeline steps: the UniPlanner network (core/model/) trained in its three phases on
 // the run's data (phases/synthetic_data.h), and the trajectory dictionary (core/dictionary/).
 //
-// Training examples are streamed from the packed training shards (training_shard(), packed by
-// prepare_data); held-out examples are read from their .npz files into memory.
+// Training examples are streamed from the packed training shards and held-out examples read
+// chunk by chunk from the held-out shards (split_shard(), both packed by prepare_data); the
+// dictionary is built across the ranks from the packed training pairs
+// (phases/dictionary_build_shards.h), so no split is ever read into memory whole.
 //
 //   phase  examples              train_records                       held-out metrics
 //   gftm   auxiliary pairs       L_Plan of the GFTM pre-training     loss (L_Plan)
@@ -16,6 +18,7 @@
 
 #include "core/model/uniplanner_config.h"
 #include "core/scene.h"
+#include "phases/heldout_examples.h"
 #include "phases/phase_model.h"
 
 #include <memory>
@@ -29,7 +32,7 @@ model::UniPlannerConfig network_config(const RunConfig& config);
 
 // The network of `phase` for evaluation only, on `heldout` scenes (no training data); for the
 // HFTDN phase `dictionary_path` gives the candidates. The caller loads its parameters.
-std::unique_ptr<PhaseModel> make_evaluation_model(Phase phase, const RunConfig& config, std::vector<Scene> heldout,
+std::unique_ptr<PhaseModel> make_evaluation_model(Phase phase, const RunConfig& config, HeldoutExamples heldout,
                                                   const std::string& dictionary_path);
 
 class UniPlannerPipeline : public PipelineSteps {
@@ -37,7 +40,7 @@ class UniPlannerPipeline : public PipelineSteps {
   void prepare_data(const RunConfig& config, bool is_root) override;
   std::unique_ptr<PhaseModel> make_model(Phase phase, const RunConfig& config,
                                          const std::string& dictionary_path) override;
-  void build_dictionary(const RunConfig& config, const std::string& path) override;
+  void build_dictionary(const RunConfig& config, const std::string& path, const dist::Communicator& comm) override;
 };
 
 }  // namespace up::phases

@@ -128,8 +128,8 @@ std::unique_ptr<phases::PhaseModel> ToyPipeline::make_model(phases::Phase phase,
   return std::make_unique<ToyModel>(phase, config, options_, train_calls);
 }
 
-void ToyPipeline::build_dictionary(const phases::RunConfig&, const std::string& path) {
-  storage::write_file_atomically(path, "toy dictionary\n");
+void ToyPipeline::build_dictionary(const phases::RunConfig&, const std::string& path, const dist::Communicator& comm) {
+  if (comm.is_root()) storage::write_file_atomically(path, "toy dictionary\n");
 }
 
 }  // namespace up::testing

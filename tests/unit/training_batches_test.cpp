@@ -35,7 +35,7 @@ RunConfig data_config(const std::string& name) {
 RunConfig prepared_data(const std::string& name) {
   const RunConfig config = data_config(name);
   prepare_synthetic_data(config);
-  pack_training_shards(config);
+  pack_data_shards(config);
   return config;
 }
 
@@ -148,13 +148,13 @@ TEST(TrainingBatches, ShardsArePackedOnceAndRepackedWhenTheNpzFilesChange) {
   const RunConfig config = prepared_data("repack");
   const fs::path shard = training_shard(config, ShardKind::kScene);
   const auto packed_at = fs::last_write_time(shard);
-  pack_training_shards(config);
+  pack_data_shards(config);
   EXPECT_EQ(fs::last_write_time(shard), packed_at) << "unchanged .npz files are not packed again";
   fs::path first;
   for (const auto& entry : fs::directory_iterator(fs::path(config.data.dir) / "scenes" / "train"))
     if (first.empty() || entry.path() < first) first = entry.path();
   fs::remove(first);
-  pack_training_shards(config);
+  pack_data_shards(config);
   EXPECT_EQ(ShardReader(shard).size(), 11);
 }
 
@@ -162,7 +162,7 @@ TEST(TrainingBatches, ErrorsNameTheDirectoryAndTheBatchSize) {
   const RunConfig config = data_config("errors");
   fs::create_directories(fs::path(config.data.dir) / "scenes" / "train");
   try {
-    pack_training_shards(config);
+    pack_data_shards(config);
     FAIL() << "packing an empty directory must throw";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("scenes/train: no .npz files"), std::string::npos) << e.what();
