@@ -34,6 +34,7 @@ find_package(Threads REQUIRED)
 find_package(GTest REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)
+pkg_check_modules(ISAL REQUIRED IMPORTED_TARGET libisal)  # fast CRC-32 of pair/scene shards
 
 # ---------------------------------------------------------------------------------------------
 # One library per room (architecture.md). Sources are globbed so that a new file needs no
@@ -54,7 +55,7 @@ function(uniplanner_room target folder)
 endfunction()
 
 uniplanner_room(uniplanner_core core Eigen3::Eigen Threads::Threads)
-uniplanner_room(uniplanner_storage storage uniplanner_core ZLIB::ZLIB OpenSSL::Crypto
+uniplanner_room(uniplanner_storage storage uniplanner_core ZLIB::ZLIB PkgConfig::ISAL OpenSSL::Crypto
                 nlohmann_json::nlohmann_json PkgConfig::BLOSC spdlog::spdlog)
 # Waymo Scenario records: storage/importers/waymo_scenario.proto compiled by Debian's protoc.
 find_package(Protobuf REQUIRED)

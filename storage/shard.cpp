@@ -1,7 +1,8 @@
 #include "storage/shard.h"
 
+#include "storage/crc32.h"
+
 #include <sys/mman.h>
-#include <zlib.h>
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -31,10 +32,6 @@ struct ShardHeader {  // exactly 64 bytes on disk, little-endian (x86/ARM hosts)
 static_assert(sizeof(ShardHeader) == kHeaderSize);
 
 uint64_t align_up(uint64_t v) { return (v + kAlignment - 1) / kAlignment * kAlignment; }
-
-uint32_t crc_update(uint32_t crc, const void* data, size_t bytes) {
-  return static_cast<uint32_t>(crc32(crc, static_cast<const Bytef*>(data), static_cast<uInt>(bytes)));
-}
 
 [[noreturn]] void fail(const std::string& where, const std::string& reason) { throw std::runtime_error(where + ": " + reason); }
 
@@ -100,7 +97,7 @@ ShardWriter::ShardWriter(const std::filesystem::path& path, ShardKind kind, uint
   std::vector<char> prefix(align_up(kHeaderSize + schema.size() + 1), 0);  // header written by finish()
   std::memcpy(prefix.data() + kHeaderSize, schema.data(), schema.size());
   out_.write(prefix.data(), static_cast<std::streamsize>(prefix.size()));
-  block_crc_ = crc_update(0, nullptr, 0);
+  block_crc_ = 0;
 }
 
 void ShardWriter::append(std::span<const float> record) {
@@ -108,7 +105,7 @@ void ShardWriter::append(std::span<const float> record) {
     throw std::invalid_argument(path_.string() + ": record of " + std::to_string(record.size()) + " floats, schema needs " +
                                 std::to_string(shard_record_floats(kind_)));
   out_.write(reinterpret_cast<const char*>(record.data()), static_cast<std::streamsize>(record.size_bytes()));
-  block_crc_ = crc_update(block_crc_, record.data(), record.size_bytes());
+  block_crc_ = crc32_update(block_crc_, record.data(), record.size_bytes());
   if (++count_ % records_per_block_ == 0) close_block();
 }
 
@@ -126,7 +123,7 @@ void ShardWriter::append(const TrajectoryPair& pair) {
 
 void ShardWriter::close_block() {
   checksums_.push_back(block_crc_);
-  block_crc_ = crc_update(0, nullptr, 0);
+  block_crc_ = 0;
 }
 
 void ShardWriter::finish() {
@@ -230,7 +227,7 @@ void ShardReader::verify_block(uint64_t block) const {
   const uint64_t first = block * records_per_block_;
   const uint64_t n = std::min<uint64_t>(records_per_block_, count_ - first);
   const uint64_t record_bytes = floats_ * sizeof(float);
-  const uint32_t crc = crc_update(crc_update(0, nullptr, 0), bytes_ + data_offset_ + first * record_bytes, n * record_bytes);
+  const uint32_t crc = crc32_update(0, bytes_ + data_offset_ + first * record_bytes, n * record_bytes);
   uint32_t stored;
   std::memcpy(&stored, bytes_ + checksum_offset_ + block * sizeof(uint32_t), sizeof stored);
   if (crc != stored)

@@ -4,7 +4,7 @@
 //              kind, floats per record, record count, records per checksum block, offsets
 //   64         schema text (e.g. "pair history:20x5 future:80x3 source:1"), NUL-padded to 64 bytes
 //   data       record_count × floats_per_record float32, row-major, 64-byte aligned
-//   checksums  one CRC-32 (zlib) per block of records_per_block records
+//   checksums  one CRC-32 (zlib's, computed by ISA-L: storage/crc32.h) per block of records_per_block records
 //
 // The reader checks the header (magic, version, schema, sizes against the file size) on open and
 // each block's CRC the first time a record of it is read; every error names the file, the

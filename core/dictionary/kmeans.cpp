@@ -1,5 +1,6 @@
 #include "core/dictionary/kmeans.h"
 
+#include "core/dictionary/ordered_sums.h"
 #include "core/tensor.h"
 
 #include <algorithm>
@@ -16,12 +17,6 @@ namespace {
 using RowMatrixD = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 double uniform_double(Rng& rng) { return static_cast<double>(rng.next_u64() >> 11) * (1.0 / 9007199254740992.0); }
-
-// ||x − c||² in double; Eigen's packet reduction (a fixed order, so deterministic).
-double squared_distance(const float* x, const double* c, int64_t d) {
-  return (Eigen::Map<const Eigen::RowVectorXf>(x, d).cast<double>() - Eigen::Map<const Eigen::RowVectorXd>(c, d))
-      .squaredNorm();
-}
 
 // Index of the first cumulative value >= target, clipped to N-1 (numpy's searchsorted, as
 // scikit-learn's k-means++ uses it).
@@ -42,13 +37,17 @@ constexpr double kScoreRoundoff = 4e-6;
 
 // Per-dimension mean (D) of the points, in double.
 Eigen::RowVectorXd column_mean(ConstMatrixMap points) {
-  return points.cast<double>().colwise().sum() / static_cast<double>(points.rows());
+  Eigen::RowVectorXd sums(points.cols());
+  ordered_column_sums(points.data(), points.rows(), points.cols(), sums.data());
+  return sums / static_cast<double>(points.rows());
 }
 
 // Mean over dimensions of the per-dimension variance of the points (scikit-learn's _tolerance).
 double mean_variance(ConstMatrixMap points, const Eigen::RowVectorXd& mean) {
+  std::vector<double> row_sums(points.rows());  // (N) ||x_i − mean||²
+  ordered_squared_distances(points.data(), points.rows(), points.cols(), mean.data(), row_sums.data());
   double sum = 0;
-  for (int64_t i = 0; i < points.rows(); ++i) sum += (points.row(i).cast<double>() - mean).squaredNorm();
+  for (double s : row_sums) sum += s;
   return sum / static_cast<double>(points.rows() * points.cols());
 }
 
@@ -85,7 +84,8 @@ struct ScoringCentroids {
 class BoundedAssignment {
  public:
   explicit BoundedAssignment(ConstMatrixMap points) : points_(points), norms_(points.rows()) {
-    for (int64_t i = 0; i < points.rows(); ++i) norms_[i] = points.row(i).cast<double>().norm();
+    ordered_squared_norms(points.data(), points.rows(), points.cols(), norms_.data());
+    for (double& norm : norms_) norm = std::sqrt(norm);
     labels_.assign(points.rows(), -1);
     upper_.assign(points.rows(), std::numeric_limits<double>::infinity());
     lower_.assign(points.rows(), 0.0);
@@ -163,7 +163,8 @@ bool relocate_empty_clusters(ConstMatrixMap points, const RowMatrixD& old_centro
   if (empty.empty()) return false;
   const int64_t n = points.rows(), d = points.cols();
   std::vector<double> distance(n);
-  for (int64_t i = 0; i < n; ++i) distance[i] = squared_distance(points.data() + i * d, old_centroids.data() + labels[i] * d, d);
+  for (int64_t i = 0; i < n; ++i)
+    ordered_squared_distances(points.data() + i * d, 1, d, old_centroids.data() + labels[i] * d, &distance[i]);
   std::vector<int64_t> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int64_t a, int64_t b) { return distance[a] > distance[b]; });
@@ -187,7 +188,7 @@ std::vector<double> kmeans_plus_plus(const float* points, int64_t n, int64_t d, 
   };
   set_centroid(0, static_cast<int64_t>(rng.below(static_cast<uint64_t>(n))));
   std::vector<double> closest(n), cumulative(n);  // (N) each
-  for (int64_t i = 0; i < n; ++i) closest[i] = squared_distance(points + i * d, centroids.data(), d);
+  ordered_squared_distances(points, n, d, centroids.data(), closest.data());
   const int trials = 2 + static_cast<int>(std::log(static_cast<double>(k)));
   RowMatrixD candidates(trials, d);                    // (T, D) the candidate centres of one step
   std::vector<double> candidate_distance(trials * n);  // (T, N) min(closest, distance to candidate)
@@ -201,12 +202,14 @@ std::vector<double> kmeans_plus_plus(const float* points, int64_t n, int64_t d, 
       candidates.row(t) = Eigen::Map<const Eigen::RowVectorXf>(points + candidate_point[t] * d, d).cast<double>();
     }
     std::fill(candidate_potential.begin(), candidate_potential.end(), 0.0);
-    for (int64_t i = 0; i < n; ++i)  // one pass over the points for all candidates
-      for (int t = 0; t < trials; ++t) {
-        const double distance = std::min(closest[i], squared_distance(points + i * d, candidates.row(t).data(), d));
-        candidate_distance[t * n + i] = distance;
-        candidate_potential[t] += distance;
+    for (int t = 0; t < trials; ++t) {
+      double* distance = candidate_distance.data() + t * n;
+      ordered_squared_distances(points, n, d, candidates.row(t).data(), distance);
+      for (int64_t i = 0; i < n; ++i) {
+        distance[i] = std::min(closest[i], distance[i]);
+        candidate_potential[t] += distance[i];
       }
+    }
     const int best = static_cast<int>(std::min_element(candidate_potential.begin(), candidate_potential.end()) -
                                       candidate_potential.begin());  // ties: the earlier candidate
     set_centroid(c, candidate_point[best]);

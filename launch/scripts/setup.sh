@@ -17,6 +17,7 @@ packages=(
   libyaml-cpp-dev          # YAML configs
   nlohmann-json3-dev       # safetensors headers (JSON)
   zlib1g-dev               # npz (zip deflate) and CRC32
+  libisal-dev              # Intel ISA-L crc32_gzip_refl: the shards' CRC-32 (zlib's values) at PCLMUL speed
   libssl-dev               # SHA-256 of checkpoint payloads
   libblosc-dev             # Lyft zarr chunks (blosc-LZ4)
   libprotobuf-dev protobuf-compiler  # Waymo Scenario records
