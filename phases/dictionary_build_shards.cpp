@@ -36,6 +36,11 @@ class PairShards {
     if (check) readers_[shard]->validate_record(local);
     return readers_[shard]->record(local);
   }
+  // After every rank checked its share of the records without error: each block holds a record
+  // of some rank's share, and that rank checked the whole block.
+  void mark_all_blocks_verified() const {
+    for (const auto& reader : readers_) reader->mark_all_blocks_verified();
+  }
 
  private:
   std::vector<std::unique_ptr<ShardReader>> readers_;
@@ -138,6 +143,7 @@ std::optional<TrajectoryDictionary> build_dictionary_from_shards(const dist::Com
   local.pairs_loaded = end - begin;
   std::vector<int64_t> motion_counts = flatten_motion_counts(share_motion);
   comm.allreduce(std::span<int64_t>(motion_counts), dist::ReduceOp::sum);
+  shards->mark_all_blocks_verified();  // run_agreed: every rank's share passed
   std::sort(binned.begin(), binned.end(), bin_then_index_less);
   clock.lap(local.bin);
 

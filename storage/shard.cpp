@@ -236,6 +236,11 @@ void ShardReader::verify_block(uint64_t block) const {
   verified_[block].store(1, std::memory_order_release);
 }
 
+void ShardReader::mark_all_blocks_verified() const {
+  const uint64_t blocks = (count_ + records_per_block_ - 1) / records_per_block_;
+  for (uint64_t block = 0; block < blocks; ++block) verified_[block].store(1, std::memory_order_release);
+}
+
 std::span<const float> ShardReader::record(int64_t index) const {
   if (index < 0 || static_cast<uint64_t>(index) >= count_)
     throw std::out_of_range(name_ + ": record " + std::to_string(index) + " of " + std::to_string(count_));

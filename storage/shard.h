@@ -80,6 +80,10 @@ class ShardReader {
   // Throws "<file>: record i: <key> non-finite at element k" for NaN/Inf, and for a pair whose
   // source is not a PairSource code; also verifies the block checksum.
   void validate_record(int64_t index) const;
+  // For a caller that knows every block of this file has passed its check already (other
+  // processes reading the same file checked their shares, and all succeeded): record() then no
+  // longer computes checksums.
+  void mark_all_blocks_verified() const;
 
  private:
   void parse();

@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # Dictionary benchmark (not a ctest): Algorithm 1 at paper scale and retrieval throughput.
-#   tests/bench/dict_bench.sh        3.2 M pairs (DICT_BENCH_PAIRS to change) in 16 .npz files,
-#                                    packed into pair shards that build-dict maps (DICT_BENCH_DIR
-#                                    keeps and reuses them between runs)
+#   tests/bench/dict_bench.sh        3.2 M pairs (DICT_BENCH_PAIRS to change) from the synthetic
+#                                    world (core/world, `uniplanner gen-data`): Waymo-style and
+#                                    Lyft-style pairs in the paper's Table 1 proportion (705,341 :
+#                                    2,493,369), 200,000 per .npz file, packed into pair shards that
+#                                    build-dict maps (DICT_BENCH_DIR keeps and reuses them)
 # Prints build_seconds_2ranks=, build_speedup_2v1=, speedup_vs_sklearn= and
-# retrieval_queries_per_s= (4,096 queries per batch, one thread), each with the load average.
+# retrieval_queries_per_s= (4,096 held-out world queries per batch, one thread), each with the
+# load average.
 #
 # The baseline is tests/reference/dictionary_reference.py build: the same Algorithm 1 in numpy +
-# scikit-learn on the same pairs (the .npz files the shards were packed from), one thread
+# scikit-learn on the same pairs (the very .npz files the shards were packed from), one thread
 # (threadpoolctl), with the same settings as build-dict: bins floor(F / [2, 1, 0.02, 0.1, 0.1]);
 # per bin of >= 2 pairs, KMeans(n_clusters=2, init="k-means++" with scikit-learn's 2 + ln(k)
 # local trials as ours, n_init=1, algorithm="lloyd", max_iter=300, tol=1e-4) on the flattened
@@ -21,7 +24,6 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 bin=${UNIPLANNER_BIN:-build/uniplanner}
 pairs=${DICT_BENCH_PAIRS:-3200000}
-files=${DICT_BENCH_FILES:-16}
 work=${DICT_BENCH_DIR:-$(mktemp -d)}
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
 mpirun=(mpirun --oversubscribe --allow-run-as-root --bind-to none)
@@ -29,8 +31,15 @@ field() { grep -o "^$1=[0-9.]*" | head -1 | cut -d= -f2; }
 load() { echo "load average $(cut -d' ' -f1-3 /proc/loadavg) on $(getconf _NPROCESSORS_ONLN) cores"; }
 
 echo "before: $(load)"
-[ -f "$work/pairs/pairs_000.npz" ] ||
-  /usr/bin/python3 tests/reference/dictionary_reference.py generate --pairs "$pairs" --files "$files" --out "$work/pairs"
+waymo=$(python3 -c "print(round($pairs * 705341 / (705341 + 2493369)))")
+if [ ! -f "$work/pairs/done" ]; then  # the two styles in parallel (one core each)
+  "$bin" gen-data --style waymo --count "$waymo" --seed 1 --pairs-per-file 200000 --out "$work/pairs" &
+  "$bin" gen-data --style lyft --count $((pairs - waymo)) --seed 2 --pairs-per-file 200000 --out "$work/pairs"
+  wait
+  touch "$work/pairs/done"
+fi
+[ -f "$work/queries/pairs_waymo_00000.npz" ] ||  # held out: another world seed
+  "$bin" gen-data --style waymo --count 4096 --seed 3 --out "$work/queries"
 [ -f "$work/shards/pairs-00000.shard" ] || "$bin" pack "$work"/pairs/pairs_*.npz --out "$work/shards" --records-per-shard 200000
 
 "${mpirun[@]}" -np 1 "$bin" build-dict --pairs "$work"/shards/pairs-*.shard --out "$work/one.updict" \
@@ -41,14 +50,14 @@ echo "after the 2-rank build: $(load)"
 cmp "$work/one.updict" "$work/two.updict" && echo "dictionary_identical_1v2=yes"
 /usr/bin/python3 tests/reference/dictionary_reference.py build "$work"/pairs/pairs_*.npz | tee "$work/sklearn.txt"
 echo "after scikit-learn: $(load)"
-"$bin" query-dict --dict "$work/two.updict" --synthetic-queries 4096 --repeat 20 --show 0 | tee "$work/query.txt"
+"$bin" query-dict --dict "$work/two.updict" --pairs "$work/queries/pairs_waymo_00000.npz" --repeat 20 --show 0 | tee "$work/query.txt"
 
 one=$(field build_seconds < "$work/one.txt")
 two=$(field build_seconds < "$work/two.txt")
 sklearn=$(field compute_seconds < "$work/sklearn.txt")
 one_cpu=$(field cpu_seconds < "$work/one.txt")
 sklearn_cpu=$(field compute_cpu_seconds < "$work/sklearn.txt")
-echo "after: $(load) (six engineers share this machine)"
+echo "after: $(load) (engineers share this machine)"
 echo "build_seconds_1rank=$one"
 echo "build_seconds_2ranks=$two"
 echo "build_speedup_2v1=$(python3 -c "print(f'{$one / $two:.2f}')")"
