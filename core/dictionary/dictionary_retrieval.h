@@ -37,12 +37,14 @@ struct RetrievalConfig {
 
 // Buffers of one query block, kept between calls so that a batch allocates nothing. Per-entry
 // rows are padded to P = M rounded up to a multiple of 32 (one scan block).
+// Entries are taken in groups of 32 consecutive entries (G = P / 32 groups).
 struct RetrievalWorkspace {
-  RowMatrix centred, projected, cross;  // (b, 100), (b, 16), (b, P)
-  RowMatrix rows;                       // (5, P) per query: distance bounds, similarity, score bounds
-  std::vector<float> lower_maxima, upper_maxima, low_maxima, high_maxima;  // (P / 32) block maxima
-  std::vector<float> scratch;
-  std::vector<int32_t> survivors;
+  RowMatrix centred, projected;  // (b, 100), (b, 16)
+  RowMatrix group_cross;         // (b, G) y_q · c_g
+  RowMatrix rows;                // (5, P) per query: distance bounds, similarity, score bounds (bounded groups only)
+  RowMatrix group_bounds;        // (6, G) per query: distance bounds, score bounds of each group, two temporaries
+  std::vector<uint8_t> bounded;  // (G) whether the group's per-entry distance bounds are in `rows`
+  std::vector<float> scratch, selection;  // group maxima; values of a partial selection
 };
 
 struct RetrievalResult {
@@ -70,6 +72,16 @@ class DictionaryRetriever {
   void retrieve_one(int64_t r, int64_t q, const float* query_units, const RetrievalConfig& config,
                     RetrievalResult& result) const;
   float direct_distance(const float* centred_query, int64_t entry) const;
+  // What the per-entry bounds need of one query.
+  struct QueryTerms {
+    const float* projected = nullptr;  // (16) y_q
+    float projected_norm = 0;          // ||y_q||²
+    float residual = 0;                // ρ_q
+    float slack = 0;                   // rounding slack of the query's squared norms
+  };
+  void bound_block_distances(int64_t block, const QueryTerms& query, RetrievalWorkspace& w) const;
+  void summarise_groups(const RowMatrix& projected);  // (M, 16) the entries' y_i
+  float kth_largest_score(const float* score_low, float tau0, int k, RetrievalWorkspace& w) const;
 
   int64_t entries_ = 0;                // M
   int64_t padded_ = 0;                 // P: M rounded up to a multiple of the scan block
@@ -77,11 +89,18 @@ class DictionaryRetriever {
   MotionFeatures feature_mean_{}, feature_std_{};
   RowMatrix unit_features_;            // (5, P) standardised features scaled to unit length (or zero), by column
   Eigen::RowVectorXf mean_history_;    // (100) mean over the entries
+  std::vector<int32_t> entry_of_;      // (M) dictionary entry of each row below (spatial order)
   RowMatrix histories_;                // (M, 100) centred by mean_history_
   RowMatrix basis_;                    // (16, 100) top principal directions of histories_, orthonormal rows
-  RowMatrix projected_;                // (P, 16) y_i = P h_i (zero rows past M)
+  RowMatrix projected_by_direction_;   // (16, P) y_i = P h_i by column (zero columns past M)
   Eigen::RowVectorXf projected_norms_;  // (P) ||y_i||²
   Eigen::RowVectorXf residual_norms_;   // (P) ρ_i = ||h_i − Pᵀ y_i||
+  // Groups of 32 consecutive entries: centre c_g of their y_i, and per group (rows of
+  // group_rows_) the ball radius max ||y_i − c_g||, min and max ρ_i, max ||y_i||² + ρ_i², ||c_g||²
+  // and the entry count; the box of their unit features.
+  RowMatrix group_centres_;             // (G, 16)
+  RowMatrix group_rows_;                // (6, G)
+  RowMatrix group_feature_min_, group_feature_max_;  // (5, G) each
   Tensor futures_;                     // (M, 80, 3)
 };
 

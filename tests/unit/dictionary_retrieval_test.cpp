@@ -2,6 +2,7 @@
 // score, one query and one entry at a time; tie-breaking; the (B, K, 80, 3) candidate tensor.
 #include "core/dictionary/dictionary_retrieval.h"
 #include "core/dictionary/synthetic_pairs.h"
+#include "core/world/synthetic_dataset.h"
 
 #include <gtest/gtest.h>
 
@@ -45,10 +46,20 @@ std::vector<double> brute_force_scores(const TrajectoryDictionary& d, const floa
   return score;
 }
 
-TEST(DictionaryRetrieval, MatchesBruteForce) {
-  const TrajectoryDictionary d = small_dictionary();
+std::vector<TrajectoryPair> world_pairs(int64_t n, uint64_t seed) {
+  std::vector<TrajectoryPair> pairs;
+  for (uint64_t world = 0; static_cast<int64_t>(pairs.size()) < n; ++world) {
+    const std::vector<TrajectoryPair> more =
+        world::generate_pairs(world % 2 ? world::DatasetStyle::kLyft : world::DatasetStyle::kWaymo, seed, world);
+    pairs.insert(pairs.end(), more.begin(), more.end());
+  }
+  pairs.resize(n);
+  return pairs;
+}
+
+// Every query's top K equals the brute-force one (up to float ties), for each setting.
+void expect_brute_force_results(const TrajectoryDictionary& d, const Tensor& queries) {
   const DictionaryRetriever retriever(d);
-  const Tensor queries = query_histories(300, 77);  // several query blocks
   for (const RetrievalConfig config : {RetrievalConfig{9, 0.3f}, RetrievalConfig{4, 0.9f}, RetrievalConfig{1, 0.0f}, RetrievalConfig{3, 1.0f}}) {
     const RetrievalResult r = retriever.retrieve(queries, config);
     const int k = config.top_k;
@@ -69,6 +80,21 @@ TEST(DictionaryRetrieval, MatchesBruteForce) {
       }
     }
   }
+}
+
+TEST(DictionaryRetrieval, MatchesBruteForce) {
+  expect_brute_force_results(small_dictionary(), query_histories(300, 77));  // several query blocks
+}
+
+// World pairs (core/world) give a dictionary of many entry groups whose bounds prune most of
+// them; queries from another world seed.
+TEST(DictionaryRetrieval, MatchesBruteForceOnWorldPairs) {
+  const TrajectoryDictionary d = build_trajectory_dictionary(world_pairs(40000, 5), {});
+  ASSERT_GT(d.size(), 100 * 32);
+  const std::vector<TrajectoryPair> pairs = world_pairs(400, 6);
+  Tensor queries({400, 20, 5});
+  for (int64_t i = 0; i < 400; ++i) std::copy(pairs[i].history.begin(), pairs[i].history.end(), queries.data() + i * 100);
+  expect_brute_force_results(d, queries);
 }
 
 TEST(DictionaryRetrieval, CandidateFuturesAreTheRetrievedEntriesFutures) {
