@@ -28,7 +28,8 @@ constexpr float kSquaredDistanceSlack = 1e-5f;
 constexpr float kScoreSlack = 1e-5f;
 enum WorkspaceRow { kLower, kUpper, kSimilarity, kScoreLow, kScoreHigh, kRows };
 enum GroupRow { kGroupRadius, kGroupResidualMin, kGroupResidualMax, kGroupNormBound, kGroupCentreNorm, kGroupEntries, kGroupRows };
-enum GroupBoundRow { kGroupLower, kGroupUpper, kGroupScoreHigh, kGroupScoreLow, kGroupSlack, kGroupGap, kGroupBoundRows };
+// Rows of RetrievalWorkspace::group_bounds; the two scratch rows hold per-group temporaries.
+enum GroupBoundRow { kGroupLower, kGroupUpper, kGroupScoreHigh, kGroupScoreLow, kGroupScratchA, kGroupScratchB, kGroupBoundRows };
 
 // Standardised features scaled to unit length; a zero vector stays zero (its cosine is 0).
 using FeatureRow = Eigen::Matrix<float, 1, kMotionFeatures>;
@@ -302,14 +303,15 @@ void DictionaryRetriever::retrieve_one(int64_t r, int64_t q, const float* query_
   {
     const auto group = [&](int row) { return group_rows_.row(row).array(); };
     auto bound = [&](int row) { return w.group_bounds.row(row).array(); };
-    bound(kGroupSlack) = query.slack + kSquaredDistanceSlack * group(kGroupNormBound);
+    const int slack = kGroupScratchA, gap = kGroupScratchB;
+    bound(slack) = query.slack + kSquaredDistanceSlack * group(kGroupNormBound);
     bound(kGroupUpper) = query.projected_norm + group(kGroupCentreNorm) - 2.0f * w.group_cross.row(r).array();  // ||y_q − c_g||²
-    bound(kGroupLower) = ((bound(kGroupUpper) - bound(kGroupSlack)).max(0.0f).sqrt() - group(kGroupRadius)).max(0.0f);
-    bound(kGroupUpper) = (bound(kGroupUpper) + bound(kGroupSlack)).max(0.0f).sqrt() + group(kGroupRadius);
-    bound(kGroupGap) = (group(kGroupResidualMin) - query.residual).max(query.residual - group(kGroupResidualMax)).max(0.0f);
-    bound(kGroupLower) = (bound(kGroupLower).square() + bound(kGroupGap).square() - bound(kGroupSlack)).max(0.0f).sqrt();
+    bound(kGroupLower) = ((bound(kGroupUpper) - bound(slack)).max(0.0f).sqrt() - group(kGroupRadius)).max(0.0f);
+    bound(kGroupUpper) = (bound(kGroupUpper) + bound(slack)).max(0.0f).sqrt() + group(kGroupRadius);
+    bound(gap) = (group(kGroupResidualMin) - query.residual).max(query.residual - group(kGroupResidualMax)).max(0.0f);
+    bound(kGroupLower) = (bound(kGroupLower).square() + bound(gap).square() - bound(slack)).max(0.0f).sqrt();
     bound(kGroupUpper) =
-        (bound(kGroupUpper).square() + (query.residual + group(kGroupResidualMax)).square() + bound(kGroupSlack)).sqrt();
+        (bound(kGroupUpper).square() + (query.residual + group(kGroupResidualMax)).square() + bound(slack)).sqrt();
   }
 
   // 1. The largest distance: every entry of a group below the largest group lower bound is nearer
@@ -333,7 +335,7 @@ void DictionaryRetriever::retrieve_one(int64_t r, int64_t q, const float* query_
   // τ₀ = the best lower bound of a group of at least K entries is at most the K-th best score,
   // so groups whose upper bound is below it are skipped. In the others, per-entry bounds give
   // τ = the K-th best lower bound among them (at most the K-th best score: a subset of at least
-// K entries); candidates are the entries whose upper bound reaches τ.
+  // K entries); candidates are the entries whose upper bound reaches τ.
   const float* g_high = w.group_bounds.row(kGroupScoreHigh).data();
   const float* g_low = w.group_bounds.row(kGroupScoreLow).data();
   {
@@ -341,10 +343,10 @@ void DictionaryRetriever::retrieve_one(int64_t r, int64_t q, const float* query_
     bound(kGroupScoreHigh).setZero();
     bound(kGroupScoreLow).setZero();
     for (int f = 0; f < kMotionFeatures; ++f) {  // cosine bounds over the feature box
-      bound(kGroupGap) = query_units[f] * group_feature_min_.row(f).array();
-      bound(kGroupSlack) = query_units[f] * group_feature_max_.row(f).array();
-      bound(kGroupScoreHigh) += bound(kGroupGap).max(bound(kGroupSlack));
-      bound(kGroupScoreLow) += bound(kGroupGap).min(bound(kGroupSlack));
+      bound(kGroupScratchA) = query_units[f] * group_feature_min_.row(f).array();
+      bound(kGroupScratchB) = query_units[f] * group_feature_max_.row(f).array();
+      bound(kGroupScoreHigh) += bound(kGroupScratchA).max(bound(kGroupScratchB));
+      bound(kGroupScoreLow) += bound(kGroupScratchA).min(bound(kGroupScratchB));
     }
     bound(kGroupScoreHigh) =
         similarity_weight * (bound(kGroupScoreHigh) + 1.0f) - distance_scale * bound(kGroupLower) + kScoreSlack;
