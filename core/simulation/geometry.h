@@ -44,6 +44,7 @@ bool boxes_intersect(const OrientedBox& a, const OrientedBox& b);  // separating
 bool segment_intersects_box(Vec2 p, Vec2 q, const OrientedBox& box);
 double box_distance(const OrientedBox& a, const OrientedBox& b);  // 0 when they intersect
 bool point_in_polygon(Vec2 p, const Polygon& polygon);             // even-odd rule
+Polygon convex_hull(std::vector<Vec2> points);                     // counter-clockwise (Andrew's monotone chain)
 double point_segment_distance(Vec2 p, Vec2 a, Vec2 b);
 
 // A piecewise-linear path with cumulative arc length. Headings come from the segments.

@@ -7,18 +7,6 @@
 namespace up::sim {
 namespace {
 
-constexpr double kVertexSpacing = 2.0;  // m between resampled centreline vertices
-
-world::Polyline resampled(const Polyline& line) {
-  const int n = std::max(1, static_cast<int>(std::ceil(line.length() / kVertexSpacing)));
-  std::vector<world::Vec2> points;
-  for (int k = 0; k <= n; ++k) {
-    const Pose p = line.pose_at(line.length() * k / n);
-    points.emplace_back(p.x, p.y);
-  }
-  return world::Polyline(std::move(points));
-}
-
 world::AgentType world_type(AgentType type) {
   switch (type) {
     case AgentType::pedestrian: return world::AgentType::kPedestrian;
@@ -27,38 +15,10 @@ world::AgentType world_type(AgentType type) {
   }
 }
 
-// A signal that shows `state` at time 0 (our lights are per-frame states, the builder's are cycles).
-world::TrafficSignal showing(TrafficLight state) {
-  world::TrafficSignal s;
-  s.yellow_s = 0.0;
-  s.green_s = state == TrafficLight::green ? 1e9 : 0.0;
-  s.red_s = state == TrafficLight::red ? 1e9 : 0.0;
-  return s;
-}
-
 }  // namespace
 
-ObservationBuilder::ObservationBuilder(const Scenario& scenario, const VehicleParameters& vehicle) : vehicle_(vehicle) {
-  for (const Lane& lane : scenario.map.lanes()) {
-    world::Lane w;
-    w.id = lane.id;
-    w.centerline = resampled(lane.baseline);
-    w.speed_limit = lane.speed_limit;
-    w.successors = lane.successors;
-    w.roadblock = lane.roadblock;
-    w.is_connector = lane.is_connector;
-    w.signal = lane.traffic_light;
-    map_.lanes.push_back(std::move(w));
-  }
-  for (world::Lane& lane : map_.lanes)
-    for (int next : lane.successors) map_.lanes[static_cast<size_t>(next)].predecessors.push_back(lane.id);
-  for (const Crosswalk& c : scenario.map.crosswalks()) {
-    world::Crosswalk w;
-    for (const Vec2& p : c.outline) w.ring.emplace_back(p.x, p.y);
-    w.ring.push_back(w.ring.front());
-    w.walk_path = world::Polyline({w.ring[0], w.ring[1]});
-    map_.crosswalks.push_back(std::move(w));
-  }
+ObservationBuilder::ObservationBuilder(const Scenario& scenario, const VehicleParameters& vehicle)
+    : map_(&scenario.map.world()), vehicle_(vehicle) {
   for (int id : scenario.route_lanes) {
     const int block = scenario.map.lane(id).roadblock;
     if (std::find(route_roadblocks_.begin(), route_roadblocks_.end(), block) == route_roadblocks_.end())
@@ -111,17 +71,15 @@ Scene ObservationBuilder::build(const PlannerInput& input, std::span<const Simul
       const world::AgentState& before = tracks[i].states[static_cast<size_t>(k - 1)];
       if (s.valid && before.valid) s.yaw_rate = wrap_angle(s.heading - before.heading) / dt;
     }
-  map_.signals.clear();
-  for (TrafficLight light : input.now().lights) map_.signals.push_back(showing(light));
   SceneSource source;
-  source.map = &map_;
+  source.map = map_;
   source.tracks = tracks;
   source.ego = 0;
   source.t0 = past - 1;
-  source.time_s = 0.0;
+  source.time_s = input.scenario.start_time_s + input.frame * dt;
   source.route_roadblocks = route_roadblocks_;
   Scene scene = build_scene(source);
-  scene.map_name = "synthetic_intersection";
+  scene.map_name = "synthetic_closed_loop";
   scene.token = input.scenario.name;
   return scene;
 }

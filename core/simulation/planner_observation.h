@@ -1,7 +1,8 @@
 // The learned planner's observation: the simulator's frames turned into the GameFormer Scene by
 // THE feature builder (core/feature_builder.h) that makes the training scenes, so a planner sees in
-// simulation exactly what it saw in training. This class only translates the simulator's map and
-// frames into the feature builder's world types (built once per scenario); it computes no feature.
+// simulation exactly what it saw in training: the scenario's map IS the world map the training
+// scenes are built on, with its own signals at the log's world time. This class only turns the
+// simulator's frames into the feature builder's tracks; it computes no feature.
 #pragma once
 
 #include "core/feature_builder.h"
@@ -15,6 +16,7 @@ namespace up::sim {
 
 class ObservationBuilder {
  public:
+  // Keeps a reference to the scenario's map: the scenario must outlive the builder's use.
   explicit ObservationBuilder(const Scenario& scenario, const VehicleParameters& vehicle = {});
 
   // The Scene at input.now(): the last 21 frames as the past (frames before t0 come from the log).
@@ -23,7 +25,7 @@ class ObservationBuilder {
   Scene build(const PlannerInput& input, std::span<const SimulationFrame> future = {});
 
  private:
-  world::RoadMap map_;                // lanes resampled every 2 m (the builder searches by vertex)
+  const world::RoadMap* map_;
   std::vector<int> route_roadblocks_;
   VehicleParameters vehicle_;
 };

@@ -7,17 +7,58 @@
 
 namespace up::sim {
 
-RoadMap::RoadMap(std::vector<Lane> lanes, std::vector<Crosswalk> crosswalks, std::vector<Polygon> drivable_polygons)
-    : lanes_(std::move(lanes)), crosswalks_(std::move(crosswalks)), drivable_polygons_(std::move(drivable_polygons)) {
-  for (size_t i = 0; i < lanes_.size(); ++i)
-    if (lanes_[i].id != static_cast<int>(i))
-      throw std::invalid_argument("RoadMap: lane at index " + std::to_string(i) + " has id " +
-                                  std::to_string(lanes_[i].id) + " (ids must equal their index)");
-  for (const Lane& lane : lanes_)
-    for (int next : lane.successors)
-      if (next < 0 || next >= static_cast<int>(lanes_.size()))
-        throw std::invalid_argument("RoadMap: lane " + std::to_string(lane.id) + " has unknown successor " +
-                                    std::to_string(next));
+namespace {
+
+Vec2 from_world(const world::Vec2& p) { return {p.x(), p.y()}; }
+
+Polyline baseline_of(const world::Lane& lane) {
+  std::vector<Vec2> points;
+  for (const world::Vec2& p : lane.centerline.points()) points.push_back(from_world(p));
+  return Polyline(std::move(points));
+}
+
+// The convex hull of every connector's strip (both edges at every centreline vertex); none
+// without connectors (a straight road).
+std::vector<Polygon> junction_polygons(const std::vector<Lane>& lanes) {
+  std::vector<Vec2> edges;
+  for (const Lane& lane : lanes) {
+    if (!lane.is_connector) continue;
+    const double length = lane.baseline.length();
+    const size_t n = lane.baseline.points().size();
+    for (size_t k = 0; k < n; ++k) {
+      const Pose p = lane.baseline.pose_at(length * static_cast<double>(k) / static_cast<double>(n - 1));
+      const Vec2 left{-std::sin(p.heading), std::cos(p.heading)};
+      edges.push_back(p.position() + (0.5 * lane.width) * left);
+      edges.push_back(p.position() - (0.5 * lane.width) * left);
+    }
+  }
+  if (edges.size() < 3) return {};
+  return {convex_hull(std::move(edges))};
+}
+
+}  // namespace
+
+RoadMap::RoadMap(world::RoadMap map, double lane_width) : world_(std::move(map)) {
+  if (!(lane_width > 0.0)) throw std::invalid_argument("RoadMap: lane width must be > 0, got " + std::to_string(lane_width));
+  for (size_t i = 0; i < world_.lanes.size(); ++i) {
+    const world::Lane& w = world_.lanes[i];
+    if (w.id != static_cast<int>(i))
+      throw std::invalid_argument("RoadMap: lane at index " + std::to_string(i) + " has id " + std::to_string(w.id) +
+                                  " (ids must equal their index)");
+    for (int next : w.successors)
+      if (next < 0 || next >= static_cast<int>(world_.lanes.size()))
+        throw std::invalid_argument("RoadMap: lane " + std::to_string(w.id) + " has unknown successor " + std::to_string(next));
+    if (w.signal >= static_cast<int>(world_.signals.size()))
+      throw std::invalid_argument("RoadMap: lane " + std::to_string(w.id) + " has unknown signal " + std::to_string(w.signal));
+    lanes_.push_back({w.id, w.roadblock, w.is_connector, baseline_of(w), lane_width, w.speed_limit, w.successors, w.signal});
+  }
+  for (const world::Crosswalk& c : world_.crosswalks) {
+    Polygon outline;
+    for (const world::Vec2& p : c.ring) outline.push_back(from_world(p));
+    if (outline.size() > 1) outline.pop_back();  // the world's rings are closed
+    crosswalks_.push_back({std::move(outline)});
+  }
+  drivable_polygons_ = junction_polygons(lanes_);
   for (const Lane& lane : lanes_) {
     const double inf = std::numeric_limits<double>::infinity();
     Bounds b{{inf, inf}, {-inf, -inf}};

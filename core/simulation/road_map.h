@@ -1,11 +1,13 @@
-// The map a closed-loop scenario runs on, in the shape of nuPlan's vector map: lanes (and lane
-// connectors inside intersections) with a baseline, a constant width, a speed limit and successor
-// links; each lane belongs to a roadblock (the set of parallel lanes a route is made of). The
-// drivable area is the union of the lane strips and of extra drivable polygons (intersection
-// areas, as nuPlan's roadblock-connector polygons cover the whole junction).
+// The synthetic world's map (core/world/road_map.h: the one the training scenes are built on) as
+// the closed-loop metrics query it, in the shape of nuPlan's vector map: each world lane (or lane
+// connector inside the junction) as a strip of constant width around its centreline, with its
+// speed limit, successors, roadblock and signal. The drivable area is the union of the lane strips
+// and of the junction polygon (the convex hull of the connectors' strips, as nuPlan's intersection
+// polygons cover the whole junction). The world map itself stays available for the feature builder.
 #pragma once
 
 #include "core/simulation/geometry.h"
+#include "core/world/road_map.h"
 
 #include <optional>
 #include <string>
@@ -13,15 +15,16 @@
 
 namespace up::sim {
 
+// A view of world::Lane `id` for the metrics.
 struct Lane {
   int id = 0;
   int roadblock = 0;           // lanes of one roadblock are parallel alternatives of a route
   bool is_connector = false;   // a lane connector inside an intersection
   Polyline baseline;           // centreline in the direction of travel
   double width = 3.5;
-  double speed_limit = 13.4;   // m/s; for a connector the max of its neighbours' limits
+  double speed_limit = 13.4;   // m/s
   std::vector<int> successors;
-  int traffic_light = -1;      // index into Scenario::traffic_light_states, -1 if none
+  int traffic_light = -1;      // the world's signal = index into a frame of Scenario::traffic_lights, -1 if none
 };
 
 struct Crosswalk {
@@ -31,8 +34,10 @@ struct Crosswalk {
 class RoadMap {
  public:
   RoadMap() = default;
-  RoadMap(std::vector<Lane> lanes, std::vector<Crosswalk> crosswalks, std::vector<Polygon> drivable_polygons = {});
+  // Every lane `lane_width` wide (the world's layouts have one width per map).
+  RoadMap(world::RoadMap map, double lane_width);
 
+  const world::RoadMap& world() const { return world_; }
   const std::vector<Lane>& lanes() const { return lanes_; }
   const std::vector<Crosswalk>& crosswalks() const { return crosswalks_; }
   const std::vector<Polygon>& drivable_polygons() const { return drivable_polygons_; }
@@ -52,6 +57,7 @@ class RoadMap {
     Vec2 low, high;  // axis-aligned box of the lane strip
     double distance(Vec2 p) const;
   };
+  world::RoadMap world_;
   std::vector<Lane> lanes_;
   std::vector<Bounds> bounds_;  // (lanes,) for cheap rejection
   std::vector<Crosswalk> crosswalks_;

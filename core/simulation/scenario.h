@@ -1,5 +1,5 @@
 // One closed-loop scenario: a map, the expert ego drive, every agent's logged track, the route and
-// the traffic-light states, at 10 Hz. Frame index history_frames is t0 (the start of simulation);
+// the traffic-light states, at 10 Hz (made from the synthetic world's logs: world_scenario.h). Frame index history_frames is t0 (the start of simulation);
 // the log runs on past the simulated span so that log replay can always return an 8 s plan.
 #pragma once
 
@@ -28,20 +28,21 @@ struct AgentTrack {
   std::vector<int> lane_path;      // lanes the agent follows in the log (IDM agents drive along them)
 };
 
-enum class TrafficLight { green, red };
+enum class TrafficLight { green, yellow, red };  // agents and planners stop at red (nuPlan's IDM)
 
 struct Scenario {
   std::string name;                 // unique, e.g. "stopping_with_lead_0007"
   std::string type;                 // nuPlan-style scenario type
   uint64_t seed = 0;
   double dt = 0.1;
+  double start_time_s = 0.0;        // world time of frame 0: the map's signals are functions of it
   int history_frames = 20;          // frames before t0 (2 s)
   int simulation_steps = 150;       // 15 s
   RoadMap map;
   std::vector<EgoState> expert;     // (num_frames,) the logged ego drive
   std::vector<AgentTrack> agents;
   std::vector<int> route_lanes;     // connected lane chain along the expert's route (progress baseline)
-  std::vector<std::vector<TrafficLight>> traffic_lights;  // (num_frames, lights)
+  std::vector<std::vector<TrafficLight>> traffic_lights;  // (num_frames, map signals), empty without signals
 
   int num_frames() const { return static_cast<int>(expert.size()); }
   int start_frame() const { return history_frames; }

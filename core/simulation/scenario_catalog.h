@@ -1,6 +1,6 @@
-// The closed-loop scenario types, modelled on nuPlan's 14 challenge types where the synthetic
-// intersection world can express them (traversing_pickup_dropoff cannot: the map has no pickup
-// areas), and the seeded sample behind each split.
+// The closed-loop scenario types and the seeded sample behind each split. The scenarios are found
+// in the synthetic world's logs (core/world/scenario_search.h): 13 of nuPlan's 14 challenge types
+// (traversing_pickup_dropoff cannot be expressed: the world has no pickup areas).
 #pragma once
 
 #include "core/simulation/scenario.h"

@@ -17,20 +17,6 @@ constexpr int kPairStride = 10;                            // one pair per secon
 constexpr uint64_t kMaxEgoAttempts = 100;
 constexpr double kNoiseCorrelation = 0.95;
 
-RoadLayoutConfig draw_layout(const StyleProfile& p, Rng& rng) {
-  RoadLayoutConfig c;
-  const double pick = rng.uniform() * (p.layout_weights[0] + p.layout_weights[1] + p.layout_weights[2]);
-  c.layout = pick < p.layout_weights[0] ? Layout::kStraightRoad
-             : pick < p.layout_weights[0] + p.layout_weights[1] ? Layout::kThreeWay : Layout::kFourWay;
-  c.lanes_per_direction = p.min_lanes + static_cast<int>(rng.below(static_cast<uint64_t>(p.max_lanes - p.min_lanes + 1)));
-  c.speed_limit = rng.uniform(static_cast<float>(p.speed_limit_low), static_cast<float>(p.speed_limit_high));
-  c.arm_length = p.arm_length;
-  c.junction_radius = rng.uniform(static_cast<float>(p.junction_radius_low), static_cast<float>(p.junction_radius_high));
-  c.signalized = rng.uniform() < 0.85;
-  c.mid_block_crosswalk = rng.uniform() < 0.5;
-  return c;
-}
-
 // A vehicle on a lane over the whole log, preferring ones that drive through a junction.
 int choose_ego(const WorldLog& log, Rng& rng) {
   std::vector<std::pair<int, double>> candidates;
@@ -93,6 +79,20 @@ bool is_turn(MotionType type) { return type == MotionType::kLeftTurn || type == 
 bool turns(const TrajectoryPair& pair) { return is_turn(classify_motion(pair.history, kHistoryFeatures, kStepSeconds)); }
 
 }  // namespace
+
+RoadLayoutConfig draw_layout(const StyleProfile& p, Rng& rng) {
+  RoadLayoutConfig c;
+  const double pick = rng.uniform() * (p.layout_weights[0] + p.layout_weights[1] + p.layout_weights[2]);
+  c.layout = pick < p.layout_weights[0] ? Layout::kStraightRoad
+             : pick < p.layout_weights[0] + p.layout_weights[1] ? Layout::kThreeWay : Layout::kFourWay;
+  c.lanes_per_direction = p.min_lanes + static_cast<int>(rng.below(static_cast<uint64_t>(p.max_lanes - p.min_lanes + 1)));
+  c.speed_limit = rng.uniform(static_cast<float>(p.speed_limit_low), static_cast<float>(p.speed_limit_high));
+  c.arm_length = p.arm_length;
+  c.junction_radius = rng.uniform(static_cast<float>(p.junction_radius_low), static_cast<float>(p.junction_radius_high));
+  c.signalized = rng.uniform() < 0.85;
+  c.mid_block_crosswalk = rng.uniform() < 0.5;
+  return c;
+}
 
 WorldLog generate_world(DatasetStyle style, uint64_t seed, uint64_t index) {
   const StyleProfile profile = style_profile(style);

@@ -18,6 +18,8 @@
 
 namespace up::world {
 
+// The road layout of one world of the style (layout, lanes, limit, junction size, signals, crosswalk).
+RoadLayoutConfig draw_layout(const StyleProfile& profile, Rng& rng);
 WorldLog generate_world(DatasetStyle style, uint64_t seed, uint64_t index);
 Scene generate_scene(DatasetStyle style, uint64_t seed, uint64_t index);
 

@@ -1,5 +1,5 @@
 // Each nuPlan closed-loop metric on a hand-built scene with a known answer: a straight two-lane
-// road along +x (lane 0 centred on y = 0, lane 1 on y = 3.5, both 3.5 m wide, limit 15 m/s).
+// world road along +x (lane 0 centred on y = 0, lane 1 on y = 3.5, both 3.5 m wide, limit 15 m/s).
 #include "core/simulation/closed_loop_score.h"
 #include "core/simulation/collision_metrics.h"
 #include "core/simulation/comfort_metric.h"
@@ -16,14 +16,17 @@ namespace {
 const VehicleParameters kVehicle{};
 
 RoadMap two_lane_road() {
-  std::vector<Lane> lanes(2);
+  world::RoadMap road;
   for (int i = 0; i < 2; ++i) {
-    lanes[static_cast<size_t>(i)].id = i;
-    lanes[static_cast<size_t>(i)].roadblock = 0;
-    lanes[static_cast<size_t>(i)].baseline = Polyline({{-100.0, 3.5 * i}, {0.0, 3.5 * i}, {300.0, 3.5 * i}});
-    lanes[static_cast<size_t>(i)].speed_limit = 15.0;
+    world::Lane lane;
+    lane.id = i;
+    lane.roadblock = 0;
+    lane.centerline = world::Polyline({{-100.0, 3.5 * i}, {0.0, 3.5 * i}, {300.0, 3.5 * i}});
+    lane.speed_limit = 15.0;
+    (i == 0 ? lane.left : lane.right) = 1 - i;
+    road.lanes.push_back(std::move(lane));
   }
-  return RoadMap(std::move(lanes), {});
+  return RoadMap(std::move(road), 3.5);
 }
 
 // The ego centre at (x, y) heading +x with speed v.

@@ -1,12 +1,10 @@
 // The closed-loop simulator end to end: controller, IDM agents, planners, determinism, and a
 // failing planner that costs one scenario and not the run.
 #include "core/simulation/idm_agents.h"
-#include "core/simulation/intersection_map.h"
 #include "core/simulation/kinematic_bicycle.h"
 #include "core/simulation/planner_observation.h"
 #include "core/simulation/scenario_catalog.h"
 #include "core/simulation/simulator.h"
-#include "core/simulation/traffic_world.h"
 #include "phases/closed_loop_evaluation.h"
 
 #include <gtest/gtest.h>
@@ -66,25 +64,35 @@ TEST(FittedProfiles, RecoverConstantSpeedAndCurvature) {
   }
 }
 
-// A log in which agent 1 drives east at 8 m/s in the inner lane with nothing ahead, while the
-// logged ego sits parked in the outer lane beside it. Under reactive agents the simulated ego is
+// A log on a straight two-lane world road along +x (lane 0 centred on y = -1.75, lane 1 on
+// y = -5.25, limit 13.4 m/s) in which agent 1 drives east at 8 m/s in lane 0 with nothing ahead,
+// while the logged ego sits parked in lane 1 beside it. Under reactive agents the simulated ego is
 // put into the agent's lane instead: only IDM can make the agent respond to it.
 Scenario free_road_scenario() {
-  const IntersectionMap world(IntersectionSpec{});
-  WorldSpec spec;
-  spec.scenario.name = "free_road";
-  spec.scenario.type = "test";
-  spec.scenario.map = world.map();
-  spec.scenario.route_lanes = world.route(Heading::east, 0, Turn::straight);
-  spec.scenario.traffic_lights.assign(251, {TrafficLight::green, TrafficLight::red});
-  spec.vehicles.push_back(actor_on_lanes(world.map(), world.route(Heading::east, 1, Turn::straight),
-                                         world.before_junction(Heading::east, 1, 170.0), 0.0));
-  spec.vehicles[0].hold_s = spec.vehicles[0].s + 3.0;
-  spec.vehicles[0].hold_until = 1e9;
-  spec.vehicles.push_back(actor_on_lanes(world.map(), spec.scenario.route_lanes,
-                                         world.before_junction(Heading::east, 0, 200.0), 8.0));
-  spec.vehicles[1].idm.target_velocity = 8.0;
-  return simulate_world(std::move(spec));
+  world::RoadMap road;
+  for (int i = 0; i < 2; ++i) {
+    world::Lane lane;
+    lane.id = i;
+    lane.centerline = world::Polyline({{-400.0, -1.75 - 3.5 * i}, {400.0, -1.75 - 3.5 * i}});
+    lane.speed_limit = 13.4;
+    (i == 0 ? lane.right : lane.left) = 1 - i;
+    road.lanes.push_back(std::move(lane));
+  }
+  Scenario scenario;
+  scenario.name = "free_road";
+  scenario.type = "test";
+  scenario.map = RoadMap(std::move(road), 3.5);
+  scenario.route_lanes = {0};
+  const int frames = scenario.end_frame() + 81;
+  EgoState parked;
+  parked.rear_axle = rear_axle_pose({-186.0, -5.25, 0.0}, kVehicle);
+  scenario.expert.assign(static_cast<size_t>(frames), parked);
+  AgentTrack agent{1, AgentType::vehicle, {}, {0}};
+  for (int f = 0; f < frames; ++f)
+    agent.states.push_back({{{-216.0 + 8.0 * scenario.dt * f, -1.75, 0.0}, 4.8, 2.0}, {8.0, 0.0}, true});
+  scenario.agents.push_back(std::move(agent));
+  validate_scenario(scenario);
+  return scenario;
 }
 
 // Runs the reactive agents against an ego in the inner lane whose centre starts at x0 and moves
@@ -200,12 +208,7 @@ TEST(ClosedLoop, ABrokenPlannerFailsItsScenarioWithAClearErrorAndTheRunGoesOn) {
 TEST(Observation, TheFeatureBuilderSeesTheLeadAheadAndTheRoute) {
   const Scenario scenario = make_scenario("following_lane_with_lead", 5);
   std::vector<SimulationFrame> history;
-  for (int f = 0; f <= scenario.start_frame(); ++f) {
-    SimulationFrame frame{scenario.expert[static_cast<size_t>(f)], {}, scenario.traffic_lights[static_cast<size_t>(f)]};
-    for (const AgentTrack& a : scenario.agents)
-      frame.agents.push_back({a.id, a.type, a.states[static_cast<size_t>(f)].box, a.states[static_cast<size_t>(f)].velocity});
-    history.push_back(std::move(frame));
-  }
+  for (int f = 0; f <= scenario.start_frame(); ++f) history.push_back(logged_frame(scenario, f));
   ObservationBuilder builder(scenario);
   const Scene scene = builder.build(PlannerInput{scenario, scenario.start_frame(), history});
   validate_scene(scene, "observation");
@@ -214,12 +217,31 @@ TEST(Observation, TheFeatureBuilderSeesTheLeadAheadAndTheRoute) {
   EXPECT_NEAR(scene.ego_agent_past.at({20, 1}), 0.0, 1e-4);
   EXPECT_GT(scene.ego_agent_past.at({20, 3}), 5.0);
   EXPECT_LT(scene.ego_agent_past.at({0, 0}), -5.0);  // 2 s ago it was behind
-  // The closest neighbour is the lead: ahead in the same lane, as far as the log says.
-  const AgentState& lead = scenario.agents[0].states[static_cast<size_t>(scenario.start_frame())];
+  // Neighbour 0 is the agent closest to the ego's rear axle, where the log has it, in the ego frame.
   const Pose ego = scenario.expert[static_cast<size_t>(scenario.start_frame())].rear_axle;
-  EXPECT_NEAR(scene.neighbor_agents_past.at({0, 20, 0}), lead.box.center.x - ego.x, 1e-3);
-  EXPECT_NEAR(scene.neighbor_agents_past.at({0, 20, 1}), 0.0, 1e-3);
-  EXPECT_EQ(scene.neighbor_agents_past.at({0, 20, 8}), 1.0f);  // is_vehicle
+  const AgentState* closest = nullptr;
+  bool closest_is_vehicle = false;
+  for (const AgentTrack& a : scenario.agents) {
+    const AgentState& s = a.states[static_cast<size_t>(scenario.start_frame())];
+    if (s.present && (closest == nullptr || norm(s.box.center.position() - ego.position()) <
+                                                norm(closest->box.center.position() - ego.position()))) {
+      closest = &s;
+      closest_is_vehicle = a.type == AgentType::vehicle || a.type == AgentType::static_object;
+    }
+  }
+  ASSERT_NE(closest, nullptr);
+  const Vec2 d = closest->box.center.position() - ego.position();
+  const double c = std::cos(ego.heading), sn = std::sin(ego.heading);
+  EXPECT_NEAR(scene.neighbor_agents_past.at({0, 20, 0}), c * d.x + sn * d.y, 1e-3);
+  EXPECT_NEAR(scene.neighbor_agents_past.at({0, 20, 1}), -sn * d.x + c * d.y, 1e-3);
+  EXPECT_EQ(scene.neighbor_agents_past.at({0, 20, 8}), closest_is_vehicle ? 1.0f : 0.0f);  // is_vehicle
+  // The scenario's lead is among the neighbours: a vehicle ahead in the ego's lane within 40 m.
+  bool lead_seen = false;
+  for (int64_t n = 0; n < kSceneNeighbors; ++n) {
+    const float x = scene.neighbor_agents_past.at({n, 20, 0}), y = scene.neighbor_agents_past.at({n, 20, 1});
+    lead_seen = lead_seen || (scene.neighbor_agents_past.at({n, 20, 8}) == 1.0f && x > 0.0f && x < 45.0f && std::abs(y) < 1.75f);
+  }
+  EXPECT_TRUE(lead_seen);
   // Lanes and route lanes are filled; the future is zero in closed loop.
   EXPECT_NE(scene.lanes.at({0, 0, 0}), 0.0f);
   EXPECT_NE(scene.route_lanes.at({0, 0, 0}), 0.0f);

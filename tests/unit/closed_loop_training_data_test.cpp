@@ -125,7 +125,7 @@ TEST(ClosedLoopTrainingData, TheTrainerReadsTheDirectoryWithTheRightShapesAndItI
     validate_scene(scene, scene.token);
     EXPECT_EQ(scene.ego_agent_past.shape(), (std::vector<int64_t>{kScenePastFrames, kEgoPastFeatures}));
     EXPECT_EQ(scene.ego_agent_future.shape(), (std::vector<int64_t>{kSceneFutureSteps, kPoseFeatures}));
-    EXPECT_EQ(scene.map_name, "synthetic_intersection");
+    EXPECT_EQ(scene.map_name, "synthetic_closed_loop");
   }
   // Every type is in train; a moving expert gives a label ahead of the ego.
   int moving = 0;
