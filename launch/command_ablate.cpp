@@ -26,7 +26,8 @@ struct AblateOptions {
   std::string config_path;
   std::vector<std::string> overrides;
   std::string output;  // default RUN_DIR/ablation
-  phases::SplitOptions split{.name = "", .per_type = 1, .hard_candidates_per_type = 2, .seed = 2026, .types = {}};
+  phases::SplitOptions split{
+      .name = "", .per_type = 1, .hard_candidates_per_type = 2, .seed = 2026, .types = {}, .cache_dir = {}};
 };
 
 void write_text(const std::filesystem::path& path, const std::string& text) {
@@ -42,14 +43,16 @@ int ablate(const AblateOptions& options) {
   dist::configure_rank_logging(comm, spdlog::level::from_str(config.logging.level));
   const auto started = std::chrono::steady_clock::now();
   phases::UniPlannerPipeline pipeline;
-  const phases::AblationResult result = phases::run_ablation(config, options.split, pipeline, comm);
+  const std::filesystem::path out_dir(options.output.empty() ? config.run_dir + "/ablation" : options.output);
+  phases::SplitOptions split = options.split;
+  split.cache_dir = out_dir.string();
+  const phases::AblationResult result = phases::run_ablation(config, split, pipeline, comm);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   if (!comm.is_root()) return 0;
   if (!result.finished) {
     spdlog::warn("stopped after {:.1f} s; run the same command again to resume", seconds);
     return 0;
   }
-  const std::filesystem::path out_dir(options.output.empty() ? config.run_dir + "/ablation" : options.output);
   std::filesystem::create_directories(out_dir);
   const std::string markdown = phases::ablation_markdown(result);
   write_text(out_dir / "ablation.md", markdown);

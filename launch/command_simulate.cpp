@@ -47,7 +47,9 @@ int run_simulate(const SimulateArgs& args) {
   dist::Communicator comm;
   sim::SimulationConfig config;
   config.agents = sim::parse_agent_mode(args.agents);
-  const std::vector<phases::ScenarioSpec> split = phases::build_split(args.split, comm);
+  phases::SplitOptions split_options = args.split;
+  split_options.cache_dir = args.output;
+  const std::vector<phases::ScenarioSpec> split = phases::build_split(split_options, comm);
   const std::string stem = args.planner + "_" + args.split.name + "_" + args.agents;
   const std::filesystem::path out_dir(args.output);
   const std::string render_dir = args.render ? (out_dir / (stem + "_svg")).string() : "";

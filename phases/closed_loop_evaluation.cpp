@@ -33,6 +33,32 @@ std::vector<ScenarioSpec> sample_specs(int per_type, uint64_t seed, const std::v
   return specs;
 }
 
+std::vector<ScenarioSpec> read_split_file(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<ScenarioSpec> specs;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    std::istringstream fields(line);
+    ScenarioSpec spec;
+    if (!(fields >> spec.type >> spec.seed))
+      throw std::runtime_error(path + ": line " + std::to_string(number) + " is not 'type seed': '" + line + "'");
+    specs.push_back(spec);
+  }
+  if (specs.empty()) throw std::runtime_error(path + ": no scenarios (delete the file to choose the split again)");
+  return specs;
+}
+
+void write_split_file(const std::string& path, const std::vector<ScenarioSpec>& specs) {
+  std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    for (const ScenarioSpec& spec : specs) out << spec.type << ' ' << spec.seed << '\n';
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+  }
+  std::filesystem::rename(tmp, path);
+}
+
 // synth-hard's candidates: `hard_candidates_per_type` per type from the split seed's hard stream.
 std::vector<ScenarioSpec> hard_candidate_specs(const SplitOptions& options) {
   return sample_specs(options.hard_candidates_per_type, splitmix64(options.seed ^ 0x4841524455ull), options.types);
@@ -132,6 +158,8 @@ std::vector<ScenarioSpec> build_split(const SplitOptions& options, const dist::C
   if (options.hard_candidates_per_type < options.per_type)
     throw std::invalid_argument("synth-hard: hard_candidates_per_type (" + std::to_string(options.hard_candidates_per_type) +
                                 ") must be >= per_type (" + std::to_string(options.per_type) + ")");
+  const std::string cache = hard_split_file(options);
+  if (!cache.empty() && std::filesystem::exists(cache)) return read_split_file(cache);
   // Candidates from a seed stream disjoint from synth-random's; PDM-Closed non-reactive scores them.
   const std::vector<ScenarioSpec> candidates = hard_candidate_specs(options);
   const ClosedLoopResult pdm = run_closed_loop(
@@ -145,7 +173,17 @@ std::vector<ScenarioSpec> build_split(const SplitOptions& options, const dist::C
                      [&](size_t a, size_t b) { return pdm.metrics[a].score < pdm.metrics[b].score; });
     for (int k = 0; k < options.per_type; ++k) hard.push_back(candidates[order[static_cast<size_t>(k)]]);
   }
+  if (!cache.empty() && comm.is_root()) write_split_file(cache, hard);
+  comm.barrier();
   return hard;
+}
+
+std::string hard_split_file(const SplitOptions& options) {
+  if (options.cache_dir.empty()) return "";
+  std::string name = "synth-hard_seed" + std::to_string(options.seed) + "_" + std::to_string(options.per_type) + "of" +
+                     std::to_string(options.hard_candidates_per_type);
+  for (const std::string& type : options.types) name += "_" + type;
+  return (std::filesystem::path(options.cache_dir) / (name + ".txt")).string();
 }
 
 namespace {

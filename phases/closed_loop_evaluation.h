@@ -28,7 +28,13 @@ struct SplitOptions {
   int hard_candidates_per_type = 12;  // synth-hard: PDM-Closed runs per type, the lowest per_type kept
   uint64_t seed = 2026;
   std::vector<std::string> types;     // only these scenario types (empty: all); seeds as in the full split
+  // synth-hard: when set, the chosen scenarios are read from / written to a file in this directory
+  // named by the options (hard_split_file), so the PDM-Closed selection runs once per split.
+  std::string cache_dir;
 };
+
+// cache_dir/synth-hard_seed<S>_<per_type>of<K>[_<types>].txt: one "type seed" line per scenario.
+std::string hard_split_file(const SplitOptions& options);
 
 using PlannerFactory = std::function<std::unique_ptr<sim::Planner>()>;
 

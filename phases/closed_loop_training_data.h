@@ -30,7 +30,8 @@ struct ClosedLoopDataOptions {
   int pairs = 2048;                // GFTM pairs/train
   int heldout_pairs = 128;         // GFTM pairs/heldout
   // The evaluation splits to stay clear of: their seed and, generously, their largest sizes.
-  SplitOptions avoid{.name = "synth-random", .per_type = 64, .hard_candidates_per_type = 256, .seed = 2026, .types = {}};
+  SplitOptions avoid{
+      .name = "synth-random", .per_type = 64, .hard_candidates_per_type = 256, .seed = 2026, .types = {}, .cache_dir = {}};
 };
 
 struct TrainingSpecs {

@@ -12,7 +12,7 @@ TEST(ClosedLoopRanks, TwoRanksMatchOneProcess) {
   const dist::Communicator world;
   ASSERT_EQ(world.size(), 2) << "run under mpirun -np 2";
   const dist::Communicator alone(dist::Communicator::Mode::single_process);
-  const SplitOptions options{"synth-random", 1, 1, 5, {}};
+  const SplitOptions options{"synth-random", 1, 1, 5, {}, {}};
   const auto split = build_split(options, world);
   const PlannerFactory idm = [] { return sim::make_rule_based_planner("idm"); };
   sim::SimulationConfig reactive;

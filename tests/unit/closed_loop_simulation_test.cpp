@@ -9,7 +9,11 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 
 namespace up::sim {
@@ -138,7 +142,7 @@ TEST(IdmAgents, KeepTheIdmGapBehindASlowerEgo) {
 }
 
 TEST(ClosedLoop, LogReplayScoresCloseToOneHundredNonReactive) {
-  const phases::SplitOptions split{"synth-random", 1, 1, 11, {}};
+  const phases::SplitOptions split{"synth-random", 1, 1, 11, {}, {}};
   const dist::Communicator comm(dist::Communicator::Mode::single_process);
   const auto result = phases::run_closed_loop(phases::build_split(split, comm),
                                               [] { return make_rule_based_planner("log_replay"); }, {}, comm);
@@ -250,3 +254,31 @@ TEST(Observation, TheFeatureBuilderSeesTheLeadAheadAndTheRoute) {
 
 }  // namespace
 }  // namespace up::sim
+
+namespace up::phases {
+namespace {
+
+TEST(HardSplitCache, TheChosenScenariosAreWrittenOnceAndReadBackAndABadFileIsAClearError) {
+  SplitOptions options{"synth-hard", 1, 1, 2026, {"stopping_with_lead"}, ""};
+  options.cache_dir = (std::filesystem::temp_directory_path() / ("hard_split_cache_" + std::to_string(::getpid()))).string();
+  std::filesystem::remove_all(options.cache_dir);
+  const dist::Communicator comm(dist::Communicator::Mode::single_process);
+  const std::vector<ScenarioSpec> chosen = build_split(options, comm);
+  ASSERT_EQ(chosen.size(), 1u);
+  ASSERT_TRUE(std::filesystem::exists(hard_split_file(options)));
+  const std::vector<ScenarioSpec> again = build_split(options, comm);  // read, not simulated
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].type, chosen[0].type);
+  EXPECT_EQ(again[0].seed, chosen[0].seed);
+  std::ofstream(hard_split_file(options)) << "stopping_with_lead twelve\n";
+  try {
+    build_split(options, comm);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(hard_split_file(options) + ": line 1 is not 'type seed'"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(options.cache_dir);
+}
+
+}  // namespace
+}  // namespace up::phases

@@ -4,11 +4,13 @@
 #include "core/model/uniplanner_model.h"
 #include "core/simulation/closed_loop_score.h"
 #include "core/simulation/learned_planner.h"
+#include "core/simulation/planner.h"
 #include "core/simulation/scenario_catalog.h"
 #include "core/simulation/simulator.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -66,6 +68,34 @@ TEST(LearnedPlanner, DrivesAScenarioToAFiniteScoreTheSameOnEveryRun) {
     score = metrics.score;
   }
   EXPECT_EQ(scores[0], scores[1]);
+}
+
+// Why NR-CLS could equal R-CLS: not because the network misses the reactive agents. With IDM agents
+// its observation (and so its plan) changes from the first step the agents move differently from
+// the log, while a planner that ignores agents (log replay) plans the same in both modes.
+TEST(LearnedPlanner, ReactiveAgentsReachItsObservationAndChangeItsPlans) {
+  model::UniPlannerModel network(narrow_network(false), 5);
+  network.set_phase(model::Phase::kInference);
+  const Scenario scenario = make_scenario("near_multiple_vehicles", 4);
+  const auto plans = [&](Planner& planner, AgentMode agents) {
+    SimulationConfig config;
+    config.keep_plans = true;
+    config.agents = agents;
+    return simulate_scenario(scenario, planner, config).plans;
+  };
+  LearnedPlanner learned({&network, nullptr, {}});
+  const std::vector<PlannedTrajectory> log_agents = plans(learned, AgentMode::non_reactive);
+  const std::vector<PlannedTrajectory> idm_agents = plans(learned, AgentMode::reactive);
+  ASSERT_EQ(log_agents.size(), idm_agents.size());
+  EXPECT_EQ(log_agents[0].poses[80].x, idm_agents[0].poses[80].x);  // t0: the same logged history
+  double largest = 0.0;
+  for (size_t step = 0; step < log_agents.size(); ++step)
+    largest = std::max(largest, std::abs(log_agents[step].poses[80].x - idm_agents[step].poses[80].x) +
+                                    std::abs(log_agents[step].poses[80].y - idm_agents[step].poses[80].y));
+  EXPECT_GT(largest, 1e-3);
+  auto replay = make_rule_based_planner("log_replay");
+  const std::vector<PlannedTrajectory> a = plans(*replay, AgentMode::non_reactive), b = plans(*replay, AgentMode::reactive);
+  for (size_t step = 0; step < a.size(); ++step) EXPECT_EQ(a[step].poses[80].x, b[step].poses[80].x);
 }
 
 TEST(LearnedPlanner, RefusesAnHftdnNetworkWithoutARetriever) {
