@@ -1,6 +1,7 @@
 #include "dist/gradient_sync.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -10,6 +11,30 @@ namespace up::dist {
 
 namespace {
 using Clock = std::chrono::steady_clock;
+
+// Whether a float is Inf or NaN, from its exponent bits (all ones). ORing these flags over a loop
+// vectorises; `finite &= std::isfinite(g)` did not, and cost 5-8 times as long here (0.8 ms
+// against 0.1-0.15 ms for the GFTM's 857,328 gradients).
+uint32_t non_finite_bit(float value) {
+  constexpr uint32_t exponent_bits = 0x7f800000u;
+  return (std::bit_cast<uint32_t>(value) & exponent_bits) == exponent_bits;
+}
+
+// values *= scale in place (no writes when scale is 1); returns whether every result is finite.
+bool scale_and_check_finite(std::span<float> values, float scale) {
+  uint32_t non_finite = 0;
+  float* v = values.data();
+  const size_t n = values.size();
+  if (scale == 1.0f) {
+    for (size_t i = 0; i < n; ++i) non_finite |= non_finite_bit(v[i]);
+  } else {
+    for (size_t i = 0; i < n; ++i) {
+      v[i] *= scale;
+      non_finite |= non_finite_bit(v[i]);
+    }
+  }
+  return non_finite == 0;
+}
 }  // namespace
 
 GradientSync::GradientSync(const Communicator& comm, ParameterStore& store, GradientSyncConfig config)
@@ -116,9 +141,7 @@ SyncAgreement GradientSync::finish(float local_loss, float scale) {
   if (comm_.size() == 1) return finish_alone(local_loss, scale, t0);
   stats_.completed_before_finish = reducer_->completed();
   while (next_to_start_ < static_cast<int>(state_.size())) start_bucket(next_to_start_++);
-  // Every status flag is known now: agree on them while the last buckets are still reducing
-  // (the engines reduce on their own communicator), so the step pays one latency, not two.
-  const std::vector<int32_t> status = agree_on_status(local_loss);
+  start_status_agreement(local_loss);  // every flag is known now
 
   // Each bucket is scaled (and checked) as soon as it is reduced, while the reducer is still
   // summing the buckets after it: only the last bucket's pass is exposed.
@@ -130,23 +153,23 @@ SyncAgreement GradientSync::finish(float local_loss, float scale) {
     agreement.reduced_gradient_finite &= scale_in_place(static_cast<int>(b), scale);
     stats_.reduced_bytes += plan_.buckets[b].numel * static_cast<int64_t>(sizeof(float));
   }
-  reducer_->wait_all();
+  reducer_->wait_all();  // the status agreement too
 
   if (learning_arrivals_) relearn_expected_arrivals();
-  if (std::any_of(status.begin(), status.begin() + static_cast<std::ptrdiff_t>(n_buckets),
-                  [](int32_t late) { return late != 0; }))
-    throw_late(status);  // the step's (scaled) gradients are unusable: the caller skips it
+  if (std::any_of(status_.begin(), status_.begin() + static_cast<std::ptrdiff_t>(n_buckets),
+                  [](float late) { return late > 0.0f; }))
+    throw_late();  // the step's (scaled) gradients are unusable: the caller skips it
   for (int r = 0; r < comm_.size(); ++r)
-    if (status[n_buckets + static_cast<size_t>(r)]) agreement.ranks_with_non_finite_loss.push_back(r);
+    if (status_[n_buckets + static_cast<size_t>(r)] > 0.0f) agreement.ranks_with_non_finite_loss.push_back(r);
   stats_.finish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return agreement;
 }
 
-void GradientSync::throw_late(const std::vector<int32_t>& status) {
+void GradientSync::throw_late() {
   relearn_expected_arrivals();  // the next step starts those buckets only after the last report
   std::string names;
   for (size_t b = 0; b < state_.size(); ++b) {
-    if (status[b] == 0) continue;
+    if (status_[b] == 0.0f) continue;
     for (int id : plan_.buckets[b].parameter_ids)
       names += (names.empty() ? "'" : ", '") + store_.info(id).name + "'";
   }
@@ -168,16 +191,18 @@ SyncAgreement GradientSync::finish_alone(float local_loss, float scale,
   return agreement;
 }
 
-// status (buckets + world), MAX over ranks:
-//   [b]            1 when bucket b was written after its start on some rank
-//   [buckets + r]  1 when rank r's loss is not finite
-std::vector<int32_t> GradientSync::agree_on_status(float local_loss) {
+// status_ (buckets + world), a SUM over ranks of 0/1 flags, so a value > 0 means "on some rank":
+//   [b]            bucket b was written after its start
+//   [buckets + r]  rank r's loss is not finite
+// It is queued on the reducer behind the last bucket rather than sent as a collective of its own
+// from this thread: one collective at a time per process, no contention inside MPI, and the
+// step pays one small latency after the last bucket.
+void GradientSync::start_status_agreement(float local_loss) {
   const size_t n_buckets = state_.size();
-  std::vector<int32_t> status(n_buckets + static_cast<size_t>(comm_.size()), 0);
-  for (size_t b = 0; b < n_buckets; ++b) status[b] = state_[b].late ? 1 : 0;
-  status[n_buckets + static_cast<size_t>(comm_.rank())] = std::isfinite(local_loss) ? 0 : 1;
-  comm_.allreduce(std::span<int32_t>(status), ReduceOp::max);
-  return status;
+  status_.assign(n_buckets + static_cast<size_t>(comm_.size()), 0.0f);
+  for (size_t b = 0; b < n_buckets; ++b) status_[b] = state_[b].late ? 1.0f : 0.0f;
+  status_[n_buckets + static_cast<size_t>(comm_.rank())] = std::isfinite(local_loss) ? 0.0f : 1.0f;
+  reducer_->start(status_);
 }
 
 void GradientSync::relearn_expected_arrivals() {
@@ -186,17 +211,7 @@ void GradientSync::relearn_expected_arrivals() {
 }
 
 bool GradientSync::scale_in_place(int index, float scale) {
-  const std::span<float> grads = range(index);
-  bool finite = true;
-  if (scale == 1.0f) {
-    for (float g : grads) finite &= std::isfinite(g);
-  } else {
-    for (float& g : grads) {
-      g *= scale;
-      finite &= std::isfinite(g);
-    }
-  }
-  return finite;
+  return scale_and_check_finite(range(index), scale);
 }
 
 }  // namespace up::dist

@@ -18,7 +18,8 @@
 //   bucket has started was written while MPI was reducing it: finish() then throws
 //   LateGradientError on every rank (the step's gradients are unusable) and relearns, so the
 //   next step is correct. Layers report a parameter once, at the end of its last accumulation.
-// * finish() agrees with every rank on a few status flags in one small all-reduce, and scales
+// * finish() agrees with every rank on a few status flags in one small all-reduce queued on the
+//   reducer behind the last bucket (one collective at a time per process), and scales
 //   each bucket's SUM in place as soon as that bucket is reduced (while later buckets still are)
 //   by `scale` (1 / world size by default, so the result is the
 //   gradient of the mean loss over the global batch), checking finiteness in the same pass.
@@ -101,9 +102,9 @@ class GradientSync {
   void start_bucket(int index);
   std::span<float> range(int index);
   bool scale_in_place(int index, float scale);  // returns whether the values are all finite
-  [[noreturn]] void throw_late(const std::vector<int32_t>& status);
+  [[noreturn]] void throw_late();  // names the buckets status_ flags as late
   void relearn_expected_arrivals();
-  std::vector<int32_t> agree_on_status(float local_loss);
+  void start_status_agreement(float local_loss);  // fills status_ and queues its all-reduce
   SyncAgreement finish_alone(float local_loss, float scale, std::chrono::steady_clock::time_point t0);
 
   const Communicator& comm_;
@@ -114,6 +115,7 @@ class GradientSync {
   std::vector<BucketState> state_;      // (buckets)
   std::vector<int> expected_arrivals_;  // (store.count()) gradient_ready calls per step
   std::vector<int> arrivals_;           // (store.count()) this step's calls so far
+  std::vector<float> status_;           // (buckets + world) flags agreed in finish(), see .cpp
   bool learning_arrivals_ = true;
   bool in_backward_ = false;
   int next_to_start_ = 0;

@@ -208,6 +208,31 @@ TEST(GradientSync, NonFiniteLossAndGradientAreAgreedByAllRanks) {
   EXPECT_FALSE(agreement.reduced_gradient_finite);  // rank 0's Inf is in every rank's SUM
 }
 
+// The scaling pass (default 1 / world) finds a NaN anywhere in any bucket, and takes large finite
+// values (at the edge of the exponent range) as finite.
+TEST(GradientSync, ScalingPassFindsNonFiniteGradientsInEveryBucket) {
+  const Communicator& world = test_world();
+  ParameterStore store = odd_store();
+  GradientSync sync(world, store, {.bucket_bytes = 100});
+  const int64_t last = store.info(5).numel - 1;  // c.w, the first bucket reduced
+  for (int id : {5, 3, 0}) {  // a NaN in the first, a middle and the last bucket
+    sync.begin_backward();
+    fill_grads(store, world.rank());
+    store.grad(5)[last] = std::numeric_limits<float>::max() / 4.0f;
+    if (world.rank() == 1) store.grad(id)[store.info(id).numel - 1] = std::nanf("");
+    report_all_ready(store, std::chrono::microseconds(0));
+    const SyncAgreement agreement = sync.finish(1.0f);
+    EXPECT_FALSE(agreement.reduced_gradient_finite) << store.info(id).name;
+    EXPECT_TRUE(agreement.ranks_with_non_finite_loss.empty());
+  }
+  sync.begin_backward();
+  fill_grads(store, world.rank());
+  store.grad(5)[last] = std::numeric_limits<float>::max() / 4.0f;
+  report_all_ready(store, std::chrono::microseconds(0));
+  EXPECT_TRUE(sync.finish(1.0f).all_finite());
+  EXPECT_FLOAT_EQ(store.grad(5)[last], std::numeric_limits<float>::max() / 4.0f);  // SUM of 2, / 2
+}
+
 TEST(GradientSync, RanksWithDifferentFrozenSetsAreRefused) {
   const Communicator& world = test_world();
   ParameterStore store = odd_store();
