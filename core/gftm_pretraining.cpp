@@ -1,6 +1,7 @@
 #include "core/gftm_pretraining.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <thread>
@@ -11,12 +12,17 @@ GftmPretrainingModel::GftmPretrainingModel(ParameterStore& store, GftmConfig con
     : gftm_(store, config, rng), head_(store, config, rng) {}
 
 float GftmPretrainingModel::forward_backward(const Tensor& history, const Tensor& future, int64_t step) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point start = Clock::now();
   const Tensor predicted = head_.forward(gftm_.forward(history, &gftm_cache_), &head_cache_);
   const float loss = plan_loss_forward(predicted, future, &loss_cache_);
+  const Clock::time_point forward_done = Clock::now();
   if (!std::isfinite(loss))
     throw std::runtime_error("GFTM pre-training step " + std::to_string(step) + ": L_Plan is not finite (" +
                              std::to_string(loss) + ")");
   gftm_.backward(head_.backward(plan_loss_backward(1.0f, loss_cache_), head_cache_), gftm_cache_);
+  times_ = {.forward_seconds = std::chrono::duration<double>(forward_done - start).count(),
+            .backward_seconds = std::chrono::duration<double>(Clock::now() - forward_done).count()};
   return loss;
 }
 

@@ -11,6 +11,12 @@
 
 namespace up {
 
+// Wall-clock seconds of the parts of the last forward_backward (for benchmarks).
+struct GftmStepTimes {
+  double forward_seconds = 0.0;   // GFTM, head and L_Plan
+  double backward_seconds = 0.0;  // head and GFTM backward: writes the gradients
+};
+
 class GftmPretrainingModel {
  public:
   GftmPretrainingModel(ParameterStore& store, GftmConfig config, Rng& rng);
@@ -24,6 +30,7 @@ class GftmPretrainingModel {
 
   const Gftm& gftm() const { return gftm_; }
   const GftmHead& head() const { return head_; }
+  const GftmStepTimes& last_step_times() const { return times_; }
 
  private:
   Gftm gftm_;
@@ -31,6 +38,7 @@ class GftmPretrainingModel {
   GftmCache gftm_cache_;
   GftmHeadCache head_cache_;
   PlanLossCache loss_cache_;
+  GftmStepTimes times_;
 };
 
 // The same step on `threads` threads: the batch is split into contiguous shards, each run by its
@@ -46,6 +54,8 @@ class ThreadedGftmPretraining {
   ~ThreadedGftmPretraining();
   float forward_backward(const Tensor& history, const Tensor& future, int64_t step);
   int threads() const { return static_cast<int>(replicas_.size()) + 1; }
+  // Shard 0's parts of the last step (with threads > 1 the merge is in neither).
+  const GftmStepTimes& last_step_times() const { return model_.last_step_times(); }
 
  private:
   struct Replica;

@@ -11,6 +11,10 @@
 // and allreduce_efficiency= (dist/sync_benchmark.h). tests/bench/scaling.sh compares 1 and 2 ranks.
 // With --split-wait a timed barrier before the sync first absorbs the ranks' compute imbalance
 // (imbalance_fraction=), so exposed_comm_fraction= is then the communication alone.
+// Every run also prints, per rank, the mean seconds per timed step of each part of the step:
+//   step_parts rank=R forward=F backward=B sync=S optimizer=O step=T
+// (sync = DataParallel::finish_gradients, the whole sync a step waits for, scaling included;
+// step = the wall time of the step, so step - the parts is begin_step, end_step and the barrier).
 #include "core/adamw.h"
 #include "core/gftm_pretraining.h"
 #include "dist/data_parallel.h"
@@ -18,11 +22,13 @@
 #include "launch/bench_registry.h"
 
 #include <Eigen/Core>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace up::launch {
 namespace {
@@ -55,6 +61,25 @@ dist::DataParallelConfig data_parallel_config(const GftmBenchOptions& o) {
                                                      : dist::ReductionEngine::reduction_thread,
                  .progress_interval = std::chrono::microseconds(o.progress_us)};
   return config;
+}
+
+// Seconds summed over the timed steps of one rank.
+struct StepParts {
+  double forward = 0.0, backward = 0.0, sync = 0.0, optimizer = 0.0, step = 0.0;
+};
+
+// One `step_parts` line per rank, printed by rank 0 (means per timed step).
+void print_step_parts(const dist::Communicator& comm, const StepParts& mine, int64_t steps) {
+  const std::array<double, 5> local = {mine.forward, mine.backward, mine.sync, mine.optimizer, mine.step};
+  std::vector<double> all(local.size() * static_cast<size_t>(comm.size()));  // (world, 5)
+  comm.allgather(std::span<const double>(local), std::span<double>(all));
+  if (!comm.is_root()) return;
+  const double n = static_cast<double>(steps);
+  for (int r = 0; r < comm.size(); ++r) {
+    const double* p = all.data() + static_cast<size_t>(r) * local.size();
+    std::printf("step_parts rank=%d forward=%.6f backward=%.6f sync=%.6f optimizer=%.6f step=%.6f\n", r,
+                p[0] / n, p[1] / n, p[2] / n, p[3] / n, p[4] / n);
+  }
 }
 
 // The figures only a data-parallel run has: bucket layout, exposed communication, efficiency.
@@ -99,27 +124,41 @@ int run_gftm_bench(const GftmBenchOptions& o) {
   float loss = 0.0f;
   double sync_seconds = 0.0;       // time the timed steps waited in finish_gradients
   double imbalance_seconds = 0.0;  // --split-wait: time in the barrier before it
+  StepParts parts;
+  const auto seconds_since = [](Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+  };
   for (int64_t step = 0; step < o.warmup + o.steps; ++step) {
     if (step == o.warmup) {
       comm.barrier();
       start = Clock::now();
       sync_seconds = imbalance_seconds = 0.0;
+      parts = StepParts();
     }
+    const Clock::time_point step_start = Clock::now();
     dp.begin_step(step);
     loss = model.forward_backward(history, future, step);
+    parts.forward += model.last_step_times().forward_seconds;
+    parts.backward += model.last_step_times().backward_seconds;
     if (o.split_wait) {
       const Clock::time_point arrived = Clock::now();
       comm.barrier();
-      imbalance_seconds += std::chrono::duration<double>(Clock::now() - arrived).count();
+      imbalance_seconds += seconds_since(arrived);
     }
+    Clock::time_point part_start = Clock::now();
     const dist::StepOutcome outcome = dp.finish_gradients(loss);
+    parts.sync += seconds_since(part_start);
     sync_seconds += outcome.sync.finish_seconds;
+    part_start = Clock::now();
     if (outcome.apply) adamw.step();
+    parts.optimizer += seconds_since(part_start);
     dp.end_step();
+    parts.step += seconds_since(step_start);
   }
   const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
   const double seconds = comm.allreduce(elapsed, dist::ReduceOp::max) / static_cast<double>(o.steps);
   const double global_batch = static_cast<double>(o.batch * comm.size());
+  print_step_parts(comm, parts, o.steps);
   if (comm.size() > 1) print_sync_figures(comm, store, o, sync_seconds, imbalance_seconds, elapsed);
   if (!comm.is_root()) return 0;
   const double flops = gftm_step_flops(config, o.batch, 20);
