@@ -36,6 +36,9 @@ class BucketReducer {
   virtual void wait_for(int count) = 0;
   // Blocks until every started bucket is reduced.
   virtual void wait_all() = 0;
+  // CPU seconds the engine's own thread (reduction or progress thread) has used since it started,
+  // up to its last finished reduction or poll; 0 when the engine runs no thread.
+  virtual double helper_cpu_seconds() const = 0;
 };
 
 std::unique_ptr<BucketReducer> make_bucket_reducer(const Communicator& comm, ReductionEngine engine,

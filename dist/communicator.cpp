@@ -99,6 +99,13 @@ void Communicator::barrier() const {
   if (uses_mpi_) MPI_Barrier(comm_);
 }
 
+Request Communicator::ibarrier() const {
+  if (!uses_mpi_) return Request();
+  MPI_Request request = MPI_REQUEST_NULL;
+  MPI_Ibarrier(comm_, &request);
+  return Request(request);
+}
+
 Request Communicator::iallreduce(std::span<float> data, ReduceOp op) const {
   if (!uses_mpi_ || data.empty()) return Request();
   MPI_Request request = MPI_REQUEST_NULL;

@@ -88,6 +88,8 @@ class Communicator {
   bool thread_multiple() const { return thread_multiple_; }
 
   void barrier() const;
+  // Non-blocking barrier: complete once every rank has called it (MPI_Ibarrier).
+  Request ibarrier() const;
 
   template <typename T>
   void broadcast(std::span<T> data, int root = 0) const {

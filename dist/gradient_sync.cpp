@@ -73,6 +73,7 @@ void GradientSync::begin_backward() {
     plan_is_current = frozen_at_plan_[static_cast<size_t>(id)] == store_.is_frozen(id);
   if (!plan_is_current) rebuild_plan();
   reset_step_state();
+  if (reducer_) helper_cpu_at_begin_ = reducer_->helper_cpu_seconds();
   in_backward_ = true;
 }
 
@@ -154,6 +155,7 @@ SyncAgreement GradientSync::finish(float local_loss, float scale) {
     stats_.reduced_bytes += plan_.buckets[b].numel * static_cast<int64_t>(sizeof(float));
   }
   reducer_->wait_all();  // the status agreement too
+  stats_.helper_cpu_seconds = reducer_->helper_cpu_seconds() - helper_cpu_at_begin_;
 
   if (learning_arrivals_) relearn_expected_arrivals();
   if (std::any_of(status_.begin(), status_.begin() + static_cast<std::ptrdiff_t>(n_buckets),

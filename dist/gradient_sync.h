@@ -63,6 +63,9 @@ struct GradientSyncStats {
   int completed_before_finish = 0;  // buckets already reduced when finish() was entered
   int64_t reduced_bytes = 0;
   double finish_seconds = 0.0;      // time finish() blocked the step: the exposed communication
+  // CPU time the reducer's own thread used from begin_backward() to the end of finish(): what
+  // the communication took from the compute cores while backward ran.
+  double helper_cpu_seconds = 0.0;
 };
 
 // Thrown by finish() on every rank when some rank's parameter reported gradient_ready again after
@@ -119,6 +122,7 @@ class GradientSync {
   bool learning_arrivals_ = true;
   bool in_backward_ = false;
   int next_to_start_ = 0;
+  double helper_cpu_at_begin_ = 0.0;  // reducer_->helper_cpu_seconds() at begin_backward()
   GradientSyncStats stats_;
   std::unique_ptr<BucketReducer> reducer_;  // null in a world of one
 };

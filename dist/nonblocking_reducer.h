@@ -21,6 +21,7 @@ class NonblockingReducer final : public BucketReducer {
   int completed() override;
   void wait_for(int count) override;
   void wait_all() override;
+  double helper_cpu_seconds() const override { return progress_.cpu_seconds(); }
 
  private:
   std::unique_ptr<Communicator> channel_;  // a duplicate: never pairs with the caller's collectives

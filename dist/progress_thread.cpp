@@ -1,5 +1,7 @@
 #include "dist/progress_thread.h"
 
+#include "dist/thread_cpu_time.h"
+
 namespace up::dist {
 
 ProgressThread::ProgressThread(const Communicator& comm, std::chrono::microseconds interval)
@@ -27,6 +29,11 @@ void ProgressThread::set_active(bool active) {
   changed_.notify_all();
 }
 
+double ProgressThread::cpu_seconds() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return cpu_seconds_;
+}
+
 long ProgressThread::polls() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return polls_;
@@ -42,7 +49,9 @@ void ProgressThread::loop() {
     ++polls_;
     lock.unlock();
     comm_.drive_progress();
+    const double cpu = this_thread_cpu_seconds();
     lock.lock();
+    cpu_seconds_ = cpu;
     changed_.wait_for(lock, interval_);
   }
 }

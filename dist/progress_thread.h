@@ -28,6 +28,7 @@ class ProgressThread {
   void set_active(bool active);  // cheap when unchanged
   bool running() const { return thread_.joinable(); }
   long polls() const;            // drive_progress() calls so far (for measurements)
+  double cpu_seconds() const;    // the thread's CPU time after its last poll
 
  private:
   void loop();
@@ -39,6 +40,7 @@ class ProgressThread {
   bool active_ = false;
   bool stopping_ = false;
   long polls_ = 0;
+  double cpu_seconds_ = 0.0;
   std::thread thread_;  // last: started once the members above exist
 };
 

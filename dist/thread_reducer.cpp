@@ -1,5 +1,9 @@
 #include "dist/thread_reducer.h"
 
+#include "dist/thread_cpu_time.h"
+
+#include <algorithm>
+#include <chrono>
 #include <limits>
 
 namespace up::dist {
@@ -40,7 +44,10 @@ bool ThreadReducer::reduce_next() {
     gradients = queue_.front();
     queue_.pop_front();
   }
+  const bool on_reduction_thread = std::this_thread::get_id() == thread_.get_id();
+  wait_until_every_rank_arrives(/*nap=*/on_reduction_thread);
   channel_->allreduce(gradients, ReduceOp::sum);
+  if (on_reduction_thread) thread_cpu_seconds_ = this_thread_cpu_seconds();
   {
     std::lock_guard<std::mutex> lock(mutex_);
     --in_flight_;
@@ -48,6 +55,23 @@ bool ThreadReducer::reduce_next() {
   }
   work_done_.notify_all();  // wait_for() waits on single buckets
   return true;
+}
+
+void ThreadReducer::wait_until_every_rank_arrives(bool nap) {
+  using Clock = std::chrono::steady_clock;
+  // Ranks that are level meet within the spin. After it, naps double from 50 us to 0.5 ms: each
+  // wake-up (an MPI_Test and a sleep) costs several us of CPU in this VM, and a rank that is
+  // ahead may wait tens of ms. The bucket then starts at most 0.5 ms after the last rank came.
+  constexpr auto spin = std::chrono::microseconds(200);
+  constexpr auto longest_nap = std::chrono::microseconds(500);
+  auto nap_length = std::chrono::microseconds(50);
+  Request arrived = channel_->ibarrier();
+  const Clock::time_point spin_until = Clock::now() + spin;
+  while (!arrived.test()) {
+    if (!nap || Clock::now() < spin_until) continue;
+    std::this_thread::sleep_for(nap_length);
+    nap_length = std::min(2 * nap_length, longest_nap);
+  }
 }
 
 void ThreadReducer::wait_for(int count) {

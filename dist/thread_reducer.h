@@ -3,6 +3,13 @@
 // communicator (so it never pairs with the training thread's own collectives). The blocking
 // Allreduce uses Open MPI's tuned algorithms, and progress needs no polling.
 // Without MPI_THREAD_MULTIPLE the queue is reduced on the caller's thread in wait_all().
+// Open MPI's blocking collectives poll while they wait for the other ranks, so a thread inside
+// MPI_Allreduce on a rank that is ahead spins on the core its training thread computes on (up to
+// 38 ms of CPU per 0.4 s step was measured here). The reduction thread therefore first waits for
+// every rank with an MPI_Ibarrier that it tests between short sleeps, and enters the blocking
+// all-reduce only when every rank is there. A training thread that reduces a bucket itself (in
+// finish, where it has nothing else to do) issues the same barrier, since collectives pair by
+// issue order, but tests it without sleeping.
 // A caller that waits (wait_for, wait_all) does not sleep while buckets are still queued: it
 // takes the next one and reduces it itself. Taking a bucket and issuing its collective happen
 // under one lock (issue_mutex_), so each rank issues the collectives in FIFO order whichever
@@ -12,6 +19,7 @@
 
 #include "dist/bucket_reducer.h"
 
+#include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <mutex>
@@ -29,10 +37,13 @@ class ThreadReducer final : public BucketReducer {
   int completed() override;
   void wait_for(int count) override;
   void wait_all() override;
+  double helper_cpu_seconds() const override { return thread_cpu_seconds_.load(); }
 
  private:
   void loop();
   bool reduce_next();  // takes the oldest queued bucket and reduces it; false when none is queued
+  // MPI_Ibarrier on the channel, tested until complete; naps between tests when `nap`.
+  void wait_until_every_rank_arrives(bool nap);
 
   std::unique_ptr<Communicator> channel_;  // the duplicate the thread reduces on
   std::mutex issue_mutex_;  // held while a bucket is taken from the queue and reduced
@@ -42,6 +53,7 @@ class ThreadReducer final : public BucketReducer {
   int in_flight_ = 0;                    // started and not yet reduced
   int completed_ = 0;
   bool stopping_ = false;
+  std::atomic<double> thread_cpu_seconds_{0.0};  // the thread's CPU time after its last bucket
   std::thread thread_;  // last: started once the members above exist
 };
 

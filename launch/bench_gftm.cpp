@@ -12,9 +12,10 @@
 // With --split-wait a timed barrier before the sync first absorbs the ranks' compute imbalance
 // (imbalance_fraction=), so exposed_comm_fraction= is then the communication alone.
 // Every run also prints, per rank, the mean seconds per timed step of each part of the step:
-//   step_parts rank=R forward=F backward=B sync=S optimizer=O step=T
+//   step_parts rank=R forward=F backward=B sync=S optimizer=O step=T reducer_cpu=C
 // (sync = DataParallel::finish_gradients, the whole sync a step waits for, scaling included;
-// step = the wall time of the step, so step - the parts is begin_step, end_step and the barrier).
+// step = the wall time of the step, so step - the parts is begin_step, end_step and the barrier;
+// reducer_cpu = the CPU time the reduction thread used in the step, taken from the compute cores).
 #include "core/adamw.h"
 #include "core/gftm_pretraining.h"
 #include "dist/data_parallel.h"
@@ -66,19 +67,21 @@ dist::DataParallelConfig data_parallel_config(const GftmBenchOptions& o) {
 // Seconds summed over the timed steps of one rank.
 struct StepParts {
   double forward = 0.0, backward = 0.0, sync = 0.0, optimizer = 0.0, step = 0.0;
+  double reducer_cpu = 0.0;  // CPU time of the reduction (or progress) thread
 };
 
 // One `step_parts` line per rank, printed by rank 0 (means per timed step).
 void print_step_parts(const dist::Communicator& comm, const StepParts& mine, int64_t steps) {
-  const std::array<double, 5> local = {mine.forward, mine.backward, mine.sync, mine.optimizer, mine.step};
-  std::vector<double> all(local.size() * static_cast<size_t>(comm.size()));  // (world, 5)
+  const std::array<double, 6> local = {mine.forward, mine.backward,  mine.sync,
+                                       mine.optimizer, mine.step, mine.reducer_cpu};
+  std::vector<double> all(local.size() * static_cast<size_t>(comm.size()));  // (world, 6)
   comm.allgather(std::span<const double>(local), std::span<double>(all));
   if (!comm.is_root()) return;
   const double n = static_cast<double>(steps);
   for (int r = 0; r < comm.size(); ++r) {
     const double* p = all.data() + static_cast<size_t>(r) * local.size();
-    std::printf("step_parts rank=%d forward=%.6f backward=%.6f sync=%.6f optimizer=%.6f step=%.6f\n", r,
-                p[0] / n, p[1] / n, p[2] / n, p[3] / n, p[4] / n);
+    std::printf("step_parts rank=%d forward=%.6f backward=%.6f sync=%.6f optimizer=%.6f step=%.6f "
+                "reducer_cpu=%.6f\n", r, p[0] / n, p[1] / n, p[2] / n, p[3] / n, p[4] / n, p[5] / n);
   }
 }
 
@@ -149,6 +152,7 @@ int run_gftm_bench(const GftmBenchOptions& o) {
     const dist::StepOutcome outcome = dp.finish_gradients(loss);
     parts.sync += seconds_since(part_start);
     sync_seconds += outcome.sync.finish_seconds;
+    parts.reducer_cpu += outcome.sync.helper_cpu_seconds;
     part_start = Clock::now();
     if (outcome.apply) adamw.step();
     parts.optimizer += seconds_since(part_start);

@@ -134,6 +134,33 @@ TEST(GradientSync, NonblockingEngineCompletesBucketsDuringBackward) {
   expect_reductions_complete_during_backward(ReductionEngine::nonblocking, "nonblocking");
 }
 
+// Rank 1's backward stalls for 300 ms while rank 0's reduction thread holds its first bucket. That thread must wait for rank 1 without spinning inside MPI (the core is the training
+// thread's): its CPU time over the step stays a small fraction of the stall. A spinning thread
+// takes most of a core for the whole stall.
+TEST(GradientSync, ReductionThreadWaitsForALateRankWithoutSpinning) {
+  const Communicator& world = test_world();
+  ParameterStore store = odd_store();
+  GradientSync sync(world, store, {.bucket_bytes = 100});
+  constexpr auto stall = std::chrono::milliseconds(300);
+  for (int step = 0; step < 2; ++step) {  // step 0 learns how often each parameter reports
+    world.barrier();
+    sync.begin_backward();
+    fill_grads(store, world.rank());
+    if (step == 1 && world.rank() == 1) std::this_thread::sleep_for(stall);
+    report_all_ready(store, std::chrono::microseconds(0));
+    // The rest of rank 0's backward: the reduction thread, not finish(), takes the first bucket.
+    if (step == 1 && world.rank() == 0) std::this_thread::sleep_for(stall / 6);
+    sync.finish(0.0f, 1.0f);
+    expect_sum_over_ranks(store, world.size(), 1.0f);
+  }
+  if (world.rank() != 0) return;
+  EXPECT_EQ(sync.stats().started_during_backward, sync.stats().buckets);
+  const double stall_seconds = std::chrono::duration<double>(stall).count();
+  EXPECT_LT(sync.stats().helper_cpu_seconds, 0.1 * stall_seconds)
+      << "the reduction thread used " << sync.stats().helper_cpu_seconds << " s of CPU waiting "
+      << stall_seconds << " s for rank 1";
+}
+
 TEST(GradientSync, WithoutOverlapEveryBucketStartsInFinish) {
   const Communicator& world = test_world();
   ParameterStore store = odd_store();
