@@ -96,31 +96,38 @@ void Gru::backward_layer(const RecurrentLayerParams& p, const Tensor& input, con
   reuse_or_allocate(s.hidden_carry, {B, H});
   s.hidden_carry.fill(0.0f);
   const auto w_hh = p.weight_hh.value_matrix();
+  Eigen::VectorXf input_gate_grad_sum = Eigen::VectorXf::Zero(3 * H);   // (3H) Σ_t Σ_b dgx_t
+  Eigen::VectorXf hidden_gate_grad_sum = Eigen::VectorXf::Zero(3 * H);  // (3H) Σ_t Σ_b dgh_t
   for (int64_t t = T - 1; t >= 0; --t) {
     gru_cell_backward(B, H, layer.gates.data() + t * B * 3 * H, layer.hidden_n.data() + t * B * H,
                       t > 0 ? layer.hidden.data() + (t - 1) * B * H : nullptr, output_grad.data() + t * B * H,
                       s.hidden_carry.data(), s.input_gate_grads.data() + t * B * 3 * H,
                       s.hidden_gate_grads.data() + t * B * 3 * H);
+    const auto dgx_t = row_block(s.input_gate_grads, t * B, B);   // (B, 3H)
+    const auto dgh_t = row_block(s.hidden_gate_grads, t * B, B);  // (B, 3H)
+    // While step t's gate gradients are in cache: the bias sums and dW_ih += dgx_t^T x_t (I
+    // columns only), which would otherwise each read a whole (T, B, 3H) buffer back after the loop.
+    if (p.bias_ih.requires_grad()) input_gate_grad_sum += dgx_t.colwise().sum().transpose();
+    if (p.bias_hh.requires_grad()) hidden_gate_grad_sum += dgh_t.colwise().sum().transpose();
+    if (p.weight_ih.requires_grad())
+      p.weight_ih.grad_matrix().noalias() += dgx_t.transpose() * row_block(input, t * B, B);
     // dL/dh_{t-1} = dh ⊙ z + dgh_t W_hh (h_{-1} is the constant zero state: not needed)
-    if (t > 0) s.hidden_carry.matrix().noalias() += row_block(s.hidden_gate_grads, t * B, B) * w_hh;
+    if (t > 0) s.hidden_carry.matrix().noalias() += dgh_t * w_hh;
   }
-  // dW_hh += Σ_{t≥1} dgh_t^T h_{t-1}   dW_ih += Σ_t dgx_t^T x_t   biases: column sums
+  // dW_hh of all steps at once: dW_hh += Σ_{t≥1} dgh_t^T h_{t-1}
   if (p.weight_hh.requires_grad()) {
     if (T > 1)
       p.weight_hh.grad_matrix().noalias() += row_block(s.hidden_gate_grads, B, (T - 1) * B).transpose() *
                                              row_block(layer.hidden, 0, (T - 1) * B);
     p.weight_hh.gradient_ready();
   }
-  if (p.weight_ih.requires_grad()) {
-    p.weight_ih.grad_matrix().noalias() += s.input_gate_grads.matrix().transpose() * input.matrix();
-    p.weight_ih.gradient_ready();
-  }
+  if (p.weight_ih.requires_grad()) p.weight_ih.gradient_ready();
   if (p.bias_ih.requires_grad()) {
-    p.bias_ih.grad_vector() += s.input_gate_grads.matrix().colwise().sum().transpose();
+    p.bias_ih.grad_vector() += input_gate_grad_sum;
     p.bias_ih.gradient_ready();
   }
   if (p.bias_hh.requires_grad()) {
-    p.bias_hh.grad_vector() += s.hidden_gate_grads.matrix().colwise().sum().transpose();
+    p.bias_hh.grad_vector() += hidden_gate_grad_sum;
     p.bias_hh.gradient_ready();
   }
   if (!input_grad) return;

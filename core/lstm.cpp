@@ -93,27 +93,31 @@ void Lstm::backward_layer(const RecurrentLayerParams& p, const Tensor& input, co
   s.hidden_carry.fill(0.0f);
   s.cell_carry.fill(0.0f);
   const auto w_hh = p.weight_hh.value_matrix();
+  const bool bias_grad = p.bias_ih.requires_grad() || p.bias_hh.requires_grad();
+  Eigen::VectorXf gate_grad_sum = Eigen::VectorXf::Zero(4 * H);  // (4H) Σ_t Σ_b da_t
   for (int64_t t = T - 1; t >= 0; --t) {
     lstm_cell_backward(B, H, layer.gates.data() + t * B * 4 * H,
                        t > 0 ? layer.cell.data() + (t - 1) * B * H : nullptr,
                        layer.cell_tanh.data() + t * B * H, output_grad.data() + t * B * H,
                        s.hidden_carry.data(), s.cell_carry.data(), s.gate_grads.data() + t * B * 4 * H);
+    const auto da_t = row_block(s.gate_grads, t * B, B);  // (B, 4H)
+    // While da_t is in cache: the bias sum and dW_ih += da_t^T x_t (I columns only), which would
+    // otherwise each read the whole (T, B, 4H) buffer back from memory after the loop.
+    if (bias_grad) gate_grad_sum += da_t.colwise().sum().transpose();
+    if (p.weight_ih.requires_grad())
+      p.weight_ih.grad_matrix().noalias() += da_t.transpose() * row_block(input, t * B, B);
     // dL/dh_{t-1} = da_t W_hh (not needed for h_{-1}, which is the constant zero state)
-    if (t > 0) s.hidden_carry.matrix().noalias() = row_block(s.gate_grads, t * B, B) * w_hh;
+    if (t > 0) s.hidden_carry.matrix().noalias() = da_t * w_hh;
   }
-  // Weight gradients of all steps at once: dW_ih += Σ_t da_t^T x_t, dW_hh += Σ_{t≥1} da_t^T h_{t-1}.
+  // dW_hh of all steps at once: dW_hh += Σ_{t≥1} da_t^T h_{t-1}.
   if (p.weight_hh.requires_grad()) {
     if (T > 1)
       p.weight_hh.grad_matrix().noalias() +=
           row_block(s.gate_grads, B, (T - 1) * B).transpose() * row_block(layer.hidden, 0, (T - 1) * B);
     p.weight_hh.gradient_ready();
   }
-  if (p.weight_ih.requires_grad()) {
-    p.weight_ih.grad_matrix().noalias() += s.gate_grads.matrix().transpose() * input.matrix();
-    p.weight_ih.gradient_ready();
-  }
-  if (p.bias_ih.requires_grad() || p.bias_hh.requires_grad()) {
-    const Eigen::VectorXf gate_grad_sum = s.gate_grads.matrix().colwise().sum().transpose();  // (4H)
+  if (p.weight_ih.requires_grad()) p.weight_ih.gradient_ready();
+  if (bias_grad) {
     for (const ParamRef& bias : {p.bias_ih, p.bias_hh}) {
       if (!bias.requires_grad()) continue;
       bias.grad_vector() += gate_grad_sum;

@@ -11,7 +11,9 @@
 #                            scaling_vs_independent= is 2 ranks' samples/s / theirs
 #   step parts               forward, backward, sync, optimizer seconds per step (medians), of the
 #                            1-rank run, the independent pair and each rank of the 2-rank run: the
-#                            part that grows from 1 rank to 2 is where the scaling is lost
+#                            part that grows from 1 rank to 2 is where the scaling is lost;
+#                            reducer_cpu = CPU time of the reduction thread per step (taken from
+#                            the compute core)
 #   exposed_comm_fraction=   time a 2-rank step waits on communication / step time (target <= 0.03);
 #                            the runs use --split-wait, so a timed barrier before the sync absorbs
 #                            the ranks' compute imbalance first (printed as imbalance_fraction=)
@@ -77,12 +79,13 @@ import re, statistics, sys
 def parts(path, rank=None):
     rows = [dict(re.findall(r"(\w+)=([\d.]+)", line)) for line in open(path)]
     rows = [r for r in rows if rank is None or r["rank"] == str(rank)]
-    return {k: statistics.median(float(r[k]) for r in rows) for k in ("forward", "backward", "sync", "optimizer", "step")}
+    return {k: statistics.median(float(r[k]) for r in rows) for k in keys}
+keys = ("forward", "backward", "sync", "optimizer", "step", "reducer_cpu")
 d = sys.argv[1]
 columns = [("1 rank", parts(f"{d}/1rank")), ("independent", parts(f"{d}/independent")),
            ("2 ranks r0", parts(f"{d}/2ranks", 0)), ("2 ranks r1", parts(f"{d}/2ranks", 1))]
 print("  %-10s" % "part" + "".join("%13s" % name for name, _ in columns) + "   2r0/1 indep/1")
-for key in ("forward", "backward", "sync", "optimizer", "step"):
+for key in keys:
     one, ind, r0 = columns[0][1][key], columns[1][1][key], columns[2][1][key]
     ratio = lambda x: "%7.3f" % (x / one) if one > 0 else "      -"
     print("  %-10s" % key + "".join("%13.6f" % c[key] for _, c in columns) + f"   {ratio(r0)} {ratio(ind)}")
