@@ -76,6 +76,10 @@ void ThreadReducer::wait_until_every_rank_arrives(bool nap) {
 
 void ThreadReducer::wait_for(int count) {
   auto done = [this, count] { return completed_ >= count || in_flight_ == 0; };
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    caller_draining_ = true;
+  }
   while (true) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -91,14 +95,15 @@ void ThreadReducer::wait_all() {
   wait_for(std::numeric_limits<int>::max());
   std::lock_guard<std::mutex> lock(mutex_);
   completed_ = 0;
+  caller_draining_ = false;
 }
 
 void ThreadReducer::loop() {
   while (true) {
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      work_ready_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
-      if (queue_.empty()) return;  // stopping, nothing left
+      work_ready_.wait(lock, [this] { return stopping_ || (!queue_.empty() && !caller_draining_); });
+      if (stopping_ && (queue_.empty() || caller_draining_)) return;
     }
     reduce_next();  // false when the caller took the bucket first
   }

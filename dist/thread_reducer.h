@@ -14,7 +14,9 @@
 // takes the next one and reduces it itself. Taking a bucket and issuing its collective happen
 // under one lock (issue_mutex_), so each rank issues the collectives in FIFO order whichever
 // thread issues them, and a waiting step never pays a thread wake-up (milliseconds on a loaded
-// machine) before its communication starts.
+// machine) before its communication starts. Once a caller has started waiting, the thread takes
+// no new bucket until wait_all(): the caller reduces the rest itself, so the buckets of one
+// finish() do not pass the issue lock back and forth (a wake-up at every hand-over).
 #pragma once
 
 #include "dist/bucket_reducer.h"
@@ -53,6 +55,7 @@ class ThreadReducer final : public BucketReducer {
   int in_flight_ = 0;                    // started and not yet reduced
   int completed_ = 0;
   bool stopping_ = false;
+  bool caller_draining_ = false;  // set by wait_for(), cleared by wait_all(): the thread stands by
   std::atomic<double> thread_cpu_seconds_{0.0};  // the thread's CPU time after its last bucket
   std::thread thread_;  // last: started once the members above exist
 };

@@ -61,7 +61,7 @@ for round in $(seq "$ROUNDS"); do
   out2=$(mpirun "${mpi_args[@]}" "$BIN" "${bench_args[@]}" --split-wait)
   out3=$(mpirun "${mpi_args[@]}" "$BIN" "${bench_args[@]}" --split-wait --no-overlap)
   one+=("$(field samples_per_s "$out1")")
-  indep+=("$(python3 -c 'import sys; print(float(sys.argv[1]) + float(sys.argv[2]))' \
+  indep+=("$(python3 -c 'import sys; print(f"{float(sys.argv[1]) + float(sys.argv[2]):.1f}")' \
              "$(field samples_per_s "$(cat "$parts/a")")" "$(field samples_per_s "$(cat "$parts/b")")")")
   two+=("$(field samples_per_s "$plain2")")
   exposed+=("$(field exposed_comm_fraction "$out2")")
