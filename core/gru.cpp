@@ -72,10 +72,14 @@ void Gru::forward_layer(const RecurrentLayerParams& p, const Tensor& input, GruL
   reuse_or_allocate(layer.hidden_n, {T, B, H});
   reuse_or_allocate(layer.hidden, {T, B, H});
   reuse_or_allocate(s.step_hidden_proj, {B, 3 * H});
-  layer.gates.matrix().noalias() = input.matrix() * p.weight_ih.value_matrix().transpose();
-  layer.gates.matrix().rowwise() += p.bias_ih.value_vector().transpose();
+  const auto w_ih = p.weight_ih.value_matrix();
   const auto w_hh = p.weight_hh.value_matrix();
   for (int64_t t = 0; t < T; ++t) {
+    // The input projection x_t W_ih^T + b_ih per step, so step t's (B, 3H) block stays in cache
+    // into the gate pass (as in core/lstm.cpp).
+    auto gates_t = row_block(layer.gates, t * B, B);
+    gates_t.noalias() = row_block(input, t * B, B) * w_ih.transpose();
+    gates_t.rowwise() += p.bias_ih.value_vector().transpose();
     auto proj = s.step_hidden_proj.matrix();
     if (t > 0)
       proj.noalias() = row_block(layer.hidden, (t - 1) * B, B) * w_hh.transpose();

@@ -10,8 +10,9 @@
 //   h_t = (1 − z) ⊙ n + z ⊙ h_{t-1}                       h_{-1} = 0
 // Parameters: <prefix>.weight_ih_l{l} (3H, I_l), .weight_hh_l{l} (3H, H), .bias_ih_l{l} (3H),
 // .bias_hh_l{l} (3H); initialised U(-1/sqrt(H), 1/sqrt(H)) as PyTorch.
-// Same execution plan as core/lstm.h: one input-projection GEMM for all steps, one recurrent GEMM
-// and one fused gate pass per step, one dW_hh GEMM, dW_ih and bias sums per step, time-major buffers.
+// Same execution plan as core/lstm.h: per step the input projection, one recurrent GEMM and one
+// fused gate pass on that step's block; one dW_hh GEMM, dW_ih and bias sums per step; time-major
+// buffers.
 #pragma once
 
 #include <string>

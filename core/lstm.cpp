@@ -70,14 +70,17 @@ void Lstm::forward_layer(const RecurrentLayerParams& p, const Tensor& input, Lst
   reuse_or_allocate(layer.cell, {T, B, H});
   reuse_or_allocate(layer.cell_tanh, {T, B, H});
   reuse_or_allocate(layer.hidden, {T, B, H});
-  // a = x W_ih^T + (b_ih + b_hh) for every step at once; the recurrent term is added per step.
-  layer.gates.matrix().rowwise() = (p.bias_ih.value_vector() + p.bias_hh.value_vector()).transpose();
-  layer.gates.matrix().noalias() += input.matrix() * p.weight_ih.value_matrix().transpose();
+  const Eigen::RowVectorXf bias = (p.bias_ih.value_vector() + p.bias_hh.value_vector()).transpose();  // (4H)
+  const auto w_ih = p.weight_ih.value_matrix();
   const auto w_hh = p.weight_hh.value_matrix();
   for (int64_t t = 0; t < T; ++t) {
-    if (t > 0)
-      row_block(layer.gates, t * B, B).noalias() +=
-          row_block(layer.hidden, (t - 1) * B, B) * w_hh.transpose();
+    // a_t = (b_ih + b_hh) + x_t W_ih^T + h_{t-1} W_hh^T, all on step t's (B, 4H) block, which so
+    // stays in cache into the gate pass (one pass over the whole (T, B, 4H) buffer for the input
+    // projection first would write it out to memory and read it back).
+    auto gates_t = row_block(layer.gates, t * B, B);
+    gates_t.rowwise() = bias;
+    gates_t.noalias() += row_block(input, t * B, B) * w_ih.transpose();
+    if (t > 0) gates_t.noalias() += row_block(layer.hidden, (t - 1) * B, B) * w_hh.transpose();
     lstm_cell_forward(B, H, layer.gates.data() + t * B * 4 * H,
                       t > 0 ? layer.cell.data() + (t - 1) * B * H : nullptr, layer.cell.data() + t * B * H,
                       layer.cell_tanh.data() + t * B * H, layer.hidden.data() + t * B * H);

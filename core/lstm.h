@@ -10,9 +10,9 @@
 // Parameters (state_dict names): <prefix>.weight_ih_l{l} (4H, I_l), .weight_hh_l{l} (4H, H),
 // .bias_ih_l{l} (4H), .bias_hh_l{l} (4H); initialised U(-1/sqrt(H), 1/sqrt(H)) as PyTorch.
 //
-// Speed: the input projections of all T steps are one GEMM; each step does one (B, H)x(H, 4H)
-// GEMM and one fused pass over the gates. Backward: dW_hh of all steps is one GEMM; dW_ih and the
-// bias sums accumulate per step while that step's gate gradients are still in cache.
+// Speed: each step computes its input projection, one (B, H)x(H, 4H) recurrent GEMM and one fused
+// pass over the gates on its own (B, 4H) block, which stays in cache. Backward: dW_hh of all steps
+// is one GEMM; dW_ih and the bias sums accumulate per step while its gate gradients are in cache.
 // Step 0 skips the recurrent GEMMs (h_{-1} = 0). Buffers are time-major (core/recurrent_common.h)
 // and live in the cache, so a training loop that reuses its cache allocates nothing per step.
 #pragma once
