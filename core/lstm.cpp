@@ -70,14 +70,17 @@ void Lstm::forward_layer(const RecurrentLayerParams& p, const Tensor& input, Lst
   reuse_or_allocate(layer.cell, {T, B, H});
   reuse_or_allocate(layer.cell_tanh, {T, B, H});
   reuse_or_allocate(layer.hidden, {T, B, H});
-  // a = x W_ih^T + (b_ih + b_hh) for every step at once; the recurrent term is added per step.
-  layer.gates.matrix().rowwise() = (p.bias_ih.value_vector() + p.bias_hh.value_vector()).transpose();
-  layer.gates.matrix().noalias() += input.matrix() * p.weight_ih.value_matrix().transpose();
+  const Eigen::RowVectorXf bias = (p.bias_ih.value_vector() + p.bias_hh.value_vector()).transpose();  // (4H)
+  const auto w_ih = p.weight_ih.value_matrix();
   const auto w_hh = p.weight_hh.value_matrix();
   for (int64_t t = 0; t < T; ++t) {
-    if (t > 0)
-      row_block(layer.gates, t * B, B).noalias() +=
-          row_block(layer.hidden, (t - 1) * B, B) * w_hh.transpose();
+    // a_t = (b_ih + b_hh) + x_t W_ih^T + h_{t-1} W_hh^T, all on step t's (B, 4H) block, which so
+    // stays in cache into the gate pass (one pass over the whole (T, B, 4H) buffer for the input
+    // projection first would write it out to memory and read it back).
+    auto gates_t = row_block(layer.gates, t * B, B);
+    gates_t.rowwise() = bias;
+    gates_t.noalias() += row_block(input, t * B, B) * w_ih.transpose();
+    if (t > 0) gates_t.noalias() += row_block(layer.hidden, (t - 1) * B, B) * w_hh.transpose();
     lstm_cell_forward(B, H, layer.gates.data() + t * B * 4 * H,
                       t > 0 ? layer.cell.data() + (t - 1) * B * H : nullptr, layer.cell.data() + t * B * H,
                       layer.cell_tanh.data() + t * B * H, layer.hidden.data() + t * B * H);
@@ -93,27 +96,31 @@ void Lstm::backward_layer(const RecurrentLayerParams& p, const Tensor& input, co
   s.hidden_carry.fill(0.0f);
   s.cell_carry.fill(0.0f);
   const auto w_hh = p.weight_hh.value_matrix();
+  const bool bias_grad = p.bias_ih.requires_grad() || p.bias_hh.requires_grad();
+  Eigen::VectorXf gate_grad_sum = Eigen::VectorXf::Zero(4 * H);  // (4H) Σ_t Σ_b da_t
   for (int64_t t = T - 1; t >= 0; --t) {
     lstm_cell_backward(B, H, layer.gates.data() + t * B * 4 * H,
                        t > 0 ? layer.cell.data() + (t - 1) * B * H : nullptr,
                        layer.cell_tanh.data() + t * B * H, output_grad.data() + t * B * H,
                        s.hidden_carry.data(), s.cell_carry.data(), s.gate_grads.data() + t * B * 4 * H);
+    const auto da_t = row_block(s.gate_grads, t * B, B);  // (B, 4H)
+    // While da_t is in cache: the bias sum and dW_ih += da_t^T x_t (I columns only), which would
+    // otherwise each read the whole (T, B, 4H) buffer back from memory after the loop.
+    if (bias_grad) gate_grad_sum += da_t.colwise().sum().transpose();
+    if (p.weight_ih.requires_grad())
+      p.weight_ih.grad_matrix().noalias() += da_t.transpose() * row_block(input, t * B, B);
     // dL/dh_{t-1} = da_t W_hh (not needed for h_{-1}, which is the constant zero state)
-    if (t > 0) s.hidden_carry.matrix().noalias() = row_block(s.gate_grads, t * B, B) * w_hh;
+    if (t > 0) s.hidden_carry.matrix().noalias() = da_t * w_hh;
   }
-  // Weight gradients of all steps at once: dW_ih += Σ_t da_t^T x_t, dW_hh += Σ_{t≥1} da_t^T h_{t-1}.
+  // dW_hh of all steps at once: dW_hh += Σ_{t≥1} da_t^T h_{t-1}.
   if (p.weight_hh.requires_grad()) {
     if (T > 1)
       p.weight_hh.grad_matrix().noalias() +=
           row_block(s.gate_grads, B, (T - 1) * B).transpose() * row_block(layer.hidden, 0, (T - 1) * B);
     p.weight_hh.gradient_ready();
   }
-  if (p.weight_ih.requires_grad()) {
-    p.weight_ih.grad_matrix().noalias() += s.gate_grads.matrix().transpose() * input.matrix();
-    p.weight_ih.gradient_ready();
-  }
-  if (p.bias_ih.requires_grad() || p.bias_hh.requires_grad()) {
-    const Eigen::VectorXf gate_grad_sum = s.gate_grads.matrix().colwise().sum().transpose();  // (4H)
+  if (p.weight_ih.requires_grad()) p.weight_ih.gradient_ready();
+  if (bias_grad) {
     for (const ParamRef& bias : {p.bias_ih, p.bias_hh}) {
       if (!bias.requires_grad()) continue;
       bias.grad_vector() += gate_grad_sum;

@@ -18,7 +18,8 @@
 //   bucket has started was written while MPI was reducing it: finish() then throws
 //   LateGradientError on every rank (the step's gradients are unusable) and relearns, so the
 //   next step is correct. Layers report a parameter once, at the end of its last accumulation.
-// * finish() agrees with every rank on a few status flags in one small all-reduce, and scales
+// * finish() agrees with every rank on a few status flags in one small all-reduce queued on the
+//   reducer behind the last bucket (one collective at a time per process), and scales
 //   each bucket's SUM in place as soon as that bucket is reduced (while later buckets still are)
 //   by `scale` (1 / world size by default, so the result is the
 //   gradient of the mean loss over the global batch), checking finiteness in the same pass.
@@ -62,6 +63,9 @@ struct GradientSyncStats {
   int completed_before_finish = 0;  // buckets already reduced when finish() was entered
   int64_t reduced_bytes = 0;
   double finish_seconds = 0.0;      // time finish() blocked the step: the exposed communication
+  // CPU time the reducer's own thread used from begin_backward() to the end of finish(): what
+  // the communication took from the compute cores while backward ran.
+  double helper_cpu_seconds = 0.0;
 };
 
 // Thrown by finish() on every rank when some rank's parameter reported gradient_ready again after
@@ -101,9 +105,9 @@ class GradientSync {
   void start_bucket(int index);
   std::span<float> range(int index);
   bool scale_in_place(int index, float scale);  // returns whether the values are all finite
-  [[noreturn]] void throw_late(const std::vector<int32_t>& status);
+  [[noreturn]] void throw_late();  // names the buckets status_ flags as late
   void relearn_expected_arrivals();
-  std::vector<int32_t> agree_on_status(float local_loss);
+  void start_status_agreement(float local_loss);  // fills status_ and queues its all-reduce
   SyncAgreement finish_alone(float local_loss, float scale, std::chrono::steady_clock::time_point t0);
 
   const Communicator& comm_;
@@ -114,9 +118,11 @@ class GradientSync {
   std::vector<BucketState> state_;      // (buckets)
   std::vector<int> expected_arrivals_;  // (store.count()) gradient_ready calls per step
   std::vector<int> arrivals_;           // (store.count()) this step's calls so far
+  std::vector<float> status_;           // (buckets + world) flags agreed in finish(), see .cpp
   bool learning_arrivals_ = true;
   bool in_backward_ = false;
   int next_to_start_ = 0;
+  double helper_cpu_at_begin_ = 0.0;  // reducer_->helper_cpu_seconds() at begin_backward()
   GradientSyncStats stats_;
   std::unique_ptr<BucketReducer> reducer_;  // null in a world of one
 };

@@ -134,6 +134,33 @@ TEST(GradientSync, NonblockingEngineCompletesBucketsDuringBackward) {
   expect_reductions_complete_during_backward(ReductionEngine::nonblocking, "nonblocking");
 }
 
+// Rank 1's backward stalls for 300 ms while rank 0's reduction thread holds its first bucket. That thread must wait for rank 1 without spinning inside MPI (the core is the training
+// thread's): its CPU time over the step stays a small fraction of the stall. A spinning thread
+// takes most of a core for the whole stall.
+TEST(GradientSync, ReductionThreadWaitsForALateRankWithoutSpinning) {
+  const Communicator& world = test_world();
+  ParameterStore store = odd_store();
+  GradientSync sync(world, store, {.bucket_bytes = 100});
+  constexpr auto stall = std::chrono::milliseconds(300);
+  for (int step = 0; step < 2; ++step) {  // step 0 learns how often each parameter reports
+    world.barrier();
+    sync.begin_backward();
+    fill_grads(store, world.rank());
+    if (step == 1 && world.rank() == 1) std::this_thread::sleep_for(stall);
+    report_all_ready(store, std::chrono::microseconds(0));
+    // The rest of rank 0's backward: the reduction thread, not finish(), takes the first bucket.
+    if (step == 1 && world.rank() == 0) std::this_thread::sleep_for(stall / 6);
+    sync.finish(0.0f, 1.0f);
+    expect_sum_over_ranks(store, world.size(), 1.0f);
+  }
+  if (world.rank() != 0) return;
+  EXPECT_EQ(sync.stats().started_during_backward, sync.stats().buckets);
+  const double stall_seconds = std::chrono::duration<double>(stall).count();
+  EXPECT_LT(sync.stats().helper_cpu_seconds, 0.1 * stall_seconds)
+      << "the reduction thread used " << sync.stats().helper_cpu_seconds << " s of CPU waiting "
+      << stall_seconds << " s for rank 1";
+}
+
 TEST(GradientSync, WithoutOverlapEveryBucketStartsInFinish) {
   const Communicator& world = test_world();
   ParameterStore store = odd_store();
@@ -206,6 +233,31 @@ TEST(GradientSync, NonFiniteLossAndGradientAreAgreedByAllRanks) {
   EXPECT_FALSE(agreement.all_finite());
   EXPECT_EQ(agreement.ranks_with_non_finite_loss, std::vector<int>{1});
   EXPECT_FALSE(agreement.reduced_gradient_finite);  // rank 0's Inf is in every rank's SUM
+}
+
+// The scaling pass (default 1 / world) finds a NaN anywhere in any bucket, and takes large finite
+// values (at the edge of the exponent range) as finite.
+TEST(GradientSync, ScalingPassFindsNonFiniteGradientsInEveryBucket) {
+  const Communicator& world = test_world();
+  ParameterStore store = odd_store();
+  GradientSync sync(world, store, {.bucket_bytes = 100});
+  const int64_t last = store.info(5).numel - 1;  // c.w, the first bucket reduced
+  for (int id : {5, 3, 0}) {  // a NaN in the first, a middle and the last bucket
+    sync.begin_backward();
+    fill_grads(store, world.rank());
+    store.grad(5)[last] = std::numeric_limits<float>::max() / 4.0f;
+    if (world.rank() == 1) store.grad(id)[store.info(id).numel - 1] = std::nanf("");
+    report_all_ready(store, std::chrono::microseconds(0));
+    const SyncAgreement agreement = sync.finish(1.0f);
+    EXPECT_FALSE(agreement.reduced_gradient_finite) << store.info(id).name;
+    EXPECT_TRUE(agreement.ranks_with_non_finite_loss.empty());
+  }
+  sync.begin_backward();
+  fill_grads(store, world.rank());
+  store.grad(5)[last] = std::numeric_limits<float>::max() / 4.0f;
+  report_all_ready(store, std::chrono::microseconds(0));
+  EXPECT_TRUE(sync.finish(1.0f).all_finite());
+  EXPECT_FLOAT_EQ(store.grad(5)[last], std::numeric_limits<float>::max() / 4.0f);  // SUM of 2, / 2
 }
 
 TEST(GradientSync, RanksWithDifferentFrozenSetsAreRefused) {
