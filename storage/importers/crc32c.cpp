@@ -1,30 +1,25 @@
 #include "storage/importers/crc32c.h"
 
-#include <array>
+#include <isa-l/crc.h>
+
+#include <algorithm>
+#include <climits>
 
 namespace up {
 namespace {
 
-constexpr uint32_t kReflectedPolynomial = 0x82F63B78u;
 constexpr uint32_t kMaskDelta = 0xA282EAD8u;
-
-constexpr std::array<uint32_t, 256> make_table() {
-  std::array<uint32_t, 256> table{};
-  for (uint32_t byte = 0; byte < 256; ++byte) {
-    uint32_t crc = byte;
-    for (int bit = 0; bit < 8; ++bit) crc = (crc >> 1) ^ ((crc & 1u) ? kReflectedPolynomial : 0u);
-    table[byte] = crc;
-  }
-  return table;
-}
-
-constexpr std::array<uint32_t, 256> kTable = make_table();
 
 }  // namespace
 
 uint32_t crc32c(std::span<const uint8_t> bytes) {
+  // ISA-L takes an int length and neither inverts the initial value nor the result itself.
   uint32_t crc = 0xFFFFFFFFu;
-  for (uint8_t b : bytes) crc = kTable[(crc ^ b) & 0xFFu] ^ (crc >> 8);
+  for (size_t done = 0; done < bytes.size();) {
+    const size_t piece = std::min<size_t>(bytes.size() - done, INT_MAX);
+    crc = crc32_iscsi(const_cast<uint8_t*>(bytes.data() + done), static_cast<int>(piece), crc);
+    done += piece;
+  }
   return crc ^ 0xFFFFFFFFu;
 }
 

@@ -1,5 +1,6 @@
-// CRC-32C (Castagnoli) and TFRecord's checksum mask (datasets.md §2.1). Debian ships no C++
-// CRC-32C library at this release (zlib's crc32 is the other polynomial), so the table form is here.
+// CRC-32C (Castagnoli) and TFRecord's checksum mask (datasets.md §2.1). The CRC is Intel ISA-L's
+// crc32_iscsi (SSE4.2 crc32 instructions / folding chosen at run time; zlib's crc32 is the other
+// polynomial), the library that also computes the shards' CRC-32 (storage/crc32.h).
 //   crc32c: reflected polynomial 0x82F63B78, initial value and final xor 0xFFFFFFFF;
 //           crc32c("123456789") = 0xE3069283.
 //   mask:   rotr32(crc, 15) + 0xA282EAD8 (mod 2^32).

@@ -53,6 +53,27 @@ TEST(Crc32c, MatchesTheCheckValueAndTheTfRecordMask) {
   EXPECT_EQ(masked_crc32c(bytes_of(check)), ((crc >> 15) | (crc << 17)) + 0xA282EAD8u);
 }
 
+// Bit by bit, straight from the definition: reflected polynomial 0x82F63B78, inverted in and out.
+uint32_t bitwise_crc32c(std::span<const uint8_t> bytes) {
+  uint32_t crc = 0xFFFFFFFFu;
+  for (uint8_t b : bytes) {
+    crc ^= b;
+    for (int bit = 0; bit < 8; ++bit) crc = (crc >> 1) ^ ((crc & 1u) ? 0x82F63B78u : 0u);
+  }
+  return crc ^ 0xFFFFFFFFu;
+}
+
+TEST(Crc32c, EqualsTheDefinitionForEveryLengthAndAlignment) {
+  std::vector<uint8_t> data(1200 + 64);
+  uint32_t state = 12345;
+  for (uint8_t& byte : data) byte = static_cast<uint8_t>((state = state * 1664525u + 1013904223u) >> 24);
+  for (size_t offset : {0, 1, 3, 8, 13, 32, 63})
+    for (size_t length = 0; length <= 1200; ++length) {
+      const std::span<const uint8_t> piece(data.data() + offset, length);
+      ASSERT_EQ(crc32c(piece), bitwise_crc32c(piece)) << "offset " << offset << " length " << length;
+    }
+}
+
 TEST(TfRecord, ReadsConcatenatedRecordsAndStopsCleanly) {
   const std::string a = "first", b = "second record";
   TfRecordReader reader(frame_tfrecord(bytes_of(a)) + frame_tfrecord(bytes_of(b)), "mem.tfrecord");
