@@ -12,7 +12,7 @@ flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recov
 core=(core/tensor.cpp core/scene.cpp core/pair_batch.cpp core/trajectory_pair.cpp)
 npz=(storage/npy.cpp storage/zip_archive.cpp storage/npz.cpp storage/file_bytes.cpp storage/scene_npz.cpp storage/pair_npz.cpp)
 clang++ "${flags[@]}" tests/fuzz/npz_fuzz.cpp "${core[@]}" "${npz[@]}" -lz -o "$out/npz_fuzz"
-clang++ "${flags[@]}" tests/fuzz/shard_fuzz.cpp "${core[@]}" storage/shard.cpp -lz -o "$out/shard_fuzz"
+clang++ "${flags[@]}" tests/fuzz/shard_fuzz.cpp "${core[@]}" storage/shard.cpp storage/crc32.cpp -lz -lisal -o "$out/shard_fuzz"
 
 # Seed corpora: a generated scene and pair file (stored and deflated), and small shards.
 bin=build/uniplanner

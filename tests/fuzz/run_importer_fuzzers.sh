@@ -14,12 +14,12 @@ protoc -I. --cpp_out="$out/gen" storage/importers/waymo_scenario.proto
 flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -I. -I"$out/gen" -I/usr/include/eigen3)
 imp=storage/importers
 clang++ "${flags[@]}" tests/fuzz/waymo_fuzz.cpp $imp/tfrecord_reader.cpp $imp/crc32c.cpp $imp/waymo_reader.cpp \
-  $imp/recorded_pairs.cpp core/world/polyline.cpp "$out/gen/$imp/waymo_scenario.pb.cc" -lprotobuf-lite -o "$out/waymo_fuzz"
+  $imp/recorded_pairs.cpp core/world/polyline.cpp "$out/gen/$imp/waymo_scenario.pb.cc" -lprotobuf-lite -lisal -o "$out/waymo_fuzz"
 clang++ "${flags[@]}" tests/fuzz/lyft_fuzz.cpp $imp/zarr_array.cpp $imp/blosc_chunk.cpp $imp/lyft_records.cpp \
   storage/file_bytes.cpp -lblosc -o "$out/lyft_fuzz"
 clang++ -std=c++20 -O1 -I. -I"$out/gen" tests/fuzz/importer_fuzz_seeds.cpp $imp/tfrecord_writer.cpp $imp/crc32c.cpp \
   $imp/lyft_records.cpp $imp/zarr_array.cpp $imp/blosc_chunk.cpp storage/file_bytes.cpp "$out/gen/$imp/waymo_scenario.pb.cc" \
-  -lprotobuf-lite -lblosc -o "$out/importer_fuzz_seeds"
+  -lprotobuf-lite -lblosc -lisal -o "$out/importer_fuzz_seeds"
 "$out/importer_fuzz_seeds" "$out"
 if [ -d "$datasets/lyft/single_scene.zarr" ]; then
   { printf '\0'; cat "$datasets/lyft/single_scene.zarr/agents/.zarray"; } > "$out/corpus_lyft/real_zarray"
