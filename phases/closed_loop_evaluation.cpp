@@ -3,6 +3,7 @@
 #include "core/random.h"
 #include "core/simulation/scenario_catalog.h"
 #include "core/simulation/svg_render.h"
+#include "storage/atomic_file.h"
 
 #include <spdlog/spdlog.h>
 
@@ -50,13 +51,9 @@ std::vector<ScenarioSpec> read_split_file(const std::string& path) {
 
 void write_split_file(const std::string& path, const std::vector<ScenarioSpec>& specs) {
   std::filesystem::create_directories(std::filesystem::path(path).parent_path());
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    for (const ScenarioSpec& spec : specs) out << spec.type << ' ' << spec.seed << '\n';
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-  }
-  std::filesystem::rename(tmp, path);
+  std::string text;
+  for (const ScenarioSpec& spec : specs) text += spec.type + ' ' + std::to_string(spec.seed) + '\n';
+  storage::write_file_atomically(path, text);
 }
 
 // synth-hard's candidates: `hard_candidates_per_type` per type from the split seed's hard stream.
