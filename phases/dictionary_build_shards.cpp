@@ -28,6 +28,11 @@ class PairShards {
     }
   }
   int64_t size() const { return offsets_.back(); }
+  // Every rank reads its own range, then its bins' pairs from all over the input: nearly every
+  // page of every shard, so they are mapped up front (ShardReader::populate).
+  void populate() const {
+    for (const auto& reader : readers_) reader->populate();
+  }
   // (341) history (100), future (240), source of pair `pair_index`; `check` also rejects NaN
   // pairs and bad source codes, naming the file and record.
   std::span<const float> record(int64_t pair_index, bool check = false) const {
@@ -131,6 +136,7 @@ std::optional<TrajectoryDictionary> build_dictionary_from_shards(const dist::Com
   dictionary_build::StageClock clock;
   std::unique_ptr<PairShards> shards;
   run_agreed(comm, "opening pair shards", [&] { shards = std::make_unique<PairShards>(shard_files); });
+  shards->populate();
   const int64_t n = shards->size();
   if (n == 0) throw std::invalid_argument("build-dict: no pairs in the input");
   clock.lap(local.load);

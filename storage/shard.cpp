@@ -236,6 +236,12 @@ void ShardReader::verify_block(uint64_t block) const {
   verified_[block].store(1, std::memory_order_release);
 }
 
+void ShardReader::populate() const {
+#ifdef MADV_POPULATE_READ
+  if (mapping_) ::madvise(mapping_, size_, MADV_POPULATE_READ);
+#endif
+}
+
 void ShardReader::mark_all_blocks_verified() const {
   const uint64_t blocks = (count_ + records_per_block_ - 1) / records_per_block_;
   for (uint64_t block = 0; block < blocks; ++block) verified_[block].store(1, std::memory_order_release);

@@ -84,6 +84,10 @@ class ShardReader {
   // processes reading the same file checked their shares, and all succeeded): record() then no
   // longer computes checksums.
   void mark_all_blocks_verified() const;
+  // For a reader about to touch most of the file: maps every page now, in one madvise
+  // (MADV_POPULATE_READ), instead of one page fault per 4 KB page as records are read (a fault
+  // costs ~2 us in a VM). A hint: does nothing where the kernel does not support it.
+  void populate() const;
 
  private:
   void parse();
