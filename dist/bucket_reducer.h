@@ -31,9 +31,6 @@ class BucketReducer {
   virtual void poll() = 0;
   // Buckets whose reduction has completed since the last wait_all().
   virtual int completed() = 0;
-  // Blocks until the first `count` buckets started since the last wait_all() are reduced (the
-  // caller may then use them while later buckets are still being reduced).
-  virtual void wait_for(int count) = 0;
   // Blocks until every started bucket is reduced.
   virtual void wait_all() = 0;
   // CPU seconds the engine's own thread (reduction or progress thread) has used since it started,

@@ -15,7 +15,8 @@ std::string describe_non_finite(const SyncAgreement& agreement, int64_t step) {
   std::string text = "step " + std::to_string(step) + ":";
   if (!agreement.ranks_with_non_finite_loss.empty())
     text += " non-finite loss on rank(s) " + rank_list(agreement.ranks_with_non_finite_loss) + ";";
-  if (!agreement.reduced_gradient_finite) text += " non-finite gradient (after the all-reduce);";
+  if (!agreement.ranks_with_non_finite_gradient.empty())
+    text += " non-finite gradient on rank(s) " + rank_list(agreement.ranks_with_non_finite_gradient) + ";";
   return text;
 }
 }  // namespace

@@ -87,6 +87,7 @@ void GradientSync::reset_step_state() {
     s.waiting = static_cast<int>(plan_.buckets[b].parameter_ids.size());
   }
   next_to_start_ = 0;
+  local_gradient_finite_ = true;
   stats_ = GradientSyncStats();
   stats_.buckets = static_cast<int>(plan_.buckets.size());
 }
@@ -121,8 +122,10 @@ void GradientSync::start_ready_buckets() {
     start_bucket(next_to_start_++);
 }
 
+// The bucket's own values are scaled and checked just before MPI may touch them.
 void GradientSync::start_bucket(int index) {
   BucketState& s = state_[static_cast<size_t>(index)];
+  local_gradient_finite_ &= scale_and_check_finite(range(index), scale());
   reducer_->start(range(index));
   s.started = true;
 }
@@ -135,34 +138,31 @@ std::span<float> GradientSync::range(int index) {
 // ---------------------------------------------------------------------------------------------
 // After backward
 // ---------------------------------------------------------------------------------------------
-SyncAgreement GradientSync::finish(float local_loss, float scale) {
+SyncAgreement GradientSync::finish(float local_loss) {
   if (!in_backward_) throw std::logic_error("GradientSync::finish called without begin_backward");
   in_backward_ = false;
   const auto t0 = Clock::now();
-  if (comm_.size() == 1) return finish_alone(local_loss, scale, t0);
+  if (comm_.size() == 1) return finish_alone(local_loss, t0);
   stats_.completed_before_finish = reducer_->completed();
   while (next_to_start_ < static_cast<int>(state_.size())) start_bucket(next_to_start_++);
   start_status_agreement(local_loss);  // every flag is known now
-
-  // Each bucket is scaled (and checked) as soon as it is reduced, while the reducer is still
-  // summing the buckets after it: only the last bucket's pass is exposed.
-  const size_t n_buckets = state_.size();
-  if (scale <= 0.0f) scale = 1.0f / static_cast<float>(comm_.size());
-  SyncAgreement agreement;
-  for (size_t b = 0; b < n_buckets; ++b) {
-    reducer_->wait_for(static_cast<int>(b) + 1);
-    agreement.reduced_gradient_finite &= scale_in_place(static_cast<int>(b), scale);
-    stats_.reduced_bytes += plan_.buckets[b].numel * static_cast<int64_t>(sizeof(float));
-  }
-  reducer_->wait_all();  // the status agreement too
+  reducer_->wait_all();                // the buckets, then the status agreement
+  for (const GradientBucket& bucket : plan_.buckets)
+    stats_.reduced_bytes += bucket.numel * static_cast<int64_t>(sizeof(float));
   stats_.helper_cpu_seconds = reducer_->helper_cpu_seconds() - helper_cpu_at_begin_;
 
   if (learning_arrivals_) relearn_expected_arrivals();
+  const size_t n_buckets = state_.size();
   if (std::any_of(status_.begin(), status_.begin() + static_cast<std::ptrdiff_t>(n_buckets),
                   [](float late) { return late > 0.0f; }))
-    throw_late();  // the step's (scaled) gradients are unusable: the caller skips it
-  for (int r = 0; r < comm_.size(); ++r)
-    if (status_[n_buckets + static_cast<size_t>(r)] > 0.0f) agreement.ranks_with_non_finite_loss.push_back(r);
+    throw_late();  // the step's gradients are unusable: the caller skips it
+  SyncAgreement agreement;
+  const size_t world = static_cast<size_t>(comm_.size());
+  for (size_t r = 0; r < world; ++r) {
+    if (status_[n_buckets + r] > 0.0f) agreement.ranks_with_non_finite_loss.push_back(static_cast<int>(r));
+    if (status_[n_buckets + world + r] > 0.0f)
+      agreement.ranks_with_non_finite_gradient.push_back(static_cast<int>(r));
+  }
   stats_.finish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return agreement;
 }
@@ -182,38 +182,40 @@ void GradientSync::throw_late() {
 }
 
 // A world of one: no copies and no reduction, only the finiteness checks and the scale.
-SyncAgreement GradientSync::finish_alone(float local_loss, float scale,
-                                         std::chrono::steady_clock::time_point t0) {
+SyncAgreement GradientSync::finish_alone(float local_loss, std::chrono::steady_clock::time_point t0) {
   SyncAgreement agreement;
   if (!std::isfinite(local_loss)) agreement.ranks_with_non_finite_loss.push_back(0);
-  if (scale <= 0.0f) scale = 1.0f;
-  for (size_t b = 0; b < plan_.buckets.size(); ++b)
-    agreement.reduced_gradient_finite &= scale_in_place(static_cast<int>(b), scale);
+  bool finite = true;
+  for (size_t b = 0; b < plan_.buckets.size(); ++b) finite &= scale_and_check_finite(range(static_cast<int>(b)), scale());
+  if (!finite) agreement.ranks_with_non_finite_gradient.push_back(0);
   stats_.finish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return agreement;
 }
 
-// status_ (buckets + world), a SUM over ranks of 0/1 flags, so a value > 0 means "on some rank":
-//   [b]            bucket b was written after its start
-//   [buckets + r]  rank r's loss is not finite
+float GradientSync::scale() const {
+  return config_.scale > 0.0f ? config_.scale : 1.0f / static_cast<float>(comm_.size());
+}
+
+// status_ (buckets + 2 world), a SUM over ranks of 0/1 flags, so a value > 0 means "on some rank":
+//   [b]                    bucket b was written after its start
+//   [buckets + r]          rank r's loss is not finite
+//   [buckets + world + r]  rank r's own gradient has a NaN or Inf (found by the scale pass)
 // It is queued on the reducer behind the last bucket rather than sent as a collective of its own
 // from this thread: one collective at a time per process, no contention inside MPI, and the
 // step pays one small latency after the last bucket.
 void GradientSync::start_status_agreement(float local_loss) {
-  const size_t n_buckets = state_.size();
-  status_.assign(n_buckets + static_cast<size_t>(comm_.size()), 0.0f);
+  const size_t n_buckets = state_.size(), world = static_cast<size_t>(comm_.size());
+  const size_t rank = static_cast<size_t>(comm_.rank());
+  status_.assign(n_buckets + 2 * world, 0.0f);
   for (size_t b = 0; b < n_buckets; ++b) status_[b] = state_[b].late ? 1.0f : 0.0f;
-  status_[n_buckets + static_cast<size_t>(comm_.rank())] = std::isfinite(local_loss) ? 0.0f : 1.0f;
+  status_[n_buckets + rank] = std::isfinite(local_loss) ? 0.0f : 1.0f;
+  status_[n_buckets + world + rank] = local_gradient_finite_ ? 0.0f : 1.0f;
   reducer_->start(status_);
 }
 
 void GradientSync::relearn_expected_arrivals() {
   expected_arrivals_ = arrivals_;
   learning_arrivals_ = false;
-}
-
-bool GradientSync::scale_in_place(int index, float scale) {
-  return scale_and_check_finite(range(index), scale);
 }
 
 }  // namespace up::dist

@@ -18,11 +18,17 @@
 //   bucket has started was written while MPI was reducing it: finish() then throws
 //   LateGradientError on every rank (the step's gradients are unusable) and relearns, so the
 //   next step is correct. Layers report a parameter once, at the end of its last accumulation.
-// * finish() agrees with every rank on a few status flags in one small all-reduce queued on the
-//   reducer behind the last bucket (one collective at a time per process), and scales
-//   each bucket's SUM in place as soon as that bucket is reduced (while later buckets still are)
-//   by `scale` (1 / world size by default, so the result is the
-//   gradient of the mean loss over the global batch), checking finiteness in the same pass.
+// * Each bucket is scaled by `scale` (1 / world size by default, so the SUM is the gradient of
+//   the mean loss over the global batch) and checked for finiteness in one pass over the rank's
+//   own values just before its all-reduce starts, as PyTorch DDP divides a bucket before reducing
+//   it. During backward that pass runs while the earlier buckets are being reduced, and finish()
+//   has nothing left to do to a bucket once it is summed. With the default scale, dividing first
+//   also means the SUM of
+//   finite values cannot overflow (each term is at most FLT_MAX / world), so "every rank's
+//   gradient is finite" is exactly "the reduced gradient is finite".
+// * finish() agrees with every rank on a few status flags (late buckets, non-finite losses and
+//   gradients by rank) in one small all-reduce queued on the reducer behind the last bucket (one
+//   collective at a time per process).
 //
 // In a world of one there is nothing to reduce: finish() only checks finiteness and scales.
 // Frozen parameters' gradients are never touched. Not thread-safe: call from the training thread.
@@ -47,14 +53,14 @@ struct GradientSyncConfig {
   bool overlap = true;  // false: start every bucket in finish() (the no-overlap baseline)
   ReductionEngine engine = ReductionEngine::reduction_thread;
   std::chrono::microseconds progress_interval{100};  // nonblocking engine: 0 = hooks only
+  float scale = 0.0f;  // applied to each rank's gradient before the SUM; <= 0: 1 / world size
 };
 
 // What the ranks agreed on in finish(): identical on every rank.
 struct SyncAgreement {
-  std::vector<int> ranks_with_non_finite_loss;  // from finish()'s local_loss argument
-  // The reduced gradient: a NaN or Inf on any rank makes the SUM non-finite on every rank.
-  bool reduced_gradient_finite = true;
-  bool all_finite() const { return ranks_with_non_finite_loss.empty() && reduced_gradient_finite; }
+  std::vector<int> ranks_with_non_finite_loss;      // from finish()'s local_loss argument
+  std::vector<int> ranks_with_non_finite_gradient;  // a NaN or Inf in the rank's own gradient
+  bool all_finite() const { return ranks_with_non_finite_loss.empty() && ranks_with_non_finite_gradient.empty(); }
 };
 
 struct GradientSyncStats {
@@ -85,8 +91,7 @@ class GradientSync {
   // Call before backward, after zero_grad. Rebuilds the plan if the frozen set changed.
   void begin_backward();
   // Call after backward on every rank. local_loss is only checked for finiteness.
-  // scale <= 0 means 1 / world size.
-  SyncAgreement finish(float local_loss, float scale = 0.0f);
+  SyncAgreement finish(float local_loss);
 
   const BucketPlan& plan() const { return plan_; }
   const GradientSyncStats& stats() const { return stats_; }  // of the last finished step
@@ -104,11 +109,11 @@ class GradientSync {
   void start_ready_buckets();  // in index order, while the next bucket is ready
   void start_bucket(int index);
   std::span<float> range(int index);
-  bool scale_in_place(int index, float scale);  // returns whether the values are all finite
   [[noreturn]] void throw_late();  // names the buckets status_ flags as late
   void relearn_expected_arrivals();
   void start_status_agreement(float local_loss);  // fills status_ and queues its all-reduce
-  SyncAgreement finish_alone(float local_loss, float scale, std::chrono::steady_clock::time_point t0);
+  SyncAgreement finish_alone(float local_loss, std::chrono::steady_clock::time_point t0);
+  float scale() const;  // config_.scale, or 1 / world size
 
   const Communicator& comm_;
   ParameterStore& store_;
@@ -118,7 +123,8 @@ class GradientSync {
   std::vector<BucketState> state_;      // (buckets)
   std::vector<int> expected_arrivals_;  // (store.count()) gradient_ready calls per step
   std::vector<int> arrivals_;           // (store.count()) this step's calls so far
-  std::vector<float> status_;           // (buckets + world) flags agreed in finish(), see .cpp
+  std::vector<float> status_;           // (buckets + 2 world) flags agreed in finish(), see .cpp
+  bool local_gradient_finite_ = true;   // of the buckets scaled so far this step
   bool learning_arrivals_ = true;
   bool in_backward_ = false;
   int next_to_start_ = 0;

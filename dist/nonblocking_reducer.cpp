@@ -26,10 +26,6 @@ int NonblockingReducer::completed() {
   return done;
 }
 
-void NonblockingReducer::wait_for(int count) {
-  for (size_t i = 0; i < requests_.size() && static_cast<int>(i) < count; ++i) requests_[i].wait();
-}
-
 void NonblockingReducer::wait_all() {
   for (Request& request : requests_) request.wait();
   requests_.clear();

@@ -19,7 +19,6 @@ class NonblockingReducer final : public BucketReducer {
   void start(std::span<float> gradients) override;
   void poll() override;
   int completed() override;
-  void wait_for(int count) override;
   void wait_all() override;
   double helper_cpu_seconds() const override { return progress_.cpu_seconds(); }
 

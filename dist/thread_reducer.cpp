@@ -53,7 +53,7 @@ bool ThreadReducer::reduce_next() {
     --in_flight_;
     ++completed_;
   }
-  work_done_.notify_all();  // wait_for() waits on single buckets
+  work_done_.notify_all();
   return true;
 }
 
@@ -74,26 +74,16 @@ void ThreadReducer::wait_until_every_rank_arrives(bool nap) {
   }
 }
 
-void ThreadReducer::wait_for(int count) {
-  auto done = [this, count] { return completed_ >= count || in_flight_ == 0; };
+void ThreadReducer::wait_all() {
+  auto done = [this] { return in_flight_ == 0; };
   {
     std::lock_guard<std::mutex> lock(mutex_);
     caller_draining_ = true;
   }
-  while (true) {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (done()) return;
-    }
-    if (!reduce_next()) break;  // nothing queued: the last ones are being reduced by the thread
-  }
+  // Reduce what is still queued here instead of sleeping; the thread may still hold the last one.
+  while (reduce_next()) continue;
   std::unique_lock<std::mutex> lock(mutex_);
   work_done_.wait(lock, done);
-}
-
-void ThreadReducer::wait_all() {
-  wait_for(std::numeric_limits<int>::max());
-  std::lock_guard<std::mutex> lock(mutex_);
   completed_ = 0;
   caller_draining_ = false;
 }

@@ -10,7 +10,7 @@
 // all-reduce only when every rank is there. A training thread that reduces a bucket itself (in
 // finish, where it has nothing else to do) issues the same barrier, since collectives pair by
 // issue order, but tests it without sleeping.
-// A caller that waits (wait_for, wait_all) does not sleep while buckets are still queued: it
+// A caller that waits (wait_all) does not sleep while buckets are still queued: it
 // takes the next one and reduces it itself. Taking a bucket and issuing its collective happen
 // under one lock (issue_mutex_), so each rank issues the collectives in FIFO order whichever
 // thread issues them, and a waiting step never pays a thread wake-up (milliseconds on a loaded
@@ -37,7 +37,6 @@ class ThreadReducer final : public BucketReducer {
   void start(std::span<float> gradients) override;
   void poll() override {}
   int completed() override;
-  void wait_for(int count) override;
   void wait_all() override;
   double helper_cpu_seconds() const override { return thread_cpu_seconds_.load(); }
 
@@ -55,7 +54,7 @@ class ThreadReducer final : public BucketReducer {
   int in_flight_ = 0;                    // started and not yet reduced
   int completed_ = 0;
   bool stopping_ = false;
-  bool caller_draining_ = false;  // set by wait_for(), cleared by wait_all(): the thread stands by
+  bool caller_draining_ = false;  // set while wait_all() runs: the thread stands by
   std::atomic<double> thread_cpu_seconds_{0.0};  // the thread's CPU time after its last bucket
   std::thread thread_;  // last: started once the members above exist
 };

@@ -167,7 +167,7 @@ TEST(DataParallel, NanGradientOnOneRankStopsBothUnderStopPolicy) {
     replica.dp.finish_gradients(world.rank() == 0 ? 1.0f : loss);  // rank 0 hides its bad loss
     ADD_FAILURE() << "rank " << world.rank() << ": the non-finite gradient was not agreed";
   } catch (const NonFiniteStepError& e) {
-    EXPECT_NE(std::string(e.what()).find("non-finite gradient (after the all-reduce)"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("non-finite gradient on rank(s) 0;"), std::string::npos)
         << e.what();
   }
   replica.dp.end_step();

@@ -64,12 +64,12 @@ TEST(GradientSync, SumOfOddSizesInManyBucketsLeavesFrozenAlone) {
   for (int64_t bucket_bytes : {int64_t{4}, int64_t{100}, int64_t{5000}, int64_t{1} << 20}) {
    for (ReductionEngine engine : {ReductionEngine::reduction_thread, ReductionEngine::nonblocking}) {
     ParameterStore store = odd_store();
-    GradientSync sync(world, store, {.bucket_bytes = bucket_bytes, .engine = engine});
+    GradientSync sync(world, store, {.bucket_bytes = bucket_bytes, .engine = engine, .scale = 1.0f});
     for (int step = 0; step < 3; ++step) {
       sync.begin_backward();
       fill_grads(store, world.rank());
       report_all_ready(store, std::chrono::microseconds(0));
-      const SyncAgreement agreement = sync.finish(1.0f, 1.0f);
+      const SyncAgreement agreement = sync.finish(1.0f);
       EXPECT_TRUE(agreement.all_finite());
       expect_sum_over_ranks(store, world.size(), 1.0f);
     }
@@ -102,14 +102,14 @@ TEST(GradientSync, DefaultScaleIsOneOverWorldSize) {
 void expect_reductions_complete_during_backward(ReductionEngine engine, const char* name) {
   const Communicator& world = test_world();
   ParameterStore store = odd_store();
-  GradientSync overlapped(world, store, {.bucket_bytes = 100, .engine = engine});
+  GradientSync overlapped(world, store, {.bucket_bytes = 100, .engine = engine, .scale = 1.0f});
   int best_completed = 0;
   for (int step = 0; step < 6; ++step) {  // step 0 learns how often each parameter reports
     world.barrier();  // start backward together, as the previous step's reduction does in training
     overlapped.begin_backward();
     fill_grads(store, world.rank());
     report_all_ready(store, std::chrono::microseconds(1000));
-    overlapped.finish(0.0f, 1.0f);
+    overlapped.finish(0.0f);
     expect_sum_over_ranks(store, world.size(), 1.0f);
     const GradientSyncStats& stats = overlapped.stats();
     if (step == 0) {
@@ -140,7 +140,7 @@ TEST(GradientSync, NonblockingEngineCompletesBucketsDuringBackward) {
 TEST(GradientSync, ReductionThreadWaitsForALateRankWithoutSpinning) {
   const Communicator& world = test_world();
   ParameterStore store = odd_store();
-  GradientSync sync(world, store, {.bucket_bytes = 100});
+  GradientSync sync(world, store, {.bucket_bytes = 100, .scale = 1.0f});
   constexpr auto stall = std::chrono::milliseconds(300);
   for (int step = 0; step < 2; ++step) {  // step 0 learns how often each parameter reports
     world.barrier();
@@ -150,7 +150,7 @@ TEST(GradientSync, ReductionThreadWaitsForALateRankWithoutSpinning) {
     report_all_ready(store, std::chrono::microseconds(0));
     // The rest of rank 0's backward: the reduction thread, not finish(), takes the first bucket.
     if (step == 1 && world.rank() == 0) std::this_thread::sleep_for(stall / 6);
-    sync.finish(0.0f, 1.0f);
+    sync.finish(0.0f);
     expect_sum_over_ranks(store, world.size(), 1.0f);
   }
   if (world.rank() != 0) return;
@@ -164,12 +164,12 @@ TEST(GradientSync, ReductionThreadWaitsForALateRankWithoutSpinning) {
 TEST(GradientSync, WithoutOverlapEveryBucketStartsInFinish) {
   const Communicator& world = test_world();
   ParameterStore store = odd_store();
-  GradientSync sync(world, store, {.bucket_bytes = 100, .overlap = false});
+  GradientSync sync(world, store, {.bucket_bytes = 100, .overlap = false, .scale = 1.0f});
   for (int step = 0; step < 2; ++step) {
     sync.begin_backward();
     fill_grads(store, world.rank());
     report_all_ready(store, std::chrono::microseconds(0));
-    sync.finish(0.0f, 1.0f);
+    sync.finish(0.0f);
   }
   EXPECT_EQ(sync.stats().started_during_backward, 0);
   EXPECT_EQ(sync.stats().completed_before_finish, 0);
@@ -179,7 +179,7 @@ TEST(GradientSync, WithoutOverlapEveryBucketStartsInFinish) {
 TEST(GradientSync, GradientWrittenAfterItsBucketStartedIsRefusedOnEveryRankThenRelearned) {
   const Communicator& world = test_world();
   ParameterStore store = odd_store();
-  GradientSync sync(world, store, {.bucket_bytes = 4});
+  GradientSync sync(world, store, {.bucket_bytes = 4, .scale = 1.0f});
   const int last = store.count() - 1;  // "c.b", the first bucket to start
   for (int step = 0; step < 4; ++step) {
     sync.begin_backward();
@@ -192,14 +192,14 @@ TEST(GradientSync, GradientWrittenAfterItsBucketStartedIsRefusedOnEveryRankThenR
     report_all_ready(store, std::chrono::microseconds(0));
     if (step == 1) {
       try {
-        sync.finish(0.0f, 1.0f);
+        sync.finish(0.0f);
         ADD_FAILURE() << "rank " << world.rank() << ": the late gradient was not agreed";
       } catch (const LateGradientError& e) {
         EXPECT_NE(std::string(e.what()).find("'c.b'"), std::string::npos) << e.what();
       }
       continue;
     }
-    sync.finish(0.0f, 1.0f);  // steps 2, 3: rank 1 waits for a second report that never comes
+    sync.finish(0.0f);  // steps 2, 3: rank 1 waits for a second report that never comes
     expect_sum_over_ranks(store, world.size(), 1.0f);  // and so starts c.b in finish(): correct
   }
 }
@@ -223,20 +223,21 @@ TEST(GradientSync, FrozenParameterSplitsBucketsIntoContiguousRanges) {
 TEST(GradientSync, NonFiniteLossAndGradientAreAgreedByAllRanks) {
   const Communicator& world = test_world();
   ParameterStore store = odd_store();
-  GradientSync sync(world, store, {.bucket_bytes = 100});
+  GradientSync sync(world, store, {.bucket_bytes = 100, .scale = 1.0f});
   sync.begin_backward();
   fill_grads(store, world.rank());
   if (world.rank() == 0) store.grad(0)[0] = std::numeric_limits<float>::infinity();
   report_all_ready(store, std::chrono::microseconds(0));
   const float loss = world.rank() == 1 ? std::nanf("") : 1.0f;
-  const SyncAgreement agreement = sync.finish(loss, 1.0f);
+  const SyncAgreement agreement = sync.finish(loss);
   EXPECT_FALSE(agreement.all_finite());
   EXPECT_EQ(agreement.ranks_with_non_finite_loss, std::vector<int>{1});
-  EXPECT_FALSE(agreement.reduced_gradient_finite);  // rank 0's Inf is in every rank's SUM
+  EXPECT_EQ(agreement.ranks_with_non_finite_gradient, std::vector<int>{0});  // agreed by both ranks
 }
 
-// The scaling pass (default 1 / world) finds a NaN anywhere in any bucket, and takes large finite
-// values (at the edge of the exponent range) as finite.
+// The scaling pass (default 1 / world, before each bucket's all-reduce) finds a NaN anywhere in
+// any bucket, names the rank it was on, and takes large finite values (at the edge of the
+// exponent range, whose SUM of 2 would overflow without the division) as finite.
 TEST(GradientSync, ScalingPassFindsNonFiniteGradientsInEveryBucket) {
   const Communicator& world = test_world();
   ParameterStore store = odd_store();
@@ -245,19 +246,19 @@ TEST(GradientSync, ScalingPassFindsNonFiniteGradientsInEveryBucket) {
   for (int id : {5, 3, 0}) {  // a NaN in the first, a middle and the last bucket
     sync.begin_backward();
     fill_grads(store, world.rank());
-    store.grad(5)[last] = std::numeric_limits<float>::max() / 4.0f;
+    store.grad(5)[last] = std::numeric_limits<float>::max() * 0.75f;
     if (world.rank() == 1) store.grad(id)[store.info(id).numel - 1] = std::nanf("");
     report_all_ready(store, std::chrono::microseconds(0));
     const SyncAgreement agreement = sync.finish(1.0f);
-    EXPECT_FALSE(agreement.reduced_gradient_finite) << store.info(id).name;
+    EXPECT_EQ(agreement.ranks_with_non_finite_gradient, std::vector<int>{1}) << store.info(id).name;
     EXPECT_TRUE(agreement.ranks_with_non_finite_loss.empty());
   }
   sync.begin_backward();
   fill_grads(store, world.rank());
-  store.grad(5)[last] = std::numeric_limits<float>::max() / 4.0f;
+  store.grad(5)[last] = std::numeric_limits<float>::max() * 0.75f;
   report_all_ready(store, std::chrono::microseconds(0));
   EXPECT_TRUE(sync.finish(1.0f).all_finite());
-  EXPECT_FLOAT_EQ(store.grad(5)[last], std::numeric_limits<float>::max() / 4.0f);  // SUM of 2, / 2
+  EXPECT_FLOAT_EQ(store.grad(5)[last], std::numeric_limits<float>::max() * 0.75f);  // halves, summed
 }
 
 TEST(GradientSync, RanksWithDifferentFrozenSetsAreRefused) {
