@@ -22,10 +22,9 @@
 //   the mean loss over the global batch) and checked for finiteness in one pass over the rank's
 //   own values just before its all-reduce starts, as PyTorch DDP divides a bucket before reducing
 //   it. During backward that pass runs while the earlier buckets are being reduced, and finish()
-//   has nothing left to do to a bucket once it is summed. With the default scale, dividing first
-//   also means the SUM of
-//   finite values cannot overflow (each term is at most FLT_MAX / world), so "every rank's
-//   gradient is finite" is exactly "the reduced gradient is finite".
+//   has nothing left to do to a bucket once it is summed. With the default scale, dividing
+//   first also means the SUM of finite values cannot overflow (each term is at most
+//   FLT_MAX / world), so "every rank's gradient is finite" is "the reduced gradient is finite".
 // * finish() agrees with every rank on a few status flags (late buckets, non-finite losses and
 //   gradients by rank) in one small all-reduce queued on the reducer behind the last bucket (one
 //   collective at a time per process).
