@@ -5,8 +5,14 @@
 namespace up {
 
 void MotionStatistics::add(const TrajectoryPair& pair, const MotionThresholds& thresholds) {
-  const auto h = static_cast<size_t>(classify_motion(pair.history, kHistoryFeatures, kStepSeconds, thresholds));
-  const auto f = static_cast<size_t>(classify_motion(pair.future, kFutureFeatures, kStepSeconds, thresholds));
+  add(pair.history.data(), pair.future.data(), thresholds);
+}
+
+void MotionStatistics::add(const float* history_poses, const float* future_poses, const MotionThresholds& thresholds) {
+  const auto h = static_cast<size_t>(
+      classify_motion({history_poses, kHistorySteps * kHistoryFeatures}, kHistoryFeatures, kStepSeconds, thresholds));
+  const auto f = static_cast<size_t>(
+      classify_motion({future_poses, kFutureSteps * kFutureFeatures}, kFutureFeatures, kStepSeconds, thresholds));
   ++pairs;
   ++history[h];
   ++future[f];

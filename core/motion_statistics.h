@@ -28,6 +28,8 @@ struct MotionStatistics {
   std::array<std::array<int64_t, kMotionTypes>, kMotionTypes> transitions{}; // [history][future]
 
   void add(const TrajectoryPair& pair, const MotionThresholds& thresholds);
+  // The same from the (20, 5) history and (80, 3) future of a pair held elsewhere (a shard record).
+  void add(const float* history_poses, const float* future_poses, const MotionThresholds& thresholds);
   double history_share(MotionType type) const;
   std::vector<MotionTransition> top_transitions(int k) const;  // by count, ties in type order
   double top_share(int k) const;                               // summed share of the top k

@@ -15,6 +15,9 @@ using dictionary_build::run_agreed;
 
 constexpr int kHistoryValues = kHistorySteps * kHistoryFeatures;  // 100
 constexpr int kFutureValues = kFutureSteps * kFutureFeatures;     // 240
+constexpr int64_t kRecordFloats = kHistoryValues + kFutureValues + 1;  // 341: history, future, source
+constexpr int64_t kFloatsPerCacheLine = 16;
+constexpr int64_t kPrefetchAhead = 4;  // pairs
 
 // All pair shards of the input as one sequence of records, memory-mapped.
 class PairShards {
@@ -41,6 +44,11 @@ class PairShards {
     if (check) readers_[shard]->validate_record(local);
     return readers_[shard]->record(local);
   }
+  // Asks the CPU to bring the record of `pair_index` (already checked) into the cache.
+  void prefetch(int64_t pair_index) const {
+    const float* record = this->record(pair_index).data();
+    for (int64_t line = 0; line < kRecordFloats; line += kFloatsPerCacheLine) __builtin_prefetch(record + line);
+  }
   // After every rank checked its share of the records without error: each block holds a record
   // of some rank's share, and that rank checked the whole block.
   void mark_all_blocks_verified() const {
@@ -65,8 +73,9 @@ std::vector<BinnedIndex> bin_range(const PairShards& shards, int64_t begin, int6
   for (int64_t i = begin; i < end; ++i) {
     const std::span<const float> record = shards.record(i, /*check=*/true);
     binned[i - begin] = {compute_bin_key(compute_motion_features(record.data(), config.features), config.resolution), i};
-    const TrajectoryPair pair = record_to_pair(record);
-    (*motion)[static_cast<int>(pair.source)].add(pair, config.motion);
+    const float* history = record.data();
+    const float* future = history + kHistoryValues;
+    (*motion)[static_cast<int>(future[kFutureValues])].add(history, future, config.motion);  // source code checked
   }
   return binned;
 }
@@ -158,6 +167,9 @@ std::optional<TrajectoryDictionary> build_dictionary_from_shards(const dist::Com
   clock.lap(local.exchange);
 
   const BinPairReader read = [&](int64_t position, float* history, float* future) {
+    // A bin's pairs lie all over the input: fetch a later one's record while this one is copied.
+    if (position + kPrefetchAhead < static_cast<int64_t>(mine.size()))
+      shards->prefetch(mine[position + kPrefetchAhead].pair_index);
     const float* record = shards->record(mine[position].pair_index).data();
     std::copy_n(record, kHistoryValues, history);
     std::copy_n(record + kHistoryValues, kFutureValues, future);

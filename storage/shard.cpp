@@ -6,6 +6,8 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -256,26 +258,39 @@ std::span<const float> ShardReader::record(int64_t index) const {
   return {data + static_cast<uint64_t>(index) * floats_, floats_};
 }
 
+namespace {
+// Whether every value is finite, branch-free over the exponent bits (vectorised); the caller
+// looks for the culprit only when this says no.
+bool all_finite(std::span<const float> values) {
+  constexpr uint32_t kExponent = 0x7f800000u;  // all ones: infinity or NaN
+  uint32_t non_finite = 0;
+  for (const float v : values) non_finite |= static_cast<uint32_t>((std::bit_cast<uint32_t>(v) & kExponent) == kExponent);
+  return non_finite == 0;
+}
+}  // namespace
+
 void ShardReader::validate_record(int64_t index) const {
   const std::span<const float> r = record(index);
-  for (size_t i = 0; i < r.size(); ++i)
-    if (!std::isfinite(r[i])) {
-      std::string key = kind_ == ShardKind::kPair ? (i < 100 ? "history" : i < 340 ? "future" : "source") : "";
-      if (kind_ == ShardKind::kScene) {
-        size_t offset = 0;
-        for (const SceneTensorField& f : scene_tensor_fields()) {
-          const auto n = static_cast<size_t>(shape_numel(f.sample_shape));
-          if (i < offset + n) { key = std::string(f.key); break; }
-          offset += n;
-        }
-      }
-      fail(name_, "record " + std::to_string(index) + ": " + key + " non-finite at element " + std::to_string(i));
-    }
+  if (!all_finite(r)) fail_non_finite(index, r);
   if (kind_ == ShardKind::kPair) {
     const float source = r.back();
     if (source != std::floor(source) || source < 0 || source > static_cast<float>(PairSource::kLyft))
       fail(name_, "record " + std::to_string(index) + ": source " + std::to_string(source) + " is not a source code (0..3)");
   }
+}
+
+void ShardReader::fail_non_finite(int64_t index, std::span<const float> r) const {
+  const size_t i = static_cast<size_t>(std::find_if(r.begin(), r.end(), [](float v) { return !std::isfinite(v); }) - r.begin());
+  std::string key = kind_ == ShardKind::kPair ? (i < 100 ? "history" : i < 340 ? "future" : "source") : "";
+  if (kind_ == ShardKind::kScene) {
+    size_t offset = 0;
+    for (const SceneTensorField& f : scene_tensor_fields()) {
+      const auto n = static_cast<size_t>(shape_numel(f.sample_shape));
+      if (i < offset + n) { key = std::string(f.key); break; }
+      offset += n;
+    }
+  }
+  fail(name_, "record " + std::to_string(index) + ": " + key + " non-finite at element " + std::to_string(i));
 }
 
 }  // namespace up

@@ -92,6 +92,7 @@ class ShardReader {
  private:
   void parse();
   void verify_block(uint64_t block) const;
+  [[noreturn]] void fail_non_finite(int64_t index, std::span<const float> record) const;
   std::string name_;
   const uint8_t* bytes_ = nullptr;
   size_t size_ = 0;
