@@ -84,7 +84,7 @@ std::vector<BinnedIndex> bin_range(const PairShards& shards, int64_t begin, int6
 std::vector<BinSize> bin_sizes(const std::vector<BinnedIndex>& sorted) {
   std::vector<BinSize> sizes;
   for (const BinnedIndex& b : sorted) {
-    if (sizes.empty() || sizes.back().key != b.key) sizes.push_back({b.key, 0});
+    if (sizes.empty() || !same_bin(sizes.back().key, b.key)) sizes.push_back({b.key, 0});
     ++sizes.back().pairs;
   }
   return sizes;
@@ -109,10 +109,10 @@ std::vector<int> assign_bins(const std::vector<BinSize>& bins, int ranks) {
 // Bins of all ranks, merged by key, from every rank's sorted local sizes.
 std::vector<BinSize> global_bin_sizes(const dist::Communicator& comm, const std::vector<BinnedIndex>& sorted) {
   std::vector<BinSize> all = gather_records(comm, bin_sizes(sorted));
-  std::sort(all.begin(), all.end(), [](const BinSize& a, const BinSize& b) { return a.key < b.key; });
+  std::sort(all.begin(), all.end(), [](const BinSize& a, const BinSize& b) { return bin_key_less(a.key, b.key); });
   std::vector<BinSize> merged;
   for (const BinSize& b : all) {
-    if (merged.empty() || merged.back().key != b.key) merged.push_back({b.key, 0});
+    if (merged.empty() || !same_bin(merged.back().key, b.key)) merged.push_back({b.key, 0});
     merged.back().pairs += b.pairs;
   }
   return merged;
@@ -126,12 +126,12 @@ std::vector<BinnedIndex> exchange_bins(const dist::Communicator& comm, std::vect
   std::vector<std::vector<BinnedIndex>> outgoing(comm.size());  // (R) records for each rank
   size_t bin = 0;
   for (const BinnedIndex& b : sorted) {  // both in key order: walk the bins alongside
-    while (bins[bin].key != b.key) ++bin;
+    while (!same_bin(bins[bin].key, b.key)) ++bin;
     outgoing[owner[bin]].push_back(b);
   }
   std::vector<BinnedIndex>().swap(sorted);
   std::vector<BinnedIndex> mine = exchange_records(comm, outgoing);
-  std::sort(mine.begin(), mine.end(), bin_then_index_less);
+  std::sort(mine.begin(), mine.end(), [](const BinnedIndex& a, const BinnedIndex& b) { return bin_then_index_less(a, b); });
   return mine;
 }
 
@@ -159,7 +159,7 @@ std::optional<TrajectoryDictionary> build_dictionary_from_shards(const dist::Com
   std::vector<int64_t> motion_counts = flatten_motion_counts(share_motion);
   comm.allreduce(std::span<int64_t>(motion_counts), dist::ReduceOp::sum);
   shards->mark_all_blocks_verified();  // run_agreed: every rank's share passed
-  std::sort(binned.begin(), binned.end(), bin_then_index_less);
+  std::sort(binned.begin(), binned.end(), [](const BinnedIndex& a, const BinnedIndex& b) { return bin_then_index_less(a, b); });
   clock.lap(local.bin);
 
   const std::vector<BinnedIndex> mine = exchange_bins(comm, std::move(binned));

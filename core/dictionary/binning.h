@@ -18,6 +18,19 @@ using BinKey = std::array<int32_t, kMotionFeatures>;
 using BinResolution = std::array<double, kMotionFeatures>;
 inline constexpr BinResolution kPaperBinResolution = {2.0, 1.0, 0.02, 0.1, 0.1};
 
+// The key order and equality, inlined: std::array's operators go through memcmp, a library call
+// per comparison in the build's sorts and bin walks.
+inline bool same_bin(const BinKey& a, const BinKey& b) {
+  bool same = true;
+  for (int f = 0; f < kMotionFeatures; ++f) same &= a[f] == b[f];
+  return same;
+}
+inline bool bin_key_less(const BinKey& a, const BinKey& b) {
+  for (int f = 0; f < kMotionFeatures; ++f)
+    if (a[f] != b[f]) return a[f] < b[f];
+  return false;
+}
+
 // Throws std::invalid_argument when a resolution is not positive or a feature is not finite.
 BinKey compute_bin_key(const MotionFeatures& features, const BinResolution& resolution);
 

@@ -6,6 +6,10 @@
 
 #include <algorithm>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 namespace up {
 namespace {
 
@@ -18,19 +22,64 @@ double square_term(float x, const double* c, int64_t j) {
   return t * t;
 }
 
+#if defined(__AVX512F__)
+// Columns j0 .. j0+7 of 8 rows (row stride d): column[j] = (rows[0][j0+j], ..., rows[7][j0+j]) as
+// doubles: 8 loads and an 8x8 transpose instead of 64 single loads.
+[[gnu::always_inline]] inline void load_columns(const float* x, int64_t d, int64_t j0, __m512d column[8]) {
+  __m256 r[8], t[8];
+  for (int i = 0; i < 8; ++i) r[i] = _mm256_loadu_ps(x + i * d + j0);
+  for (int i = 0; i < 8; i += 2) t[i] = _mm256_unpacklo_ps(r[i], r[i + 1]), t[i + 1] = _mm256_unpackhi_ps(r[i], r[i + 1]);
+  for (int i = 0; i < 8; i += 4) {
+    r[i] = _mm256_shuffle_ps(t[i], t[i + 2], _MM_SHUFFLE(1, 0, 1, 0));
+    r[i + 1] = _mm256_shuffle_ps(t[i], t[i + 2], _MM_SHUFFLE(3, 2, 3, 2));
+    r[i + 2] = _mm256_shuffle_ps(t[i + 1], t[i + 3], _MM_SHUFFLE(1, 0, 1, 0));
+    r[i + 3] = _mm256_shuffle_ps(t[i + 1], t[i + 3], _MM_SHUFFLE(3, 2, 3, 2));
+  }
+  for (int i = 0; i < 4; ++i) {
+    column[i] = _mm512_maskz_cvtps_pd(0xff, _mm256_permute2f128_ps(r[i], r[i + 4], 0x20));
+    column[i + 4] = _mm512_maskz_cvtps_pd(0xff, _mm256_permute2f128_ps(r[i], r[i + 4], 0x31));
+  }
+}
+
+// The 8-row block of squared_distances below, 8 dimensions per transpose; the same terms added
+// in the same order, so the same bits.
+template <bool kCentred>
+void squared_distances_of_8_rows(const float* x, int64_t d, const double* c, double* out) {
+  auto term = [&](__m512d value, int64_t j) {
+    const __m512d t = kCentred ? _mm512_sub_pd(value, _mm512_set1_pd(c[j])) : value;
+    return _mm512_mul_pd(t, t);
+  };
+  __m512d column[8];
+  __m512d sum = _mm512_setzero_pd();
+  int64_t j = 0;
+  for (; j + 8 <= d; j += 8) {
+    load_columns(x, d, j, column);
+    for (int k = 0; k < 8; ++k) sum = j + k == 0 ? term(column[0], 0) : _mm512_add_pd(sum, term(column[k], j + k));
+  }
+  for (; j < d; ++j) {
+    const __m512d value = _mm512_set_pd(x[7 * d + j], x[6 * d + j], x[5 * d + j], x[4 * d + j], x[3 * d + j], x[2 * d + j],
+                                        x[d + j], x[j]);
+    sum = j == 0 ? term(value, 0) : _mm512_add_pd(sum, term(value, j));
+  }
+  _mm512_storeu_pd(out, sum);
+}
+#else
+template <bool kCentred>
+void squared_distances_of_8_rows(const float* x, int64_t d, const double* c, double* out) {
+  double sum[kLanes];
+  for (int r = 0; r < kLanes; ++r) sum[r] = square_term<kCentred>(x[r * d], c, 0);
+  for (int64_t j = 1; j < d; ++j)
+    for (int r = 0; r < kLanes; ++r) sum[r] += square_term<kCentred>(x[r * d + j], c, j);
+  std::copy_n(sum, kLanes, out);
+}
+#endif
+
 // out[i] = Σ_j (rows[i][j] − c[j])²: 8 rows at a time, the rest one by one; every sum starts
 // from its first term and adds the others in j order.
 template <bool kCentred>
 void squared_distances(const float* rows, int64_t n, int64_t d, const double* c, double* out) {
   int64_t i = 0;
-  for (; i + kLanes <= n; i += kLanes) {
-    const float* x = rows + i * d;
-    double sum[kLanes];
-    for (int r = 0; r < kLanes; ++r) sum[r] = square_term<kCentred>(x[r * d], c, 0);
-    for (int64_t j = 1; j < d; ++j)
-      for (int r = 0; r < kLanes; ++r) sum[r] += square_term<kCentred>(x[r * d + j], c, j);
-    std::copy_n(sum, kLanes, out + i);
-  }
+  for (; i + kLanes <= n; i += kLanes) squared_distances_of_8_rows<kCentred>(rows + i * d, d, c, out + i);
   for (; i < n; ++i) {
     const float* x = rows + i * d;
     double sum = square_term<kCentred>(x[0], c, 0);

@@ -76,10 +76,6 @@ MotionFeatures population_std(const Tensor& features, const MotionFeatures& mean
 
 }  // namespace
 
-bool bin_then_index_less(const BinnedIndex& a, const BinnedIndex& b) {
-  return a.key != b.key ? a.key < b.key : a.pair_index < b.pair_index;
-}
-
 void bin_pair(BinnedPair& binned, const DictionaryBuildConfig& config) {
   check_finite(binned.pair.history.data(), kHistoryValues, kHistoryFeatures, binned.pair_index, "history");
   check_finite(binned.pair.future.data(), kFutureValues, kFutureFeatures, binned.pair_index, "future");
@@ -119,7 +115,7 @@ std::vector<int64_t> cluster_sorted_bins(std::span<const BinnedIndex> sorted, co
   const int64_t total = static_cast<int64_t>(sorted.size());
   for (int64_t begin = 0; begin < total;) {
     int64_t end = begin + 1;
-    while (end < total && sorted[end].key == sorted[begin].key) ++end;
+    while (end < total && same_bin(sorted[end].key, sorted[begin].key)) ++end;
     const int64_t n = end - begin;
     histories.resize(n * kHistoryValues);
     futures.resize(n * kFutureValues);

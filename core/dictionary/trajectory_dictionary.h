@@ -92,8 +92,11 @@ using BinPairReader = std::function<void(int64_t position, float* history, float
 std::vector<int64_t> cluster_sorted_bins(std::span<const BinnedIndex> sorted, const BinPairReader& read,
                                          const DictionaryBuildConfig& config, int64_t* bins);
 
-// (bin key, pair index) order, the order of everything the build produces.
-bool bin_then_index_less(const BinnedIndex& a, const BinnedIndex& b);
+// (bin key, pair index) order, the order of everything the build produces (inline: the sorts call it
+// for every comparison).
+inline bool bin_then_index_less(const BinnedIndex& a, const BinnedIndex& b) {
+  return !same_bin(a.key, b.key) ? bin_key_less(a.key, b.key) : a.pair_index < b.pair_index;
+}
 
 // Runs select_bin_representatives over every bin of `pairs` (any order); returns the kept pairs
 // ordered by (bin key, pair index) and adds the number of bins to *bins.
