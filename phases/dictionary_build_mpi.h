@@ -87,25 +87,21 @@ std::vector<T> gather_records(const dist::Communicator& comm, const std::vector<
   return all;
 }
 
-// outgoing[r] goes to rank r; returns what every rank sent here, concatenated in rank order.
+// send holds the records for rank 0, then those for rank 1, ...: send_counts[r] of them for rank r.
+// *receive becomes what every rank sent here, concatenated in rank order (in its own memory when
+// its capacity suffices: first touches of fresh pages are what costs in a VM).
 template <typename T>
-std::vector<T> exchange_records(const dist::Communicator& comm, const std::vector<std::vector<T>>& outgoing) {
+void exchange_records(const dist::Communicator& comm, const std::vector<T>& send, std::vector<int> send_counts,
+                      std::vector<T>* receive) {
   const int ranks = comm.size();
-  if (ranks == 1) return outgoing[0];
-  std::vector<int> send_counts(ranks), send_offsets(ranks), receive_counts(ranks), receive_offsets(ranks);
-  std::vector<T> send;
-  for (int r = 0; r < ranks; ++r) {
-    send_offsets[r] = static_cast<int>(send.size());
-    send_counts[r] = static_cast<int>(outgoing[r].size());
-    send.insert(send.end(), outgoing[r].begin(), outgoing[r].end());
-  }
+  std::vector<int> send_offsets(ranks), receive_counts(ranks), receive_offsets(ranks);
+  std::exclusive_scan(send_counts.begin(), send_counts.end(), send_offsets.begin(), 0);
   MPI_Alltoall(send_counts.data(), 1, MPI_INT, receive_counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
   std::exclusive_scan(receive_counts.begin(), receive_counts.end(), receive_offsets.begin(), 0);
-  std::vector<T> receive(receive_offsets.back() + receive_counts.back());
+  receive->resize(receive_offsets.back() + receive_counts.back());
   const RecordType<T> type;
-  MPI_Alltoallv(send.data(), send_counts.data(), send_offsets.data(), type.get(), receive.data(), receive_counts.data(),
+  MPI_Alltoallv(send.data(), send_counts.data(), send_offsets.data(), type.get(), receive->data(), receive_counts.data(),
                 receive_offsets.data(), type.get(), MPI_COMM_WORLD);
-  return receive;
 }
 
 }  // namespace up::dictionary_build

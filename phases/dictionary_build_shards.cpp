@@ -69,7 +69,9 @@ struct BinSize {
 // types to *motion.
 std::vector<BinnedIndex> bin_range(const PairShards& shards, int64_t begin, int64_t end,
                                    const DictionaryBuildConfig& config, SourceMotionStatistics* motion) {
-  std::vector<BinnedIndex> binned(end - begin);
+  std::vector<BinnedIndex> binned;
+  binned.reserve((end - begin) * 5 / 4);  // headroom (untouched) for receiving a bit more in the exchange
+  binned.resize(end - begin);
   for (int64_t i = begin; i < end; ++i) {
     const std::span<const float> record = shards.record(i, /*check=*/true);
     binned[i - begin] = {compute_bin_key(compute_motion_features(record.data(), config.features), config.resolution), i};
@@ -118,21 +120,26 @@ std::vector<BinSize> global_bin_sizes(const dist::Communicator& comm, const std:
   return merged;
 }
 
-// Steps 2-3: returns the (bin key, pair index) records of the bins this rank owns, sorted.
+// Steps 2-3: returns the (bin key, pair index) records of the bins this rank owns, sorted, in the
+// memory of `sorted`.
 std::vector<BinnedIndex> exchange_bins(const dist::Communicator& comm, std::vector<BinnedIndex> sorted) {
   if (comm.size() == 1) return sorted;
   const std::vector<BinSize> bins = global_bin_sizes(comm, sorted);
   const std::vector<int> owner = assign_bins(bins, comm.size());
-  std::vector<std::vector<BinnedIndex>> outgoing(comm.size());  // (R) records for each rank
+  std::vector<int> record_owner(sorted.size()), counts(comm.size(), 0);  // (N), (R)
   size_t bin = 0;
-  for (const BinnedIndex& b : sorted) {  // both in key order: walk the bins alongside
-    while (!same_bin(bins[bin].key, b.key)) ++bin;
-    outgoing[owner[bin]].push_back(b);
+  for (size_t i = 0; i < sorted.size(); ++i) {  // both in key order: walk the bins alongside
+    while (!same_bin(bins[bin].key, sorted[i].key)) ++bin;
+    ++counts[record_owner[i] = owner[bin]];
   }
-  std::vector<BinnedIndex>().swap(sorted);
-  std::vector<BinnedIndex> mine = exchange_records(comm, outgoing);
+  std::vector<int> next(comm.size());  // (R) where the next record for each rank goes in `send`
+  std::exclusive_scan(counts.begin(), counts.end(), next.begin(), 0);
+  std::vector<BinnedIndex> send(sorted.size());  // grouped by destination, each group in key order
+  for (size_t i = 0; i < sorted.size(); ++i) send[next[record_owner[i]]++] = sorted[i];
+  std::vector<BinnedIndex>& mine = sorted;  // received into the memory of the records sent
+  exchange_records(comm, send, counts, &mine);
   std::sort(mine.begin(), mine.end(), [](const BinnedIndex& a, const BinnedIndex& b) { return bin_then_index_less(a, b); });
-  return mine;
+  return std::move(mine);
 }
 
 }  // namespace
