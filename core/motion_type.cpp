@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #if defined(__SSE2__)
@@ -63,10 +64,14 @@ void step_terms(const float* poses, size_t stride, size_t first, size_t m, doubl
   for (size_t k = 0; k < m; ++k) squares[k] = static_cast<double>(dx[k]) * dx[k] + static_cast<double>(dy[k]) * dy[k];
   square_roots(squares, m);
   for (size_t k = 0; k < m; ++k) distance[k] = static_cast<float>(squares[k]);
-  for (size_t k = 0; k < m; ++k)
-    if (!std::isfinite(distance[k])) distance[k] = std::hypot(dx[k], dy[k]);
+  bool rare = false;  // a non-finite distance or a heading change beyond ±π somewhere (branch-free scan)
+  for (size_t k = 0; k < m; ++k) rare |= !(std::abs(distance[k]) <= std::numeric_limits<float>::max()) | !(std::abs(heading[k]) <= M_PI);
+  if (rare)
+    for (size_t k = 0; k < m; ++k) {
+      if (!std::isfinite(distance[k])) distance[k] = std::hypot(dx[k], dy[k]);
+      heading[k] = wrap(heading[k]);
+    }
   for (size_t k = 0; k < m; ++k) speed[k] = distance[k] / dt;
-  for (size_t k = 0; k < m; ++k) heading[k] = wrap(heading[k]);
 }
 
 }  // namespace
