@@ -202,9 +202,9 @@ std::vector<double> kmeans_plus_plus(const float* points, int64_t n, int64_t d, 
       candidates.row(t) = Eigen::Map<const Eigen::RowVectorXf>(points + candidate_point[t] * d, d).cast<double>();
     }
     std::fill(candidate_potential.begin(), candidate_potential.end(), 0.0);
+    ordered_squared_distances_to_each(points, n, d, candidates.data(), trials, candidate_distance.data());
     for (int t = 0; t < trials; ++t) {
       double* distance = candidate_distance.data() + t * n;
-      ordered_squared_distances(points, n, d, candidates.row(t).data(), distance);
       for (int64_t i = 0; i < n; ++i) {
         distance[i] = std::min(closest[i], distance[i]);
         candidate_potential[t] += distance[i];

@@ -22,6 +22,9 @@ double square_term(float x, const double* c, int64_t j) {
   return t * t;
 }
 
+template <bool kCentred>
+void squared_distances(const float* rows, int64_t n, int64_t d, const double* c, double* out);
+
 #if defined(__AVX512F__)
 // Columns j0 .. j0+7 of 8 rows (row stride d): column[j] = (rows[0][j0+j], ..., rows[7][j0+j]) as
 // doubles: 8 loads and an 8x8 transpose instead of 64 single loads.
@@ -63,6 +66,42 @@ void squared_distances_of_8_rows(const float* x, int64_t d, const double* c, dou
   }
   _mm512_storeu_pd(out, sum);
 }
+
+constexpr int kCentresPerPass = 4;
+
+// out[c·n] = Σ_j (x[j] − centres[c][j])² for 8 rows x (stride d) and t <= kCentresPerPass centres
+// (t, d): each transpose serves every centre; per centre the terms of squared_distances_of_8_rows.
+void squared_distances_of_8_rows_to_each(const float* x, int64_t d, const double* centres, int t, int64_t n, double* out) {
+  __m512d column[8], sum[kCentresPerPass];
+  auto term = [&](__m512d value, int c, int64_t j) {
+    const __m512d diff = _mm512_sub_pd(value, _mm512_set1_pd(centres[c * d + j]));
+    return _mm512_mul_pd(diff, diff);
+  };
+  int64_t j = 0;
+  for (; j + 8 <= d; j += 8) {
+    load_columns(x, d, j, column);
+    for (int k = 0; k < 8; ++k)
+      for (int c = 0; c < t; ++c) sum[c] = j + k == 0 ? term(column[0], c, 0) : _mm512_add_pd(sum[c], term(column[k], c, j + k));
+  }
+  for (; j < d; ++j) {
+    const __m512d value = _mm512_set_pd(x[7 * d + j], x[6 * d + j], x[5 * d + j], x[4 * d + j], x[3 * d + j], x[2 * d + j],
+                                        x[d + j], x[j]);
+    for (int c = 0; c < t; ++c) sum[c] = j == 0 ? term(value, c, 0) : _mm512_add_pd(sum[c], term(value, c, j));
+  }
+  for (int c = 0; c < t; ++c) _mm512_storeu_pd(out + c * n, sum[c]);
+}
+
+// out (T, N) as ordered_squared_distances for each centre, the rows read once per group of centres.
+void squared_distances_to_each(const float* rows, int64_t n, int64_t d, const double* centres, int64_t t, double* out) {
+  for (int64_t first = 0; first < t; first += kCentresPerPass) {
+    const int group = static_cast<int>(std::min<int64_t>(kCentresPerPass, t - first));
+    int64_t i = 0;
+    for (; i + kLanes <= n; i += kLanes)
+      squared_distances_of_8_rows_to_each(rows + i * d, d, centres + first * d, group, n, out + first * n + i);
+    for (int c = 0; c < group; ++c)
+      squared_distances<true>(rows + i * d, n - i, d, centres + (first + c) * d, out + (first + c) * n + i);
+  }
+}
 #else
 template <bool kCentred>
 void squared_distances_of_8_rows(const float* x, int64_t d, const double* c, double* out) {
@@ -88,7 +127,18 @@ void squared_distances(const float* rows, int64_t n, int64_t d, const double* c,
   }
 }
 
+#if !defined(__AVX512F__)
+void squared_distances_to_each(const float* rows, int64_t n, int64_t d, const double* centres, int64_t t, double* out) {
+  for (int64_t c = 0; c < t; ++c) squared_distances<true>(rows, n, d, centres + c * d, out + c * n);
+}
+#endif
+
 }  // namespace
+
+void ordered_squared_distances_to_each(const float* rows, int64_t n, int64_t d, const double* centres, int64_t t,
+                                       double* out) {
+  squared_distances_to_each(rows, n, d, centres, t, out);
+}
 
 void ordered_squared_distances(const float* rows, int64_t n, int64_t d, const double* c, double* out) {
   squared_distances<true>(rows, n, d, c, out);

@@ -19,6 +19,11 @@ namespace up {
 // out[i] = Σ_j (rows[i][j] − c[j])², summed in j order.
 void ordered_squared_distances(const float* rows, int64_t n, int64_t d, const double* c, double* out);
 
+// out[c·N + i] = Σ_j (rows[i][j] − centres[c][j])² for centres (T, D), out (T, N): the same bits as
+// T calls of the above, reading the rows once for up to 4 centres.
+void ordered_squared_distances_to_each(const float* rows, int64_t n, int64_t d, const double* centres, int64_t t,
+                                       double* out);
+
 // out[i] = Σ_j rows[i][j]², summed in j order (the squared norm of each row).
 void ordered_squared_norms(const float* rows, int64_t n, int64_t d, double* out);
 

@@ -41,6 +41,22 @@ TEST(OrderedSums, SameBitsAsEigenForEveryBlockRemainder) {
     }
 }
 
+TEST(OrderedSums, DistancesToEachCentreAreThoseOfOneCentreAtATime) {
+  for (int64_t d : {100, 240, 7})
+    for (int64_t n : {1, 8, 13, 19})
+      for (int64_t t : {1, 2, 3, 5}) {  // groups of up to 4 centres, and a remainder
+        const std::vector<float> rows = mixed_values(n * d, static_cast<uint32_t>(n * d + t));
+        std::vector<double> centres(t * d);
+        for (int64_t k = 0; k < t * d; ++k) centres[k] = 0.5 * static_cast<double>(rows[k % (n * d)]) - 1e-2 * static_cast<double>(k);
+        std::vector<double> each(t * n), one(n);
+        ordered_squared_distances_to_each(rows.data(), n, d, centres.data(), t, each.data());
+        for (int64_t c = 0; c < t; ++c) {
+          ordered_squared_distances(rows.data(), n, d, centres.data() + c * d, one.data());
+          for (int64_t i = 0; i < n; ++i) ASSERT_EQ(each[c * n + i], one[i]) << "d " << d << " n " << n << " centre " << c << " row " << i;
+        }
+      }
+}
+
 TEST(OrderedSums, DifferentInputsGiveDifferentSums) {  // the comparison above is not vacuous
   std::vector<float> rows = mixed_values(16 * 100, 3);
   std::vector<double> before(16), after(16);
