@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <memory>
+#include <unordered_map>
 
 namespace up {
 namespace {
@@ -82,14 +83,28 @@ std::vector<BinnedIndex> bin_range(const PairShards& shards, int64_t begin, int6
   return binned;
 }
 
-// Sizes of the bins of a (bin key, pair index)-sorted run, in key order.
-std::vector<BinSize> bin_sizes(const std::vector<BinnedIndex>& sorted) {
+struct BinKeyHasher {
+  size_t operator()(const BinKey& key) const { return bin_key_hash(key); }
+};
+struct SameBin {
+  bool operator()(const BinKey& a, const BinKey& b) const { return same_bin(a, b); }
+};
+template <typename Value>
+using BinMap = std::unordered_map<BinKey, Value, BinKeyHasher, SameBin>;  // ~10^4 bins: cache-resident
+
+// Sizes of the bins of `binned` (any order), in key order: counted by key, so the records need no
+// sort before the exchange.
+std::vector<BinSize> bin_sizes(const std::vector<BinnedIndex>& binned) {
+  BinMap<int64_t> counts;
+  for (const BinnedIndex& b : binned) ++counts[b.key];
   std::vector<BinSize> sizes;
-  for (const BinnedIndex& b : sorted) {
-    if (sizes.empty() || !same_bin(sizes.back().key, b.key)) sizes.push_back({b.key, 0});
-    ++sizes.back().pairs;
-  }
+  for (const auto& [key, pairs] : counts) sizes.push_back({key, pairs});
+  std::sort(sizes.begin(), sizes.end(), [](const BinSize& a, const BinSize& b) { return bin_key_less(a.key, b.key); });
   return sizes;
+}
+
+void sort_by_bin(std::vector<BinnedIndex>& records) {
+  std::sort(records.begin(), records.end(), [](const BinnedIndex& a, const BinnedIndex& b) { return bin_then_index_less(a, b); });
 }
 
 // Step 2: the owning rank of each bin of `bins` (key order, summed over ranks), largest bin first
@@ -108,9 +123,9 @@ std::vector<int> assign_bins(const std::vector<BinSize>& bins, int ranks) {
   return owner;
 }
 
-// Bins of all ranks, merged by key, from every rank's sorted local sizes.
-std::vector<BinSize> global_bin_sizes(const dist::Communicator& comm, const std::vector<BinnedIndex>& sorted) {
-  std::vector<BinSize> all = gather_records(comm, bin_sizes(sorted));
+// Bins of all ranks, merged by key, from every rank's local sizes.
+std::vector<BinSize> global_bin_sizes(const dist::Communicator& comm, const std::vector<BinnedIndex>& binned) {
+  std::vector<BinSize> all = gather_records(comm, bin_sizes(binned));
   std::sort(all.begin(), all.end(), [](const BinSize& a, const BinSize& b) { return bin_key_less(a.key, b.key); });
   std::vector<BinSize> merged;
   for (const BinSize& b : all) {
@@ -120,25 +135,26 @@ std::vector<BinSize> global_bin_sizes(const dist::Communicator& comm, const std:
   return merged;
 }
 
-// Steps 2-3: returns the (bin key, pair index) records of the bins this rank owns, sorted, in the
-// memory of `sorted`.
-std::vector<BinnedIndex> exchange_bins(const dist::Communicator& comm, std::vector<BinnedIndex> sorted) {
-  if (comm.size() == 1) return sorted;
-  const std::vector<BinSize> bins = global_bin_sizes(comm, sorted);
-  const std::vector<int> owner = assign_bins(bins, comm.size());
-  std::vector<int> record_owner(sorted.size()), counts(comm.size(), 0);  // (N), (R)
-  size_t bin = 0;
-  for (size_t i = 0; i < sorted.size(); ++i) {  // both in key order: walk the bins alongside
-    while (!same_bin(bins[bin].key, sorted[i].key)) ++bin;
-    ++counts[record_owner[i] = owner[bin]];
+// Steps 2-3: from this rank's records in pair-index order, returns the (bin key, pair index)
+// records of the bins this rank owns, sorted, in the memory of `binned`.
+std::vector<BinnedIndex> exchange_bins(const dist::Communicator& comm, std::vector<BinnedIndex> binned) {
+  if (comm.size() == 1) {
+    sort_by_bin(binned);
+    return binned;
   }
+  const std::vector<BinSize> bins = global_bin_sizes(comm, binned);
+  const std::vector<int> owner = assign_bins(bins, comm.size());
+  BinMap<int> owner_of;
+  for (size_t bin = 0; bin < bins.size(); ++bin) owner_of[bins[bin].key] = owner[bin];
+  std::vector<int> record_owner(binned.size()), counts(comm.size(), 0);  // (N), (R)
+  for (size_t i = 0; i < binned.size(); ++i) ++counts[record_owner[i] = owner_of.find(binned[i].key)->second];
   std::vector<int> next(comm.size());  // (R) where the next record for each rank goes in `send`
   std::exclusive_scan(counts.begin(), counts.end(), next.begin(), 0);
-  std::vector<BinnedIndex> send(sorted.size());  // grouped by destination, each group in key order
-  for (size_t i = 0; i < sorted.size(); ++i) send[next[record_owner[i]]++] = sorted[i];
-  std::vector<BinnedIndex>& mine = sorted;  // received into the memory of the records sent
+  std::vector<BinnedIndex> send(binned.size());  // grouped by destination
+  for (size_t i = 0; i < binned.size(); ++i) send[next[record_owner[i]]++] = binned[i];
+  std::vector<BinnedIndex>& mine = binned;  // received into the memory of the records sent
   exchange_records(comm, send, counts, &mine);
-  std::sort(mine.begin(), mine.end(), [](const BinnedIndex& a, const BinnedIndex& b) { return bin_then_index_less(a, b); });
+  sort_by_bin(mine);
   return std::move(mine);
 }
 
@@ -166,7 +182,6 @@ std::optional<TrajectoryDictionary> build_dictionary_from_shards(const dist::Com
   std::vector<int64_t> motion_counts = flatten_motion_counts(share_motion);
   comm.allreduce(std::span<int64_t>(motion_counts), dist::ReduceOp::sum);
   shards->mark_all_blocks_verified();  // run_agreed: every rank's share passed
-  std::sort(binned.begin(), binned.end(), [](const BinnedIndex& a, const BinnedIndex& b) { return bin_then_index_less(a, b); });
   clock.lap(local.bin);
 
   const std::vector<BinnedIndex> mine = exchange_bins(comm, std::move(binned));
