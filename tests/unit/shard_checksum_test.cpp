@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <limits>
+#include <vector>
 
 namespace up {
 namespace {
@@ -46,6 +48,39 @@ TEST(ShardChecksum, MarkedBlocksAreNotCheckedAgain) {
   const ShardReader reader(corrupt_shard(testing::scratch_dir()));
   reader.mark_all_blocks_verified();
   EXPECT_NO_THROW(reader.record(5));
+}
+
+// validate_record names the record, the field and the element of a non-finite value (found after
+// the vectorised all-finite scan says there is one), and a source that is not a PairSource code.
+TEST(ShardChecksum, ValidateRecordNamesTheBadValue) {
+  const std::filesystem::path path = testing::scratch_dir() / "bad_values.shard";
+  {
+    ShardWriter writer(path, ShardKind::kPair, /*records_per_block=*/4);
+    std::vector<float> record(341, 0.0f);
+    writer.append(std::span<const float>(record));  // record 0: fine
+    record[117] = std::numeric_limits<float>::quiet_NaN();
+    writer.append(std::span<const float>(record));  // record 1: future element 17 is NaN
+    record[117] = 0.0f;
+    record[340] = 7.0f;
+    writer.append(std::span<const float>(record));  // record 2: source 7
+    record[340] = 0.0f;
+    record[3] = -std::numeric_limits<float>::infinity();
+    writer.append(std::span<const float>(record));  // record 3: history element 3 is -inf
+    writer.finish();
+  }
+  const ShardReader reader(path);
+  EXPECT_NO_THROW(reader.validate_record(0));
+  auto message = [&](int64_t index) {
+    try {
+      reader.validate_record(index);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message(1).find("bad_values.shard: record 1: future non-finite at element 117"), std::string::npos) << message(1);
+  EXPECT_NE(message(2).find("bad_values.shard: record 2: source 7.000000 is not a source code"), std::string::npos) << message(2);
+  EXPECT_NE(message(3).find("bad_values.shard: record 3: history non-finite at element 3"), std::string::npos) << message(3);
 }
 
 }  // namespace
