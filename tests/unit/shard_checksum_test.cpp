@@ -1,6 +1,7 @@
 // The pair shard's block checksums: a flipped data byte is caught on the first read of its block
 // (naming file, records and block), and mark_all_blocks_verified() — for callers whose other
-// processes checked the file already (the distributed dictionary build) — skips the check.
+// processes checked the file already (the distributed dictionary build) — skips the check;
+// validate_record names the bad value's record, field and element.
 #include "storage/shard.h"
 #include "tests/common/scratch_dir.h"
 
