@@ -5,24 +5,26 @@
 namespace up {
 
 MotionFeatures compute_motion_features(const float* history, const MotionFeatureConfig& config) {
-  constexpr int kSpeed = 3, kYawRate = 4;
-  auto speed = [&](int t) { return static_cast<double>(history[t * kHistoryFeatures + kSpeed]); };
-  auto yaw_rate = [&](int t) { return static_cast<double>(history[t * kHistoryFeatures + kYawRate]); };
-
-  double sum_acceleration = 0, sum_speed = 0, sum_curvature = 0, sum_yaw_rate = 0, sum_angular = 0;
-  for (int t = 0; t < kHistorySteps; ++t) {
-    const double v = speed(t), w = yaw_rate(t);
-    sum_speed += v;
-    sum_yaw_rate += w;
-    const double curvature = w / std::max(v, config.min_speed_for_curvature);
-    sum_curvature += std::clamp(curvature, -config.max_curvature, config.max_curvature);
-    if (t + 1 < kHistorySteps) {
-      const double acceleration = (speed(t + 1) - v) / config.step_seconds;
-      sum_acceleration += std::clamp(acceleration, -config.max_acceleration, config.max_acceleration);
-      sum_angular += (yaw_rate(t + 1) - w) / config.step_seconds;
-    }
+  constexpr int kSpeed = 3, kYawRate = 4, kSteps = kHistorySteps, kDifferences = kHistorySteps - 1;
+  // Per-step terms side by side (the divisions vectorise), then summed in step order as ever.
+  double v[kSteps], w[kSteps], curvature[kSteps], acceleration[kDifferences], angular[kDifferences];
+  for (int t = 0; t < kSteps; ++t) {
+    v[t] = history[t * kHistoryFeatures + kSpeed];
+    w[t] = history[t * kHistoryFeatures + kYawRate];
   }
-  constexpr double kSteps = kHistorySteps, kDifferences = kHistorySteps - 1;
+  for (int t = 0; t < kSteps; ++t)
+    curvature[t] = std::clamp(w[t] / std::max(v[t], config.min_speed_for_curvature), -config.max_curvature, config.max_curvature);
+  for (int t = 0; t < kDifferences; ++t) {
+    acceleration[t] = std::clamp((v[t + 1] - v[t]) / config.step_seconds, -config.max_acceleration, config.max_acceleration);
+    angular[t] = (w[t + 1] - w[t]) / config.step_seconds;
+  }
+  double sum_acceleration = 0, sum_speed = 0, sum_curvature = 0, sum_yaw_rate = 0, sum_angular = 0;
+  for (int t = 0; t < kSteps; ++t) {
+    sum_speed += v[t];
+    sum_yaw_rate += w[t];
+    sum_curvature += curvature[t];
+    if (t < kDifferences) sum_acceleration += acceleration[t], sum_angular += angular[t];
+  }
   return {static_cast<float>(sum_acceleration / kDifferences), static_cast<float>(sum_speed / kSteps),
           static_cast<float>(sum_curvature / kSteps), static_cast<float>(sum_yaw_rate / kSteps),
           static_cast<float>(sum_angular / kDifferences)};
