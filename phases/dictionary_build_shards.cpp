@@ -103,8 +103,27 @@ std::vector<BinSize> bin_sizes(const std::vector<BinnedIndex>& binned) {
   return sizes;
 }
 
-void sort_by_bin(std::vector<BinnedIndex>& records) {
-  std::sort(records.begin(), records.end(), [](const BinnedIndex& a, const BinnedIndex& b) { return bin_then_index_less(a, b); });
+// Sorts `records` into (bin key, pair index) order; `bins` holds every key among them, in key order.
+// Each record is packed into one word, bin position · 2^40 + pair index, and the words are sorted:
+// far faster than sorting the 32-byte records by a five-field comparison. Inputs too large to
+// pack (2^24 bins or 2^40 pairs) take the comparison sort.
+void sort_by_bin(std::vector<BinnedIndex>& records, const std::vector<BinSize>& bins) {
+  constexpr int kIndexBits = 40;
+  constexpr uint64_t kIndexMask = (uint64_t{1} << kIndexBits) - 1;
+  bool packable = bins.size() < (uint64_t{1} << (64 - kIndexBits));
+  for (const BinnedIndex& r : records) packable &= static_cast<uint64_t>(r.pair_index) <= kIndexMask;
+  if (!packable) {
+    std::sort(records.begin(), records.end(), [](const BinnedIndex& a, const BinnedIndex& b) { return bin_then_index_less(a, b); });
+    return;
+  }
+  BinMap<uint64_t> position_of;
+  for (size_t bin = 0; bin < bins.size(); ++bin) position_of[bins[bin].key] = bin;
+  std::vector<uint64_t> words(records.size());  // (N) bin position · 2^40 + pair index
+  for (size_t i = 0; i < records.size(); ++i)
+    words[i] = position_of.find(records[i].key)->second << kIndexBits | static_cast<uint64_t>(records[i].pair_index);
+  std::sort(words.begin(), words.end());
+  for (size_t i = 0; i < records.size(); ++i)
+    records[i] = {bins[words[i] >> kIndexBits].key, static_cast<int64_t>(words[i] & kIndexMask)};
 }
 
 // Step 2: the owning rank of each bin of `bins` (key order, summed over ranks), largest bin first
@@ -138,11 +157,11 @@ std::vector<BinSize> global_bin_sizes(const dist::Communicator& comm, const std:
 // Steps 2-3: from this rank's records in pair-index order, returns the (bin key, pair index)
 // records of the bins this rank owns, sorted, in the memory of `binned`.
 std::vector<BinnedIndex> exchange_bins(const dist::Communicator& comm, std::vector<BinnedIndex> binned) {
+  const std::vector<BinSize> bins = global_bin_sizes(comm, binned);
   if (comm.size() == 1) {
-    sort_by_bin(binned);
+    sort_by_bin(binned, bins);
     return binned;
   }
-  const std::vector<BinSize> bins = global_bin_sizes(comm, binned);
   const std::vector<int> owner = assign_bins(bins, comm.size());
   BinMap<int> owner_of;
   for (size_t bin = 0; bin < bins.size(); ++bin) owner_of[bins[bin].key] = owner[bin];
@@ -154,7 +173,7 @@ std::vector<BinnedIndex> exchange_bins(const dist::Communicator& comm, std::vect
   for (size_t i = 0; i < binned.size(); ++i) send[next[record_owner[i]]++] = binned[i];
   std::vector<BinnedIndex>& mine = binned;  // received into the memory of the records sent
   exchange_records(comm, send, counts, &mine);
-  sort_by_bin(mine);
+  sort_by_bin(mine, bins);
   return std::move(mine);
 }
 
