@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <memory>
+#include <unordered_map>
 
 namespace up {
 namespace {
@@ -15,6 +16,9 @@ using dictionary_build::run_agreed;
 
 constexpr int kHistoryValues = kHistorySteps * kHistoryFeatures;  // 100
 constexpr int kFutureValues = kFutureSteps * kFutureFeatures;     // 240
+constexpr int64_t kRecordFloats = kHistoryValues + kFutureValues + 1;  // 341: history, future, source
+constexpr int64_t kFloatsPerCacheLine = 16;
+constexpr int64_t kPrefetchAhead = 4;  // pairs
 
 // All pair shards of the input as one sequence of records, memory-mapped.
 class PairShards {
@@ -41,6 +45,11 @@ class PairShards {
     if (check) readers_[shard]->validate_record(local);
     return readers_[shard]->record(local);
   }
+  // Asks the CPU to bring the record of `pair_index` (already checked) into the cache.
+  void prefetch(int64_t pair_index) const {
+    const float* record = this->record(pair_index).data();
+    for (int64_t line = 0; line < kRecordFloats; line += kFloatsPerCacheLine) __builtin_prefetch(record + line);
+  }
   // After every rank checked its share of the records without error: each block holds a record
   // of some rank's share, and that rank checked the whole block.
   void mark_all_blocks_verified() const {
@@ -61,24 +70,60 @@ struct BinSize {
 // types to *motion.
 std::vector<BinnedIndex> bin_range(const PairShards& shards, int64_t begin, int64_t end,
                                    const DictionaryBuildConfig& config, SourceMotionStatistics* motion) {
-  std::vector<BinnedIndex> binned(end - begin);
+  std::vector<BinnedIndex> binned;
+  binned.reserve((end - begin) * 5 / 4);  // headroom (untouched) for receiving a bit more in the exchange
+  binned.resize(end - begin);
   for (int64_t i = begin; i < end; ++i) {
     const std::span<const float> record = shards.record(i, /*check=*/true);
     binned[i - begin] = {compute_bin_key(compute_motion_features(record.data(), config.features), config.resolution), i};
-    const TrajectoryPair pair = record_to_pair(record);
-    (*motion)[static_cast<int>(pair.source)].add(pair, config.motion);
+    const float* history = record.data();
+    const float* future = history + kHistoryValues;
+    (*motion)[static_cast<int>(future[kFutureValues])].add(history, future, config.motion);  // source code checked
   }
   return binned;
 }
 
-// Sizes of the bins of a (bin key, pair index)-sorted run, in key order.
-std::vector<BinSize> bin_sizes(const std::vector<BinnedIndex>& sorted) {
+struct BinKeyHasher {
+  size_t operator()(const BinKey& key) const { return bin_key_hash(key); }
+};
+struct SameBin {
+  bool operator()(const BinKey& a, const BinKey& b) const { return same_bin(a, b); }
+};
+template <typename Value>
+using BinMap = std::unordered_map<BinKey, Value, BinKeyHasher, SameBin>;  // ~10^4 bins: cache-resident
+
+// Sizes of the bins of `binned` (any order), in key order: counted by key, so the records need no
+// sort before the exchange.
+std::vector<BinSize> bin_sizes(const std::vector<BinnedIndex>& binned) {
+  BinMap<int64_t> counts;
+  for (const BinnedIndex& b : binned) ++counts[b.key];
   std::vector<BinSize> sizes;
-  for (const BinnedIndex& b : sorted) {
-    if (sizes.empty() || sizes.back().key != b.key) sizes.push_back({b.key, 0});
-    ++sizes.back().pairs;
-  }
+  for (const auto& [key, pairs] : counts) sizes.push_back({key, pairs});
+  std::sort(sizes.begin(), sizes.end(), [](const BinSize& a, const BinSize& b) { return bin_key_less(a.key, b.key); });
   return sizes;
+}
+
+// Sorts `records` into (bin key, pair index) order; `bins` holds every key among them, in key order.
+// Each record is packed into one word, bin position · 2^40 + pair index, and the words are sorted:
+// far faster than sorting the 32-byte records by a five-field comparison. Inputs too large to
+// pack (2^24 bins or 2^40 pairs) take the comparison sort.
+void sort_by_bin(std::vector<BinnedIndex>& records, const std::vector<BinSize>& bins) {
+  constexpr int kIndexBits = 40;
+  constexpr uint64_t kIndexMask = (uint64_t{1} << kIndexBits) - 1;
+  bool packable = bins.size() < (uint64_t{1} << (64 - kIndexBits));
+  for (const BinnedIndex& r : records) packable &= static_cast<uint64_t>(r.pair_index) <= kIndexMask;
+  if (!packable) {
+    std::sort(records.begin(), records.end(), [](const BinnedIndex& a, const BinnedIndex& b) { return bin_then_index_less(a, b); });
+    return;
+  }
+  BinMap<uint64_t> position_of;
+  for (size_t bin = 0; bin < bins.size(); ++bin) position_of[bins[bin].key] = bin;
+  std::vector<uint64_t> words(records.size());  // (N) bin position · 2^40 + pair index
+  for (size_t i = 0; i < records.size(); ++i)
+    words[i] = position_of.find(records[i].key)->second << kIndexBits | static_cast<uint64_t>(records[i].pair_index);
+  std::sort(words.begin(), words.end());
+  for (size_t i = 0; i < records.size(); ++i)
+    records[i] = {bins[words[i] >> kIndexBits].key, static_cast<int64_t>(words[i] & kIndexMask)};
 }
 
 // Step 2: the owning rank of each bin of `bins` (key order, summed over ranks), largest bin first
@@ -97,33 +142,39 @@ std::vector<int> assign_bins(const std::vector<BinSize>& bins, int ranks) {
   return owner;
 }
 
-// Bins of all ranks, merged by key, from every rank's sorted local sizes.
-std::vector<BinSize> global_bin_sizes(const dist::Communicator& comm, const std::vector<BinnedIndex>& sorted) {
-  std::vector<BinSize> all = gather_records(comm, bin_sizes(sorted));
-  std::sort(all.begin(), all.end(), [](const BinSize& a, const BinSize& b) { return a.key < b.key; });
+// Bins of all ranks, merged by key, from every rank's local sizes.
+std::vector<BinSize> global_bin_sizes(const dist::Communicator& comm, const std::vector<BinnedIndex>& binned) {
+  std::vector<BinSize> all = gather_records(comm, bin_sizes(binned));
+  std::sort(all.begin(), all.end(), [](const BinSize& a, const BinSize& b) { return bin_key_less(a.key, b.key); });
   std::vector<BinSize> merged;
   for (const BinSize& b : all) {
-    if (merged.empty() || merged.back().key != b.key) merged.push_back({b.key, 0});
+    if (merged.empty() || !same_bin(merged.back().key, b.key)) merged.push_back({b.key, 0});
     merged.back().pairs += b.pairs;
   }
   return merged;
 }
 
-// Steps 2-3: returns the (bin key, pair index) records of the bins this rank owns, sorted.
-std::vector<BinnedIndex> exchange_bins(const dist::Communicator& comm, std::vector<BinnedIndex> sorted) {
-  if (comm.size() == 1) return sorted;
-  const std::vector<BinSize> bins = global_bin_sizes(comm, sorted);
-  const std::vector<int> owner = assign_bins(bins, comm.size());
-  std::vector<std::vector<BinnedIndex>> outgoing(comm.size());  // (R) records for each rank
-  size_t bin = 0;
-  for (const BinnedIndex& b : sorted) {  // both in key order: walk the bins alongside
-    while (bins[bin].key != b.key) ++bin;
-    outgoing[owner[bin]].push_back(b);
+// Steps 2-3: from this rank's records in pair-index order, returns the (bin key, pair index)
+// records of the bins this rank owns, sorted, in the memory of `binned`.
+std::vector<BinnedIndex> exchange_bins(const dist::Communicator& comm, std::vector<BinnedIndex> binned) {
+  const std::vector<BinSize> bins = global_bin_sizes(comm, binned);
+  if (comm.size() == 1) {
+    sort_by_bin(binned, bins);
+    return binned;
   }
-  std::vector<BinnedIndex>().swap(sorted);
-  std::vector<BinnedIndex> mine = exchange_records(comm, outgoing);
-  std::sort(mine.begin(), mine.end(), bin_then_index_less);
-  return mine;
+  const std::vector<int> owner = assign_bins(bins, comm.size());
+  BinMap<int> owner_of;
+  for (size_t bin = 0; bin < bins.size(); ++bin) owner_of[bins[bin].key] = owner[bin];
+  std::vector<int> record_owner(binned.size()), counts(comm.size(), 0);  // (N), (R)
+  for (size_t i = 0; i < binned.size(); ++i) ++counts[record_owner[i] = owner_of.find(binned[i].key)->second];
+  std::vector<int> next(comm.size());  // (R) where the next record for each rank goes in `send`
+  std::exclusive_scan(counts.begin(), counts.end(), next.begin(), 0);
+  std::vector<BinnedIndex> send(binned.size());  // grouped by destination
+  for (size_t i = 0; i < binned.size(); ++i) send[next[record_owner[i]]++] = binned[i];
+  std::vector<BinnedIndex>& mine = binned;  // received into the memory of the records sent
+  exchange_records(comm, send, counts, &mine);
+  sort_by_bin(mine, bins);
+  return std::move(mine);
 }
 
 }  // namespace
@@ -150,7 +201,6 @@ std::optional<TrajectoryDictionary> build_dictionary_from_shards(const dist::Com
   std::vector<int64_t> motion_counts = flatten_motion_counts(share_motion);
   comm.allreduce(std::span<int64_t>(motion_counts), dist::ReduceOp::sum);
   shards->mark_all_blocks_verified();  // run_agreed: every rank's share passed
-  std::sort(binned.begin(), binned.end(), bin_then_index_less);
   clock.lap(local.bin);
 
   const std::vector<BinnedIndex> mine = exchange_bins(comm, std::move(binned));
@@ -158,6 +208,9 @@ std::optional<TrajectoryDictionary> build_dictionary_from_shards(const dist::Com
   clock.lap(local.exchange);
 
   const BinPairReader read = [&](int64_t position, float* history, float* future) {
+    // A bin's pairs lie all over the input: fetch a later one's record while this one is copied.
+    if (position + kPrefetchAhead < static_cast<int64_t>(mine.size()))
+      shards->prefetch(mine[position + kPrefetchAhead].pair_index);
     const float* record = shards->record(mine[position].pair_index).data();
     std::copy_n(record, kHistoryValues, history);
     std::copy_n(record + kHistoryValues, kFutureValues, future);
