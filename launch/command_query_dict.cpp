@@ -51,7 +51,7 @@ int run_query_dict(const QueryDictOptions& options) {
   for (int64_t q = 0; q < std::min<int64_t>(batch, options.show); ++q) {
     std::printf("query %lld:", static_cast<long long>(q));
     for (int64_t j = 0; j < k; ++j)
-      std::printf(" %d(%.4f)", result.indices[q * k + j], result.scores[q * k + j]);
+      std::printf(" %d(%.9g)", result.indices[q * k + j], result.scores[q * k + j]);
     std::printf("\n");
   }
   std::printf("entries=%lld queries=%lld top_k=%lld alpha=%.3f repeat=%d seconds=%.4f\n",

@@ -11,17 +11,21 @@
 // their projection y on the top 16 principal directions P (16, 100) of the dictionary and a
 // residual r of norm ρ, so that ||h_q − h_i||² = ||y_q − y_i||² + ||r_q − r_i||² lies between
 // ||y_q − y_i||² + (ρ_q − ρ_i)² and ||y_q − y_i||² + (ρ_q + ρ_i)² (plus a float rounding
-// slack). One (b, 16)·(16, M) GEMM gives these bounds for a block of queries; the cosines come
-// from the (5, M) standardised features. Per query:
-//   1. the largest distance: only entries whose upper bound reaches the largest lower bound can
-//      be the farthest; their distances are computed directly and the largest is the normaliser;
-//   2. the score's lower bounds give τ, the K-th best lower bound (partial selection); every
-//      entry whose upper bound reaches τ is scored with its directly computed distance;
-//   3. the top K of those (ties: lower entry index) are the result.
+// slack). The entries are kept in groups of 32 that lie close together in y and in the unit
+// features (retrieval_groups.h); one (b, 16)·(16, G) GEMM bounds every group's distances for a
+// block of queries. Per query:
+//   1. the largest distance: the exact distances to a few extreme entries give a lower bound
+//      on it; only entries whose upper bound reaches it can be farther, and they are measured;
+//   2. group score bounds (the cosine bounded over each group's box of unit features); groups
+//      are visited best upper bound first, and in each the entries whose upper score bound
+//      reaches τ, the K-th best score found so far, are scored with their direct distance; the
+//      visit stops at the first group whose upper bound is below τ;
+//   3. the top K of the scored entries (ties: lower entry index) are the result.
 // The pruning drops only entries that provably cannot be in the top K, so the result is the one
 // of scoring every entry with direct distances (tests/unit/dictionary_retrieval_test.cpp).
 #pragma once
 
+#include "core/dictionary/retrieval_groups.h"
 #include "core/dictionary/trajectory_dictionary.h"
 #include "core/tensor.h"
 
@@ -36,15 +40,15 @@ struct RetrievalConfig {
 };
 
 // Buffers of one query block, kept between calls so that a batch allocates nothing. Per-entry
-// rows are padded to P = M rounded up to a multiple of 32 (one scan block).
-// Entries are taken in groups of 32 consecutive entries (G = P / 32 groups).
+// rows are padded to P = M rounded up to a multiple of 32 (one group); G = P / 32 groups.
 struct RetrievalWorkspace {
   RowMatrix centred, projected;  // (b, 100), (b, 16)
   RowMatrix group_cross;         // (b, G) y_q · c_g
-  RowMatrix rows;                // (5, P) per query: distance bounds, similarity, score bounds (bounded groups only)
+  RowMatrix rows;                // (4, P) per query: distance bounds, similarity, upper score bound (bounded groups only)
   RowMatrix group_bounds;        // (6, G) per query: distance bounds, score bounds of each group, two temporaries
   std::vector<uint8_t> bounded;  // (G) whether the group's per-entry distance bounds are in `rows`
-  std::vector<float> scratch, selection;  // group maxima; values of a partial selection
+  std::vector<int32_t> visit;    // (≤ G) groups in the order of their visit
+  std::vector<float> selection;  // values of a partial selection
 };
 
 struct RetrievalResult {
@@ -65,43 +69,33 @@ class DictionaryRetriever {
   // Just the (B, K, 80, 3) candidate futures.
   Tensor candidate_futures(const Tensor& query_histories, const RetrievalConfig& config) const;
 
-  int64_t size() const { return entries_; }
+  int64_t size() const { return groups_.entries; }
 
  private:
-  // The top K of one query (row r of the block) into result row q.
-  void retrieve_one(int64_t r, int64_t q, const float* query_units, const RetrievalConfig& config,
-                    RetrievalResult& result) const;
-  float direct_distance(const float* centred_query, int64_t entry) const;
   // What the per-entry bounds need of one query.
   struct QueryTerms {
+    const float* centred = nullptr;    // (100) h_q − mean history
     const float* projected = nullptr;  // (16) y_q
     float projected_norm = 0;          // ||y_q||²
     float residual = 0;                // ρ_q
     float slack = 0;                   // rounding slack of the query's squared norms
   };
-  void bound_block_distances(int64_t block, const QueryTerms& query, RetrievalWorkspace& w) const;
-  void summarise_groups(const RowMatrix& projected);  // (M, 16) the entries' y_i
-  float kth_largest_score(const float* score_low, float tau0, int k, RetrievalWorkspace& w) const;
+  // The top K of one query (row r of the block) into result row q.
+  void retrieve_one(int64_t r, int64_t q, const float* query_units, const RetrievalConfig& config,
+                    RetrievalResult& result) const;
+  float direct_distance(const float* centred_query, int64_t row) const;
+  void bound_group_distances(int64_t r, const QueryTerms& query, RetrievalWorkspace& w) const;
+  void bound_block_distances(int64_t group, const QueryTerms& query, RetrievalWorkspace& w) const;
+  float largest_distance(const QueryTerms& query, RetrievalWorkspace& w) const;
+  void bound_group_scores(const float* query_units, float similarity_weight, float distance_scale,
+                          RetrievalWorkspace& w) const;
+  void bound_block_scores(int64_t group, const QueryTerms& query, const float* query_units, float similarity_weight,
+                          float distance_scale, RetrievalWorkspace& w) const;
 
-  int64_t entries_ = 0;                // M
-  int64_t padded_ = 0;                 // P: M rounded up to a multiple of the scan block
   MotionFeatureConfig feature_config_;
   MotionFeatures feature_mean_{}, feature_std_{};
-  RowMatrix unit_features_;            // (5, P) standardised features scaled to unit length (or zero), by column
-  Eigen::RowVectorXf mean_history_;    // (100) mean over the entries
-  std::vector<int32_t> entry_of_;      // (M) dictionary entry of each row below (spatial order)
-  RowMatrix histories_;                // (M, 100) centred by mean_history_
-  RowMatrix basis_;                    // (16, 100) top principal directions of histories_, orthonormal rows
-  RowMatrix projected_by_direction_;   // (16, P) y_i = P h_i by column (zero columns past M)
-  Eigen::RowVectorXf projected_norms_;  // (P) ||y_i||²
-  Eigen::RowVectorXf residual_norms_;   // (P) ρ_i = ||h_i − Pᵀ y_i||
-  // Groups of 32 consecutive entries: centre c_g of their y_i, and per group (rows of
-  // group_rows_) the ball radius max ||y_i − c_g||, min and max ρ_i, max ||y_i||² + ρ_i², ||c_g||²
-  // and the entry count; the box of their unit features.
-  RowMatrix group_centres_;             // (G, 16)
-  RowMatrix group_rows_;                // (6, G)
-  RowMatrix group_feature_min_, group_feature_max_;  // (5, G) each
-  Tensor futures_;                     // (M, 80, 3)
+  RetrievalGroups groups_;  // the entries in group order and their bounds
+  Tensor futures_;          // (M, 80, 3)
 };
 
 }  // namespace up
