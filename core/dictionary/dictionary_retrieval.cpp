@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -23,7 +22,7 @@ constexpr int kHistoryValues = kHistorySteps * kHistoryFeatures;  // 100
 constexpr int kFutureValues = kFutureSteps * kFutureFeatures;     // 240
 constexpr int64_t kQueryBlock = 32;  // queries per GEMM; keeps the (b, G) block in L1/L2
 constexpr float kNever = -std::numeric_limits<float>::infinity();
-enum WorkspaceRow { kLower, kUpper, kSimilarity, kScoreHigh, kRows };
+enum WorkspaceRow { kLower, kUpper, kSimilarity, kScoreLow, kScoreHigh, kRows };
 // Rows of RetrievalWorkspace::group_bounds; the two scratch rows hold per-group temporaries.
 enum GroupBoundRow { kGroupLower, kGroupUpper, kGroupScoreHigh, kGroupScoreLow, kGroupScratchA, kGroupScratchB, kGroupBoundRows };
 
@@ -105,6 +104,11 @@ RetrievalResult DictionaryRetriever::retrieve(const Tensor& query_histories, con
   return result;
 }
 
+uint32_t DictionaryRetriever::real_rows(int64_t group) const {
+  const int64_t real = std::min(kRetrievalGroup, groups_.entries - group * kRetrievalGroup);
+  return real == kRetrievalGroup ? ~0u : (1u << real) - 1;
+}
+
 float DictionaryRetriever::direct_distance(const float* centred_query, int64_t row) const {
   return (Eigen::Map<const Eigen::RowVectorXf>(centred_query, kHistoryValues) - groups_.histories.row(row)).norm();
 }
@@ -136,6 +140,9 @@ void DictionaryRetriever::retrieve_into(const Tensor& query_histories, const Ret
   w.group_bounds.resize(kGroupBoundRows, groups);
   w.bounded.resize(groups);
   w.visit.resize(groups);
+  w.lower_bounds.resize(k);
+  w.lower_rows.resize(k);
+  w.pending.reserve(groups_.padded);
 
   FeatureRow query_units;
   for (int64_t begin = 0; begin < batch; begin += kQueryBlock) {
@@ -169,7 +176,7 @@ void DictionaryRetriever::bound_group_distances(int64_t r, const QueryTerms& que
       (bound(kGroupUpper).square() + (query.residual + group(kGroupResidualMax)).square() + bound(slack)).sqrt();
 }
 
-// Per-entry distance bounds of one group (see the header); padding rows get an upper bound of −1.
+// Per-entry distance bounds of one group (see the header).
 void DictionaryRetriever::bound_block_distances(int64_t group, const QueryTerms& query, RetrievalWorkspace& w) const {
   const int64_t at = group * kRetrievalGroup;
   const auto direction = [&](int d) { return ConstChunkMap(groups_.projected_by_direction.row(d).data() + at); };
@@ -181,7 +188,6 @@ void DictionaryRetriever::bound_block_distances(int64_t group, const QueryTerms&
   ChunkMap low(w.rows.row(kLower).data() + at), high(w.rows.row(kUpper).data() + at);
   low = (projected + (query.residual - residuals).square() - slack).max(0.0f).sqrt();
   high = (projected + (query.residual + residuals).square() + slack).sqrt();
-  for (int64_t i = std::max(at, groups_.entries); i < at + kRetrievalGroup; ++i) low[i - at] = 0, high[i - at] = -1;
   w.bounded[group] = 1;
 }
 
@@ -198,7 +204,7 @@ float DictionaryRetriever::largest_distance(const QueryTerms& query, RetrievalWo
     const int64_t g = w.visit[c];
     if (!(w.group_bounds(kGroupUpper, g) >= largest)) continue;
     bound_block_distances(g, query, w);
-    for (uint32_t mask = at_least_mask(upper + g * kRetrievalGroup, largest); mask != 0; mask &= mask - 1) {
+    for (uint32_t mask = at_least_mask(upper + g * kRetrievalGroup, largest) & real_rows(g); mask != 0; mask &= mask - 1) {
       const int64_t row = g * kRetrievalGroup + std::countr_zero(mask);
       largest = std::max(largest, direct_distance(query.centred, row));
     }
@@ -224,8 +230,7 @@ void DictionaryRetriever::bound_group_scores(const float* query_units, float sim
       similarity_weight * (bound(kGroupScoreLow) + 1.0f) - distance_scale * bound(kGroupUpper) - kScoreSlack;
 }
 
-// Per-entry similarity and upper score bound of one group (its distance bounds first); padding
-// rows get −∞.
+// Per-entry similarity and score bounds of one group (its distance bounds first).
 void DictionaryRetriever::bound_block_scores(int64_t group, const QueryTerms& query, const float* query_units,
                                              float similarity_weight, float distance_scale, RetrievalWorkspace& w) const {
   if (!w.bounded[group]) bound_block_distances(group, query, w);
@@ -233,10 +238,11 @@ void DictionaryRetriever::bound_block_scores(int64_t group, const QueryTerms& qu
   const auto feature = [&](int f) { return ConstChunkMap(groups_.unit_features.row(f).data() + at); };
   Chunk cosine = query_units[0] * feature(0);
   for (int f = 1; f < kMotionFeatures; ++f) cosine += query_units[f] * feature(f);
-  ChunkMap similarity(w.rows.row(kSimilarity).data() + at), high(w.rows.row(kScoreHigh).data() + at);
+  ChunkMap similarity(w.rows.row(kSimilarity).data() + at);
+  ChunkMap low(w.rows.row(kScoreLow).data() + at), high(w.rows.row(kScoreHigh).data() + at);
   similarity = similarity_weight * (cosine + 1.0f);
+  low = similarity - distance_scale * ConstChunkMap(w.rows.row(kUpper).data() + at);
   high = similarity - distance_scale * ConstChunkMap(w.rows.row(kLower).data() + at);
-  for (int64_t i = std::max(at, groups_.entries); i < at + kRetrievalGroup; ++i) high[i - at] = kNever;
 }
 
 void DictionaryRetriever::retrieve_one(int64_t r, int64_t q, const float* query_units, const RetrievalConfig& config,
@@ -253,42 +259,49 @@ void DictionaryRetriever::retrieve_one(int64_t r, int64_t q, const float* query_
   query.slack = kSquaredDistanceSlack * (query.projected_norm + query.residual * query.residual);
   std::fill(w.bounded.begin(), w.bounded.end(), 0);
 
+  const float* similarity = w.rows.row(kSimilarity).data();
+  const float* score_low = w.rows.row(kScoreLow).data();
+  const float* score_high = w.rows.row(kScoreHigh).data();
+
   // 1. The normaliser.
   bound_group_distances(r, query, w);
   const float largest = largest_distance(query, w);
   const float distance_scale = largest > 0 ? distance_weight / largest : 0.0f;
 
-  // 2. τ starts as the best lower bound of a group of at least K entries (at most the K-th best
-  // score); the groups whose upper bound reaches it are visited best first.
+  // 2. τ, at most the K-th best score: the best lower bound of a group of at least K entries,
+  // then the K-th best per-entry lower bound of the groups visited. The most promising group
+  // is visited first, then, best first, the others whose upper bound reaches τ, until one is
+  // below it.
   bound_group_scores(query_units, similarity_weight, distance_scale, w);
   const float* g_high = w.group_bounds.row(kGroupScoreHigh).data();
   const int64_t full_groups = groups_.entries / kRetrievalGroup;  // groups of 32 entries
   float tau = k <= kRetrievalGroup && full_groups > 0 ? w.group_bounds.row(kGroupScoreLow).head(full_groups).maxCoeff() : kNever;
-  const int64_t visits = indices_at_least(g_high, groups, tau - kScoreSlack, w.visit.data());
+  TopK lower_bounds(k, w.lower_bounds.data(), w.lower_rows.data());
+  w.pending.clear();
+  const auto visit = [&](int64_t g) {
+    bound_block_scores(g, query, query_units, similarity_weight, distance_scale, w);
+    const int64_t at = g * kRetrievalGroup;
+    for (uint32_t mask = at_least_mask(score_low + at, lower_bounds.kth()) & real_rows(g); mask != 0; mask &= mask - 1) {
+      const int64_t row = at + std::countr_zero(mask);
+      lower_bounds.offer(score_low[row], static_cast<int32_t>(row));
+    }
+    tau = std::max(tau, lower_bounds.kth());
+    for (uint32_t mask = at_least_mask(score_high + at, tau - kScoreSlack) & real_rows(g); mask != 0; mask &= mask - 1)
+      w.pending.push_back(static_cast<int32_t>(at + std::countr_zero(mask)));
+  };
+  const int64_t best = std::max_element(g_high, g_high + groups) - g_high;
+  visit(best);
+  int64_t visits = indices_at_least(g_high, groups, tau - kScoreSlack, w.visit.data());
+  visits = std::remove(w.visit.begin(), w.visit.begin() + visits, static_cast<int32_t>(best)) - w.visit.begin();
   std::sort(w.visit.begin(), w.visit.begin() + visits,
             [&](int32_t a, int32_t b) { return g_high[a] != g_high[b] ? g_high[a] > g_high[b] : a < b; });
-  const float* similarity = w.rows.row(kSimilarity).data();
-  const float* upper = w.rows.row(kUpper).data();
-  const float* score_high = w.rows.row(kScoreHigh).data();
+  for (int64_t v = 0; v < visits && g_high[w.visit[v]] >= tau - kScoreSlack; ++v) visit(w.visit[v]);
+
+  // 3. The top K of the entries that may reach τ, scored with their direct distances.
   TopK top(k, result.scores.data() + q * k, result.indices.data() + q * k);
-  for (int64_t v = 0; v < visits; ++v) {
-    const int64_t g = w.visit[v], at = g * kRetrievalGroup;
-    if (g_high[g] < tau - kScoreSlack) break;  // so are all the groups after it
-    bound_block_scores(g, query, query_units, similarity_weight, distance_scale, w);
-    if (v == 0 && at + k <= groups_.entries) {  // the best group's K-th best lower bound is usually far tighter
-      w.selection.resize(std::min(kRetrievalGroup, groups_.entries - at));
-      for (size_t j = 0; j < w.selection.size(); ++j)
-        w.selection[j] = similarity[at + j] - distance_scale * upper[at + j];
-      std::nth_element(w.selection.begin(), w.selection.begin() + (k - 1), w.selection.end(), std::greater<>());
-      tau = std::max(tau, w.selection[k - 1]);
-    }
-    // 3. The entries that may reach τ, scored with their direct distances.
-    for (uint32_t mask = at_least_mask(score_high + at, tau - kScoreSlack); mask != 0; mask &= mask - 1) {
-      const int64_t row = at + std::countr_zero(mask);
+  for (const int32_t row : w.pending)
+    if (score_high[row] >= tau - kScoreSlack)
       top.offer(similarity[row] - distance_scale * direct_distance(query.centred, row), groups_.entry_of[row]);
-    }
-    tau = std::max(tau, top.kth());
-  }
   for (int64_t j = 0; j < k; ++j)
     std::copy_n(futures_.data() + top.entries[j] * kFutureValues, kFutureValues,
                 result.futures.data() + (q * k + j) * kFutureValues);

@@ -17,10 +17,10 @@
 //   1. the largest distance: the exact distances to a few extreme entries give a lower bound
 //      on it; only entries whose upper bound reaches it can be farther, and they are measured;
 //   2. group score bounds (the cosine bounded over each group's box of unit features); groups
-//      are visited best upper bound first, and in each the entries whose upper score bound
-//      reaches τ, the K-th best score found so far, are scored with their direct distance; the
-//      visit stops at the first group whose upper bound is below τ;
-//   3. the top K of the scored entries (ties: lower entry index) are the result.
+//      are visited best upper bound first, each raising τ, the K-th best lower score bound so
+//      far (at most the K-th best score), until one whose upper bound is below τ;
+//   3. the entries of the visited groups whose upper score bound reaches τ are scored with
+//      their direct distances; the top K of them (ties: lower entry index) are the result.
 // The pruning drops only entries that provably cannot be in the top K, so the result is the one
 // of scoring every entry with direct distances (tests/unit/dictionary_retrieval_test.cpp).
 #pragma once
@@ -44,11 +44,13 @@ struct RetrievalConfig {
 struct RetrievalWorkspace {
   RowMatrix centred, projected;  // (b, 100), (b, 16)
   RowMatrix group_cross;         // (b, G) y_q · c_g
-  RowMatrix rows;                // (4, P) per query: distance bounds, similarity, upper score bound (bounded groups only)
+  RowMatrix rows;                // (5, P) per query: distance bounds, similarity, score bounds (bounded groups only)
   RowMatrix group_bounds;        // (6, G) per query: distance bounds, score bounds of each group, two temporaries
   std::vector<uint8_t> bounded;  // (G) whether the group's per-entry distance bounds are in `rows`
   std::vector<int32_t> visit;    // (≤ G) groups in the order of their visit
-  std::vector<float> selection;  // values of a partial selection
+  std::vector<float> lower_bounds;   // (K) the best lower score bounds so far
+  std::vector<int32_t> lower_rows;   // (K) their rows
+  std::vector<int32_t> pending;      // (≤ P) rows that may reach τ, to be scored directly
 };
 
 struct RetrievalResult {
@@ -83,6 +85,8 @@ class DictionaryRetriever {
   // The top K of one query (row r of the block) into result row q.
   void retrieve_one(int64_t r, int64_t q, const float* query_units, const RetrievalConfig& config,
                     RetrievalResult& result) const;
+  // Bit j set when row j of the group is an entry, not padding.
+  uint32_t real_rows(int64_t group) const;
   float direct_distance(const float* centred_query, int64_t row) const;
   void bound_group_distances(int64_t r, const QueryTerms& query, RetrievalWorkspace& w) const;
   void bound_block_distances(int64_t group, const QueryTerms& query, RetrievalWorkspace& w) const;
