@@ -1,9 +1,11 @@
 #include "core/dictionary/dictionary_retrieval.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 
@@ -22,6 +24,7 @@ constexpr int kHistoryValues = kHistorySteps * kHistoryFeatures;  // 100
 constexpr int kFutureValues = kFutureSteps * kFutureFeatures;     // 240
 constexpr int64_t kQueryBlock = 32;  // queries per GEMM; keeps the (b, G) block in L1/L2
 constexpr float kNever = -std::numeric_limits<float>::infinity();
+constexpr int kOrderBuckets = 16;  // steps of the visiting order
 enum WorkspaceRow { kLower, kUpper, kSimilarity, kScoreLow, kScoreHigh, kRows };
 // Rows of RetrievalWorkspace::group_bounds; the two scratch rows hold per-group temporaries.
 enum GroupBoundRow { kGroupLower, kGroupUpper, kGroupScoreHigh, kGroupScoreLow, kGroupScratchA, kGroupScratchB, kGroupBoundRows };
@@ -140,6 +143,7 @@ void DictionaryRetriever::retrieve_into(const Tensor& query_histories, const Ret
   w.group_bounds.resize(kGroupBoundRows, groups);
   w.bounded.resize(groups);
   w.visit.resize(groups);
+  w.order.resize(groups);
   w.lower_bounds.resize(k);
   w.lower_rows.resize(k);
   w.pending.reserve(groups_.padded);
@@ -245,6 +249,21 @@ void DictionaryRetriever::bound_block_scores(int64_t group, const QueryTerms& qu
   high = similarity - distance_scale * ConstChunkMap(w.rows.row(kLower).data() + at);
 }
 
+// w.order = the `count` groups of w.visit by decreasing upper score bound, within
+// kOrderBuckets equal steps from `highest` down to `lowest` (a counting sort: exact order
+// matters less than its cost).
+void DictionaryRetriever::order_by_bucket(const float* g_high, float highest, float lowest, int64_t count,
+                                          RetrievalWorkspace& w) const {
+  std::array<int32_t, kOrderBuckets + 1> starts{};
+  const float per_bucket = kOrderBuckets / std::max(highest - lowest, std::numeric_limits<float>::min());
+  const auto bucket = [&](int32_t g) {
+    return std::clamp(static_cast<int>((highest - g_high[g]) * per_bucket), 0, kOrderBuckets - 1);
+  };
+  for (int64_t v = 0; v < count; ++v) ++starts[bucket(w.visit[v]) + 1];
+  std::partial_sum(starts.begin(), starts.end(), starts.begin());
+  for (int64_t v = 0; v < count; ++v) w.order[starts[bucket(w.visit[v])]++] = w.visit[v];
+}
+
 void DictionaryRetriever::retrieve_one(int64_t r, int64_t q, const float* query_units, const RetrievalConfig& config,
                                        RetrievalResult& result) const {
   RetrievalWorkspace& w = result.workspace;
@@ -270,8 +289,7 @@ void DictionaryRetriever::retrieve_one(int64_t r, int64_t q, const float* query_
 
   // 2. τ, at most the K-th best score: the best lower bound of a group of at least K entries,
   // then the K-th best per-entry lower bound of the groups visited. The most promising group
-  // is visited first, then, best first, the others whose upper bound reaches τ, until one is
-  // below it.
+  // is visited first, then, roughly best first, the others whose upper bound still reaches τ.
   bound_group_scores(query_units, similarity_weight, distance_scale, w);
   const float* g_high = w.group_bounds.row(kGroupScoreHigh).data();
   const int64_t full_groups = groups_.entries / kRetrievalGroup;  // groups of 32 entries
@@ -289,13 +307,16 @@ void DictionaryRetriever::retrieve_one(int64_t r, int64_t q, const float* query_
     for (uint32_t mask = at_least_mask(score_high + at, tau - kScoreSlack) & real_rows(g); mask != 0; mask &= mask - 1)
       w.pending.push_back(static_cast<int32_t>(at + std::countr_zero(mask)));
   };
-  const int64_t best = std::max_element(g_high, g_high + groups) - g_high;
+  const float highest = Eigen::Map<const Eigen::RowVectorXf>(g_high, groups).maxCoeff();
+  indices_at_least(g_high, groups, highest, w.visit.data());
+  const int32_t best = w.visit[0];
   visit(best);
-  int64_t visits = indices_at_least(g_high, groups, tau - kScoreSlack, w.visit.data());
-  visits = std::remove(w.visit.begin(), w.visit.begin() + visits, static_cast<int32_t>(best)) - w.visit.begin();
-  std::sort(w.visit.begin(), w.visit.begin() + visits,
-            [&](int32_t a, int32_t b) { return g_high[a] != g_high[b] ? g_high[a] > g_high[b] : a < b; });
-  for (int64_t v = 0; v < visits && g_high[w.visit[v]] >= tau - kScoreSlack; ++v) visit(w.visit[v]);
+  const int64_t visits = indices_at_least(g_high, groups, tau - kScoreSlack, w.visit.data());
+  order_by_bucket(g_high, highest, tau - kScoreSlack, visits, w);
+  for (int64_t v = 0; v < visits; ++v) {
+    const int32_t g = w.order[v];
+    if (g != best && g_high[g] >= tau - kScoreSlack) visit(g);
+  }
 
   // 3. The top K of the entries that may reach τ, scored with their direct distances.
   TopK top(k, result.scores.data() + q * k, result.indices.data() + q * k);

@@ -17,8 +17,8 @@
 //   1. the largest distance: the exact distances to a few extreme entries give a lower bound
 //      on it; only entries whose upper bound reaches it can be farther, and they are measured;
 //   2. group score bounds (the cosine bounded over each group's box of unit features); groups
-//      are visited best upper bound first, each raising τ, the K-th best lower score bound so
-//      far (at most the K-th best score), until one whose upper bound is below τ;
+//      are visited (roughly) best upper bound first, each raising τ, the K-th best lower score bound so
+//      far (at most the K-th best score), skipping those whose upper bound is below τ;
 //   3. the entries of the visited groups whose upper score bound reaches τ are scored with
 //      their direct distances; the top K of them (ties: lower entry index) are the result.
 // The pruning drops only entries that provably cannot be in the top K, so the result is the one
@@ -47,7 +47,7 @@ struct RetrievalWorkspace {
   RowMatrix rows;                // (5, P) per query: distance bounds, similarity, score bounds (bounded groups only)
   RowMatrix group_bounds;        // (6, G) per query: distance bounds, score bounds of each group, two temporaries
   std::vector<uint8_t> bounded;  // (G) whether the group's per-entry distance bounds are in `rows`
-  std::vector<int32_t> visit;    // (≤ G) groups in the order of their visit
+  std::vector<int32_t> visit, order;  // (≤ G) groups to visit, ascending; in the order of their visit
   std::vector<float> lower_bounds;   // (K) the best lower score bounds so far
   std::vector<int32_t> lower_rows;   // (K) their rows
   std::vector<int32_t> pending;      // (≤ P) rows that may reach τ, to be scored directly
@@ -83,6 +83,7 @@ class DictionaryRetriever {
     float slack = 0;                   // rounding slack of the query's squared norms
   };
   // The top K of one query (row r of the block) into result row q.
+  void order_by_bucket(const float* g_high, float highest, float lowest, int64_t count, RetrievalWorkspace& w) const;
   void retrieve_one(int64_t r, int64_t q, const float* query_units, const RetrievalConfig& config,
                     RetrievalResult& result) const;
   // Bit j set when row j of the group is an entry, not padding.
