@@ -139,6 +139,7 @@ void DictionaryRetriever::retrieve_into(const Tensor& query_histories, const Ret
   w.centred.resize(kQueryBlock, kHistoryValues);
   w.projected.resize(kQueryBlock, kRetrievalBasis);
   w.group_cross.resize(kQueryBlock, groups);
+  w.extreme_cross.resize(kQueryBlock, groups_.extreme_histories.rows());
   w.rows.resize(kRows, groups_.padded);
   w.group_bounds.resize(kGroupBoundRows, groups);
   w.bounded.resize(groups);
@@ -154,6 +155,7 @@ void DictionaryRetriever::retrieve_into(const Tensor& query_histories, const Ret
     w.centred.topRows(rows) = queries.middleRows(begin, rows).rowwise() - groups_.mean_history;
     w.projected.topRows(rows).noalias() = w.centred.topRows(rows) * groups_.basis.transpose();
     w.group_cross.topRows(rows).noalias() = w.projected.topRows(rows) * groups_.group_centres.transpose();
+    w.extreme_cross.topRows(rows).noalias() = w.centred.topRows(rows) * groups_.extreme_histories.transpose();
     for (int64_t r = 0; r < rows; ++r) {
       query_units = unit_standardised(
           compute_motion_features(query_histories.data() + (begin + r) * kHistoryValues, feature_config_), feature_mean_,
@@ -195,20 +197,26 @@ void DictionaryRetriever::bound_block_distances(int64_t group, const QueryTerms&
   w.bounded[group] = 1;
 }
 
-// The largest distance max_j ||h_q − h_j||: at least that of the extreme entries; only groups
-// whose upper bound reaches the largest found so far can hold a farther entry, and in them only
-// the entries whose upper bound reaches it are measured.
-float DictionaryRetriever::largest_distance(const QueryTerms& query, RetrievalWorkspace& w) const {
-  float largest = 0;
-  for (const int32_t row : groups_.extreme_rows) largest = std::max(largest, direct_distance(query.centred, row));
+// The largest distance max_j ||h_q − h_j||, measured directly: it is at least the extreme
+// entries' (from the block's GEMM, less its rounding slack); only groups whose upper bound
+// reaches the largest distance known can hold a farther entry, and in them only the entries
+// whose upper bound reaches it are measured.
+float DictionaryRetriever::largest_distance(int64_t r, const QueryTerms& query, RetrievalWorkspace& w) const {
+  const float query_norm = Eigen::Map<const Eigen::RowVectorXf>(query.centred, kHistoryValues).squaredNorm();
+  const float extreme_squared =
+      query_norm + (groups_.extreme_norms.array() - 2.0f * w.extreme_cross.row(r).array()).maxCoeff();
+  const float slack = kSquaredDistanceSlack * (query_norm + groups_.extreme_norms.maxCoeff());
+  const float at_least = std::sqrt(std::max(0.0f, extreme_squared - slack));
+  float largest = 0;  // of the entries measured
   const int64_t candidates =
-      indices_at_least(w.group_bounds.row(kGroupUpper).data(), groups_.groups(), largest, w.visit.data());
+      indices_at_least(w.group_bounds.row(kGroupUpper).data(), groups_.groups(), at_least, w.visit.data());
   const float* upper = w.rows.row(kUpper).data();
   for (int64_t c = 0; c < candidates; ++c) {
     const int64_t g = w.visit[c];
-    if (!(w.group_bounds(kGroupUpper, g) >= largest)) continue;
+    const float threshold = std::max(at_least, largest);
+    if (!(w.group_bounds(kGroupUpper, g) >= threshold)) continue;
     bound_block_distances(g, query, w);
-    for (uint32_t mask = at_least_mask(upper + g * kRetrievalGroup, largest) & real_rows(g); mask != 0; mask &= mask - 1) {
+    for (uint32_t mask = at_least_mask(upper + g * kRetrievalGroup, threshold) & real_rows(g); mask != 0; mask &= mask - 1) {
       const int64_t row = g * kRetrievalGroup + std::countr_zero(mask);
       largest = std::max(largest, direct_distance(query.centred, row));
     }
@@ -284,7 +292,7 @@ void DictionaryRetriever::retrieve_one(int64_t r, int64_t q, const float* query_
 
   // 1. The normaliser.
   bound_group_distances(r, query, w);
-  const float largest = largest_distance(query, w);
+  const float largest = largest_distance(r, query, w);
   const float distance_scale = largest > 0 ? distance_weight / largest : 0.0f;
 
   // 2. τ, at most the K-th best score: the best lower bound of a group of at least K entries,

@@ -14,8 +14,9 @@
 // slack). The entries are kept in groups of 32 that lie close together in y and in the unit
 // features (retrieval_groups.h); one (b, 16)·(16, G) GEMM bounds every group's distances for a
 // block of queries. Per query:
-//   1. the largest distance: the exact distances to a few extreme entries give a lower bound
-//      on it; only entries whose upper bound reaches it can be farther, and they are measured;
+//   1. the largest distance: the distances to a few extreme entries (one GEMM per block) give
+//      a lower bound on it; only entries whose upper bound reaches it can be the farthest, and
+//      they are measured;
 //   2. group score bounds (the cosine bounded over each group's box of unit features); groups
 //      are visited (roughly) best upper bound first, each raising τ, the K-th best lower score bound so
 //      far (at most the K-th best score), skipping those whose upper bound is below τ;
@@ -44,6 +45,7 @@ struct RetrievalConfig {
 struct RetrievalWorkspace {
   RowMatrix centred, projected;  // (b, 100), (b, 16)
   RowMatrix group_cross;         // (b, G) y_q · c_g
+  RowMatrix extreme_cross;       // (b, X) h_q · h_x of the extreme entries
   RowMatrix rows;                // (5, P) per query: distance bounds, similarity, score bounds (bounded groups only)
   RowMatrix group_bounds;        // (6, G) per query: distance bounds, score bounds of each group, two temporaries
   std::vector<uint8_t> bounded;  // (G) whether the group's per-entry distance bounds are in `rows`
@@ -91,7 +93,7 @@ class DictionaryRetriever {
   float direct_distance(const float* centred_query, int64_t row) const;
   void bound_group_distances(int64_t r, const QueryTerms& query, RetrievalWorkspace& w) const;
   void bound_block_distances(int64_t group, const QueryTerms& query, RetrievalWorkspace& w) const;
-  float largest_distance(const QueryTerms& query, RetrievalWorkspace& w) const;
+  float largest_distance(int64_t r, const QueryTerms& query, RetrievalWorkspace& w) const;
   void bound_group_scores(const float* query_units, float similarity_weight, float distance_scale,
                           RetrievalWorkspace& w) const;
   void bound_block_scores(int64_t group, const QueryTerms& query, const float* query_units, float similarity_weight,

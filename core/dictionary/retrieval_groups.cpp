@@ -156,6 +156,9 @@ void RetrievalGroups::choose_extremes() {
   extreme_rows.insert(extreme_rows.end(), by_norm.begin(), by_norm.begin() + farthest);
   std::sort(extreme_rows.begin(), extreme_rows.end());
   extreme_rows.erase(std::unique(extreme_rows.begin(), extreme_rows.end()), extreme_rows.end());
+  extreme_histories.resize(static_cast<int64_t>(extreme_rows.size()), histories.cols());
+  for (size_t x = 0; x < extreme_rows.size(); ++x) extreme_histories.row(x) = histories.row(extreme_rows[x]);
+  extreme_norms = extreme_histories.rowwise().squaredNorm().transpose();
 }
 
 }  // namespace up

@@ -58,7 +58,9 @@ struct RetrievalGroups {
   RowMatrix group_feature_min, group_feature_max;   // (5, G) each
   // Rows of the entries extreme along each principal direction and farthest from the mean: the
   // farthest entry from a query is a vertex of the entries' convex hull, and usually one of these.
-  std::vector<int32_t> extreme_rows;
+  std::vector<int32_t> extreme_rows;   // (X)
+  RowMatrix extreme_histories;          // (X, 100) their rows of histories
+  Eigen::RowVectorXf extreme_norms;     // (X) their squared norms
 
  private:
   void summarise_groups();
