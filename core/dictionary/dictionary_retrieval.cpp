@@ -24,10 +24,11 @@ constexpr int kHistoryValues = kHistorySteps * kHistoryFeatures;  // 100
 constexpr int kFutureValues = kFutureSteps * kFutureFeatures;     // 240
 constexpr int64_t kQueryBlock = 32;  // queries per GEMM; keeps the (b, G) block in L1/L2
 constexpr float kNever = -std::numeric_limits<float>::infinity();
-constexpr int kOrderBuckets = 16;  // steps of the visiting order
+constexpr int kOrderBuckets = 16;
+constexpr float kCosineSlack = 1e-5f;  // rounding of a float cosine of unit vectors, and of 1 − c²  // steps of the visiting order
 enum WorkspaceRow { kLower, kUpper, kSimilarity, kScoreLow, kScoreHigh, kRows };
-// Rows of RetrievalWorkspace::group_bounds; the two scratch rows hold per-group temporaries.
-enum GroupBoundRow { kGroupLower, kGroupUpper, kGroupScoreHigh, kGroupScoreLow, kGroupScratchA, kGroupScratchB, kGroupBoundRows };
+// Rows of RetrievalWorkspace::group_bounds.
+enum GroupBoundRow { kGroupLower, kGroupUpper, kGroupScoreHigh, kGroupScoreLow, kGroupBoundRows };
 
 using Chunk = Eigen::Array<float, kRetrievalGroup, 1>;  // one group's slice of a per-entry row
 using ChunkMap = Eigen::Map<Chunk>;
@@ -138,10 +139,10 @@ void DictionaryRetriever::retrieve_into(const Tensor& query_histories, const Ret
   RetrievalWorkspace& w = result.workspace;
   w.centred.resize(kQueryBlock, kHistoryValues);
   w.projected.resize(kQueryBlock, kRetrievalBasis);
-  w.group_cross.resize(kQueryBlock, groups);
+  w.group_cross.resize(kQueryBlock, groups_.padded_groups());
   w.extreme_cross.resize(kQueryBlock, groups_.extreme_histories.rows());
   w.rows.resize(kRows, groups_.padded);
-  w.group_bounds.resize(kGroupBoundRows, groups);
+  w.group_bounds.resize(kGroupBoundRows, groups_.padded_groups());
   w.bounded.resize(groups);
   w.visit.resize(groups);
   w.order.resize(groups);
@@ -167,19 +168,20 @@ void DictionaryRetriever::retrieve_into(const Tensor& query_histories, const Ret
 
 // Distance bounds of whole groups for query row r: ||y_q − y_i|| lies within ||y_q − c_g|| ±
 // radius_g (the expansion's rounding widened as per entry), the residual part between the gap
-// to [ρ_min, ρ_max] and ρ_q + ρ_max.
+// to [ρ_min, ρ_max] and ρ_q + ρ_max. In chunks of 32 groups.
 void DictionaryRetriever::bound_group_distances(int64_t r, const QueryTerms& query, RetrievalWorkspace& w) const {
-  const auto group = [&](int row) { return groups_.group_rows.row(row).array(); };
-  auto bound = [&](int row) { return w.group_bounds.row(row).array(); };
-  const int slack = kGroupScratchA, gap = kGroupScratchB;
-  bound(slack) = query.slack + kSquaredDistanceSlack * group(kGroupNormBound);
-  bound(kGroupUpper) = query.projected_norm + group(kGroupCentreNorm) - 2.0f * w.group_cross.row(r).array();  // ||y_q − c_g||²
-  bound(kGroupLower) = ((bound(kGroupUpper) - bound(slack)).max(0.0f).sqrt() - group(kGroupRadius)).max(0.0f);
-  bound(kGroupUpper) = (bound(kGroupUpper) + bound(slack)).max(0.0f).sqrt() + group(kGroupRadius);
-  bound(gap) = (group(kGroupResidualMin) - query.residual).max(query.residual - group(kGroupResidualMax)).max(0.0f);
-  bound(kGroupLower) = (bound(kGroupLower).square() + bound(gap).square() - bound(slack)).max(0.0f).sqrt();
-  bound(kGroupUpper) =
-      (bound(kGroupUpper).square() + (query.residual + group(kGroupResidualMax)).square() + bound(slack)).sqrt();
+  for (int64_t at = 0; at < groups_.padded_groups(); at += kRetrievalGroup) {
+    const auto group = [&](int row) { return ConstChunkMap(groups_.group_rows.row(row).data() + at); };
+    const Chunk slack = query.slack + kSquaredDistanceSlack * group(kGroupNormBound);
+    const Chunk centre = query.projected_norm + group(kGroupCentreNorm) -
+                         2.0f * ConstChunkMap(w.group_cross.row(r).data() + at);  // ||y_q − c_g||²
+    const Chunk lower = ((centre - slack).max(0.0f).sqrt() - group(kGroupRadius)).max(0.0f);
+    const Chunk upper = (centre + slack).max(0.0f).sqrt() + group(kGroupRadius);
+    const Chunk gap = (group(kGroupResidualMin) - query.residual).max(query.residual - group(kGroupResidualMax)).max(0.0f);
+    ChunkMap(w.group_bounds.row(kGroupLower).data() + at) = (lower.square() + gap.square() - slack).max(0.0f).sqrt();
+    ChunkMap(w.group_bounds.row(kGroupUpper).data() + at) =
+        (upper.square() + (query.residual + group(kGroupResidualMax)).square() + slack).sqrt();
+  }
 }
 
 // Per-entry distance bounds of one group (see the header).
@@ -225,21 +227,24 @@ float DictionaryRetriever::largest_distance(int64_t r, const QueryTerms& query, 
 }
 
 // Score bounds of whole groups, the cosines bounded over the box of the group's unit features.
+// In chunks of 32 groups.
 void DictionaryRetriever::bound_group_scores(const float* query_units, float similarity_weight, float distance_scale,
                                              RetrievalWorkspace& w) const {
-  auto bound = [&](int row) { return w.group_bounds.row(row).array(); };
-  bound(kGroupScoreHigh).setZero();
-  bound(kGroupScoreLow).setZero();
-  for (int f = 0; f < kMotionFeatures; ++f) {
-    bound(kGroupScratchA) = query_units[f] * groups_.group_feature_min.row(f).array();
-    bound(kGroupScratchB) = query_units[f] * groups_.group_feature_max.row(f).array();
-    bound(kGroupScoreHigh) += bound(kGroupScratchA).max(bound(kGroupScratchB));
-    bound(kGroupScoreLow) += bound(kGroupScratchA).min(bound(kGroupScratchB));
+  for (int64_t at = 0; at < groups_.padded_groups(); at += kRetrievalGroup) {
+    const auto feature = [&](const RowMatrix& rows, int f) { return ConstChunkMap(rows.row(f).data() + at); };
+    Chunk high = Chunk::Zero(), low = Chunk::Zero();
+    for (int f = 0; f < kMotionFeatures; ++f) {
+      const Chunk a = query_units[f] * feature(groups_.group_feature_min, f);  // the box's two corners
+      const Chunk b = query_units[f] * feature(groups_.group_feature_max, f);
+      high += a.max(b);
+      low += a.min(b);
+    }
+    ChunkMap(w.group_bounds.row(kGroupScoreHigh).data() + at) =
+        similarity_weight * (high + 1.0f) - distance_scale * ConstChunkMap(w.group_bounds.row(kGroupLower).data() + at) + kScoreSlack;
+    ChunkMap(w.group_bounds.row(kGroupScoreLow).data() + at) =
+        similarity_weight * (low + 1.0f) - distance_scale * ConstChunkMap(w.group_bounds.row(kGroupUpper).data() + at) -
+        kScoreSlack;
   }
-  bound(kGroupScoreHigh) =
-      similarity_weight * (bound(kGroupScoreHigh) + 1.0f) - distance_scale * bound(kGroupLower) + kScoreSlack;
-  bound(kGroupScoreLow) =
-      similarity_weight * (bound(kGroupScoreLow) + 1.0f) - distance_scale * bound(kGroupUpper) - kScoreSlack;
 }
 
 // Per-entry similarity and score bounds of one group (its distance bounds first).

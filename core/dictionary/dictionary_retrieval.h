@@ -44,10 +44,10 @@ struct RetrievalConfig {
 // rows are padded to P = M rounded up to a multiple of 32 (one group); G = P / 32 groups.
 struct RetrievalWorkspace {
   RowMatrix centred, projected;  // (b, 100), (b, 16)
-  RowMatrix group_cross;         // (b, G) y_q · c_g
+  RowMatrix group_cross;         // (b, G') y_q · c_g (G' = G padded to a multiple of 32)
   RowMatrix extreme_cross;       // (b, X) h_q · h_x of the extreme entries
   RowMatrix rows;                // (5, P) per query: distance bounds, similarity, score bounds (bounded groups only)
-  RowMatrix group_bounds;        // (6, G) per query: distance bounds, score bounds of each group, two temporaries
+  RowMatrix group_bounds;        // (4, G') per query: distance bounds, score bounds of each group
   std::vector<uint8_t> bounded;  // (G) whether the group's per-entry distance bounds are in `rows`
   std::vector<int32_t> visit, order;  // (≤ G) groups to visit, ascending; in the order of their visit
   std::vector<float> lower_bounds;   // (K) the best lower score bounds so far

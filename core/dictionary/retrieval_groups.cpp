@@ -108,10 +108,10 @@ RetrievalGroups::RetrievalGroups(const TrajectoryDictionary& dictionary)
 }
 
 void RetrievalGroups::summarise_groups() {
-  group_centres.resize(groups(), kRetrievalBasis);
-  group_rows = RowMatrix::Zero(kGroupRows, groups());
-  group_feature_min.resize(kMotionFeatures, groups());
-  group_feature_max.resize(kMotionFeatures, groups());
+  group_centres = RowMatrix::Zero(padded_groups(), kRetrievalBasis);
+  group_rows = RowMatrix::Zero(kGroupRows, padded_groups());
+  group_feature_min = RowMatrix::Zero(kMotionFeatures, padded_groups());
+  group_feature_max = RowMatrix::Zero(kMotionFeatures, padded_groups());
   for (int64_t g = 0; g < groups(); ++g) {
     const int64_t begin = g * kRetrievalGroup, n = std::min(kRetrievalGroup, entries - begin);
     const Eigen::MatrixXd y = projected_by_direction.middleCols(begin, n).cast<double>();  // (16, n)

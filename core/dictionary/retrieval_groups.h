@@ -39,7 +39,10 @@ FeatureRow unit_standardised(const MotionFeatures& f, const MotionFeatures& mean
 struct RetrievalGroups {
   explicit RetrievalGroups(const TrajectoryDictionary& dictionary);
 
-  int64_t groups() const { return padded / kRetrievalGroup; }
+  int64_t groups() const { return padded / kRetrievalGroup; }  // G
+  // G rounded up to a multiple of kRetrievalGroup: the per-group rows are padded to it (with
+  // zeros) so that they are scanned in chunks of 32 groups.
+  int64_t padded_groups() const { return (groups() + kRetrievalGroup - 1) / kRetrievalGroup * kRetrievalGroup; }
 
   int64_t entries = 0;                  // M
   int64_t padded = 0;                   // P: M rounded up to a multiple of kRetrievalGroup
@@ -53,9 +56,10 @@ struct RetrievalGroups {
   Eigen::RowVectorXf residual_norms;    // (P) ρ_i = ||h_i − Pᵀ y_i||
   // Per group g: centre c_g of its y_i; (rows of group_rows) the ball radius max ||y_i − c_g||,
   // min and max ρ_i, max ||y_i||² + ρ_i², ||c_g||²; the box of its unit features.
-  RowMatrix group_centres;                          // (G, 16)
-  RowMatrix group_rows;                             // (kGroupRows, G)
-  RowMatrix group_feature_min, group_feature_max;   // (5, G) each
+  // Padded to G' = padded_groups() with zeros.
+  RowMatrix group_centres;                          // (G', 16)
+  RowMatrix group_rows;                             // (kGroupRows, G')
+  RowMatrix group_feature_min, group_feature_max;   // (5, G') each
   // Rows of the entries extreme along each principal direction and farthest from the mean: the
   // farthest entry from a query is a vertex of the entries' convex hull, and usually one of these.
   std::vector<int32_t> extreme_rows;   // (X)
