@@ -38,9 +38,10 @@ using ConstChunkMap = Eigen::Map<const Chunk>;
 uint32_t at_least_mask(const float* values, float threshold) {
 #if defined(__AVX512F__)
   const __m512 t = _mm512_set1_ps(threshold);
-  const uint32_t low = _mm512_cmp_ps_mask(_mm512_loadu_ps(values), t, _CMP_GE_OQ);
-  const uint32_t high = _mm512_cmp_ps_mask(_mm512_loadu_ps(values + 16), t, _CMP_GE_OQ);
-  return low | high << 16;
+  uint32_t mask = 0;
+  for (int j = 0; j < kRetrievalGroup; j += 16)
+    mask |= static_cast<uint32_t>(_mm512_cmp_ps_mask(_mm512_loadu_ps(values + j), t, _CMP_GE_OQ)) << j;
+  return mask;
 #else
   uint32_t mask = 0;
   for (int j = 0; j < kRetrievalGroup; ++j) mask |= static_cast<uint32_t>(values[j] >= threshold) << j;
