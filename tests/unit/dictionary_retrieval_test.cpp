@@ -1,5 +1,6 @@
 // Retrieval (uniplanner.md §7) against a brute-force double-precision evaluation of the same
-// score, one query and one entry at a time; tie-breaking; the (B, K, 80, 3) candidate tensor.
+// score, one query and one entry at a time (small, world-sized and one-group dictionaries, K
+// below and above a group of 32); tie-breaking; the (B, K, 80, 3) candidate tensor.
 #include "core/dictionary/dictionary_retrieval.h"
 #include "core/dictionary/synthetic_pairs.h"
 #include "core/world/synthetic_dataset.h"
@@ -57,10 +58,11 @@ std::vector<TrajectoryPair> world_pairs(int64_t n, uint64_t seed) {
   return pairs;
 }
 
-// Every query's top K equals the brute-force one (up to float ties), for each setting.
-void expect_brute_force_results(const TrajectoryDictionary& d, const Tensor& queries) {
+// Every query's top K equals the brute-force one (up to float ties), for each setting (K < M).
+void expect_brute_force_results(const TrajectoryDictionary& d, const Tensor& queries,
+                                const std::vector<RetrievalConfig>& configs = {{9, 0.3f}, {4, 0.9f}, {1, 0.0f}, {3, 1.0f}}) {
   const DictionaryRetriever retriever(d);
-  for (const RetrievalConfig config : {RetrievalConfig{9, 0.3f}, RetrievalConfig{4, 0.9f}, RetrievalConfig{1, 0.0f}, RetrievalConfig{3, 1.0f}}) {
+  for (const RetrievalConfig& config : configs) {
     const RetrievalResult r = retriever.retrieve(queries, config);
     const int k = config.top_k;
     for (int64_t q = 0; q < queries.dim(0); ++q) {
@@ -95,6 +97,25 @@ TEST(DictionaryRetrieval, MatchesBruteForceOnWorldPairs) {
   Tensor queries({400, 20, 5});
   for (int64_t i = 0; i < 400; ++i) std::copy(pairs[i].history.begin(), pairs[i].history.end(), queries.data() + i * 100);
   expect_brute_force_results(d, queries);
+}
+
+// K beyond one group of 32 entries: τ comes from lower bounds spread over several groups.
+TEST(DictionaryRetrieval, MatchesBruteForceForKLargerThanAGroup) {
+  const TrajectoryDictionary d = small_dictionary();
+  ASSERT_GT(d.size(), 200);
+  expect_brute_force_results(d, query_histories(60, 80), {{33, 0.3f}, {100, 0.6f}});
+}
+
+// Fewer entries than one group (a single, padded group), and queries that are entries.
+TEST(DictionaryRetrieval, MatchesBruteForceOnADictionaryOfOnePartialGroup) {
+  const TrajectoryDictionary d = build_trajectory_dictionary(generate_synthetic_pairs({12, 23}), {});
+  ASSERT_GT(d.size(), 4);
+  ASSERT_LT(d.size(), 32);
+  const int top = static_cast<int>(d.size()) - 1;
+  expect_brute_force_results(d, query_histories(40, 81), {{top, 0.3f}, {2, 0.0f}, {1, 1.0f}});
+  Tensor entries({d.size(), 20, 5});
+  std::copy(d.histories.data(), d.histories.data() + d.histories.numel(), entries.data());
+  expect_brute_force_results(d, entries, {{3, 0.3f}});
 }
 
 TEST(DictionaryRetrieval, CandidateFuturesAreTheRetrievedEntriesFutures) {
