@@ -94,6 +94,24 @@ struct TopK {
   int32_t* entries;
 };
 
+// The K-th largest of the values offered (−∞ until K were): keeps the K largest, unordered, and
+// their minimum. No allocation.
+struct KthLargest {
+  KthLargest(int k, float* values) : k(k), values(values) {}
+  void offer(float value) {
+    if (count < k) {
+      values[count++] = value;
+      if (count == k) kth = *std::min_element(values, values + k);
+    } else if (value > kth) {
+      *std::min_element(values, values + k) = value;
+      kth = *std::min_element(values, values + k);
+    }
+  }
+  int k, count = 0;
+  float* values;
+  float kth = kNever;
+};
+
 }  // namespace
 
 DictionaryRetriever::DictionaryRetriever(const TrajectoryDictionary& dictionary)
@@ -148,7 +166,6 @@ void DictionaryRetriever::retrieve_into(const Tensor& query_histories, const Ret
   w.visit.resize(groups);
   w.order.resize(groups);
   w.lower_bounds.resize(k);
-  w.lower_rows.resize(k);
   w.pending.reserve(groups_.padded);
 
   FeatureRow query_units;
@@ -308,16 +325,14 @@ void DictionaryRetriever::retrieve_one(int64_t r, int64_t q, const float* query_
   const float* g_high = w.group_bounds.row(kGroupScoreHigh).data();
   const int64_t full_groups = groups_.entries / kRetrievalGroup;  // groups of 32 entries
   float tau = k <= kRetrievalGroup && full_groups > 0 ? w.group_bounds.row(kGroupScoreLow).head(full_groups).maxCoeff() : kNever;
-  TopK lower_bounds(k, w.lower_bounds.data(), w.lower_rows.data());
+  KthLargest lower_bounds(k, w.lower_bounds.data());
   w.pending.clear();
   const auto visit = [&](int64_t g) {
     bound_block_scores(g, query, query_units, similarity_weight, distance_scale, w);
     const int64_t at = g * kRetrievalGroup;
-    for (uint32_t mask = at_least_mask(score_low + at, lower_bounds.kth()) & real_rows(g); mask != 0; mask &= mask - 1) {
-      const int64_t row = at + std::countr_zero(mask);
-      lower_bounds.offer(score_low[row], static_cast<int32_t>(row));
-    }
-    tau = std::max(tau, lower_bounds.kth());
+    for (uint32_t mask = at_least_mask(score_low + at, lower_bounds.kth) & real_rows(g); mask != 0; mask &= mask - 1)
+      lower_bounds.offer(score_low[at + std::countr_zero(mask)]);
+    tau = std::max(tau, lower_bounds.kth);
     for (uint32_t mask = at_least_mask(score_high + at, tau - kScoreSlack) & real_rows(g); mask != 0; mask &= mask - 1)
       w.pending.push_back(static_cast<int32_t>(at + std::countr_zero(mask)));
   };

@@ -51,7 +51,6 @@ struct RetrievalWorkspace {
   std::vector<uint8_t> bounded;  // (G) whether the group's per-entry distance bounds are in `rows`
   std::vector<int32_t> visit, order;  // (≤ G) groups to visit, ascending; in the order of their visit
   std::vector<float> lower_bounds;   // (K) the best lower score bounds so far
-  std::vector<int32_t> lower_rows;   // (K) their rows
   std::vector<int32_t> pending;      // (≤ P) rows that may reach τ, to be scored directly
 };
 
