@@ -347,11 +347,16 @@ void DictionaryRetriever::retrieve_one(int64_t r, int64_t q, const float* query_
     if (g != best && g_high[g] >= tau - kScoreSlack) visit(g);
   }
 
-  // 3. The top K of the entries that may reach τ, scored with their direct distances.
+  // 3. The top K of the entries that may reach τ, scored with their direct distances (their
+  // history rows are fetched from memory all at once first).
+  const auto candidates = std::remove_if(w.pending.begin(), w.pending.end(),
+                                         [&](int32_t row) { return !(score_high[row] >= tau - kScoreSlack); });
+  w.pending.erase(candidates, w.pending.end());
+  for (const int32_t row : w.pending)
+    for (int line = 0; line < kHistoryValues; line += 16) __builtin_prefetch(groups_.histories.row(row).data() + line);
   TopK top(k, result.scores.data() + q * k, result.indices.data() + q * k);
   for (const int32_t row : w.pending)
-    if (score_high[row] >= tau - kScoreSlack)
-      top.offer(similarity[row] - distance_scale * direct_distance(query.centred, row), groups_.entry_of[row]);
+    top.offer(similarity[row] - distance_scale * direct_distance(query.centred, row), groups_.entry_of[row]);
   for (int64_t j = 0; j < k; ++j)
     std::copy_n(futures_.data() + top.entries[j] * kFutureValues, kFutureValues,
                 result.futures.data() + (q * k + j) * kFutureValues);
