@@ -158,6 +158,7 @@ void DictionaryRetriever::retrieve_into(const Tensor& query_histories, const Ret
   RetrievalWorkspace& w = result.workspace;
   w.centred.resize(kQueryBlock, kHistoryValues);
   w.projected.resize(kQueryBlock, kRetrievalBasis);
+  w.residuals.resize(kQueryBlock, kHistoryValues);
   w.group_cross.resize(kQueryBlock, groups_.padded_groups());
   w.extreme_cross.resize(kQueryBlock, groups_.extreme_histories.rows());
   w.rows.resize(kRows, groups_.padded);
@@ -173,6 +174,8 @@ void DictionaryRetriever::retrieve_into(const Tensor& query_histories, const Ret
     const int64_t rows = std::min(kQueryBlock, batch - begin);
     w.centred.topRows(rows) = queries.middleRows(begin, rows).rowwise() - groups_.mean_history;
     w.projected.topRows(rows).noalias() = w.centred.topRows(rows) * groups_.basis.transpose();
+    w.residuals.topRows(rows) = w.centred.topRows(rows);
+    w.residuals.topRows(rows).noalias() -= w.projected.topRows(rows) * groups_.basis;
     w.group_cross.topRows(rows).noalias() = w.projected.topRows(rows) * groups_.group_centres.transpose();
     w.extreme_cross.topRows(rows).noalias() = w.centred.topRows(rows) * groups_.extreme_histories.transpose();
     for (int64_t r = 0; r < rows; ++r) {
@@ -305,7 +308,7 @@ void DictionaryRetriever::retrieve_one(int64_t r, int64_t q, const float* query_
   query.centred = w.centred.row(r).data();
   query.projected = w.projected.row(r).data();
   query.projected_norm = w.projected.row(r).squaredNorm();
-  query.residual = (w.centred.row(r) - w.projected.row(r) * groups_.basis).norm();  // ρ_q
+  query.residual = w.residuals.row(r).norm();  // ρ_q
   query.slack = kSquaredDistanceSlack * (query.projected_norm + query.residual * query.residual);
   std::fill(w.bounded.begin(), w.bounded.end(), 0);
 

@@ -43,7 +43,8 @@ struct RetrievalConfig {
 // Buffers of one query block, kept between calls so that a batch allocates nothing. Per-entry
 // rows are padded to P = M rounded up to a multiple of 32 (one group); G = P / 32 groups.
 struct RetrievalWorkspace {
-  RowMatrix centred, projected;  // (b, 100), (b, 16)
+  RowMatrix centred, projected;  // (b, 100) h_q − mean history, (b, 16) y_q
+  RowMatrix residuals;           // (b, 100) h_q − mean − Pᵀ y_q
   RowMatrix group_cross;         // (b, G') y_q · c_g (G' = G padded to a multiple of 32)
   RowMatrix extreme_cross;       // (b, X) h_q · h_x of the extreme entries
   RowMatrix rows;                // (5, P) per query: distance bounds, similarity, score bounds (bounded groups only)
