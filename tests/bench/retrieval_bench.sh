@@ -18,6 +18,7 @@ baseline=${BASELINE_BIN:-}
 rounds=${RETRIEVAL_BENCH_ROUNDS:-5}
 data=${DICT_BENCH_DIR:?set DICT_BENCH_DIR to the directory of tests/bench/dict_bench.sh}
 work=${RETRIEVAL_BENCH_DIR:-$(mktemp -d)}
+mkdir -p "$work"
 load() { echo "load average $(cut -d' ' -f1-3 /proc/loadavg) on $(getconf _NPROCESSORS_ONLN) cores"; }
 
 world=$data/two.updict
