@@ -94,10 +94,9 @@ class PlannerPhaseModel : public PhaseModel {
 
   double train_records(const RecordBatch& records, uint64_t step_seed) override {
     const SceneBatch batch = scene_batch_from_records(records);
-    Tensor candidates;
-    if (phase_ == Phase::hftdn) candidates = retrieve(batch);
+    const Tensor* candidates = phase_ == Phase::hftdn ? &retrieve(batch) : nullptr;
     const DropoutStep dropout{.seed = step_seed, .step = 0, .training = true};
-    return model_.train_step({&batch, phase_ == Phase::hftdn ? &candidates : nullptr}, dropout).loss;
+    return model_.train_step({&batch, candidates}, dropout).loss;
   }
 
   MetricSums evaluate(std::span<const int64_t> indices) override {
@@ -106,23 +105,27 @@ class PlannerPhaseModel : public PhaseModel {
     for (size_t begin = 0; begin < indices.size(); begin += kEvaluationChunk) {
       const auto chunk = indices.subspan(begin, std::min<size_t>(kEvaluationChunk, indices.size() - begin));
       const SceneBatch batch = scene_batch_from_records(heldout_.records(chunk));
-      Tensor candidates;
-      if (network.use_hftdn)
-        candidates = phase_ == Phase::hftdn ? retrieve(batch)
-                                            : Tensor({static_cast<int64_t>(chunk.size()), network.candidates,
-                                                      network.future, 3});
-      add_metrics(sums, model_.evaluate({&batch, network.use_hftdn ? &candidates : nullptr}),
-                  static_cast<int64_t>(chunk.size()));
+      Tensor no_candidates;  // zeros when the network has HFTDN but phase III has not run yet
+      const Tensor* candidates = nullptr;
+      if (network.use_hftdn && phase_ == Phase::hftdn) {
+        candidates = &retrieve(batch);
+      } else if (network.use_hftdn) {
+        no_candidates = Tensor({static_cast<int64_t>(chunk.size()), network.candidates, network.future, 3});
+        candidates = &no_candidates;
+      }
+      add_metrics(sums, model_.evaluate({&batch, candidates}), static_cast<int64_t>(chunk.size()));
     }
     return sums;
   }
 
  private:
-  // (B, K, 80, 3) the top-K futures of each scene's ego history.
-  Tensor retrieve(const SceneBatch& batch) const {
+  // (B, K, 80, 3) the top-K futures of each scene's ego history, valid until the next call.
+  const Tensor& retrieve(const SceneBatch& batch) {
     const Tensor histories = model::gftm_history_from_ego_past(batch.ego_agent_past);
-    return retriever_->candidate_futures(
-        histories, {.top_k = static_cast<int>(config_.retrieval.top_k), .alpha = static_cast<float>(config_.retrieval.alpha)});
+    retriever_->retrieve_into(
+        histories, {.top_k = static_cast<int>(config_.retrieval.top_k), .alpha = static_cast<float>(config_.retrieval.alpha)},
+        &retrieval_);
+    return retrieval_.futures;
   }
 
   Phase phase_;
@@ -131,6 +134,7 @@ class PlannerPhaseModel : public PhaseModel {
   std::string train_shard_;
   HeldoutExamples heldout_;
   std::optional<DictionaryRetriever> retriever_;  // phase III
+  RetrievalResult retrieval_;                     // the last batch's candidates; buffers reused by every batch
 };
 
 }  // namespace

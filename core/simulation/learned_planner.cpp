@@ -19,11 +19,11 @@ PlannedTrajectory LearnedPlanner::plan(const PlannerInput& input) {
   if (!observations_) throw std::logic_error("LearnedPlanner: plan() before initialize()");
   const Scene scene = observations_->build(input);
   const SceneBatch batch = stack_scenes({&scene, 1});
-  Tensor candidates;  // (1, K, 80, 3) when HFTDN runs
-  if (network_.model->config().use_hftdn)
-    candidates = network_.retriever->candidate_futures(model::gftm_history_from_ego_past(batch.ego_agent_past),
-                                                       network_.retrieval);
-  const model::ModelInputs inputs{&batch, network_.model->config().use_hftdn ? &candidates : nullptr};
+  const bool hftdn = network_.model->config().use_hftdn;
+  if (hftdn)  // retrieval_.futures (1, K, 80, 3)
+    network_.retriever->retrieve_into(model::gftm_history_from_ego_past(batch.ego_agent_past), network_.retrieval,
+                                      &retrieval_);
+  const model::ModelInputs inputs{&batch, hftdn ? &retrieval_.futures : nullptr};
   const model::ModelOutputs outputs =
       network_.model->forward(inputs, model::Phase::kInference, DropoutStep{.training = false}, nullptr);
   return plan_in_world_frame(outputs.plan, input.now().ego.rear_axle);

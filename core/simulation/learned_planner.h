@@ -34,6 +34,7 @@ class LearnedPlanner final : public Planner {
   LearnedPlannerNetwork network_;
   VehicleParameters vehicle_;
   std::optional<ObservationBuilder> observations_;
+  RetrievalResult retrieval_;  // HFTDN's candidates of the last step; its buffers are reused by every step
 };
 
 // The plan (F, 3) in the frame of `now` (rear axle at the origin, x forward) as world poses,
