@@ -147,8 +147,7 @@ SyncAgreement GradientSync::finish(float local_loss) {
   while (next_to_start_ < static_cast<int>(state_.size())) start_bucket(next_to_start_++);
   start_status_agreement(local_loss);  // every flag is known now
   reducer_->wait_all();                // the buckets, then the status agreement
-  for (const GradientBucket& bucket : plan_.buckets)
-    stats_.reduced_bytes += bucket.numel * static_cast<int64_t>(sizeof(float));
+  stats_.reduced_bytes = plan_.numel * static_cast<int64_t>(sizeof(float));  // every bucket
   stats_.helper_cpu_seconds = reducer_->helper_cpu_seconds() - helper_cpu_at_begin_;
 
   if (learning_arrivals_) relearn_expected_arrivals();
