@@ -24,8 +24,7 @@ constexpr int kHistoryValues = kHistorySteps * kHistoryFeatures;  // 100
 constexpr int kFutureValues = kFutureSteps * kFutureFeatures;     // 240
 constexpr int64_t kQueryBlock = 32;  // queries per GEMM; keeps the (b, G) block in L1/L2
 constexpr float kNever = -std::numeric_limits<float>::infinity();
-constexpr int kOrderBuckets = 16;
-constexpr float kCosineSlack = 1e-5f;  // rounding of a float cosine of unit vectors, and of 1 − c²  // steps of the visiting order
+constexpr int kOrderBuckets = 16;  // steps of the visiting order
 enum WorkspaceRow { kLower, kUpper, kSimilarity, kScoreLow, kScoreHigh, kRows };
 // Rows of RetrievalWorkspace::group_bounds.
 enum GroupBoundRow { kGroupLower, kGroupUpper, kGroupScoreHigh, kGroupScoreLow, kGroupBoundRows };
@@ -88,7 +87,6 @@ struct TopK {
     }
     scores[slot] = score, entries[slot] = entry;
   }
-  float kth() const { return scores[k - 1]; }  // −∞ until K entries were offered
   int k;
   float* scores;
   int32_t* entries;
@@ -339,9 +337,8 @@ void DictionaryRetriever::retrieve_one(int64_t r, int64_t q, const float* query_
     for (uint32_t mask = at_least_mask(score_high + at, tau - kScoreSlack) & real_rows(g); mask != 0; mask &= mask - 1)
       w.pending.push_back(static_cast<int32_t>(at + std::countr_zero(mask)));
   };
-  const float highest = Eigen::Map<const Eigen::RowVectorXf>(g_high, groups).maxCoeff();
-  indices_at_least(g_high, groups, highest, w.visit.data());
-  const int32_t best = w.visit[0];
+  Eigen::Index best = 0;  // the group of the highest upper bound
+  const float highest = Eigen::Map<const Eigen::RowVectorXf>(g_high, groups).maxCoeff(&best);
   visit(best);
   const int64_t visits = indices_at_least(g_high, groups, tau - kScoreSlack, w.visit.data());
   order_by_bucket(g_high, highest, tau - kScoreSlack, visits, w);
@@ -363,10 +360,6 @@ void DictionaryRetriever::retrieve_one(int64_t r, int64_t q, const float* query_
   for (int64_t j = 0; j < k; ++j)
     std::copy_n(futures_.data() + top.entries[j] * kFutureValues, kFutureValues,
                 result.futures.data() + (q * k + j) * kFutureValues);
-}
-
-Tensor DictionaryRetriever::candidate_futures(const Tensor& query_histories, const RetrievalConfig& config) const {
-  return retrieve(query_histories, config).futures;
 }
 
 }  // namespace up

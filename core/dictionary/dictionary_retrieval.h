@@ -70,8 +70,6 @@ class DictionaryRetriever {
   RetrievalResult retrieve(const Tensor& query_histories, const RetrievalConfig& config) const;
   // The same into *result, reusing its buffers when their shapes already fit (no allocation).
   void retrieve_into(const Tensor& query_histories, const RetrievalConfig& config, RetrievalResult* result) const;
-  // Just the (B, K, 80, 3) candidate futures.
-  Tensor candidate_futures(const Tensor& query_histories, const RetrievalConfig& config) const;
 
   int64_t size() const { return groups_.entries; }
 
@@ -84,8 +82,8 @@ class DictionaryRetriever {
     float residual = 0;                // ρ_q
     float slack = 0;                   // rounding slack of the query's squared norms
   };
-  // The top K of one query (row r of the block) into result row q.
   void order_by_bucket(const float* g_high, float highest, float lowest, int64_t count, RetrievalWorkspace& w) const;
+  // The top K of one query (row r of the block) into result row q.
   void retrieve_one(int64_t r, int64_t q, const float* query_units, const RetrievalConfig& config,
                     RetrievalResult& result) const;
   // Bit j set when row j of the group is an entry, not padding.

@@ -140,6 +140,7 @@ void RetrievalGroups::summarise_groups() {
 
 void RetrievalGroups::choose_extremes() {
   const auto y = projected_by_direction.leftCols(entries);  // (16, M)
+  std::vector<int32_t> extreme_rows;                        // (X) rows of histories
   for (int direction = 0; direction < kRetrievalBasis; ++direction) {
     Eigen::Index low = 0, high = 0;
     y.row(direction).minCoeff(&low);

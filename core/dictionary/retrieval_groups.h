@@ -60,9 +60,8 @@ struct RetrievalGroups {
   RowMatrix group_centres;                          // (G', 16)
   RowMatrix group_rows;                             // (kGroupRows, G')
   RowMatrix group_feature_min, group_feature_max;   // (5, G') each
-  // Rows of the entries extreme along each principal direction and farthest from the mean: the
-  // farthest entry from a query is a vertex of the entries' convex hull, and usually one of these.
-  std::vector<int32_t> extreme_rows;   // (X)
+  // The entries extreme along each principal direction and farthest from the mean: the farthest
+  // entry from a query is a vertex of the entries' convex hull, and usually one of these.
   RowMatrix extreme_histories;          // (X, 100) their rows of histories
   Eigen::RowVectorXf extreme_norms;     // (X) their squared norms
 

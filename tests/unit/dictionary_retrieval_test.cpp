@@ -133,7 +133,12 @@ TEST(DictionaryRetrieval, CandidateFuturesAreTheRetrievedEntriesFutures) {
         EXPECT_GE(r.scores[q * 9 + j - 1], r.scores[q * 9 + j]);
       }
     }
-  EXPECT_EQ(retriever.candidate_futures(queries, {}).values(), r.futures.values());
+  // retrieve_into on buffers another batch of the same size filled first (as the simulator and
+  // the phase-III trainer reuse them) gives the same result.
+  RetrievalResult reused = retriever.retrieve(query_histories(5, 79), {});
+  retriever.retrieve_into(queries, {}, &reused);
+  EXPECT_EQ(reused.indices, r.indices);
+  EXPECT_EQ(reused.futures.values(), r.futures.values());
 }
 
 TEST(DictionaryRetrieval, TiesGoToTheLowerEntry) {
