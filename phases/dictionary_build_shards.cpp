@@ -16,8 +16,7 @@ using dictionary_build::run_agreed;
 
 constexpr int kHistoryValues = kHistorySteps * kHistoryFeatures;  // 100
 constexpr int kFutureValues = kFutureSteps * kFutureFeatures;     // 240
-constexpr int64_t kRecordFloats = kHistoryValues + kFutureValues + 1;  // 341: history, future, source
-constexpr int64_t kFloatsPerCacheLine = 16;
+constexpr size_t kFloatsPerCacheLine = 16;
 constexpr int64_t kPrefetchAhead = 4;  // pairs
 
 // All pair shards of the input as one sequence of records, memory-mapped.
@@ -47,8 +46,8 @@ class PairShards {
   }
   // Asks the CPU to bring the record of `pair_index` (already checked) into the cache.
   void prefetch(int64_t pair_index) const {
-    const float* record = this->record(pair_index).data();
-    for (int64_t line = 0; line < kRecordFloats; line += kFloatsPerCacheLine) __builtin_prefetch(record + line);
+    const std::span<const float> record = this->record(pair_index);
+    for (size_t line = 0; line < record.size(); line += kFloatsPerCacheLine) __builtin_prefetch(record.data() + line);
   }
   // After every rank checked its share of the records without error: each block holds a record
   // of some rank's share, and that rank checked the whole block.
@@ -92,22 +91,29 @@ struct SameBin {
 template <typename Value>
 using BinMap = std::unordered_map<BinKey, Value, BinKeyHasher, SameBin>;  // ~10^4 bins: cache-resident
 
-// Sizes of the bins of `binned` (any order), in key order: counted by key, so the records need no
-// sort before the exchange.
+// Sizes of the bins of `binned` (any order), in no particular order: counted by key, so the
+// records need no sort before the exchange.
 std::vector<BinSize> bin_sizes(const std::vector<BinnedIndex>& binned) {
   BinMap<int64_t> counts;
   for (const BinnedIndex& b : binned) ++counts[b.key];
   std::vector<BinSize> sizes;
   for (const auto& [key, pairs] : counts) sizes.push_back({key, pairs});
-  std::sort(sizes.begin(), sizes.end(), [](const BinSize& a, const BinSize& b) { return bin_key_less(a.key, b.key); });
   return sizes;
 }
 
-// Sorts `records` into (bin key, pair index) order; `bins` holds every key among them, in key order.
-// Each record is packed into one word, bin position · 2^40 + pair index, and the words are sorted:
+// The position of each key of `bins` in that list.
+BinMap<uint64_t> bin_positions(const std::vector<BinSize>& bins) {
+  BinMap<uint64_t> position_of;
+  for (size_t bin = 0; bin < bins.size(); ++bin) position_of[bins[bin].key] = bin;
+  return position_of;
+}
+
+// Sorts `records` into (bin key, pair index) order; `bins` holds every key among them, in key order,
+// and `position_of` their positions there (bin_positions). Each record is packed into one word, bin position · 2^40 + pair index, and the words are sorted:
 // far faster than sorting the 32-byte records by a five-field comparison. Inputs too large to
 // pack (2^24 bins or 2^40 pairs) take the comparison sort.
-void sort_by_bin(std::vector<BinnedIndex>& records, const std::vector<BinSize>& bins) {
+void sort_by_bin(std::vector<BinnedIndex>& records, const std::vector<BinSize>& bins,
+                 const BinMap<uint64_t>& position_of) {
   constexpr int kIndexBits = 40;
   constexpr uint64_t kIndexMask = (uint64_t{1} << kIndexBits) - 1;
   bool packable = bins.size() < (uint64_t{1} << (64 - kIndexBits));
@@ -116,8 +122,6 @@ void sort_by_bin(std::vector<BinnedIndex>& records, const std::vector<BinSize>& 
     std::sort(records.begin(), records.end(), [](const BinnedIndex& a, const BinnedIndex& b) { return bin_then_index_less(a, b); });
     return;
   }
-  BinMap<uint64_t> position_of;
-  for (size_t bin = 0; bin < bins.size(); ++bin) position_of[bins[bin].key] = bin;
   std::vector<uint64_t> words(records.size());  // (N) bin position · 2^40 + pair index
   for (size_t i = 0; i < records.size(); ++i)
     words[i] = position_of.find(records[i].key)->second << kIndexBits | static_cast<uint64_t>(records[i].pair_index);
@@ -142,7 +146,7 @@ std::vector<int> assign_bins(const std::vector<BinSize>& bins, int ranks) {
   return owner;
 }
 
-// Bins of all ranks, merged by key, from every rank's local sizes.
+// Bins of all ranks, merged by key and in key order, from every rank's local sizes.
 std::vector<BinSize> global_bin_sizes(const dist::Communicator& comm, const std::vector<BinnedIndex>& binned) {
   std::vector<BinSize> all = gather_records(comm, bin_sizes(binned));
   std::sort(all.begin(), all.end(), [](const BinSize& a, const BinSize& b) { return bin_key_less(a.key, b.key); });
@@ -158,22 +162,21 @@ std::vector<BinSize> global_bin_sizes(const dist::Communicator& comm, const std:
 // records of the bins this rank owns, sorted, in the memory of `binned`.
 std::vector<BinnedIndex> exchange_bins(const dist::Communicator& comm, std::vector<BinnedIndex> binned) {
   const std::vector<BinSize> bins = global_bin_sizes(comm, binned);
+  const BinMap<uint64_t> position_of = bin_positions(bins);
   if (comm.size() == 1) {
-    sort_by_bin(binned, bins);
+    sort_by_bin(binned, bins, position_of);
     return binned;
   }
   const std::vector<int> owner = assign_bins(bins, comm.size());
-  BinMap<int> owner_of;
-  for (size_t bin = 0; bin < bins.size(); ++bin) owner_of[bins[bin].key] = owner[bin];
   std::vector<int> record_owner(binned.size()), counts(comm.size(), 0);  // (N), (R)
-  for (size_t i = 0; i < binned.size(); ++i) ++counts[record_owner[i] = owner_of.find(binned[i].key)->second];
+  for (size_t i = 0; i < binned.size(); ++i) ++counts[record_owner[i] = owner[position_of.find(binned[i].key)->second]];
   std::vector<int> next(comm.size());  // (R) where the next record for each rank goes in `send`
   std::exclusive_scan(counts.begin(), counts.end(), next.begin(), 0);
   std::vector<BinnedIndex> send(binned.size());  // grouped by destination
   for (size_t i = 0; i < binned.size(); ++i) send[next[record_owner[i]]++] = binned[i];
   std::vector<BinnedIndex>& mine = binned;  // received into the memory of the records sent
   exchange_records(comm, send, counts, &mine);
-  sort_by_bin(mine, bins);
+  sort_by_bin(mine, bins, position_of);
   return std::move(mine);
 }
 
