@@ -44,37 +44,18 @@ void squared_distances(const float* rows, int64_t n, int64_t d, const double* c,
   }
 }
 
-// The 8-row block of squared_distances below, 8 dimensions per transpose; the same terms added
-// in the same order, so the same bits.
-template <bool kCentred>
-void squared_distances_of_8_rows(const float* x, int64_t d, const double* c, double* out) {
-  auto term = [&](__m512d value, int64_t j) {
-    const __m512d t = kCentred ? _mm512_sub_pd(value, _mm512_set1_pd(c[j])) : value;
-    return _mm512_mul_pd(t, t);
-  };
-  __m512d column[8];
-  __m512d sum = _mm512_setzero_pd();
-  int64_t j = 0;
-  for (; j + 8 <= d; j += 8) {
-    load_columns(x, d, j, column);
-    for (int k = 0; k < 8; ++k) sum = j + k == 0 ? term(column[0], 0) : _mm512_add_pd(sum, term(column[k], j + k));
-  }
-  for (; j < d; ++j) {
-    const __m512d value = _mm512_set_pd(x[7 * d + j], x[6 * d + j], x[5 * d + j], x[4 * d + j], x[3 * d + j], x[2 * d + j],
-                                        x[d + j], x[j]);
-    sum = j == 0 ? term(value, 0) : _mm512_add_pd(sum, term(value, j));
-  }
-  _mm512_storeu_pd(out, sum);
-}
-
 constexpr int kCentresPerPass = 4;
 
-// out[c·n] = Σ_j (x[j] − centres[c][j])² for 8 rows x (stride d) and t <= kCentresPerPass centres
-// (t, d): each transpose serves every centre; per centre the terms of squared_distances_of_8_rows.
-void squared_distances_of_8_rows_to_each(const float* x, int64_t d, const double* centres, int t, int64_t n, double* out) {
+// out[c·n] = Σ_j (x[j] − centres[c][j])² (x[j]² when not kCentred) for 8 rows x (stride d) and
+// t <= kCentresPerPass centres (t, d), 8 dimensions per transpose, each transpose serving every
+// centre; per centre and row the terms of squared_distances below, added in the same order, so
+// the same bits.
+template <bool kCentred>
+[[gnu::always_inline]] inline void squared_distances_of_8_rows_to_each(const float* x, int64_t d, const double* centres,
+                                                                       int t, int64_t n, double* out) {
   __m512d column[8], sum[kCentresPerPass];
   auto term = [&](__m512d value, int c, int64_t j) {
-    const __m512d diff = _mm512_sub_pd(value, _mm512_set1_pd(centres[c * d + j]));
+    const __m512d diff = kCentred ? _mm512_sub_pd(value, _mm512_set1_pd(centres[c * d + j])) : value;
     return _mm512_mul_pd(diff, diff);
   };
   int64_t j = 0;
@@ -91,13 +72,19 @@ void squared_distances_of_8_rows_to_each(const float* x, int64_t d, const double
   for (int c = 0; c < t; ++c) _mm512_storeu_pd(out + c * n, sum[c]);
 }
 
+// The 8-row block of squared_distances below: one centre (or none).
+template <bool kCentred>
+void squared_distances_of_8_rows(const float* x, int64_t d, const double* c, double* out) {
+  squared_distances_of_8_rows_to_each<kCentred>(x, d, c, 1, 0, out);
+}
+
 // out (T, N) as ordered_squared_distances for each centre, the rows read once per group of centres.
 void squared_distances_to_each(const float* rows, int64_t n, int64_t d, const double* centres, int64_t t, double* out) {
   for (int64_t first = 0; first < t; first += kCentresPerPass) {
     const int group = static_cast<int>(std::min<int64_t>(kCentresPerPass, t - first));
     int64_t i = 0;
     for (; i + kLanes <= n; i += kLanes)
-      squared_distances_of_8_rows_to_each(rows + i * d, d, centres + first * d, group, n, out + first * n + i);
+      squared_distances_of_8_rows_to_each<true>(rows + i * d, d, centres + first * d, group, n, out + first * n + i);
     for (int c = 0; c < group; ++c)
       squared_distances<true>(rows + i * d, n - i, d, centres + (first + c) * d, out + (first + c) * n + i);
   }
