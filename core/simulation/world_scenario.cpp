@@ -32,8 +32,6 @@ EgoState expert_state(const world::AgentState& s, const VehicleParameters& vehic
   return e;
 }
 
-}  // namespace
-
 TrafficLight traffic_light(world::LightState state) {
   switch (state) {
     case world::LightState::kRed: return TrafficLight::red;
@@ -43,6 +41,8 @@ TrafficLight traffic_light(world::LightState state) {
   }
   return TrafficLight::green;
 }
+
+}  // namespace
 
 Scenario scenario_from_world(const world::FoundScenario& found, const std::string& name, const std::string& type,
                              uint64_t seed, const VehicleParameters& ego_vehicle) {

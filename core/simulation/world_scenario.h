@@ -13,6 +13,4 @@ namespace up::sim {
 Scenario scenario_from_world(const world::FoundScenario& found, const std::string& name, const std::string& type,
                              uint64_t seed, const VehicleParameters& ego_vehicle = {});
 
-TrafficLight traffic_light(world::LightState state);
-
 }  // namespace up::sim

@@ -1,5 +1,6 @@
 #include "core/world/agent_track.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace up::world {
@@ -9,6 +10,11 @@ bool AgentTrack::valid_over(int first, int last) const {
   for (int t = first; t <= last; ++t)
     if (!states[static_cast<size_t>(t)].valid) return false;
   return true;
+}
+
+bool can_be_ego(const WorldLog& log, const AgentTrack& track) {
+  if (track.type != AgentType::kVehicle || track.length > 6.0 || !track.valid_over(0, log.steps() - 1)) return false;
+  return std::none_of(track.lanes.begin(), track.lanes.end(), [](int lane) { return lane < 0; });
 }
 
 void downsample(WorldLog& log, int factor) {

@@ -40,6 +40,10 @@ struct WorldLog {
   int steps() const { return tracks.empty() ? 0 : static_cast<int>(tracks.front().states.size()); }
 };
 
+// Whether `track` can be an ego: a vehicle of at most 6 m (no truck, no bicycle) on lanes over the
+// whole log (never off-lane, so never parked).
+bool can_be_ego(const WorldLog& log, const AgentTrack& track);
+
 // Keeps every `factor`-th step (factor ≥ 1), e.g. 2 for 20 Hz → 10 Hz, as nuPlan's subsampling does.
 void downsample(WorldLog& log, int factor);
 // Fills vx, vy, ax, ay, yaw_rate from positions/headings by central differences (one-sided at the

@@ -152,12 +152,6 @@ const std::map<std::string, Situation>& situations() {
   return table;
 }
 
-// A vehicle driving on lanes over the whole log (not parked, not a truck or bicycle).
-bool can_be_ego(const WorldLog& log, const AgentTrack& t) {
-  if (t.type != AgentType::kVehicle || t.length > 6.0 || !t.valid_over(0, log.steps() - 1)) return false;
-  return std::none_of(t.lanes.begin(), t.lanes.end(), [](int lane) { return lane < 0; });
-}
-
 // Corners of a box centred at s with the given size.
 std::array<Vec2, 4> corners(const AgentState& s, double length, double width) {
   const Vec2 f = 0.5 * length * Vec2(std::cos(s.heading), std::sin(s.heading));
@@ -227,7 +221,7 @@ FoundScenario find_closed_loop_scenario(const std::string& type, uint64_t seed, 
   if (it == situations().end()) throw std::invalid_argument("unknown scenario type '" + type + "'");
   Rng pick(seed, 0x5CE1A210ULL);
   for (uint64_t index = 0; index < kMaxWorlds; ++index) {
-    FoundScenario found{generate_closed_loop_world(seed, index), index, {}};
+    FoundScenario found{generate_closed_loop_world(seed, index), {}};
     WorldLog& log = found.world.log;
     if (log.steps() != kClosedLoopFrames) throw std::logic_error("closed-loop world: wrong number of frames");
     std::vector<int> candidates;

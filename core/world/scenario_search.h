@@ -16,7 +16,6 @@ const std::vector<std::string>& closed_loop_scenario_types();  // 13 names, nuPl
 
 struct FoundScenario {
   ClosedLoopWorld world;         // world.log.ego = the expert's track
-  uint64_t world_index = 0;      // generate_closed_loop_world(seed, world_index)
   std::vector<int> route_lanes;  // the expert's lanes from frame 0, successor-linked, to the map's end
 };
 

@@ -23,8 +23,7 @@ int choose_ego(const WorldLog& log, Rng& rng) {
   double total = 0;
   for (size_t i = 0; i < log.tracks.size(); ++i) {
     const AgentTrack& t = log.tracks[i];
-    if (t.type != AgentType::kVehicle || t.length > 6.0 || !t.valid_over(0, log.steps() - 1)) continue;
-    if (std::any_of(t.lanes.begin(), t.lanes.end(), [](int lane) { return lane < 0; })) continue;  // parked
+    if (!can_be_ego(log, t)) continue;
     const bool turns = std::any_of(t.lanes.begin(), t.lanes.end(), [&](int lane) { return log.map.lanes[static_cast<size_t>(lane)].is_connector; });
     const double weight = turns ? 6.0 : 1.0;
     candidates.push_back({static_cast<int>(i), weight});
