@@ -27,6 +27,10 @@ class BucketReducer {
   virtual ~BucketReducer() = default;
   // Starts the in-place SUM of `gradients`; they must not be touched until wait_all() returns.
   virtual void start(std::span<float> gradients) = 0;
+  // start() for a bucket the caller hands over just before its wait_all(): the caller has nothing
+  // else to do, so the reduction-thread engine leaves it to wait_all(), which reduces it on the
+  // caller's thread after the buckets started before it (no thread wake-up on either side).
+  virtual void start_before_wait(std::span<float> gradients) { start(gradients); }
   // Lets pending reductions advance (called from the gradient_ready hooks); cheap.
   virtual void poll() = 0;
   // Buckets whose reduction has completed since the last wait_all().

@@ -49,7 +49,8 @@ GradientSync::~GradientSync() { store_.set_gradient_ready_callback(nullptr); }
 // Plan
 // ---------------------------------------------------------------------------------------------
 void GradientSync::rebuild_plan() {
-  plan_ = plan_gradient_buckets(store_, config_.bucket_bytes);
+  plan_ = plan_gradient_buckets(store_, {.first_bucket_bytes = config_.first_bucket_bytes,
+                                          .bucket_bytes = config_.bucket_bytes});
   frozen_at_plan_.assign(static_cast<size_t>(store_.count()), false);
   for (int id = 0; id < store_.count(); ++id) frozen_at_plan_[static_cast<size_t>(id)] = store_.is_frozen(id);
   // Every rank must hold the same plan, or the bucket all-reduces would pair mismatched buffers.
@@ -116,17 +117,21 @@ void GradientSync::on_gradient_ready(int id) {
   reducer_->poll();
 }
 
+// The last bucket (the first layers' gradients) is ready only at the very end of backward, so it
+// is left to finish(): the training thread reduces it itself instead of handing it to the
+// reduction thread and then waiting to be woken when it is done.
 void GradientSync::start_ready_buckets() {
-  while (next_to_start_ < static_cast<int>(state_.size()) &&
-         state_[static_cast<size_t>(next_to_start_)].waiting == 0)
-    start_bucket(next_to_start_++);
+  const int last = static_cast<int>(state_.size()) - 1;
+  while (next_to_start_ < last && state_[static_cast<size_t>(next_to_start_)].waiting == 0)
+    start_bucket(next_to_start_++, /*caller_waits=*/false);
 }
 
 // The bucket's own values are scaled and checked just before MPI may touch them.
-void GradientSync::start_bucket(int index) {
+void GradientSync::start_bucket(int index, bool caller_waits) {
   BucketState& s = state_[static_cast<size_t>(index)];
   local_gradient_finite_ &= scale_and_check_finite(range(index), scale());
-  reducer_->start(range(index));
+  if (caller_waits) reducer_->start_before_wait(range(index));
+  else reducer_->start(range(index));
   s.started = true;
 }
 
@@ -144,7 +149,7 @@ SyncAgreement GradientSync::finish(float local_loss) {
   const auto t0 = Clock::now();
   if (comm_.size() == 1) return finish_alone(local_loss, t0);
   stats_.completed_before_finish = reducer_->completed();
-  while (next_to_start_ < static_cast<int>(state_.size())) start_bucket(next_to_start_++);
+  while (next_to_start_ < static_cast<int>(state_.size())) start_bucket(next_to_start_++, /*caller_waits=*/true);
   start_status_agreement(local_loss);  // every flag is known now
   reducer_->wait_all();                // the buckets, then the status agreement
   stats_.reduced_bytes = plan_.numel * static_cast<int64_t>(sizeof(float));  // every bucket
@@ -209,7 +214,7 @@ void GradientSync::start_status_agreement(float local_loss) {
   for (size_t b = 0; b < n_buckets; ++b) status_[b] = state_[b].late ? 1.0f : 0.0f;
   status_[n_buckets + rank] = std::isfinite(local_loss) ? 0.0f : 1.0f;
   status_[n_buckets + world + rank] = local_gradient_finite_ ? 0.0f : 1.0f;
-  reducer_->start(status_);
+  reducer_->start_before_wait(status_);
 }
 
 void GradientSync::relearn_expected_arrivals() {

@@ -6,7 +6,9 @@
 //   order, frozen parameters excluded); each bucket is one contiguous range of the gradient
 //   block. When every parameter of a bucket has reported ready, the in-place SUM of its range is
 //   started on a BucketReducer (dist/bucket_reducer.h: a reduction thread by default, or
-//   MPI_Iallreduce), so communication overlaps with the rest of backward.
+//   MPI_Iallreduce), so communication overlaps with the rest of backward. The last bucket is
+//   ready only when backward ends: finish() starts it, with the status flags, and the training
+//   thread reduces both itself (BucketReducer::start_before_wait), with no thread wake-up.
 // * Buckets are started strictly in bucket-index order on every rank (a bucket that becomes ready
 //   early waits for its predecessors), which is what keeps ranks matched: MPI pairs collectives by
 //   issue order. The plan's fingerprint is compared across ranks whenever the plan is (re)built.
@@ -48,7 +50,10 @@
 namespace up::dist {
 
 struct GradientSyncConfig {
-  int64_t bucket_bytes = int64_t{1} << 20;  // 1 MiB: the first-bucket size of PyTorch DDP
+  // The bucket plan's size limits (dist/gradient_buckets.h), PyTorch DDP's defaults: the first
+  // bucket (the last layers' gradients, ready first) closes at 1 MiB, every later one at 25 MiB.
+  int64_t first_bucket_bytes = BucketSizes().first_bucket_bytes;
+  int64_t bucket_bytes = BucketSizes().bucket_bytes;
   bool overlap = true;  // false: start every bucket in finish() (the no-overlap baseline)
   ReductionEngine engine = ReductionEngine::reduction_thread;
   std::chrono::microseconds progress_interval{100};  // nonblocking engine: 0 = hooks only
@@ -105,8 +110,9 @@ class GradientSync {
   void on_gradient_ready(int id);
   void rebuild_plan();
   void reset_step_state();
-  void start_ready_buckets();  // in index order, while the next bucket is ready
-  void start_bucket(int index);
+  void start_ready_buckets();  // in index order, while the next bucket is ready (but the last)
+  // caller_waits: started by finish(), which waits for it next (BucketReducer::start_before_wait)
+  void start_bucket(int index, bool caller_waits);
   std::span<float> range(int index);
   [[noreturn]] void throw_late();  // names the buckets status_ flags as late
   void relearn_expected_arrivals();

@@ -2,7 +2,8 @@
 //
 // The trainer path is a whole GradientSync round on the store's real bucket plan: begin_backward,
 // every trainable parameter reported ready in reverse order (as backward would, with no compute
-// in between), finish (in-place MPI_Iallreduce per bucket, status agreement, scale). The raw
+// in between: each bucket but the last is scaled and handed to the reducer as it becomes ready),
+// finish (the last bucket and the status agreement, then the wait for all of them). The raw
 // path is one blocking MPI_Allreduce(SUM) over a contiguous buffer of the same trainable bytes.
 // Rounds alternate between the two so machine noise hits both alike; the medians are compared.
 // Collective: every rank must call it with the same arguments.

@@ -29,6 +29,14 @@ void ThreadReducer::start(std::span<float> gradients) {
   work_ready_.notify_one();
 }
 
+// Queued without waking the thread, which takes no new bucket from now on: wait_all() reduces it.
+void ThreadReducer::start_before_wait(std::span<float> gradients) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  queue_.push_back(gradients);
+  ++in_flight_;
+  caller_draining_ = true;
+}
+
 int ThreadReducer::completed() {
   std::lock_guard<std::mutex> lock(mutex_);
   return completed_;

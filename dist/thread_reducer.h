@@ -16,7 +16,9 @@
 // thread issues them, and a waiting step never pays a thread wake-up (milliseconds on a loaded
 // machine) before its communication starts. Once a caller has started waiting, the thread takes
 // no new bucket until wait_all(): the caller reduces the rest itself, so the buckets of one
-// finish() do not pass the issue lock back and forth (a wake-up at every hand-over).
+// finish() do not pass the issue lock back and forth (a wake-up at every hand-over). A bucket
+// given with start_before_wait() does not wake the thread at all and marks the caller as waiting
+// at once: the thread cannot take it in the moment before wait_all() begins.
 #pragma once
 
 #include "dist/bucket_reducer.h"
@@ -35,6 +37,7 @@ class ThreadReducer final : public BucketReducer {
   ~ThreadReducer() override;
 
   void start(std::span<float> gradients) override;
+  void start_before_wait(std::span<float> gradients) override;
   void poll() override {}
   int completed() override;
   void wait_all() override;

@@ -116,14 +116,15 @@ void expect_reductions_complete_during_backward(ReductionEngine engine, const ch
       EXPECT_EQ(stats.started_during_backward, 0);  // learning step: all start in finish()
       continue;
     }
-    EXPECT_EQ(stats.started_during_backward, stats.buckets);
+    // Every bucket but the last, which backward readies at its very end and finish() starts.
+    EXPECT_EQ(stats.started_during_backward, stats.buckets - 1);
     best_completed = std::max(best_completed, stats.completed_before_finish);
   }
-  std::printf("%s, rank %d: %d buckets, all started during backward, best step had %d reduced before finish\n",
-              name, world.rank(), overlapped.stats().buckets, best_completed);
-  // The first buckets had a millisecond of "compute" per later layer to finish their reduction
-  // in; a scheduling hiccup may spoil a step, but not all five.
-  EXPECT_GE(best_completed, overlapped.stats().buckets - 1) << name;
+  std::printf("%s, rank %d: %d buckets, all but the last started during backward, best step had %d "
+              "reduced before finish\n", name, world.rank(), overlapped.stats().buckets, best_completed);
+  // Those buckets had a millisecond of "compute" per later layer to finish their reduction in; a
+  // scheduling hiccup may spoil a step, but not all five.
+  EXPECT_EQ(best_completed, overlapped.stats().buckets - 1) << name;
 }
 
 TEST(GradientSync, ReductionThreadCompletesBucketsDuringBackward) {
@@ -154,7 +155,7 @@ TEST(GradientSync, ReductionThreadWaitsForALateRankWithoutSpinning) {
     expect_sum_over_ranks(store, world.size(), 1.0f);
   }
   if (world.rank() != 0) return;
-  EXPECT_EQ(sync.stats().started_during_backward, sync.stats().buckets);
+  EXPECT_EQ(sync.stats().started_during_backward, sync.stats().buckets - 1);  // the last: in finish()
   const double stall_seconds = std::chrono::duration<double>(stall).count();
   EXPECT_LT(sync.stats().helper_cpu_seconds, 0.1 * stall_seconds)
       << "the reduction thread used " << sync.stats().helper_cpu_seconds << " s of CPU waiting "
@@ -206,7 +207,7 @@ TEST(GradientSync, GradientWrittenAfterItsBucketStartedIsRefusedOnEveryRankThenR
 
 TEST(GradientSync, FrozenParameterSplitsBucketsIntoContiguousRanges) {
   ParameterStore store = odd_store();  // "frozen.w" (id 2) sits between a.b and b.w
-  const BucketPlan plan = plan_gradient_buckets(store, int64_t{1} << 20);
+  const BucketPlan plan = plan_gradient_buckets(store, BucketSizes());
   ASSERT_EQ(plan.buckets.size(), 2u);  // {c.b, c.w, b.b, b.w} and {a.b, a.w}
   for (const GradientBucket& bucket : plan.buckets) {
     int64_t covered = 0;
@@ -218,6 +219,24 @@ TEST(GradientSync, FrozenParameterSplitsBucketsIntoContiguousRanges) {
     EXPECT_EQ(covered, bucket.numel);
   }
   EXPECT_EQ(plan.buckets[1].offset, 0);
+}
+
+// Bytes, from the last parameter back: c.b 28, c.w 4004, b.b 68, b.w 4012, (frozen), a.b 12, a.w 4.
+TEST(GradientSync, FirstBucketHasItsOwnSmallerLimitAsInDdp) {
+  ParameterStore store = odd_store();
+  using Ids = std::vector<int>;
+  const auto bucket_ids = [](const BucketPlan& plan) {
+    std::vector<Ids> ids;
+    for (const GradientBucket& bucket : plan.buckets) ids.push_back(bucket.parameter_ids);
+    return ids;
+  };
+  // The first bucket closes at 16 bytes, the next only at 5000 (or at the frozen parameter).
+  EXPECT_EQ(bucket_ids(plan_gradient_buckets(store, {.first_bucket_bytes = 16, .bucket_bytes = 5000})),
+            (std::vector<Ids>{{6}, {5, 4, 3}, {1, 0}}));
+  // A first limit above the later one is cut down to it: every bucket closes at 16 bytes.
+  EXPECT_EQ(bucket_ids(plan_gradient_buckets(store, {.first_bucket_bytes = 5000, .bucket_bytes = 16})),
+            (std::vector<Ids>{{6}, {5}, {4}, {3}, {1, 0}}));
+  EXPECT_THROW(plan_gradient_buckets(store, {.first_bucket_bytes = 0, .bucket_bytes = 16}), std::invalid_argument);
 }
 
 TEST(GradientSync, NonFiniteLossAndGradientAreAgreedByAllRanks) {
