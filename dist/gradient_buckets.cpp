@@ -2,20 +2,15 @@
 
 #include "core/random.h"
 
-#include <algorithm>
 #include <stdexcept>
 #include <string>
 
 namespace up::dist {
 
-BucketPlan plan_gradient_buckets(const ParameterStore& store, BucketSizes sizes) {
-  if (sizes.first_bucket_bytes <= 0 || sizes.bucket_bytes <= 0)
-    throw std::invalid_argument("plan_gradient_buckets: bucket sizes must be positive, got first_bucket_bytes " +
-                                std::to_string(sizes.first_bucket_bytes) + " and bucket_bytes " +
-                                std::to_string(sizes.bucket_bytes));
-  const auto limit_bytes = [&](size_t bucket_index) {
-    return bucket_index == 0 ? std::min(sizes.first_bucket_bytes, sizes.bucket_bytes) : sizes.bucket_bytes;
-  };
+BucketPlan plan_gradient_buckets(const ParameterStore& store, int64_t bucket_bytes) {
+  if (bucket_bytes <= 0)
+    throw std::invalid_argument("plan_gradient_buckets: bucket_bytes must be positive, got " +
+                                std::to_string(bucket_bytes));
   BucketPlan plan;
   plan.bucket_of.assign(static_cast<size_t>(store.count()), -1);
   GradientBucket open;
@@ -36,7 +31,7 @@ BucketPlan plan_gradient_buckets(const ParameterStore& store, BucketSizes sizes)
     open.offset = info.offset;  // walking backwards: the latest parameter starts the range
     open.numel += info.numel;
     plan.numel += info.numel;
-    if (open.numel * static_cast<int64_t>(sizeof(float)) >= limit_bytes(plan.buckets.size())) close_open_bucket();
+    if (open.numel * static_cast<int64_t>(sizeof(float)) >= bucket_bytes) close_open_bucket();
   }
   close_open_bucket();
   return plan;

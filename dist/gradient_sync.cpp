@@ -49,8 +49,7 @@ GradientSync::~GradientSync() { store_.set_gradient_ready_callback(nullptr); }
 // Plan
 // ---------------------------------------------------------------------------------------------
 void GradientSync::rebuild_plan() {
-  plan_ = plan_gradient_buckets(store_, {.first_bucket_bytes = config_.first_bucket_bytes,
-                                          .bucket_bytes = config_.bucket_bytes});
+  plan_ = plan_gradient_buckets(store_, config_.bucket_bytes);
   frozen_at_plan_.assign(static_cast<size_t>(store_.count()), false);
   for (int id = 0; id < store_.count(); ++id) frozen_at_plan_[static_cast<size_t>(id)] = store_.is_frozen(id);
   // Every rank must hold the same plan, or the bucket all-reduces would pair mismatched buffers.

@@ -50,10 +50,7 @@
 namespace up::dist {
 
 struct GradientSyncConfig {
-  // The bucket plan's size limits (dist/gradient_buckets.h), PyTorch DDP's defaults: the first
-  // bucket (the last layers' gradients, ready first) closes at 1 MiB, every later one at 25 MiB.
-  int64_t first_bucket_bytes = BucketSizes().first_bucket_bytes;
-  int64_t bucket_bytes = BucketSizes().bucket_bytes;
+  int64_t bucket_bytes = int64_t{1} << 20;  // 1 MiB: the first-bucket size of PyTorch DDP
   bool overlap = true;  // false: start every bucket in finish() (the no-overlap baseline)
   ReductionEngine engine = ReductionEngine::reduction_thread;
   std::chrono::microseconds progress_interval{100};  // nonblocking engine: 0 = hooks only

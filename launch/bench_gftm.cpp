@@ -40,8 +40,7 @@ struct GftmBenchOptions {
   int64_t steps = 5;
   int64_t warmup = 1;
   int threads = 1;
-  double first_bucket_mb = 1.0;  // the first gradient bucket (DDP's 1 MiB)
-  double bucket_mb = 25.0;        // every later bucket (DDP's bucket_cap_mb)
+  double bucket_mb = 1.0;   // gradient bucket size
   bool no_overlap = false;  // start every bucket after backward (the no-overlap baseline)
   std::string engine = "thread";  // dist/bucket_reducer.h: thread | nonblocking
   int64_t progress_us = 100;
@@ -57,9 +56,7 @@ Tensor random_normal(Shape shape, Rng& rng, float scale) {
 
 dist::DataParallelConfig data_parallel_config(const GftmBenchOptions& o) {
   dist::DataParallelConfig config;
-  const auto bytes = [](double mib) { return static_cast<int64_t>(mib * 1024.0 * 1024.0); };
-  config.sync = {.first_bucket_bytes = bytes(o.first_bucket_mb),
-                 .bucket_bytes = bytes(o.bucket_mb),
+  config.sync = {.bucket_bytes = static_cast<int64_t>(o.bucket_mb * 1024.0 * 1024.0),
                  .overlap = !o.no_overlap,
                  .engine = o.engine == "nonblocking" ? dist::ReductionEngine::nonblocking
                                                      : dist::ReductionEngine::reduction_thread,
@@ -189,10 +186,7 @@ BenchRegistrar registrar("gftm", "GFTM pre-training step: LSTM+GRU, fusion, head
                            app.add_option("--steps", o->steps, "timed steps")->check(CLI::PositiveNumber);
                            app.add_option("--warmup", o->warmup, "untimed steps first")->check(CLI::NonNegativeNumber);
                            app.add_option("--threads", o->threads, "threads, each running one shard of the batch")->check(CLI::PositiveNumber);
-                           app.add_option("--first-bucket-mb", o->first_bucket_mb,
-                                          "data-parallel: size of the first gradient bucket (MiB)")
-                               ->check(CLI::PositiveNumber);
-                           app.add_option("--bucket-mb", o->bucket_mb, "data-parallel: size of every later gradient bucket (MiB)")
+                           app.add_option("--bucket-mb", o->bucket_mb, "data-parallel gradient bucket size (MiB)")
                                ->check(CLI::PositiveNumber);
                            app.add_flag("--no-overlap", o->no_overlap, "all-reduce only after backward (baseline)");
                            app.add_option("--engine", o->engine, "gradient reduction engine")

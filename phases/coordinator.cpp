@@ -106,7 +106,6 @@ void verify_handed_over(const std::vector<HandedParameter>& handed, const Parame
 
 dist::DataParallelConfig data_parallel_config(const DistributedConfig& config) {
   dist::DataParallelConfig data_parallel;
-  data_parallel.sync.first_bucket_bytes = config.first_bucket_bytes;
   data_parallel.sync.bucket_bytes = config.bucket_bytes;
   data_parallel.sync.overlap = config.overlap;
   data_parallel.on_non_finite = config.non_finite == "stop" ? dist::NonFinitePolicy::stop : dist::NonFinitePolicy::skip_step;

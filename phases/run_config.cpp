@@ -200,9 +200,7 @@ std::vector<ConfigField> build_fields() {
                         [](auto& c) -> auto& { return c.checkpoint.every_steps; }, 0, 1 << 30));
   f.push_back(int_field("checkpoint.keep_last", "step checkpoints kept besides phase finals",
                         [](auto& c) -> auto& { return c.checkpoint.keep_last; }, 1, 1000));
-  f.push_back(int_field("dist.first_bucket_bytes", "size of the first gradient bucket (the last layers), in bytes",
-                        [](auto& c) -> auto& { return c.dist.first_bucket_bytes; }, 4, 1 << 30));
-  f.push_back(int_field("dist.bucket_bytes", "size of every later gradient all-reduce bucket, in bytes",
+  f.push_back(int_field("dist.bucket_bytes", "gradient all-reduce bucket size in bytes",
                         [](auto& c) -> auto& { return c.dist.bucket_bytes; }, 4, 1 << 30));
   f.push_back(bool_field("dist.overlap", "start each bucket's all-reduce during backward",
                          [](auto& c) -> auto& { return c.dist.overlap; }));

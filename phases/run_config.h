@@ -75,8 +75,7 @@ struct CheckpointConfig {
 // How the phases train data-parallel (dist/data_parallel.h). In no phase fingerprint: with 2
 // ranks none of these changes a result, only how fast it comes and how a fault ends the job.
 struct DistributedConfig {
-  int64_t first_bucket_bytes = int64_t{1} << 20;  // the first gradient bucket (DDP's 1 MiB)
-  int64_t bucket_bytes = int64_t{25} << 20;       // every later bucket (DDP's bucket_cap_mb)
+  int64_t bucket_bytes = int64_t{1} << 20;  // gradient all-reduce bucket size
   bool overlap = true;                      // start buckets during backward (false: all at the end)
   std::string non_finite = "skip";          // a non-finite loss/gradient on any rank: skip | stop
   double step_timeout_seconds = 1800.0;     // watchdog: MPI_Abort when a step takes longer (0 = off)

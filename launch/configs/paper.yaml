@@ -53,8 +53,7 @@ checkpoint:
   every_steps: 500
   keep_last: 3
 dist:                       # data parallelism (docs/distributed.md); in no phase fingerprint
-  first_bucket_bytes: 1048576   # the first gradient bucket (the last layers): starts early in backward
-  bucket_bytes: 26214400        # every later gradient all-reduce bucket (PyTorch DDP's 25 MiB)
+  bucket_bytes: 1048576     # gradient all-reduce bucket size
   overlap: true             # start each bucket's all-reduce during backward
   non_finite: skip          # a NaN/Inf loss or gradient on any rank: skip the step on every rank, or stop
   step_timeout_seconds: 1800  # watchdog: abort the job (naming rank and step) when one step takes longer

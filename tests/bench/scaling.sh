@@ -28,7 +28,6 @@
 #   tests/bench/scaling.sh                       defaults below
 #   BATCH=250 STEPS=4 ROUNDS=3 tests/bench/scaling.sh
 #   BIND=core tests/bench/scaling.sh             each rank (and its reduction thread) on its own core
-#   FIRST_BUCKET_MB=1 BUCKET_MB=1 tests/bench/scaling.sh   1 MiB buckets throughout (3 of the 3.4 MB)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 BIN=${UNIPLANNER_BIN:-build/uniplanner}
@@ -42,13 +41,13 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
 mpi_args=(-np 2 --bind-to "${BIND:-none}" --mca mpi_yield_when_idle 1)
 step_args=(bench gftm --batch "$BATCH" --hidden "$HIDDEN" --steps "$STEPS" --warmup "$WARMUP" --threads 1
-           ${FIRST_BUCKET_MB:+--first-bucket-mb "$FIRST_BUCKET_MB"} ${BUCKET_MB:+--bucket-mb "$BUCKET_MB"})
+           --bucket-mb "${BUCKET_MB:-1}")
 bench_args=("${step_args[@]}" --sync-rounds "${SYNC_ROUNDS:-60}")
 field() { sed -n "s/^$1=//p" <<<"$2" | tail -1; }
 median() { python3 -c 'import sys,statistics; print(statistics.median(float(x) for x in sys.argv[1:]))' "$@"; }
 
 echo "machine: $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg) (shared by other work)"
-echo "buckets: first ${FIRST_BUCKET_MB:-1} MiB, then ${BUCKET_MB:-25} MiB (PyTorch DDP's defaults; FIRST_BUCKET_MB=, BUCKET_MB= change them), bind-to ${BIND:-none}"
+echo "bucket_mb=${BUCKET_MB:-1} (BUCKET_MB=4 tests/bench/scaling.sh for one bucket of the 3.4 MB), bind-to ${BIND:-none}"
 echo "config: batch per rank $BATCH, hidden $HIDDEN, $STEPS timed steps after $WARMUP, $ROUNDS rounds"
 parts=$(mktemp -d)
 trap 'rm -rf "$parts"' EXIT

@@ -207,7 +207,7 @@ TEST(GradientSync, GradientWrittenAfterItsBucketStartedIsRefusedOnEveryRankThenR
 
 TEST(GradientSync, FrozenParameterSplitsBucketsIntoContiguousRanges) {
   ParameterStore store = odd_store();  // "frozen.w" (id 2) sits between a.b and b.w
-  const BucketPlan plan = plan_gradient_buckets(store, BucketSizes());
+  const BucketPlan plan = plan_gradient_buckets(store, int64_t{1} << 20);
   ASSERT_EQ(plan.buckets.size(), 2u);  // {c.b, c.w, b.b, b.w} and {a.b, a.w}
   for (const GradientBucket& bucket : plan.buckets) {
     int64_t covered = 0;
@@ -219,24 +219,6 @@ TEST(GradientSync, FrozenParameterSplitsBucketsIntoContiguousRanges) {
     EXPECT_EQ(covered, bucket.numel);
   }
   EXPECT_EQ(plan.buckets[1].offset, 0);
-}
-
-// Bytes, from the last parameter back: c.b 28, c.w 4004, b.b 68, b.w 4012, (frozen), a.b 12, a.w 4.
-TEST(GradientSync, FirstBucketHasItsOwnSmallerLimitAsInDdp) {
-  ParameterStore store = odd_store();
-  using Ids = std::vector<int>;
-  const auto bucket_ids = [](const BucketPlan& plan) {
-    std::vector<Ids> ids;
-    for (const GradientBucket& bucket : plan.buckets) ids.push_back(bucket.parameter_ids);
-    return ids;
-  };
-  // The first bucket closes at 16 bytes, the next only at 5000 (or at the frozen parameter).
-  EXPECT_EQ(bucket_ids(plan_gradient_buckets(store, {.first_bucket_bytes = 16, .bucket_bytes = 5000})),
-            (std::vector<Ids>{{6}, {5, 4, 3}, {1, 0}}));
-  // A first limit above the later one is cut down to it: every bucket closes at 16 bytes.
-  EXPECT_EQ(bucket_ids(plan_gradient_buckets(store, {.first_bucket_bytes = 5000, .bucket_bytes = 16})),
-            (std::vector<Ids>{{6}, {5}, {4}, {3}, {1, 0}}));
-  EXPECT_THROW(plan_gradient_buckets(store, {.first_bucket_bytes = 0, .bucket_bytes = 16}), std::invalid_argument);
 }
 
 TEST(GradientSync, NonFiniteLossAndGradientAreAgreedByAllRanks) {
