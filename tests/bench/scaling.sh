@@ -44,7 +44,7 @@ step_args=(bench gftm --batch "$BATCH" --hidden "$HIDDEN" --steps "$STEPS" --war
            --bucket-mb "${BUCKET_MB:-1}")
 bench_args=("${step_args[@]}" --sync-rounds "${SYNC_ROUNDS:-60}")
 field() { sed -n "s/^$1=//p" <<<"$2" | tail -1; }
-median() { python3 -c 'import sys,statistics; print(statistics.median(float(x) for x in sys.argv[1:]))' "$@"; }
+median() { python3 -c 'import sys,statistics; print(round(statistics.median(float(x) for x in sys.argv[1:]), 6))' "$@"; }
 
 echo "machine: $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg) (shared by other work)"
 echo "bucket_mb=${BUCKET_MB:-1} (BUCKET_MB=4 tests/bench/scaling.sh for one bucket of the 3.4 MB), bind-to ${BIND:-none}"
