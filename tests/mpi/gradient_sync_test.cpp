@@ -109,6 +109,12 @@ void expect_reductions_complete_during_backward(ReductionEngine engine, const ch
     overlapped.begin_backward();
     fill_grads(store, world.rank());
     report_all_ready(store, std::chrono::microseconds(1000));
+    // Every rank has now started every bucket but the last; after 2 ms more of "backward" those
+    // must be reduced without waiting for finish(). The barrier takes out the ranks' drift: in
+    // this VM one rank's sleeps can run 5-7 ms late per step (an idle core wakes slowly), and a
+    // rank that is ahead cannot see a bucket reduced before the other rank has started it.
+    world.barrier();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
     overlapped.finish(0.0f);
     expect_sum_over_ranks(store, world.size(), 1.0f);
     const GradientSyncStats& stats = overlapped.stats();
@@ -122,8 +128,7 @@ void expect_reductions_complete_during_backward(ReductionEngine engine, const ch
   }
   std::printf("%s, rank %d: %d buckets, all but the last started during backward, best step had %d "
               "reduced before finish\n", name, world.rank(), overlapped.stats().buckets, best_completed);
-  // Those buckets had a millisecond of "compute" per later layer to finish their reduction in; a
-  // scheduling hiccup may spoil a step, but not all five.
+  // A scheduling hiccup may spoil a step, but not all five.
   EXPECT_EQ(best_completed, overlapped.stats().buckets - 1) << name;
 }
 
