@@ -20,7 +20,7 @@
 //   message naming the rank and step (dist/watchdog.h).
 #pragma once
 
-#include "core/parameter_store.h"
+#include "core/tensor/parameter_store.h"
 #include "dist/communicator.h"
 #include "dist/gradient_sync.h"
 #include "dist/parameter_agreement.h"

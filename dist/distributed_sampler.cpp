@@ -1,6 +1,6 @@
 #include "dist/distributed_sampler.h"
 
-#include "core/random.h"
+#include "core/tensor/random.h"
 
 #include <numeric>
 #include <stdexcept>

@@ -1,6 +1,6 @@
 #include "dist/gradient_buckets.h"
 
-#include "core/random.h"
+#include "core/tensor/random.h"
 
 #include <stdexcept>
 #include <string>

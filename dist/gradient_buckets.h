@@ -9,7 +9,7 @@
 // plan; layout_fingerprint() lets ranks prove it.
 #pragma once
 
-#include "core/parameter_store.h"
+#include "core/tensor/parameter_store.h"
 
 #include <cstdint>
 #include <vector>

@@ -35,7 +35,7 @@
 // Frozen parameters' gradients are never touched. Not thread-safe: call from the training thread.
 #pragma once
 
-#include "core/parameter_store.h"
+#include "core/tensor/parameter_store.h"
 #include "dist/communicator.h"
 #include "dist/gradient_buckets.h"
 #include "dist/bucket_reducer.h"

@@ -1,6 +1,6 @@
 #include "dist/parameter_agreement.h"
 
-#include "core/random.h"
+#include "core/tensor/random.h"
 
 #include <cstring>
 #include <string>

@@ -6,7 +6,7 @@
 // broadcast after resume, memory corruption), and training on would silently average nonsense.
 #pragma once
 
-#include "core/parameter_store.h"
+#include "core/tensor/parameter_store.h"
 #include "dist/communicator.h"
 
 #include <cstdint>

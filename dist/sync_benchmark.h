@@ -9,7 +9,7 @@
 // Collective: every rank must call it with the same arguments.
 #pragma once
 
-#include "core/parameter_store.h"
+#include "core/tensor/parameter_store.h"
 #include "dist/communicator.h"
 #include "dist/gradient_sync.h"
 

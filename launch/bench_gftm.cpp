@@ -1,7 +1,7 @@
 // `uniplanner bench gftm`: the GFTM pre-training step (LSTM + GRU over 20 steps, max over time,
 // fusion, head, L_Plan, backward, AdamW) on random data, timed after warm-up steps.
-// --threads T splits each batch over T threads (core/gftm_pretraining.h); each runs Eigen on one
-// core. Prints the configuration, seconds per step, GFLOP/s (core/gftm_pretraining.h's count) and
+// --threads T splits each batch over T threads (core/model/gftm_pretraining.h); each runs Eigen on one
+// core. Prints the configuration, seconds per step, GFLOP/s (core/model/gftm_pretraining.h's count) and
 // samples_per_s= last. tests/bench/gftm_vs_torch.sh runs it beside the same step in PyTorch.
 //
 // Under mpirun it is data-parallel (dist/data_parallel.h): every rank trains on its own --batch
@@ -16,8 +16,8 @@
 // (sync = DataParallel::finish_gradients, the whole sync a step waits for, scaling included;
 // step = the wall time of the step, so step - the parts is begin_step, end_step and the barrier;
 // reducer_cpu = the CPU time the reduction thread used in the step, taken from the compute cores).
-#include "core/adamw.h"
-#include "core/gftm_pretraining.h"
+#include "core/optim/adamw.h"
+#include "core/model/gftm_pretraining.h"
 #include "dist/data_parallel.h"
 #include "dist/sync_benchmark.h"
 #include "launch/bench_registry.h"
@@ -108,7 +108,7 @@ void print_sync_figures(const dist::Communicator& comm, ParameterStore& store, c
 int run_gftm_bench(const GftmBenchOptions& o) {
   dist::Communicator comm;
   // Threads' shards report gradient_ready before their merge, which a bucket all-reduce would
-  // race with (core/gftm_pretraining.h): data-parallel runs use one thread per rank.
+  // race with (core/model/gftm_pretraining.h): data-parallel runs use one thread per rank.
   if (comm.size() > 1 && o.threads > 1)
     throw std::invalid_argument("bench gftm: --threads > 1 cannot be combined with mpirun; "
                                 "start one rank per core instead");

@@ -3,8 +3,8 @@
 // source; grouped by each pair's source) or GameFormer scene files (the ego's pair, as nuplan).
 // Writes motion_report.md, motion_distribution.csv, motion_transitions.csv,
 // motion_distribution.svg and transitions_<dataset>.svg.
-#include "core/motion_report.h"
-#include "core/scene_ego_pair.h"
+#include "core/data/motion_report.h"
+#include "core/data/scene_ego_pair.h"
 #include "launch/command_registry.h"
 #include "storage/data_files.h"
 #include "storage/file_bytes.h"

@@ -2,7 +2,7 @@
 //   build/uniplanner query-dict --dict d.updict --pairs queries.npz --top-k 9 --alpha 0.3
 //   build/uniplanner query-dict --dict d.updict --synthetic-queries 4096 --repeat 20   (throughput)
 #include "core/dictionary/dictionary_retrieval.h"
-#include "core/dictionary/synthetic_pairs.h"
+#include "core/world/unicycle_pairs.h"
 #include "launch/command_registry.h"
 #include "storage/dictionary_file.h"
 #include "storage/pair_npz.h"

@@ -1,7 +1,7 @@
 // uniplanner: the command-line entry point. Subcommands register themselves
 // (launch/command_registry.h); this file only parses and dispatches, and turns any exception
 // into a one-line error and exit code 1.
-#include "core/allocation_policy.h"
+#include "core/tensor/allocation_policy.h"
 #include "launch/command_registry.h"
 
 #include <algorithm>
@@ -18,7 +18,7 @@ std::vector<CommandSpec>& command_registry() {
 
 int main(int argc, char** argv) {
   using namespace up::launch;
-  up::keep_freed_memory_for_reuse();  // training steps reuse warm pages (core/allocation_policy.h)
+  up::keep_freed_memory_for_reuse();  // training steps reuse warm pages (core/tensor/allocation_policy.h)
   CLI::App app{"uniplanner: train the UniPlanner motion planner (GFTM, S2D, HFTDN), data-parallel over MPI"};
   app.require_subcommand(1);
   std::vector<CommandSpec> specs = command_registry();

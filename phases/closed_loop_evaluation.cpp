@@ -1,7 +1,7 @@
 #include "phases/closed_loop_evaluation.h"
 
-#include "core/random.h"
-#include "core/simulation/scenario_catalog.h"
+#include "core/tensor/random.h"
+#include "core/simulation/scenario/scenario_catalog.h"
 #include "core/simulation/svg_render.h"
 #include "storage/atomic_file.h"
 

@@ -4,8 +4,8 @@
 // short a plan) scores 0 with its error recorded, and the run goes on.
 #pragma once
 
-#include "core/simulation/closed_loop_score.h"
-#include "core/simulation/planner.h"
+#include "core/simulation/metrics/closed_loop_score.h"
+#include "core/simulation/planners/planner.h"
 #include "core/simulation/simulator.h"
 #include "dist/communicator.h"
 

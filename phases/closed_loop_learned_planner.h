@@ -11,7 +11,7 @@
 
 #include "core/dictionary/dictionary_retrieval.h"
 #include "core/model/uniplanner_model.h"
-#include "core/simulation/learned_planner.h"
+#include "core/simulation/planners/learned_planner.h"
 #include "phases/run_config.h"
 
 #include <memory>

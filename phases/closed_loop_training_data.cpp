@@ -1,8 +1,8 @@
 #include "phases/closed_loop_training_data.h"
 
-#include "core/random.h"
+#include "core/tensor/random.h"
 #include "core/simulation/expert_scenes.h"
-#include "core/simulation/scenario_catalog.h"
+#include "core/simulation/scenario/scenario_catalog.h"
 #include "phases/synthetic_data.h"
 #include "storage/atomic_file.h"
 #include "storage/scene_npz.h"

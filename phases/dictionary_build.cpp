@@ -1,6 +1,6 @@
 #include "phases/dictionary_build.h"
 
-#include "core/dictionary/synthetic_pairs.h"
+#include "core/world/unicycle_pairs.h"
 #include "phases/dictionary_build_mpi.h"
 #include "phases/dictionary_build_shards.h"
 #include "storage/pair_npz.h"

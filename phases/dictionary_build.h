@@ -29,7 +29,7 @@ namespace up {
 
 struct DictionaryBuildInputs {
   std::vector<std::string> pair_files;  // pair shards (storage/shard.h) or pair .npz files (storage/pair_npz.h), or
-  int64_t synthetic_pairs = 0;          // this many synthetic pairs (core/dictionary/synthetic_pairs.h)
+  int64_t synthetic_pairs = 0;          // this many synthetic pairs (core/world/unicycle_pairs.h)
   uint64_t synthetic_seed = 1;
 };
 

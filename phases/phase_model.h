@@ -8,7 +8,7 @@
 // examples), so the update equals one over the whole global batch.
 #pragma once
 
-#include "core/parameter_store.h"
+#include "core/tensor/parameter_store.h"
 #include "dist/communicator.h"
 #include "phases/run_config.h"
 #include "storage/shard_loader.h"

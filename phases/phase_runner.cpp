@@ -1,9 +1,9 @@
 #include "phases/phase_runner.h"
 
-#include "core/adamw.h"
-#include "core/gradient_clipping.h"
-#include "core/lr_schedule.h"
-#include "core/random.h"
+#include "core/optim/adamw.h"
+#include "core/optim/gradient_clipping.h"
+#include "core/optim/lr_schedule.h"
+#include "core/tensor/random.h"
 #include "phases/stop_signal.h"
 #include "phases/test_fault_injection.h"
 #include "phases/training_batches.h"

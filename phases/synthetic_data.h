@@ -17,8 +17,8 @@
 // regenerated.
 #pragma once
 
-#include "core/scene.h"
-#include "core/trajectory_pair.h"
+#include "core/data/scene.h"
+#include "core/data/trajectory_pair.h"
 #include "phases/run_config.h"
 #include "storage/shard.h"
 

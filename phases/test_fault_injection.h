@@ -1,4 +1,4 @@
-// TEST-ONLY fault injection for the mpi tests of the real trainer (tests/mpi/train_faults_test.sh).
+// TEST-ONLY fault injection for the mpi tests of the real trainer (tests/mpi/launch/train_faults_test.sh).
 //
 //   UNIPLANNER_TEST_FAULT=KIND:PHASE:RANK:STEP     e.g.  nan_loss:gftm:1:3
 //

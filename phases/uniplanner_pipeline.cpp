@@ -4,7 +4,7 @@
 #include "core/dictionary/trajectory_dictionary.h"
 #include "core/model/gftm_history.h"
 #include "core/model/uniplanner_model.h"
-#include "core/pair_batch.h"
+#include "core/data/pair_batch.h"
 #include "phases/dictionary_build.h"
 #include "phases/synthetic_data.h"
 #include "storage/dictionary_file.h"

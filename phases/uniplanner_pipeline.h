@@ -17,7 +17,7 @@
 #pragma once
 
 #include "core/model/uniplanner_config.h"
-#include "core/scene.h"
+#include "core/data/scene.h"
 #include "phases/heldout_examples.h"
 #include "phases/phase_model.h"
 

@@ -6,7 +6,7 @@
 // error is a std::runtime_error that starts with `where` (e.g. "scene.npz: lanes.npy").
 #pragma once
 
-#include "core/tensor.h"
+#include "core/tensor/tensor.h"
 
 #include <cstdint>
 #include <span>

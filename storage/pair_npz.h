@@ -5,7 +5,7 @@
 // error naming the file, the key and the record.
 #pragma once
 
-#include "core/pair_batch.h"
+#include "core/data/pair_batch.h"
 #include "storage/npz.h"
 
 #include <filesystem>

@@ -9,8 +9,8 @@
 // Reading validates the header size against the file, every offset range, and shape x 4 bytes.
 #pragma once
 
-#include "core/parameter_store.h"
-#include "core/tensor.h"
+#include "core/tensor/parameter_store.h"
+#include "core/tensor/tensor.h"
 
 #include <filesystem>
 #include <map>

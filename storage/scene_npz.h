@@ -1,10 +1,10 @@
 // A Scene as one GameFormer-Planner .npz ({map_name}_{token}.npz): keys map_name, token (0-d
-// strings) and the seven tensors of core/scene.h. Reading accepts float32 or float64 tensors
+// strings) and the seven tensors of core/data/scene.h. Reading accepts float32 or float64 tensors
 // (numeric dtypes are converted), checks every key's shape and finiteness, and names the file and
 // key in every error; map_name and token are optional on read (training never uses them).
 #pragma once
 
-#include "core/scene.h"
+#include "core/data/scene.h"
 #include "storage/npz.h"
 
 #include <filesystem>

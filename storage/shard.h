@@ -11,8 +11,8 @@
 // record or block, and the reason.
 #pragma once
 
-#include "core/pair_batch.h"
-#include "core/scene.h"
+#include "core/data/pair_batch.h"
+#include "core/data/scene.h"
 
 #include <atomic>
 #include <cstdint>
@@ -29,7 +29,7 @@ enum class ShardKind : uint32_t { kScene = 1, kPair = 2 };
 
 inline constexpr uint32_t kShardFormatVersion = 1;
 
-// The record layout of a kind: scene = the seven tensors of core/scene.h in scene_tensor_fields()
+// The record layout of a kind: scene = the seven tensors of core/data/scene.h in scene_tensor_fields()
 // order (25,757 floats); pair = history (100), future (240), source code (1).
 int64_t shard_record_floats(ShardKind kind);
 std::string shard_schema_text(ShardKind kind);

@@ -1,6 +1,6 @@
 #include "storage/shard_loader.h"
 
-#include "core/random.h"
+#include "core/tensor/random.h"
 
 #include <algorithm>
 #include <numeric>

@@ -1,7 +1,9 @@
 # Test registration by folder: the folder is the ctest label (unit, gradcheck, parity, mpi, slow).
-#   tests/<label>/<name>_test.cpp  -> one gtest executable, every TEST registered with the label;
+# Below each label folder the tests mirror the source tree (tests/unit/core/nn/layers_test.cpp tests
+# core/nn/); a test's name is <label>_<file name>, so file names are unique within a label.
+#   tests/<label>/.../<name>_test.cpp  -> one gtest executable, every TEST registered with the label;
 #                                     under tests/mpi/ the whole executable runs under mpirun -np 2.
-#   tests/<label>/<name>_test.sh   -> a bash script test; it gets UNIPLANNER_BIN, UNIPLANNER_SOURCE_DIR
+#   tests/<label>/.../<name>_test.sh   -> a bash script test; it gets UNIPLANNER_BIN, UNIPLANNER_SOURCE_DIR
 #                                     and UNIPLANNER_BUILD_DIR in its environment.
 include(GoogleTest)
 
@@ -15,7 +17,7 @@ set(MPIRUN_FLAGS -np 2 --oversubscribe --allow-run-as-root --bind-to none)
 set(SCRIPT_ENV "UNIPLANNER_BIN=${CMAKE_BINARY_DIR}/uniplanner;UNIPLANNER_SOURCE_DIR=${CMAKE_SOURCE_DIR};UNIPLANNER_BUILD_DIR=${CMAKE_BINARY_DIR};OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 
 foreach(label unit gradcheck parity mpi slow)
-  file(GLOB test_sources CONFIGURE_DEPENDS ${label}/*_test.cpp)
+  file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS ${label}/*_test.cpp)
   foreach(source ${test_sources})
     get_filename_component(name ${source} NAME_WE)
     set(target ${label}_${name})
@@ -29,7 +31,7 @@ foreach(label unit gradcheck parity mpi slow)
                            DISCOVERY_TIMEOUT 60)
     endif()
   endforeach()
-  file(GLOB test_scripts CONFIGURE_DEPENDS ${label}/*_test.sh)
+  file(GLOB_RECURSE test_scripts CONFIGURE_DEPENDS ${label}/*_test.sh)
   foreach(script ${test_scripts})
     get_filename_component(name ${script} NAME_WE)
     add_test(NAME ${label}_${name} COMMAND bash ${script})

@@ -1,6 +1,6 @@
 #include "core/dictionary/binning.h"
 
-#include "core/random.h"
+#include "core/tensor/random.h"
 
 #include <cmath>
 #include <limits>

@@ -23,12 +23,12 @@
 //   3. the entries of the visited groups whose upper score bound reaches τ are scored with
 //      their direct distances; the top K of them (ties: lower entry index) are the result.
 // The pruning drops only entries that provably cannot be in the top K, so the result is the one
-// of scoring every entry with direct distances (tests/unit/dictionary_retrieval_test.cpp).
+// of scoring every entry with direct distances (tests/unit/core/dictionary/dictionary_retrieval_test.cpp).
 #pragma once
 
 #include "core/dictionary/retrieval_groups.h"
 #include "core/dictionary/trajectory_dictionary.h"
-#include "core/tensor.h"
+#include "core/tensor/tensor.h"
 
 #include <cstdint>
 #include <vector>

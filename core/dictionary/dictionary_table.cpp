@@ -57,7 +57,7 @@ std::string dictionary_table_markdown(const TrajectoryDictionary& d) {
   out += "## By the motion type of the history\n\n" + markdown_table(d, true);
   out += "\n## By the motion type of the future\n\n" + markdown_table(d, false);
   out += format("\nThresholds: stationary if mean speed < %.3g m/s; a turn if the net heading change exceeds %.3g rad, "
-                "or the mean yaw rate exceeds %.3g rad/s with mean curvature above %.3g 1/m (core/motion_type.h).\n",
+                "or the mean yaw rate exceeds %.3g rad/s with mean curvature above %.3g 1/m (core/data/motion_type.h).\n",
                 t.stationary_speed, t.turn_heading, t.turn_yaw_rate, t.turn_curvature);
   return out;
 }

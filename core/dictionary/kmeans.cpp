@@ -1,7 +1,7 @@
 #include "core/dictionary/kmeans.h"
 
 #include "core/dictionary/ordered_sums.h"
-#include "core/tensor.h"
+#include "core/tensor/tensor.h"
 
 #include <algorithm>
 #include <cmath>

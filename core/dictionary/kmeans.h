@@ -22,7 +22,7 @@
 // The labels are exactly those of scoring every point in every iteration.
 #pragma once
 
-#include "core/random.h"
+#include "core/tensor/random.h"
 
 #include <cstdint>
 #include <vector>

@@ -11,8 +11,8 @@
 // Arithmetic is in double, summed in step order, so the result is the same on every rank.
 #pragma once
 
-#include "core/tensor.h"
-#include "core/trajectory_pair.h"
+#include "core/tensor/tensor.h"
+#include "core/data/trajectory_pair.h"
 
 #include <array>
 

@@ -12,7 +12,7 @@
 
 #include "core/dictionary/motion_features.h"
 #include "core/dictionary/trajectory_dictionary.h"
-#include "core/tensor.h"
+#include "core/tensor/tensor.h"
 
 #include <Eigen/Core>
 

@@ -16,9 +16,9 @@
 #include "core/dictionary/binning.h"
 #include "core/dictionary/kmeans.h"
 #include "core/dictionary/motion_features.h"
-#include "core/motion_statistics.h"
-#include "core/tensor.h"
-#include "core/trajectory_pair.h"
+#include "core/data/motion_statistics.h"
+#include "core/tensor/tensor.h"
+#include "core/data/trajectory_pair.h"
 
 #include <cstdint>
 #include <functional>
@@ -32,7 +32,7 @@ struct DictionaryBuildConfig {
   BinResolution resolution = kPaperBinResolution;
   KMeansConfig kmeans;              // n_clusters = 2, as the paper
   uint64_t seed = 20241214;         // k-means++ seed; each bin uses (seed, bin key)
-  MotionThresholds motion;          // motion types of the Table 1 counts (core/motion_type.h)
+  MotionThresholds motion;          // motion types of the Table 1 counts (core/data/motion_type.h)
 };
 
 inline constexpr int kPairSources = 4;  // PairSource codes 0..3

@@ -8,11 +8,11 @@
 //   query (R, L, d), key_value (R, S, d), key_padding_mask (R, S) true = ignore  ->  y (R, L, d)
 #pragma once
 
-#include "core/activations.h"
-#include "core/dropout.h"
-#include "core/layer_norm.h"
-#include "core/linear.h"
-#include "core/multihead_attention.h"
+#include "core/nn/activations.h"
+#include "core/nn/dropout.h"
+#include "core/nn/layer_norm.h"
+#include "core/nn/linear.h"
+#include "core/nn/multihead_attention.h"
 #include "core/model/uniplanner_config.h"
 
 #include <string>

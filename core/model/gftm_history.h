@@ -5,7 +5,7 @@
 // Data preparation: no gradient.
 #pragma once
 
-#include "core/tensor.h"
+#include "core/tensor/tensor.h"
 
 namespace up::model {
 

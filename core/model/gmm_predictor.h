@@ -7,9 +7,9 @@
 //   score    = Linear(d, d/4) - ELU - Linear(d/4, 1)             (<prefix>.score.0 / .2)
 #pragma once
 
-#include "core/activations.h"
-#include "core/dropout.h"
-#include "core/linear.h"
+#include "core/nn/activations.h"
+#include "core/nn/dropout.h"
+#include "core/nn/linear.h"
 #include "core/model/uniplanner_config.h"
 
 #include <string>

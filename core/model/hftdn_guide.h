@@ -10,11 +10,11 @@
 // Names: hftdn.udtgm.*, hftdn.cross_attention.*, hftdn.injection.*
 #pragma once
 
-#include "core/linear.h"
-#include "core/lstm.h"
+#include "core/nn/linear.h"
+#include "core/nn/lstm.h"
 #include "core/model/uniplanner_config.h"
-#include "core/multihead_attention.h"
-#include "core/pooling.h"
+#include "core/nn/multihead_attention.h"
+#include "core/nn/pooling.h"
 
 namespace up::model {
 

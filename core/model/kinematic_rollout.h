@@ -11,7 +11,7 @@
 // Sums accumulate in double, as PyTorch's CPU cumsum does for float32.
 #pragma once
 
-#include "core/tensor.h"
+#include "core/tensor/tensor.h"
 
 namespace up::model {
 

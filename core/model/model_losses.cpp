@@ -1,6 +1,6 @@
 #include "core/model/model_losses.h"
 
-#include "core/tensor_ops.h"
+#include "core/tensor/tensor_ops.h"
 
 namespace up::model {
 

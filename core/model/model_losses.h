@@ -7,9 +7,9 @@
 // step; levels' trajectory (B, 1+P, M, F, 4), score (B, 1+P, M).
 #pragma once
 
-#include "core/gmm_loss.h"
+#include "core/model/gmm_loss.h"
 #include "core/model/prediction_decoder.h"
-#include "core/smooth_l1.h"
+#include "core/nn/smooth_l1_loss.h"
 
 #include <vector>
 

@@ -1,6 +1,6 @@
 #include "core/model/neural_planner.h"
 
-#include "core/tensor_ops.h"
+#include "core/tensor/tensor_ops.h"
 
 namespace up::model {
 

@@ -12,7 +12,7 @@
 // The predictor figures are NaN-free: with no valid neighbour they are 0 and valid_neighbors = 0.
 #pragma once
 
-#include "core/tensor.h"
+#include "core/tensor/tensor.h"
 
 namespace up::model {
 

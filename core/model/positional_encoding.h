@@ -3,7 +3,7 @@
 // A fixed buffer (no parameters, not in the state_dict), added to every polyline's point features.
 #pragma once
 
-#include "core/tensor.h"
+#include "core/tensor/tensor.h"
 
 namespace up::model {
 

@@ -1,6 +1,6 @@
 #include "core/model/prediction_decoder.h"
 
-#include "core/tensor_ops.h"
+#include "core/tensor/tensor_ops.h"
 
 #include <cmath>
 #include <cstring>

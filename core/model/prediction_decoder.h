@@ -16,11 +16,11 @@
 // (named under interaction_stage.0.future_encoder).
 #pragma once
 
-#include "core/embedding.h"
+#include "core/nn/embedding.h"
 #include "core/model/attention_blocks.h"
 #include "core/model/gmm_predictor.h"
-#include "core/pooling.h"
-#include "core/softmax.h"
+#include "core/nn/pooling.h"
+#include "core/nn/softmax.h"
 
 #include <vector>
 

@@ -1,6 +1,6 @@
 #include "core/model/s2d.h"
 
-#include "core/activations.h"
+#include "core/nn/activations.h"
 
 namespace up::model {
 

@@ -8,7 +8,7 @@
 // Parameters: <prefix>.theta (d), <prefix>.gate.weight (d, d), <prefix>.gate.bias (d).
 #pragma once
 
-#include "core/linear.h"
+#include "core/nn/linear.h"
 
 #include <string>
 

@@ -1,6 +1,6 @@
 #include "core/model/scene_encoder.h"
 
-#include "core/tensor_ops.h"
+#include "core/tensor/tensor_ops.h"
 
 #include <cstring>
 

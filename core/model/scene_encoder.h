@@ -12,9 +12,9 @@
 // encoder.prior_projection.* (only with use_gftm).
 #pragma once
 
-#include "core/lstm.h"
+#include "core/nn/lstm.h"
 #include "core/model/vector_map_encoder.h"
-#include "core/transformer_encoder_layer.h"
+#include "core/nn/transformer_encoder_layer.h"
 
 #include <vector>
 

@@ -1,7 +1,7 @@
 #include "core/model/uniplanner_model.h"
 
 #include "core/model/gftm_history.h"
-#include "core/tensor_ops.h"
+#include "core/tensor/tensor_ops.h"
 
 #include <stdexcept>
 

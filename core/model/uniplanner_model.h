@@ -11,12 +11,12 @@
 // Frozen modules do no backward work at all: GFTM never back-propagates after phase I, and in
 // phase III only the planner MLP's input gradient (for the injection) is computed.
 //
-// Batch dimensions: B samples, F future steps, K candidates. Inputs are a SceneBatch (core/scene.h)
+// Batch dimensions: B samples, F future steps, K candidates. Inputs are a SceneBatch (core/data/scene.h)
 // at the config's sizes plus, for HFTDN, candidates (B, K, F, 3) from the dictionary retrieval.
 // Backward ACCUMULATES into the parameter store's gradient block; the caller zeroes it.
 #pragma once
 
-#include "core/gftm.h"
+#include "core/model/gftm.h"
 #include "core/model/hftdn_guide.h"
 #include "core/model/model_losses.h"
 #include "core/model/neural_planner.h"
@@ -24,7 +24,7 @@
 #include "core/model/prediction_decoder.h"
 #include "core/model/s2d.h"
 #include "core/model/scene_encoder.h"
-#include "core/scene.h"
+#include "core/data/scene.h"
 
 #include <memory>
 #include <string_view>

@@ -8,12 +8,12 @@
 // Backward accumulates the point net's gradients; the polylines are data (no input gradient).
 #pragma once
 
-#include "core/activations.h"
-#include "core/dropout.h"
-#include "core/linear.h"
-#include "core/mask.h"
+#include "core/nn/activations.h"
+#include "core/nn/dropout.h"
+#include "core/nn/linear.h"
+#include "core/tensor/mask.h"
 #include "core/model/uniplanner_config.h"
-#include "core/pooling.h"
+#include "core/nn/pooling.h"
 
 #include <string>
 

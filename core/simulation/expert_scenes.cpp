@@ -1,6 +1,6 @@
 #include "core/simulation/expert_scenes.h"
 
-#include "core/simulation/planner_observation.h"
+#include "core/simulation/planners/planner_observation.h"
 #include "core/simulation/simulator.h"
 
 #include <algorithm>

@@ -4,8 +4,8 @@
 // neighbours' logged futures. A network trained on these has seen the simulator's map and traffic.
 #pragma once
 
-#include "core/scene.h"
-#include "core/simulation/scenario.h"
+#include "core/data/scene.h"
+#include "core/simulation/scenario/scenario.h"
 
 #include <vector>
 

@@ -1,6 +1,6 @@
 #include "core/simulation/simulator.h"
 
-#include "core/simulation/idm_agents.h"
+#include "core/simulation/agents/idm_agents.h"
 
 #include <optional>
 

@@ -4,7 +4,7 @@
 // the paper's Figures 9-10. Two runs of one scenario can be overlaid in one picture.
 #pragma once
 
-#include "core/simulation/simulation_log.h"
+#include "core/simulation/scenario/simulation_log.h"
 
 #include <string>
 #include <vector>

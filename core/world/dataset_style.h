@@ -8,7 +8,7 @@
 //   lyft    10 Hz        25 s    0.5 / 0.3 / 0.2 (suburban)       ~ −660, 1070        0.08                1.0          0.25
 #pragma once
 
-#include "core/trajectory_pair.h"
+#include "core/data/trajectory_pair.h"
 #include "core/world/road_builder.h"
 #include "core/world/traffic_simulation.h"
 

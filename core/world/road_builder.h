@@ -3,7 +3,7 @@
 // traffic; lanes are cut into segments of 40–70 m (nuPlan-like granularity) with successor links.
 #pragma once
 
-#include "core/random.h"
+#include "core/tensor/random.h"
 #include "core/world/road_map.h"
 
 namespace up::world {

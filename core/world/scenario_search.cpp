@@ -1,6 +1,6 @@
 #include "core/world/scenario_search.h"
 
-#include "core/random.h"
+#include "core/tensor/random.h"
 
 #include <algorithm>
 #include <array>

@@ -1,7 +1,7 @@
 #include "core/world/synthetic_dataset.h"
 
-#include "core/feature_builder.h"
-#include "core/motion_type.h"
+#include "core/world/feature_builder.h"
+#include "core/data/motion_type.h"
 
 #include <algorithm>
 #include <cmath>

@@ -10,8 +10,8 @@
 //                   own frame, one per window start every `stride` steps
 #pragma once
 
-#include "core/scene.h"
-#include "core/trajectory_pair.h"
+#include "core/data/scene.h"
+#include "core/data/trajectory_pair.h"
 #include "core/world/dataset_style.h"
 
 #include <vector>

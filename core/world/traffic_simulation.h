@@ -7,7 +7,7 @@
 // The result is a WorldLog at record_every × the simulation step, starting after a warm-up.
 #pragma once
 
-#include "core/random.h"
+#include "core/tensor/random.h"
 #include "core/world/agent_track.h"
 
 namespace up::world {

@@ -10,7 +10,7 @@
 // Output order is the input order (logs, tracks, t0), so imports are deterministic.
 #pragma once
 
-#include "core/trajectory_pair.h"
+#include "core/data/trajectory_pair.h"
 #include "storage/importers/recorded_log.h"
 
 #include <cstdint>

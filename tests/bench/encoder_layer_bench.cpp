@@ -2,8 +2,8 @@
 // GameFormer's encoder shape, timed in process CPU time. Built and run by
 // encoder_layer_vs_torch.sh next to the equivalent torch.nn script.
 //   usage: encoder_layer_bench BATCH TOKENS D_MODEL HEADS FFN STEPS
-#include "core/allocation_policy.h"
-#include "core/transformer_encoder_layer.h"
+#include "core/tensor/allocation_policy.h"
+#include "core/nn/transformer_encoder_layer.h"
 
 #include <cstdio>
 #include <cstdlib>

@@ -31,7 +31,7 @@ batch, hidden, steps, threads = (int(v) for v in sys.argv[1:5])
 torch.set_num_threads(threads)
 torch.manual_seed(0)
 
-class Gftm(torch.nn.Module):  # uniplanner.md §3, as core/gftm.h
+class Gftm(torch.nn.Module):  # uniplanner.md §3, as core/model/gftm.h
     def __init__(self, d):
         super().__init__()
         self.lstm = torch.nn.LSTM(5, d, batch_first=True)
@@ -61,7 +61,7 @@ start = time.perf_counter()
 for _ in range(steps):
     step()
 seconds = (time.perf_counter() - start) / steps
-B, T, I, H, O = batch, 20, 5, hidden, 240  # the same GEMM count as core/gftm_pretraining.cpp
+B, T, I, H, O = batch, 20, 5, hidden, 240  # the same GEMM count as core/model/gftm_pretraining.cpp
 branch = lambda G: 2 * B * T * G * H * (I + H) + 2 * B * T * G * H * (2 * H + I)
 flops = branch(4) + branch(3) + 3 * 2 * B * (2 * H * H + H * 2 * H + 2 * H * O)
 print(f"seconds_per_step={seconds:.6f}")

@@ -35,9 +35,9 @@
 // runs every check on the fresh files, so a change on either side is caught.
 #pragma once
 
-#include "core/mask.h"
-#include "core/parameter_store.h"
-#include "core/tensor.h"
+#include "core/tensor/mask.h"
+#include "core/tensor/parameter_store.h"
+#include "core/tensor/tensor.h"
 
 #include <gtest/gtest.h>
 

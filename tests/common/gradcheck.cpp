@@ -1,6 +1,6 @@
 #include "tests/common/gradcheck.h"
 
-#include "core/random.h"
+#include "core/tensor/random.h"
 
 #include <algorithm>
 #include <cmath>

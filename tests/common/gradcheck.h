@@ -10,8 +10,8 @@
 // orders of magnitude larger, so the default tolerances still catch them.
 #pragma once
 
-#include "core/parameter_store.h"
-#include "core/tensor.h"
+#include "core/tensor/parameter_store.h"
+#include "core/tensor/tensor.h"
 
 #include <gtest/gtest.h>
 

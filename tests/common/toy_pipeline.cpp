@@ -1,6 +1,6 @@
 #include "tests/common/toy_pipeline.h"
 
-#include "core/random.h"
+#include "core/tensor/random.h"
 #include "phases/stop_signal.h"
 #include "storage/atomic_file.h"
 

@@ -9,7 +9,7 @@ seconds=${1:-180}
 out=build/fuzz
 mkdir -p "$out"
 flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -I. -I/usr/include/eigen3)
-core=(core/tensor.cpp core/scene.cpp core/pair_batch.cpp core/trajectory_pair.cpp)
+core=(core/tensor/tensor.cpp core/data/scene.cpp core/data/pair_batch.cpp core/data/trajectory_pair.cpp)
 npz=(storage/npy.cpp storage/zip_archive.cpp storage/npz.cpp storage/file_bytes.cpp storage/scene_npz.cpp storage/pair_npz.cpp)
 clang++ "${flags[@]}" tests/fuzz/npz_fuzz.cpp "${core[@]}" "${npz[@]}" -lz -o "$out/npz_fuzz"
 clang++ "${flags[@]}" tests/fuzz/shard_fuzz.cpp "${core[@]}" storage/shard.cpp storage/crc32.cpp -lz -lisal -o "$out/shard_fuzz"

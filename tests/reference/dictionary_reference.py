@@ -9,7 +9,7 @@
       tol 1e-4, max_iter 300, one thread) per bin; prints pairs=, bins=, entries=, build_seconds=,
       compute_seconds= and compute_cpu_seconds= (without loading the pairs)
 
-The generator follows core/dictionary/synthetic_pairs.cpp in distribution (Table 1 shares per
+The generator follows core/world/unicycle_pairs.cpp in distribution (Table 1 shares per
 source, unicycle with a speed ramp and an optional turn), not bit for bit: both implementations
 read the same files, which is what the benchmark compares.
 """

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""PyTorch reference for the native layers and losses (tests/parity/layers_test.cpp).
+"""PyTorch reference for the native layers and losses (tests/parity/core/nn/layers_test.cpp).
 
 Run with Debian's interpreter (python3-torch):  /usr/bin/python3 layers_reference.py --out DIR
 It writes one safetensors file per case into DIR; the committed copies live in

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""numpy side of the .npz round-trip tests (tests/unit/npz_numpy_test.cpp).
+"""numpy side of the .npz round-trip tests (tests/unit/storage/npz_numpy_test.cpp).
 
   npz_roundtrip.py write DIR   numpy writes py_*.npz / py_*.npy for the C++ reader to check
   npz_roundtrip.py check DIR   numpy reads the C++-written cpp_*.npz and checks every value

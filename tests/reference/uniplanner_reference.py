@@ -382,7 +382,7 @@ class UniPlanner(nn.Module):
         self.cfg = cfg
         if cfg['use_gftm']:
             self.gftm = GFTM(cfg)
-            d = cfg['d']  # the phase-I pre-training head (core/gftm.h names it gftm_head)
+            d = cfg['d']  # the phase-I pre-training head (core/model/gftm.h names it gftm_head)
             self.gftm_head = nn.Sequential(nn.Linear(d, 2 * d), nn.ReLU(), nn.Linear(2 * d, cfg['future'] * 3))
             if cfg['use_s2d']:
                 self.s2d = S2D(cfg)
