@@ -44,6 +44,24 @@ TEST(Config, ShippedConfigsLoadWithThePaperSchedules) {
   EXPECT_EQ(quick.dictionary.bin_resolution.size(), 5u);
 }
 
+TEST(Config, GameFormerConfigIsGameFormerPlannerAsPublished) {
+  const RunConfig gameformer = load_run_config(UNIPLANNER_SOURCE_DIR "/launch/configs/gameformer.yaml", {});
+  EXPECT_EQ(gameformer.model.d_model, 256);
+  EXPECT_EQ(gameformer.model.heads, 8);
+  EXPECT_EQ(gameformer.model.encoder_layers, 3);
+  EXPECT_EQ(gameformer.model.ffn_dim, 1024);
+  EXPECT_EQ(gameformer.model.decoder_levels, 2);
+  EXPECT_FALSE(gameformer.ablation.gftm);
+  EXPECT_FALSE(gameformer.ablation.s2d);
+  EXPECT_FALSE(gameformer.ablation.hftdn);
+  EXPECT_EQ(gameformer.main.epochs, 20);
+  EXPECT_EQ(gameformer.main.batch_size, 32);
+  EXPECT_DOUBLE_EQ(gameformer.main.lr, 1e-4);
+  EXPECT_EQ(gameformer.main.lr_milestones, (std::vector<int64_t>{10, 12, 14, 16, 18}));
+  EXPECT_DOUBLE_EQ(gameformer.main.lr_gamma, 0.5);
+  EXPECT_DOUBLE_EQ(gameformer.main.grad_clip, 5.0);
+}
+
 TEST(Config, OverridesApplyAfterTheFileInOrder) {
   const std::string path = write_yaml("overrides", "gftm:\n  epochs: 3\n  lr_milestones: [1, 2]\n");
   const RunConfig config = load_run_config(path, {"gftm.epochs=5", "ablation.s2d=false", "gftm.epochs=6",
