@@ -1,20 +1,24 @@
-# quickstart: the whole UniPlanner pipeline at tiny sizes on synthetic data, a few minutes on
-# 2 cores:  mpirun -np 2 build/uniplanner train --config launch/configs/quickstart.yaml
+# quickstart: the whole UniPlanner pipeline, sized for about 10 minutes of training on 2 cores, on
+# the closed-loop world's scenes (launch/scripts/run_quickstart.sh makes them with
+# `gen-closed-loop-data --output data/quickstart_closed_loop --train-per-type 48 --samples 8`:
+# 13 types x 48 scenarios x 8 scenes, seeds disjoint from synth-random and synth-hard), so the
+# network is trained on what `simulate` shows it:
+#   mpirun -np 2 build/uniplanner train --config launch/configs/quickstart.yaml
 # Any key can be overridden on the command line: ... train --config X gftm.epochs=3 run_dir=runs/b
 run_dir: runs/quickstart
 seed: 7
 data:
-  dir: data/quickstart
-  generate_when_absent: true
-  train_scenes: 192
+  dir: data/quickstart_closed_loop   # prepared by gen-closed-loop-data (run_quickstart.sh)
+  generate_when_absent: false
+  train_scenes: 192                  # data.* below: for synthetic data only, unused here
   heldout_scenes: 32
   pairs: 2048
   heldout_pairs: 128
 model:
-  d_model: 32
+  d_model: 64
   heads: 4
-  encoder_layers: 1
-  ffn_dim: 64
+  encoder_layers: 2
+  ffn_dim: 128
   dropout: 0.0
   modes: 6
   decoder_levels: 0
@@ -40,23 +44,23 @@ gftm:
   lr_gamma: 0.5
   grad_clip: 0.0
 main:
-  epochs: 8
-  batch_size: 16
+  epochs: 10
+  batch_size: 32
   lr: 1.0e-3
   weight_decay: 0.01
-  lr_milestones: []
+  lr_milestones: [7]
   lr_gamma: 0.5
   grad_clip: 5.0
 hftdn:
-  epochs: 4
-  batch_size: 16
+  epochs: 2
+  batch_size: 32
   lr: 1.0e-3
   weight_decay: 0.01
   lr_milestones: []
   lr_gamma: 0.5
   grad_clip: 5.0
 checkpoint:
-  every_steps: 10
+  every_steps: 100
   keep_last: 3
 dist:                       # data parallelism (docs/distributed.md); in no phase fingerprint
   bucket_bytes: 1048576     # gradient all-reduce bucket size
@@ -65,5 +69,5 @@ dist:                       # data parallelism (docs/distributed.md); in no phas
   step_timeout_seconds: 600  # watchdog: abort the job (naming rank and step) when one step takes longer
   checksum_every_steps: 100  # cross-rank parameter checksum period (and at every phase end)
 logging:
-  progress_every_steps: 5
+  progress_every_steps: 25
   level: info

@@ -5,6 +5,7 @@ TINY_OVERRIDES=(
   model.d_model=16 model.heads=2 model.ffn_dim=32 model.modes=2
   gftm.epochs=2 gftm.batch_size=16 gftm.lr_milestones=[] main.epochs=2 main.batch_size=4
   hftdn.epochs=2 hftdn.batch_size=4 retrieval.top_k=3 retrieval.groups=1
+  model.encoder_layers=1 model.decoder_levels=0 data.generate_when_absent=true
   checkpoint.every_steps=1 checkpoint.keep_last=2 logging.progress_every_steps=1000
 )
 MPIRUN=(mpirun -np 2 --oversubscribe --allow-run-as-root --bind-to none)
