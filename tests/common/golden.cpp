@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kPython = "/usr/bin/python3";  // Debian's interpreter, with python3-torch
+constexpr const char* kPython = "/usr/bin/python3";  // Debian's interpreter, with python3-torch and -scipy
 
 std::string read_text(const fs::path& path) {
   std::ifstream in(path);
@@ -200,13 +200,16 @@ fs::path committed_golden_dir(const std::string& suite) {
 // Live parity
 // ------------------------------------------------------------------------------------------------
 
-bool torch_importable() {
-  const std::string command = std::string(kPython) + " -c 'import torch' > /dev/null 2>&1";
+bool python_module_importable(const std::string& module) {
+  const std::string command = std::string(kPython) + " -c 'import " + module + "' > /dev/null 2>&1";
   return std::system(command.c_str()) == 0;
 }
 
-void run_live_parity(const std::string& script, const std::vector<ParityCase>& cases) {
-  if (!torch_importable()) GTEST_SKIP() << kPython << " cannot import torch";
+bool torch_importable() { return python_module_importable("torch"); }
+
+void run_live_parity(const std::string& script, const std::vector<ParityCase>& cases,
+                     const std::string& module) {
+  if (!python_module_importable(module)) GTEST_SKIP() << kPython << " cannot import " << module;
   const fs::path script_path = fs::path(UNIPLANNER_SOURCE_DIR) / "tests" / "reference" / script;
   const fs::path dir = fs::temp_directory_path() /
                        ("uniplanner_live_" + fs::path(script).stem().string() + "_" +

@@ -31,8 +31,8 @@
 //     }
 // list them as ParityCase{name, check}, run each on committed_golden_dir("<suite>") (one gtest
 // per case, TEST_P), and add ONE live test calling run_live_parity("<name>_reference.py", cases):
-// it re-runs the script into a temporary directory (skipping when torch is not importable) and
-// runs every check on the fresh files, so a change on either side is caught.
+// it re-runs the script into a temporary directory (skipping when its package, torch by default, is
+// not importable) and runs every check on the fresh files, so a change on either side is caught.
 #pragma once
 
 #include "core/tensor/mask.h"
@@ -107,11 +107,14 @@ struct ParityCase {
 // gtest prints a test parameter with PrintTo: show the case's name, not its bytes.
 inline void PrintTo(const ParityCase& c, std::ostream* os) { *os << c.name; }
 
-// True when /usr/bin/python3 can import torch.
-bool torch_importable();
+// True when /usr/bin/python3 can import `module` (torch, scipy, ...).
+bool python_module_importable(const std::string& module);
+bool torch_importable();  // python_module_importable("torch")
 // Runs tests/reference/<script> --out <temporary dir>, then every case's check on that directory
-// (with a SCOPED_TRACE per case). GTEST_SKIPs when torch is not importable; fails with the
-// script's output when it exits non-zero. The directory is removed afterwards.
-void run_live_parity(const std::string& script, const std::vector<ParityCase>& cases);
+// (with a SCOPED_TRACE per case). GTEST_SKIPs when the script's reference package (`module`) is
+// not importable; fails with the script's output when it exits non-zero. The directory is
+// removed afterwards.
+void run_live_parity(const std::string& script, const std::vector<ParityCase>& cases,
+                     const std::string& module = "torch");
 
 }  // namespace up::testing
