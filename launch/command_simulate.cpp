@@ -30,14 +30,14 @@ void write_file(const std::filesystem::path& path, const std::string& text) {
 
 // The planner factory of --planner; loads the checkpoint once (every scenario shares the network).
 phases::PlannerFactory planner_factory(const SimulateArgs& args) {
-  if (args.planner == "uniplanner") {
-    if (args.checkpoint.empty()) throw std::invalid_argument("--planner uniplanner needs --checkpoint CKPT");
+  if (const std::optional<phases::LearnedPlannerKind> kind = phases::learned_planner_kind(args.planner)) {
+    if (args.checkpoint.empty()) throw std::invalid_argument("--planner " + args.planner + " needs --checkpoint CKPT");
     auto loaded = std::make_shared<phases::LoadedLearnedPlanner>(args.checkpoint, args.dictionary);
-    return [loaded] { return loaded->make_planner(); };
+    return [loaded, kind] { return loaded->make_planner(*kind); };
   }
   if (!args.checkpoint.empty() || !args.dictionary.empty())
-    throw std::invalid_argument("--checkpoint and --dictionary are only for --planner uniplanner; " + args.planner +
-                                " takes none");
+    throw std::invalid_argument("--checkpoint and --dictionary are only for --planner uniplanner or uniplanner_raw; " +
+                                args.planner + " takes none");
   sim::make_rule_based_planner(args.planner);  // fail fast on an unknown name
   return [name = args.planner] { return sim::make_rule_based_planner(name); };
 }
@@ -64,6 +64,8 @@ int run_simulate(const SimulateArgs& args) {
   std::cout << "# " << args.planner << " on " << args.split.name << ", " << args.agents << " agents\n\n"
             << markdown << "\nsimulated " << result.simulated_seconds << " scenario-s in " << result.wall_seconds
             << " s wall on " << result.ranks << " rank(s): " << speed << " scenario-s per wall-s per core\n";
+  const std::string fallbacks = phases::fallback_table_markdown(result.metrics);
+  if (!fallbacks.empty()) std::cout << "\nplanning steps that fell back to the raw network plan\n\n" << fallbacks;
   std::filesystem::create_directories(out_dir);
   write_file(out_dir / (stem + ".md"), markdown);
   write_file(out_dir / (stem + ".csv"), phases::score_table_csv(table, column));
@@ -75,9 +77,9 @@ int run_simulate(const SimulateArgs& args) {
 
 CommandRegistrar registrar("simulate", "Closed-loop evaluation (nuPlan NR-CLS / R-CLS) on a synthetic split", [](CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
-  app.add_option("--planner", args->planner, "log_replay | idm | pdm_closed | uniplanner")->capture_default_str();
+  app.add_option("--planner", args->planner, "log_replay | idm | pdm_closed | uniplanner (the network with the planning stack) | uniplanner_raw (its bare plan)")->capture_default_str();
   app.add_option("--checkpoint", args->checkpoint,
-                 "uniplanner: a trainer checkpoint (RUN_DIR/final.ckpt, a main or hftdn checkpoint)");
+                 "uniplanner, uniplanner_raw: a trainer checkpoint (RUN_DIR/final.ckpt, a main or hftdn checkpoint)");
   app.add_option("--dictionary", args->dictionary,
                  "uniplanner with HFTDN: the dictionary file (default: the checkpoint's RUN_DIR/dictionary.bin)");
   app.add_option("--split", args->split.name, "synth-random | synth-hard")->capture_default_str();

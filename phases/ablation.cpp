@@ -102,12 +102,12 @@ const MainNetwork& network_of(const std::vector<MainNetwork>& networks, const Ab
   throw std::logic_error("ablation: no main network for the row");
 }
 
-// Overall CLS x100 of the checkpoint's planner on `split`.
-double overall_score(const LoadedLearnedPlanner& planner, const std::vector<ScenarioSpec>& split, sim::AgentMode agents,
-                     const dist::Communicator& comm) {
+// Overall CLS x100 of the checkpoint's planner (with the stack or raw) on `split`.
+double overall_score(const LoadedLearnedPlanner& planner, LearnedPlannerKind kind, const std::vector<ScenarioSpec>& split,
+                     sim::AgentMode agents, const dist::Communicator& comm) {
   sim::SimulationConfig config;
   config.agents = agents;
-  const ClosedLoopResult result = run_closed_loop(split, [&] { return planner.make_planner(); }, config, comm);
+  const ClosedLoopResult result = run_closed_loop(split, [&] { return planner.make_planner(kind); }, config, comm);
   return 100.0 * sim::aggregate_scores(result.metrics).overall;
 }
 
@@ -145,12 +145,17 @@ AblationResult run_ablation(const RunConfig& base, const SplitOptions& split, Pi
     AblationRowResult scores{row, row.hftdn ? run_dir.run_final_checkpoint() : run_dir.final_checkpoint("main")};
     const LoadedLearnedPlanner planner(scores.checkpoint);
     for (int s = 0; s < 2; ++s) {
-      scores.nr_cls[s] = overall_score(planner, splits[s], sim::AgentMode::non_reactive, comm);
-      scores.r_cls[s] = overall_score(planner, splits[s], sim::AgentMode::reactive, comm);
+      using enum sim::AgentMode;
+      scores.nr_cls[s] = overall_score(planner, LearnedPlannerKind::kStack, splits[s], non_reactive, comm);
+      scores.r_cls[s] = overall_score(planner, LearnedPlannerKind::kStack, splits[s], reactive, comm);
+      scores.raw_nr_cls[s] = overall_score(planner, LearnedPlannerKind::kRaw, splits[s], non_reactive, comm);
+      scores.raw_r_cls[s] = overall_score(planner, LearnedPlannerKind::kRaw, splits[s], reactive, comm);
     }
     if (comm.is_root())
-      spdlog::info("[ablation] HFTDN {} GFTM {} S2D {}: NR-CLS {:.2f} / {:.2f}, R-CLS {:.2f} / {:.2f} ({})", row.hftdn,
-                   row.gftm, row.s2d, scores.nr_cls[0], scores.nr_cls[1], scores.r_cls[0], scores.r_cls[1],
+      spdlog::info("[ablation] HFTDN {} GFTM {} S2D {}: NR-CLS {:.2f} / {:.2f}, R-CLS {:.2f} / {:.2f}; raw NR-CLS "
+                   "{:.2f} / {:.2f}, R-CLS {:.2f} / {:.2f} ({})",
+                   row.hftdn, row.gftm, row.s2d, scores.nr_cls[0], scores.nr_cls[1], scores.r_cls[0], scores.r_cls[1],
+                   scores.raw_nr_cls[0], scores.raw_nr_cls[1], scores.raw_r_cls[0], scores.raw_r_cls[1],
                    scores.checkpoint);
     result.rows.push_back(scores);
   }
@@ -163,11 +168,13 @@ std::string ablation_markdown(const AblationResult& result) {
   std::string out;
   for (int s = 0; s < 2; ++s) {
     out += std::string(s == 0 ? "" : "\n") + titles[s] + ", " + std::to_string(result.scenarios[s]) +
-           " scenarios\n\n| HFTDN | GFTM | S2D | NR-CLS | R-CLS |\n|:-:|:-:|:-:|---:|---:|\n";
+           " scenarios; NR-CLS and R-CLS with the planning stack, then the raw network's\n\n"
+           "| HFTDN | GFTM | S2D | NR-CLS | R-CLS | raw NR-CLS | raw R-CLS |\n|:-:|:-:|:-:|---:|---:|---:|---:|\n";
     for (const AblationRowResult& row : result.rows) {
       char line[128];
-      std::snprintf(line, sizeof line, "| %s | %s | %s | %.2f | %.2f |\n", check(row.switches.hftdn),
-                    check(row.switches.gftm), check(row.switches.s2d), row.nr_cls[s], row.r_cls[s]);
+      std::snprintf(line, sizeof line, "| %s | %s | %s | %.2f | %.2f | %.2f | %.2f |\n", check(row.switches.hftdn),
+                    check(row.switches.gftm), check(row.switches.s2d), row.nr_cls[s], row.r_cls[s], row.raw_nr_cls[s],
+                    row.raw_r_cls[s]);
       out += line;
     }
   }
@@ -176,12 +183,13 @@ std::string ablation_markdown(const AblationResult& result) {
 
 std::string ablation_csv(const AblationResult& result) {
   static const char* names[2] = {"synth-random", "synth-hard"};
-  std::string out = "split,hftdn,gftm,s2d,nr_cls,r_cls,checkpoint\n";
+  std::string out = "split,hftdn,gftm,s2d,nr_cls,r_cls,raw_nr_cls,raw_r_cls,checkpoint\n";
   for (int s = 0; s < 2; ++s)
     for (const AblationRowResult& row : result.rows) {
       char line[128];
-      std::snprintf(line, sizeof line, "%s,%d,%d,%d,%.4f,%.4f,", names[s], row.switches.hftdn, row.switches.gftm,
-                    row.switches.s2d, row.nr_cls[s], row.r_cls[s]);
+      std::snprintf(line, sizeof line, "%s,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,", names[s], row.switches.hftdn,
+                    row.switches.gftm, row.switches.s2d, row.nr_cls[s], row.r_cls[s], row.raw_nr_cls[s],
+                    row.raw_r_cls[s]);
       out += line + row.checkpoint + "\n";
     }
   return out;

@@ -38,8 +38,12 @@ const std::vector<AblationSwitches>& paper_ablation_rows();
 struct AblationRowResult {
   AblationSwitches switches;
   std::string checkpoint;  // the checkpoint simulated
-  double nr_cls[2] = {0.0, 0.0};  // [synth-random, synth-hard] x100
+  // [synth-random, synth-hard] x100: the network with the planning stack ("uniplanner", the
+  // paper's setting) and its bare plan ("uniplanner_raw").
+  double nr_cls[2] = {0.0, 0.0};
   double r_cls[2] = {0.0, 0.0};
+  double raw_nr_cls[2] = {0.0, 0.0};
+  double raw_r_cls[2] = {0.0, 0.0};
 };
 
 struct AblationResult {
@@ -53,9 +57,10 @@ struct AblationResult {
 AblationResult run_ablation(const RunConfig& base, const SplitOptions& split, PipelineSteps& steps,
                             const dist::Communicator& comm);
 
-// The two tables in the paper's layout (HFTDN | GFTM | S2D | NR-CLS | R-CLS), one per split.
+// The two tables in the paper's layout (HFTDN | GFTM | S2D | NR-CLS | R-CLS, with the stack), one
+// per split, with the raw network's NR-CLS and R-CLS beside them.
 std::string ablation_markdown(const AblationResult& result);
-// split,hftdn,gftm,s2d,nr_cls,r_cls,checkpoint
+// split,hftdn,gftm,s2d,nr_cls,r_cls,raw_nr_cls,raw_r_cls,checkpoint
 std::string ablation_csv(const AblationResult& result);
 
 }  // namespace up::phases

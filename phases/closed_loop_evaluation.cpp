@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -62,11 +63,12 @@ std::vector<ScenarioSpec> hard_candidate_specs(const SplitOptions& options) {
 }
 
 // The metrics of one scenario packed as doubles, for the cross-rank sum.
-constexpr size_t kPacked = 11;
+constexpr size_t kPacked = 13;
 void pack(const sim::ScenarioMetrics& m, double failed, double* out) {
   const double values[kPacked] = {m.no_at_fault_collisions, m.drivable_area_compliance, m.making_progress,
                                   m.driving_direction_compliance, m.progress_along_route, m.ttc_within_bound,
-                                  m.speed_limit_compliance, m.comfortable, m.score, failed, 1.0};
+                                  m.speed_limit_compliance, m.comfortable, m.score, failed, 1.0,
+                                  static_cast<double>(m.planning_steps), static_cast<double>(m.fallback_steps)};
   std::copy(values, values + kPacked, out);
 }
 sim::ScenarioMetrics unpack(const double* in) {
@@ -81,7 +83,36 @@ sim::ScenarioMetrics unpack(const double* in) {
   m.comfortable = in[7];
   m.score = in[8];
   if (in[9] > 0.0) m.error = "planner failed (see the log of the rank that ran it)";
+  m.planning_steps = static_cast<int>(in[11]);
+  m.fallback_steps = static_cast<int>(in[12]);
   return m;
+}
+
+// "off_route at steps 3-14, 20; no_predictions at step 40": each reason with its steps, runs joined.
+std::string fallback_summary(const std::vector<sim::PlannerFallback>& fallbacks) {
+  std::map<std::string, std::vector<int>> steps;
+  for (const sim::PlannerFallback& f : fallbacks) steps[f.reason].push_back(f.step);
+  std::string out;
+  for (const auto& [reason, list] : steps) {
+    out += (out.empty() ? "" : "; ") + reason + " at step" + (list.size() > 1 ? "s " : " ");
+    for (size_t i = 0; i < list.size();) {
+      size_t j = i;
+      while (j + 1 < list.size() && list[j + 1] == list[j] + 1) ++j;
+      out += (i == 0 ? "" : ", ") + std::to_string(list[i]) + (j > i ? "-" + std::to_string(list[j]) : "");
+      i = j + 1;
+    }
+  }
+  return out;
+}
+
+// The planner's fallbacks of the scenario just run: logged (scenario, steps, reasons) and counted.
+void record_fallbacks(const sim::Planner& planner, const sim::Scenario& scenario, sim::ScenarioMetrics& metrics) {
+  const sim::PlannerFallbacks report = planner.fallbacks();
+  metrics.planning_steps = report.planning_steps;
+  metrics.fallback_steps = static_cast<int>(report.fallbacks.size());
+  if (!report.fallbacks.empty())
+    spdlog::warn("{}: {} of {} planning steps fell back to the raw plan: {}", scenario.name, report.fallbacks.size(),
+                 report.planning_steps, fallback_summary(report.fallbacks));
 }
 
 sim::ScenarioMetrics run_one(const sim::Scenario& scenario, sim::Planner& planner, const sim::SimulationConfig& config,
@@ -96,7 +127,9 @@ sim::ScenarioMetrics run_one(const sim::Scenario& scenario, sim::Planner& planne
                              config.vehicle);
       if (!out) throw std::runtime_error("cannot write the picture of " + scenario.name + " under " + render_dir);
     }
-    return sim::evaluate_closed_loop(log, scenario, config.vehicle);
+    sim::ScenarioMetrics metrics = sim::evaluate_closed_loop(log, scenario, config.vehicle);
+    record_fallbacks(planner, scenario, metrics);
+    return metrics;
   } catch (const sim::ScenarioError& e) {
     spdlog::error("{}", e.what());
     sim::ScenarioMetrics failed;
@@ -104,6 +137,7 @@ sim::ScenarioMetrics run_one(const sim::Scenario& scenario, sim::Planner& planne
     failed.type = scenario.type;
     failed.error = e.what();
     failed.score = 0.0;
+    record_fallbacks(planner, scenario, failed);
     return failed;
   }
 }
@@ -217,17 +251,38 @@ std::string score_table_csv(const sim::ScoreTable& table, const std::string& col
          });
 }
 
+std::string fallback_table_markdown(const std::vector<sim::ScenarioMetrics>& metrics) {
+  std::map<std::string, std::pair<long, long>> by_type;  // type -> (planning steps, fallback steps)
+  long steps = 0, fallbacks = 0;
+  for (const sim::ScenarioMetrics& m : metrics) {
+    by_type[m.type].first += m.planning_steps;
+    by_type[m.type].second += m.fallback_steps;
+    steps += m.planning_steps;
+    fallbacks += m.fallback_steps;
+  }
+  if (steps == 0) return "";
+  const auto row = [](const std::string& name, long n, long fell, bool overall) {
+    char line[256];
+    std::snprintf(line, sizeof line, overall ? "| **%s** | %ld | %ld | **%.1f %%** |\n" : "| %s | %ld | %ld | %.1f %% |\n",
+                  name.c_str(), n, fell, n > 0 ? 100.0 * static_cast<double>(fell) / static_cast<double>(n) : 0.0);
+    return std::string(line);
+  };
+  std::string out = "| scenario type | planning steps | fell back | share |\n|---|---:|---:|---:|\n";
+  for (const auto& [type, counts] : by_type) out += row(type, counts.first, counts.second, false);
+  return out + row("overall", steps, fallbacks, true);
+}
+
 std::string scenario_metrics_csv(const std::vector<sim::ScenarioMetrics>& metrics) {
   std::ostringstream out;
   out << "scenario,type,no_ego_at_fault_collisions,drivable_area_compliance,ego_is_making_progress,"
          "driving_direction_compliance,ego_progress_along_expert_route,time_to_collision_within_bound,"
-         "speed_limit_compliance,ego_is_comfortable,score,error\n";
+         "speed_limit_compliance,ego_is_comfortable,score,planning_steps,fallback_steps,error\n";
   for (const sim::ScenarioMetrics& m : metrics) {
     char line[512];
-    std::snprintf(line, sizeof line, "%s,%s,%.3f,%.3f,%.3f,%.3f,%.4f,%.3f,%.4f,%.3f,%.4f,", m.scenario.c_str(),
+    std::snprintf(line, sizeof line, "%s,%s,%.3f,%.3f,%.3f,%.3f,%.4f,%.3f,%.4f,%.3f,%.4f,%d,%d,", m.scenario.c_str(),
                   m.type.c_str(), m.no_at_fault_collisions, m.drivable_area_compliance, m.making_progress,
                   m.driving_direction_compliance, m.progress_along_route, m.ttc_within_bound, m.speed_limit_compliance,
-                  m.comfortable, m.score);
+                  m.comfortable, m.score, m.planning_steps, m.fallback_steps);
     std::string error = m.error;
     std::replace(error.begin(), error.end(), ',', ';');
     std::replace(error.begin(), error.end(), '\n', ' ');

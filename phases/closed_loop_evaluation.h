@@ -62,6 +62,9 @@ ClosedLoopResult run_closed_loop(const std::vector<ScenarioSpec>& split, const P
 // Per-type and overall table; `column` is the score's name (NR-CLS or R-CLS), scores x100.
 std::string score_table_markdown(const sim::ScoreTable& table, const std::string& column);
 std::string score_table_csv(const sim::ScoreTable& table, const std::string& column);
+// Per type and overall: the planner's planning steps, those that fell back and their share; empty
+// when the planner reported no planning steps (a planner without a fallback).
+std::string fallback_table_markdown(const std::vector<sim::ScenarioMetrics>& metrics);
 // Every metric of every scenario as CSV.
 std::string scenario_metrics_csv(const std::vector<sim::ScenarioMetrics>& metrics);
 

@@ -64,11 +64,23 @@ LoadedLearnedPlanner::LoadedLearnedPlanner(const std::string& checkpoint_path, c
   retriever_ = std::make_unique<DictionaryRetriever>(read_dictionary_file(path));
 }
 
-std::unique_ptr<sim::Planner> LoadedLearnedPlanner::make_planner() const {
-  return std::make_unique<sim::LearnedPlanner>(sim::LearnedPlannerNetwork{
+std::optional<LearnedPlannerKind> learned_planner_kind(const std::string& name) {
+  if (name == "uniplanner") return LearnedPlannerKind::kStack;
+  if (name == "uniplanner_raw") return LearnedPlannerKind::kRaw;
+  return std::nullopt;
+}
+
+const char* learned_planner_name(LearnedPlannerKind kind) {
+  return kind == LearnedPlannerKind::kStack ? "uniplanner" : "uniplanner_raw";
+}
+
+std::unique_ptr<sim::Planner> LoadedLearnedPlanner::make_planner(LearnedPlannerKind kind) const {
+  const sim::LearnedPlannerNetwork network{
       model_.get(), retriever_.get(),
       up::RetrievalConfig{.top_k = static_cast<int>(config_.retrieval.top_k),
-                      .alpha = static_cast<float>(config_.retrieval.alpha)}});
+                          .alpha = static_cast<float>(config_.retrieval.alpha)}};
+  if (kind == LearnedPlannerKind::kRaw) return std::make_unique<sim::LearnedPlanner>(network);
+  return std::make_unique<sim::StackPlanner>(std::make_unique<sim::NetworkPlanSource>(network));
 }
 
 }  // namespace up::phases

@@ -12,12 +12,20 @@
 #include "core/dictionary/dictionary_retrieval.h"
 #include "core/model/uniplanner_model.h"
 #include "core/simulation/planners/learned_planner.h"
+#include "core/simulation/planners/stack_planner.h"
 #include "phases/run_config.h"
 
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace up::phases {
+
+// "uniplanner": the network with GameFormer-Planner's planning stack; "uniplanner_raw": its bare plan.
+enum class LearnedPlannerKind { kStack, kRaw };
+// The kind of a --planner name; nullopt when it names no learned planner.
+std::optional<LearnedPlannerKind> learned_planner_kind(const std::string& name);
+const char* learned_planner_name(LearnedPlannerKind kind);
 
 class LoadedLearnedPlanner {
  public:
@@ -27,7 +35,7 @@ class LoadedLearnedPlanner {
   const RunConfig& run_config() const { return config_; }
   const std::string& phase() const { return phase_; }
   const model::UniPlannerModel& model() const { return *model_; }
-  std::unique_ptr<sim::Planner> make_planner() const;
+  std::unique_ptr<sim::Planner> make_planner(LearnedPlannerKind kind) const;
 
  private:
   RunConfig config_;

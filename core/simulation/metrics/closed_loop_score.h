@@ -26,6 +26,10 @@ struct ScenarioMetrics {
   double comfortable = 1.0;
   double score = 0.0;
   std::string error;   // non-empty when the run failed (score 0)
+  // Reported by the planner (Planner::fallbacks()), not scored: its planning steps and those that
+  // fell back (0 and 0 for planners without a fallback).
+  int planning_steps = 0;
+  int fallback_steps = 0;
 };
 
 double closed_loop_scenario_score(const ScenarioMetrics& m);
