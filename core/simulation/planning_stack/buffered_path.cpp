@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <tuple>
 
 namespace up::sim {
 namespace {
@@ -23,7 +24,7 @@ double segment_distance(Vec2 p, Vec2 q, Vec2 a, Vec2 b) {
 }
 
 // The square cap beyond `end`: half_width long in `direction`, 2·half_width wide.
-OrientedBox cap(Vec2 end, Vec2 direction, double half_width) {
+OrientedBox cap_box(Vec2 end, Vec2 direction, double half_width) {
   const double n = norm(direction);
   const Vec2 u = (1.0 / n) * direction;
   const Vec2 c = end + (0.5 * half_width) * u;
@@ -57,8 +58,16 @@ BufferedPath::BufferedPath(std::vector<Vec2> points, double half_width)
   size_t second = 1, second_last = n - 2;  // the nearest points that differ from the ends
   while (norm(points_[second] - points_[0]) == 0.0) ++second;
   while (norm(points_[second_last] - points_[n - 1]) == 0.0) --second_last;
-  start_cap_ = cap(points_[0], points_[0] - points_[second], half_width_);
-  end_cap_ = cap(points_[n - 1], points_[n - 1] - points_[second_last], half_width_);
+  for (auto [cap, end, inner] : {std::tuple{&start_cap_, points_[0], points_[second]},
+                                 std::tuple{&end_cap_, points_[n - 1], points_[second_last]}}) {
+    cap->box = cap_box(end, end - inner, half_width_);
+    const auto corners = cap->box.corners();
+    cap->low = cap->high = corners[0];
+    for (const Vec2& c : corners) {
+      cap->low = {std::min(cap->low.x, c.x), std::min(cap->low.y, c.y)};
+      cap->high = {std::max(cap->high.x, c.x), std::max(cap->high.y, c.y)};
+    }
+  }
   for (size_t first = 0; first + 1 < n; first += kChunkSegments) {
     Chunk chunk{first, std::min(first + kChunkSegments, n - 1), points_[first], points_[first]};
     for (size_t i = first; i <= chunk.last; ++i) {
@@ -69,6 +78,14 @@ BufferedPath::BufferedPath(std::vector<Vec2> points, double half_width)
     chunk.high = chunk.high + Vec2{half_width_, half_width_};
     chunks_.push_back(chunk);
   }
+  low_ = start_cap_.low;
+  high_ = start_cap_.high;
+  const auto grow = [&](Vec2 low, Vec2 high) {
+    low_ = {std::min(low_.x, low.x), std::min(low_.y, low.y)};
+    high_ = {std::max(high_.x, high.x), std::max(high_.y, high.y)};
+  };
+  grow(end_cap_.low, end_cap_.high);
+  for (const Chunk& c : chunks_) grow(c.low, c.high);
 }
 
 double BufferedPath::segment_box_distance(size_t segment, const OrientedBox& box) const {
@@ -82,8 +99,12 @@ double BufferedPath::segment_box_distance(size_t segment, const OrientedBox& box
   return best;
 }
 
+bool BufferedPath::segment_hits_cap(Vec2 a, Vec2 b, const Cap& cap) const {
+  return !misses_bounds(a, b, cap.low, cap.high) && segment_intersects_box(a, b, cap.box);
+}
+
 bool BufferedPath::intersects(const OrientedBox& box) const {
-  if (boxes_intersect(start_cap_, box) || boxes_intersect(end_cap_, box)) return true;
+  if (boxes_intersect(start_cap_.box, box) || boxes_intersect(end_cap_.box, box)) return true;
   for (const Chunk& chunk : chunks_) {
     if (!bounds_overlap(chunk.low, chunk.high, box)) continue;
     for (size_t s = chunk.first; s < chunk.last; ++s)
@@ -93,7 +114,7 @@ bool BufferedPath::intersects(const OrientedBox& box) const {
 }
 
 double BufferedPath::distance(const OrientedBox& box) const {
-  double best = std::min(box_distance(start_cap_, box), box_distance(end_cap_, box));
+  double best = std::min(box_distance(start_cap_.box, box), box_distance(end_cap_.box, box));
   for (size_t s = 0; s + 1 < points_.size() && best > 0.0; ++s)
     best = std::min(best, std::max(0.0, segment_box_distance(s, box) - half_width_));
   return best;
@@ -102,7 +123,8 @@ double BufferedPath::distance(const OrientedBox& box) const {
 bool BufferedPath::intersects_line(const std::vector<Vec2>& line) const {
   for (size_t k = 0; k + 1 < line.size(); ++k) {
     const Vec2 a = line[k], b = line[k + 1];
-    if (segment_intersects_box(a, b, start_cap_) || segment_intersects_box(a, b, end_cap_)) return true;
+    if (misses_bounds(a, b, low_, high_)) continue;
+    if (segment_hits_cap(a, b, start_cap_) || segment_hits_cap(a, b, end_cap_)) return true;
     for (const Chunk& chunk : chunks_) {
       if (misses_bounds(a, b, chunk.low, chunk.high)) continue;
       for (size_t s = chunk.first; s < chunk.last; ++s)

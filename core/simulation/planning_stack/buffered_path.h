@@ -27,10 +27,16 @@ class BufferedPath {
     size_t first = 0, last = 0;  // segments [first, last)
     Vec2 low, high;
   };
+  struct Cap {  // a square cap and its axis-aligned bounds
+    OrientedBox box;
+    Vec2 low, high;
+  };
   double segment_box_distance(size_t segment, const OrientedBox& box) const;
+  bool segment_hits_cap(Vec2 a, Vec2 b, const Cap& cap) const;
   std::vector<Vec2> points_;
   double half_width_;
-  OrientedBox start_cap_, end_cap_;
+  Cap start_cap_, end_cap_;
+  Vec2 low_, high_;  // bounds of the whole corridor
   std::vector<Chunk> chunks_;
 };
 
