@@ -19,6 +19,30 @@ Vec2 to_ego(Vec2 p, const Pose& origin) {
   return {c * d.x + s * d.y, -s * d.x + c * d.y};
 }
 
+// Sets the red-light column of the first n rows within kRedLightReach of any of the connector's
+// points (global frame), looking only at rows inside the points' bounds grown by the reach.
+void mark_red_light(const std::vector<Vec2>& connector, const Pose& origin, size_t n, ReferencePath& reference) {
+  std::vector<Vec2> points;
+  Vec2 low{1e300, 1e300}, high{-1e300, -1e300};
+  for (const Vec2& q : connector) {
+    const Vec2 e = to_ego(q, origin);
+    points.push_back(e);
+    low = {std::min(low.x, e.x - kRedLightReach), std::min(low.y, e.y - kRedLightReach)};
+    high = {std::max(high.x, e.x + kRedLightReach), std::max(high.y, e.y + kRedLightReach)};
+  }
+  auto& m = reference.samples;
+  for (size_t i = 0; i < n; ++i) {
+    const auto r = static_cast<Eigen::Index>(i);
+    const double x = m(r, static_cast<int>(PathColumn::kX)), y = m(r, static_cast<int>(PathColumn::kY));
+    if (x < low.x || y < low.y || x > high.x || y > high.y) continue;
+    for (const Vec2& e : points)
+      if ((x - e.x) * (x - e.x) + (y - e.y) * (y - e.y) <= kRedLightReach * kRedLightReach) {
+        m(r, static_cast<int>(PathColumn::kRedLight)) = 1.0f;
+        break;
+      }
+  }
+}
+
 double speed_limit_of(const RouteLane& lane) {
   const double v = lane.speed_limit > 0.0 ? lane.speed_limit : kDefaultSpeedLimit;
   return std::clamp(v, kMinSpeedLimit, kMaxSpeedLimit);
@@ -144,14 +168,7 @@ void RoutePathPlanner::fill_reference(const std::vector<PathSample>& samples, co
       if (lane.traffic_light < 0 || lane.traffic_light >= static_cast<int>(now.lights.size())) continue;
       if (now.lights[static_cast<size_t>(lane.traffic_light)] != TrafficLight::red) continue;
       if (lane.baseline.size() < kMinRedLightPoints) continue;
-      for (const Vec2& q : lane.baseline) {
-        const Vec2 e = to_ego(q, origin);
-        for (size_t i = 0; i < n; ++i) {
-          const auto r = static_cast<Eigen::Index>(i);
-          const double dx = m(r, 0) - e.x, dy = m(r, 1) - e.y;
-          if (dx * dx + dy * dy <= kRedLightReach * kRedLightReach) m(r, static_cast<int>(PathColumn::kRedLight)) = 1.0f;
-        }
-      }
+      mark_red_light(lane.baseline, origin, n, reference);
     }
   for (Eigen::Index r = static_cast<Eigen::Index>(n); r < kPathSamples; ++r) m.row(r) = m.row(static_cast<Eigen::Index>(n) - 1);
 }

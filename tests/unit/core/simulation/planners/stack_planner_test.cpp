@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <limits>
 
 namespace up::sim {
@@ -37,7 +38,9 @@ TEST(StackPlanner, TheExpertsFutureThroughTheStackScoresWithin3PointsOfLogReplay
   StackPlanner stacked(std::make_unique<ExpertPlanSource>());
   EXPECT_EQ(stacked.name(), "uniplanner");
   const double with_stack = mean_score(stacked, scenarios);
-  EXPECT_NEAR(with_stack, log_replay, 3.0) << "log replay " << log_replay << ", the expert through the stack " << with_stack;
+  std::cout << "mean score x100 over " << scenarios.size() << " scenarios: log replay " << log_replay
+            << ", the expert's future through the stack " << with_stack << "\n";
+  EXPECT_NEAR(with_stack, log_replay, 3.0);
 }
 
 // A source that returns fixed outputs whatever the input: the plan 1 m/s straight ahead, and
