@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# `simulate --planner uniplanner` on checkpoints of a tiny trained run (one process): the final
-# (HFTDN) checkpoint and the main-phase checkpoint simulate a split to finite scores, the same on
-# a second run; a missing, corrupt or GFTM checkpoint and a missing dictionary are clear errors.
+# `simulate --planner uniplanner` (the network with the planning stack) and `uniplanner_raw` on
+# checkpoints of a tiny trained run (one process): the final (HFTDN) checkpoint and the main-phase
+# checkpoint simulate a split to finite scores, the same on a second run; the stacked planner
+# reports its planning steps and fallbacks, the raw one none; a missing, corrupt or GFTM checkpoint
+# and a missing dictionary are clear errors.
 set -euo pipefail
 source "$UNIPLANNER_SOURCE_DIR/tests/common/tiny_run.sh"
 work=$(mktemp -d /tmp/uniplanner_simulate_learned.XXXXXX)
@@ -10,11 +12,12 @@ trap 'rm -rf "$work"' EXIT
 "$UNIPLANNER_BIN" train --config "$UNIPLANNER_SOURCE_DIR/launch/configs/quickstart.yaml" "${TINY_OVERRIDES[@]}" \
   run_dir="$work/run" data.dir="$work/data" > "$work/train.log" 2>&1 || { cat "$work/train.log"; fail "training failed"; }
 
-# simulate NAME CHECKPOINT [more args]: the learned planner on 3 scenarios of synth-random.
+# simulate NAME CHECKPOINT [more args]: the learned planner ($PLANNER, default uniplanner) on 3
+# scenarios of synth-random.
 simulate() {
   local name=$1 checkpoint=$2
   shift 2
-  "$UNIPLANNER_BIN" simulate --planner uniplanner --checkpoint "$checkpoint" --split synth-random --per-type 1 \
+  "$UNIPLANNER_BIN" simulate --planner "${PLANNER:-uniplanner}" --checkpoint "$checkpoint" --split synth-random --per-type 1 \
     --types stopping_with_lead,starting_left_turn,near_multiple_vehicles --output "$work/$name" "$@"
 }
 
@@ -26,6 +29,16 @@ csv="$work/first/uniplanner_synth-random_non-reactive_scenarios.csv"
 grep -Eqi ',-?(nan|inf),' "$csv" && { cat "$csv"; fail "a non-finite metric"; }
 grep -q "^| \*\*overall\*\* |" "$work/first.log" || { cat "$work/first.log"; fail "no overall row"; }
 cmp -s "$csv" "$work/second/uniplanner_synth-random_non-reactive_scenarios.csv" || fail "the same seed gave different scores"
+# planning_steps (column 12) is 150 for every scenario; the per-type fallback share is printed.
+awk -F, 'NR > 1 && $12 != 150 { exit 1 }' "$csv" || { cat "$csv"; fail "the stack did not report 150 planning steps"; }
+grep -q "planning steps that fell back to the raw network plan" "$work/first.log" ||
+  { cat "$work/first.log"; fail "no fallback table"; }
+
+PLANNER=uniplanner_raw simulate raw "$work/run/final.ckpt" > "$work/raw.log" 2>&1 ||
+  { cat "$work/raw.log"; fail "uniplanner_raw failed"; }
+raw_csv="$work/raw/uniplanner_raw_synth-random_non-reactive_scenarios.csv"
+awk -F, 'NR > 1 && ($12 != 0 || $13 != 0) { exit 1 }' "$raw_csv" || { cat "$raw_csv"; fail "the raw planner reported steps"; }
+grep -q "fell back" "$work/raw.log" && { cat "$work/raw.log"; fail "a fallback table for the raw planner"; }
 
 simulate main "$work/run/checkpoints/main-final.ckpt" --agents reactive > "$work/main.log" 2>&1 ||
   { cat "$work/main.log"; fail "the main-phase checkpoint did not simulate"; }

@@ -148,13 +148,21 @@ Junction junction(double radius = 8.0, int signal = -1) {
   return j;
 }
 
-TEST(RoutePathPlanner, LeftTurnAtAJunctionTakesTheRoutesConnectorAndSlowsForTheCurve) {
+// The route through the junction's left (or right) turn, planned 20 m before the junction; the
+// path takes exactly the route's lanes.
+RoutePath plan_turn(bool left) {
   Junction j = junction();
-  const std::vector<int> route{j.incoming, j.left, j.left_out};
+  const std::vector<int> route = left ? std::vector<int>{j.incoming, j.left, j.left_out}
+                                      : std::vector<int>{j.incoming, j.right, j.right_out};
   const Scenario scenario = scenario_on(std::move(j.map), route);
-  const RoutePath path = RoutePathPlanner(scenario).plan(frame_at({-20.0, 0.0, 0.0}, 8.0));
-  ASSERT_TRUE(path.reference);
+  RoutePath path = RoutePathPlanner(scenario).plan(frame_at({-20.0, 0.0, 0.0}, 8.0));
   EXPECT_EQ(path.lanes, route);
+  return path;
+}
+
+TEST(RoutePathPlanner, LeftTurnAtAJunctionTakesTheRoutesConnectorAndSlowsForTheCurve) {
+  const RoutePath path = plan_turn(true);
+  ASSERT_TRUE(path.reference);
   // 20 m to the junction, 12.6 m of arc, then the outgoing lane heading +y at x = 8 (ego frame x = 28).
   const int far = 1000;
   EXPECT_NEAR(at(*path.reference, far, PathColumn::kX), 28.0, 0.05);
@@ -173,12 +181,8 @@ TEST(RoutePathPlanner, LeftTurnAtAJunctionTakesTheRoutesConnectorAndSlowsForTheC
 }
 
 TEST(RoutePathPlanner, RightTurnAtAJunctionCurvesRight) {
-  Junction j = junction();
-  const std::vector<int> route{j.incoming, j.right, j.right_out};
-  const Scenario scenario = scenario_on(std::move(j.map), route);
-  const RoutePath path = RoutePathPlanner(scenario).plan(frame_at({-20.0, 0.0, 0.0}, 8.0));
+  const RoutePath path = plan_turn(false);
   ASSERT_TRUE(path.reference);
-  EXPECT_EQ(path.lanes, route);
   EXPECT_NEAR(at(*path.reference, 1000, PathColumn::kX), 28.0, 0.05);
   EXPECT_LT(at(*path.reference, 1000, PathColumn::kY), -50.0);
   EXPECT_NEAR(at(*path.reference, 1000, PathColumn::kHeading), -kPi / 2, 0.01);
