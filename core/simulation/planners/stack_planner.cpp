@@ -12,9 +12,10 @@ StackPlanner::StackPlanner(std::unique_ptr<PlanSource> source) : source_(std::mo
 }
 
 void StackPlanner::initialize(const Scenario& scenario) {
+  fallbacks_ = {};  // first: a scenario whose initialisation throws reports none of the last one's
+  paths_.reset();
   source_->initialize(scenario);
   paths_.emplace(scenario);
-  fallbacks_ = {};
 }
 
 StackPlanner::StackStep StackPlanner::stacked_plan(const SourcePlan& source, const SimulationFrame& now) const {

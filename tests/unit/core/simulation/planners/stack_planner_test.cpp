@@ -113,6 +113,23 @@ TEST(StackPlanner, OffTheRouteItDrivesTheRawPlanAndRecordsTheStep) {
   EXPECT_EQ(planner.fallbacks().planning_steps, 0);
 }
 
+TEST(StackPlanner, ARouteThatLeavesTheMapIsAClearErrorAndReportsNoStaleSteps) {
+  StraightRoad road({0.0, 0.0, 0.0});
+  StackPlanner planner(std::make_unique<FixedSource>(true));
+  planner.initialize(road.scenario);
+  planner.plan(road.input(road.scenario.start_frame()));
+  road.scenario.route_lanes = {0, 7};
+  try {
+    planner.initialize(road.scenario);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("scenario straight_road: route_lanes: route lane 7 is not on the map"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(planner.fallbacks().planning_steps, 0);
+}
+
 TEST(StackPlanner, OutputsWithoutPredictionsFallBack) {
   const StraightRoad road({0.0, 0.0, 0.0});
   StackPlanner planner(std::make_unique<FixedSource>(false));
