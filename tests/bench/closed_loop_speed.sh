@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Closed-loop simulation speed: scenario-seconds simulated per wall-second per core, for the log
-# replay baseline, the IDM planner, PDM-Closed and the learned UniPlanner planner at paper size
+# replay baseline, the IDM planner, PDM-Closed and the learned UniPlanner planner at paper size, raw
+# (uniplanner_raw) and with GameFormer-Planner's planning stack (uniplanner)
 # (launch/configs/paper.yaml network; random weights: every phase trained for 0 epochs on a few
 # synthetic scenes, which is what the speed depends on), without and with HFTDN (the retrieval
 # runs on the small dictionary of those scenes). All run side by side in this one script (the
@@ -40,6 +41,8 @@ for agents in non-reactive reactive; do
   row pdm_closed "$agents" "$(speed "$agents" pdm_closed)" "$base"
   base=$(speed "$agents" log_replay "" "$LEARNED_TYPES")
   row "log_replay (LEARNED_TYPES)" "$agents" "$base" "$base"
-  row "uniplanner paper (main)" "$agents" "$(speed "$agents" uniplanner "$OUT/paper/checkpoints/main-final.ckpt" "$LEARNED_TYPES")" "$base"
-  row "uniplanner paper (HFTDN)" "$agents" "$(speed "$agents" uniplanner "$OUT/paper/final.ckpt" "$LEARNED_TYPES")" "$base"
+  for planner in uniplanner_raw uniplanner; do  # the bare network, then with the planning stack
+    row "$planner paper (main)" "$agents" "$(speed "$agents" $planner "$OUT/paper/checkpoints/main-final.ckpt" "$LEARNED_TYPES")" "$base"
+    row "$planner paper (HFTDN)" "$agents" "$(speed "$agents" $planner "$OUT/paper/final.ckpt" "$LEARNED_TYPES")" "$base"
+  done
 done
