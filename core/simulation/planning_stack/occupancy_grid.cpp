@@ -17,10 +17,10 @@ constexpr double kPathLength = kOccupancyCells;             // m
 using SubcellRows = Eigen::Matrix<uint8_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;  // (80, 1200) 0/1
 
 // Marks, in each row, the sub-cells the neighbour's box covers at that time (rule 3).
-void mark_neighbor(const ReferencePath& path, const NeighborForecast& neighbor, SubcellRows& subcells) {
+void mark_neighbor(const PathProjector& projector, const NeighborForecast& neighbor, SubcellRows& subcells) {
   if (neighbor.current_x == 0.0) return;  // empty slot
   std::vector<FrenetPoint> track(kStackSteps);
-  for (int t = 0; t < kStackSteps; ++t) track[t] = to_frenet(path, neighbor.positions(t, 0), neighbor.positions(t, 1));
+  for (int t = 0; t < kStackSteps; ++t) track[t] = projector.to_frenet(neighbor.positions(t, 0), neighbor.positions(t, 1));
   if (track[0].s <= 0.0) return;  // starts at or behind the path start: the whole neighbour is ignored
   const double lateral_limit = 0.5 * neighbor.width + 0.5 * kEgoWidth + kOccupancyLateralMargin;
   for (int t = 0; t < kStackSteps; ++t) {
@@ -36,15 +36,18 @@ void mark_neighbor(const ReferencePath& path, const NeighborForecast& neighbor, 
 
 OccupancyGrid occupancy_grid(const ReferencePath& path, std::span<const NeighborForecast> neighbors) {
   // Rule 1: every time row starts as the red-light column.
-  SubcellRows subcells(kStackSteps, kSubcells);
-  for (int i = 0; i < kSubcells; ++i)
-    subcells.col(i).setConstant(path.samples(i, static_cast<int>(PathColumn::kRedLight)) != 0.0f ? 1 : 0);
-  for (const NeighborForecast& neighbor : neighbors) mark_neighbor(path, neighbor, subcells);
+  Eigen::Matrix<uint8_t, 1, Eigen::Dynamic> red_light(kSubcells);
+  for (int i = 0; i < kSubcells; ++i) red_light(i) = path.samples(i, static_cast<int>(PathColumn::kRedLight)) != 0.0f;
+  SubcellRows subcells = red_light.replicate(kStackSteps, 1);
+  const PathProjector projector(path);
+  for (const NeighborForecast& neighbor : neighbors) mark_neighbor(projector, neighbor, subcells);
   // Rule 4: a 1 m cell is the max of its 10 sub-cells.
   OccupancyGrid grid(kStackSteps, kOccupancyCells);
-  for (int t = 0; t < kStackSteps; ++t)
+  for (int t = 0; t < kStackSteps; ++t) {
+    const uint8_t* row = subcells.data() + t * kSubcells;
     for (int j = 0; j < kOccupancyCells; ++j)
-      grid(t, j) = subcells.row(t).segment(j * kCellSubcells, kCellSubcells).maxCoeff();
+      grid(t, j) = *std::max_element(row + j * kCellSubcells, row + (j + 1) * kCellSubcells);
+  }
   return grid;
 }
 

@@ -42,9 +42,10 @@ constexpr int kCurrentFrame = kScenePastFrames - 1;
 NetworkPlanOnPath snap_plan_to_path(const ReferencePath& path, const Tensor& plan) {
   require_shape(plan, {1, kStackSteps, 3}, "outputs.plan");
   NetworkPlanOnPath on_path;
+  const PathProjector projector(path);
   double previous = 0.0;
   for (int k = 0; k < kStackSteps; ++k) {
-    const int index = nearest_path_sample(path, plan[k * 3], plan[k * 3 + 1]);
+    const int index = projector.nearest_sample(plan[k * 3], plan[k * 3 + 1]);
     on_path.indices[static_cast<size_t>(k)] = index;
     on_path.arc_lengths(k) = kPathSpacing * index;
     on_path.speeds(k) = (on_path.arc_lengths(k) - previous) / kStackDt;

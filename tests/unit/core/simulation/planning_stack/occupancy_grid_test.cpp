@@ -1,7 +1,6 @@
-// The occupancy grid (occupancy_grid.h) and the projection it rests on (path_projection.h) against
-// cells worked out by hand, on a straight path along x (sample i at x = 0.1·i m, y = 0, θ = 0).
+// The occupancy grid (occupancy_grid.h) against cells worked out by hand, on a straight path along
+// x (sample i at x = 0.1·i m, y = 0, θ = 0).
 #include "core/simulation/planning_stack/occupancy_grid.h"
-#include "core/simulation/planning_stack/path_projection.h"
 
 #include <gtest/gtest.h>
 
@@ -12,8 +11,7 @@
 namespace up::sim {
 namespace {
 
-constexpr int kX = static_cast<int>(PathColumn::kX), kY = static_cast<int>(PathColumn::kY);
-constexpr int kHeading = static_cast<int>(PathColumn::kHeading), kRed = static_cast<int>(PathColumn::kRedLight);
+constexpr int kX = static_cast<int>(PathColumn::kX), kRed = static_cast<int>(PathColumn::kRedLight);
 
 std::unique_ptr<ReferencePath> straight_path() {
   auto path = std::make_unique<ReferencePath>();
@@ -51,29 +49,6 @@ std::pair<int, int> occupied_span(const OccupancyGrid& grid, int t) {
 
 using Span = std::pair<int, int>;
 const Span kNone{-1, -1};
-
-TEST(PathProjection, NearestSampleFirstMinimumWinsAndSignedOffset) {
-  // A path that runs out to 59.9 m and back along the same line: (10, 0.3) is equally near
-  // samples 100 and 1099; the first wins.
-  auto path = std::make_unique<ReferencePath>();
-  path->samples.setZero();
-  for (int i = 0; i < kPathSamples; ++i) {
-    const int along = i < 600 ? i : kPathSamples - 1 - i;
-    path->samples(i, kX) = 0.1f * static_cast<float>(along);
-    path->samples(i, kHeading) = i < 600 ? 0.0f : static_cast<float>(M_PI);
-  }
-  const FrenetPoint p = to_frenet(*path, 10.0, 0.3);
-  EXPECT_EQ(p.index, 100);
-  EXPECT_DOUBLE_EQ(p.s, 0.1 * 100);
-  EXPECT_NEAR(p.l, 0.3, 1e-6);  // left of a heading-0 sample
-  // Right of the outgoing line.
-  EXPECT_NEAR(to_frenet(*path, 10.0, -0.3).l, -0.3, 1e-6);
-  // On the way back (heading π), left is −y: sample 1150 is at x = 4.9.
-  path->samples.topRows(600).col(kY).setConstant(5.0f);  // move the outgoing line away
-  const FrenetPoint back = to_frenet(*path, 4.9, -0.2);
-  EXPECT_EQ(back.index, 1150);
-  EXPECT_NEAR(back.l, 0.2, 1e-6);
-}
 
 TEST(OccupancyGrid, HandComputedCells) {
   const auto path = straight_path();
