@@ -3,6 +3,8 @@
 #include <Eigen/Cholesky>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace up::sim {
 
@@ -41,10 +43,28 @@ bool stop_rule_met(double previous, double current, const GaussNewtonSettings& s
   return previous > 0.0 && change / previous < settings.relative_tolerance;
 }
 
+// Throws std::invalid_argument "speed refinement: <field>: ..." for a malformed problem.
+void validate(const SpeedRefinementProblem& problem, const StepVector& initial_speeds) {
+  const auto reject = [](const std::string& field, const std::string& what) {
+    throw std::invalid_argument("speed refinement: " + field + ": " + what);
+  };
+  if (!std::isfinite(problem.speed0)) reject("speed0", "not finite");
+  if (!std::isfinite(problem.accel0)) reject("accel0", "not finite");
+  if (!problem.network_arc_lengths.allFinite()) reject("network_arc_lengths", "not finite");
+  if (!problem.target_speeds.allFinite()) reject("target_speeds", "not finite");
+  if (!initial_speeds.allFinite()) reject("initial_speeds", "not finite");
+  if (problem.occupancy.rows() != kRefinementRows || problem.occupancy.cols() != kOccupancyCells)
+    reject("occupancy", "expected shape (" + std::to_string(kRefinementRows) + ", " + std::to_string(kOccupancyCells) +
+                            "), got (" + std::to_string(problem.occupancy.rows()) + ", " +
+                            std::to_string(problem.occupancy.cols()) + ")");
+  if (!problem.occupancy.allFinite()) reject("occupancy", "not finite");
+}
+
 }  // namespace
 
 SpeedRefinementResult refine_speeds(const SpeedRefinementProblem& problem, const StepVector& initial_speeds,
                                     const GaussNewtonSettings& settings) {
+  validate(problem, initial_speeds);
   SpeedRefinementResult result;
   StepVector x = initial_speeds.cwiseMax(0.0);
   StepVector best = x;

@@ -40,6 +40,8 @@ struct SpeedRefinementResult {
   bool solve_failed = false;  // the linear solve failed; the result is the best iterate before it
 };
 
+// Throws std::invalid_argument "speed refinement: <field>: ..." when a value is not finite or the
+// occupancy is not (30, 120).
 SpeedRefinementResult refine_speeds(const SpeedRefinementProblem& problem, const StepVector& initial_speeds,
                                     const GaussNewtonSettings& settings = {});
 

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace up::sim {
 namespace {
@@ -78,6 +80,27 @@ TEST(SpeedRefinement, AFailedSolveKeepsTheBestIterateSoFar) {
   EXPECT_EQ(result.best_iteration, 0);
   EXPECT_EQ(result.speeds, initial.cwiseMax(0.0));
   EXPECT_EQ(result.costs.size(), 1u);
+}
+
+TEST(SpeedRefinement, AMalformedProblemNamesItsField) {
+  const auto message = [](const SpeedRefinementProblem& problem, const StepVector& initial) -> std::string {
+    try {
+      refine_speeds(problem, initial);
+    } catch (const std::invalid_argument& error) {
+      return error.what();
+    }
+    return "no error";
+  };
+  const StepVector initial = StepVector::Constant(10.0);
+  SpeedRefinementProblem nan_target = cruising(10.0);
+  nan_target.target_speeds(7) = std::nan("");
+  EXPECT_EQ(message(nan_target, initial), "speed refinement: target_speeds: not finite");
+  SpeedRefinementProblem short_grid = cruising(10.0);
+  short_grid.occupancy = OccupancyGrid::Zero(80, kOccupancyCells);  // the whole grid, not Ô
+  EXPECT_EQ(message(short_grid, initial), "speed refinement: occupancy: expected shape (30, 120), got (80, 120)");
+  StepVector nan_start = initial;
+  nan_start(0) = INFINITY;
+  EXPECT_EQ(message(cruising(10.0), nan_start), "speed refinement: initial_speeds: not finite");
 }
 
 TEST(SpeedRefinement, OccupancyAheadSlowsThePlan) {
