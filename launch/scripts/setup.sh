@@ -21,7 +21,7 @@ packages=(
   libssl-dev               # SHA-256 of checkpoint payloads
   libblosc-dev             # Lyft zarr chunks (blosc-LZ4)
   libprotobuf-dev protobuf-compiler  # Waymo Scenario records
-  python3-numpy python3-torch python3-sklearn  # reference scripts (parity, goldens, benchmarks)
+  python3-numpy python3-torch python3-sklearn python3-scipy  # reference scripts (parity, goldens, benchmarks)
   libopenblas0-pthread     # an optimised BLAS for python3-torch: without it torch runs netlib BLAS (~1.5 GFLOP/s), an unfair baseline
   clang libclang-rt-14-dev # libFuzzer for the reader fuzzers
 )
