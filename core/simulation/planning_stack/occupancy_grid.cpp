@@ -20,7 +20,8 @@ using SubcellRows = Eigen::Matrix<uint8_t, Eigen::Dynamic, Eigen::Dynamic, Eigen
 void mark_neighbor(const PathProjector& projector, const NeighborForecast& neighbor, SubcellRows& subcells) {
   if (neighbor.current_x == 0.0) return;  // empty slot
   std::vector<FrenetPoint> track(kStackSteps);
-  for (int t = 0; t < kStackSteps; ++t) track[t] = projector.to_frenet(neighbor.positions(t, 0), neighbor.positions(t, 1));
+  for (int t = 0; t < kStackSteps; ++t)
+    track[t] = projector.to_frenet(neighbor.positions(t, 0), neighbor.positions(t, 1));
   if (track[0].s <= 0.0) return;  // starts at or behind the path start: the whole neighbour is ignored
   const double lateral_limit = 0.5 * neighbor.width + 0.5 * kEgoWidth + kOccupancyLateralMargin;
   for (int t = 0; t < kStackSteps; ++t) {

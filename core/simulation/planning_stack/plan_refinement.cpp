@@ -37,6 +37,17 @@ void require_finite_path(const ReferencePath& path) {
 // The current frame (row 20) of the scene's ego and neighbour pasts.
 constexpr int kCurrentFrame = kScenePastFrames - 1;
 
+// Step 7: (1, 80, 3) the path rows clip(floor(10·S_k), 0, 1199), columns x, y, θ.
+Tensor poses_on_path(const ReferencePath& path, const StepVector& arc_lengths) {
+  Tensor plan({1, kStackSteps, 3});
+  for (int k = 0; k < kStackSteps; ++k) {
+    const double scaled = std::floor(arc_lengths(k) * (1.0 / kPathSpacing));  // GF: s * 10
+    const int index = static_cast<int>(std::clamp(scaled, 0.0, static_cast<double>(kPathSamples - 1)));
+    for (int c = 0; c < 3; ++c) plan[k * 3 + c] = path.samples(index, c);
+  }
+  return plan;
+}
+
 }  // namespace
 
 NetworkPlanOnPath snap_plan_to_path(const ReferencePath& path, const Tensor& plan) {
@@ -58,7 +69,8 @@ std::vector<NeighborForecast> select_neighbor_forecasts(const model::DecodedLeve
                                                         const Tensor& neighbor_agents_past) {
   const Tensor& trajectory = level.trajectory;
   if (trajectory.rank() != 5)
-    reject("outputs.levels.back().trajectory", "expected shape (1, N, M, 80, 4), got " + shape_string(trajectory.shape()));
+    reject("outputs.levels.back().trajectory",
+           "expected shape (1, N, M, 80, 4), got " + shape_string(trajectory.shape()));
   const int64_t agents = trajectory.dim(1), modes = trajectory.dim(2);
   require_shape(trajectory, {1, agents, modes, kStackSteps, 4}, "outputs.levels.back().trajectory");
   require_shape(level.score, {1, agents, modes}, "outputs.levels.back().score");
@@ -110,12 +122,7 @@ PlanRefinement refine_plan(const ReferencePath& path, const model::ModelOutputs&
   problem.occupancy = refined.occupancy;
   refined.speeds = refine_speeds(problem, refined.network.speeds, settings);
 
-  refined.plan = Tensor({1, kStackSteps, 3});
-  for (int k = 0; k < kStackSteps; ++k) {
-    const double scaled = std::floor(refined.speeds.arc_lengths(k) * (1.0 / kPathSpacing));  // GF: s * 10
-    const int index = static_cast<int>(std::clamp(scaled, 0.0, static_cast<double>(kPathSamples - 1)));
-    for (int c = 0; c < 3; ++c) refined.plan[k * 3 + c] = path.samples(index, c);
-  }
+  refined.plan = poses_on_path(path, refined.speeds.arc_lengths);
   return refined;
 }
 

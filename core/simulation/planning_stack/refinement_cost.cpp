@@ -104,7 +104,8 @@ Eigen::VectorXd term_residual(RefinementTerm term, const SpeedRefinementProblem&
         const int t = kSafetySteps[static_cast<size_t>(m)];
         const SafetyRow row = safety_row(problem, t, k.arc_length(t));
         r(m) = row.residual;
-        if (jacobian) jacobian->row(m).head(t + 1).setConstant(kStackDt * row.active_cells);  // dS_t/d ds_i = 0.1, i ≤ t
+        // dS_t / d ds_i = 0.1 for i ≤ t
+        if (jacobian) jacobian->row(m).head(t + 1).setConstant(kStackDt * row.active_cells);
       }
       break;
     }

@@ -52,7 +52,8 @@ double kink_distance(const SpeedRefinementProblem& problem, const StepVector& sp
   double previous_speed = problem.speed0, s = 0.0;
   for (int k = 0; k < kStackSteps; ++k) {
     const double a = (speeds(k) - previous_speed) / kStackDt;
-    distance = std::min({distance, std::abs(speeds(k)), std::abs(a - kAccelerationLow), std::abs(a - kAccelerationHigh)});
+    distance = std::min({distance, std::abs(speeds(k)), std::abs(a - kAccelerationLow),
+                         std::abs(a - kAccelerationHigh)});
     previous_speed = speeds(k);
     s += speeds(k) * kStackDt;
     for (int t : kSafetySteps)

@@ -132,8 +132,10 @@ INSTANTIATE_TEST_SUITE_P(Cases, SpeedRefinementParity, ::testing::ValuesIn(all_c
 TEST(SpeedRefinementParitySet, SeveralCasesReachTheOptimum) {
   int settled = 0;
   for (int i = 0; i < kCases; ++i) {
-    const Golden golden = Golden::load(testing::committed_golden_dir("speed_refinement") / (case_name(i) + ".safetensors"));
-    settled += refine_speeds(problem_from(golden), step_vector(golden.input("initial_speeds")), until_settled()).converged;
+    const Golden golden =
+        Golden::load(testing::committed_golden_dir("speed_refinement") / (case_name(i) + ".safetensors"));
+    const StepVector initial = step_vector(golden.input("initial_speeds"));
+    settled += refine_speeds(problem_from(golden), initial, until_settled()).converged;
   }
   std::printf("%d of %d cases settle on scipy's optimum\n", settled, kCases);
   EXPECT_GE(settled, 5);

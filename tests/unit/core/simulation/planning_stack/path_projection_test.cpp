@@ -95,7 +95,8 @@ TEST(PathProjection, OffsetOnACurve) {
   const PathProjector projector(*path);
   // Inside the turn (towards the centre (30, 20)) is left: 1 m inside the point at 90° of arc.
   const double angle = M_PI / 2, inside = 1.0;
-  const FrenetPoint p = projector.to_frenet(30.0 + (20.0 - inside) * std::sin(angle), 20.0 - (20.0 - inside) * std::cos(angle));
+  const FrenetPoint p =
+      projector.to_frenet(30.0 + (20.0 - inside) * std::sin(angle), 20.0 - (20.0 - inside) * std::cos(angle));
   EXPECT_NEAR(p.s, 30.0 + 20.0 * angle, 0.051);
   EXPECT_NEAR(p.l, inside, 0.01);
 }

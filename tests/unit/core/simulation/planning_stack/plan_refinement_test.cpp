@@ -52,15 +52,17 @@ void place_mode(model::ModelOutputs& outputs, int agent, int mode, float x, floa
   level.score[agent * kModes + mode] = score;
 }
 
-// The scene: the ego at `speed`, neighbour slot `slot` present at x with a 4.5 × 2 box.
+// The scene: the ego driving at `speed`, every neighbour slot empty.
 Scene scene_with(double speed) {
   Scene scene = Scene::zeros();
   scene.ego_agent_past[(kScenePastFrames - 1) * kEgoPastFeatures + ego_col::kVx] = static_cast<float>(speed);
   return scene;
 }
 
+// Neighbour slot `slot` present now at x with a length × width box.
 void place_neighbor(Scene& scene, int slot, float x, float length, float width) {
-  float* current = scene.neighbor_agents_past.data() + (slot * kScenePastFrames + kScenePastFrames - 1) * kNeighborFeatures;
+  float* current =
+      scene.neighbor_agents_past.data() + (slot * kScenePastFrames + kScenePastFrames - 1) * kNeighborFeatures;
   current[neighbor_col::kX] = x;
   current[neighbor_col::kLength] = length;
   current[neighbor_col::kWidth] = width;
