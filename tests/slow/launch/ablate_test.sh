@@ -24,10 +24,13 @@ done
 
 csv="$work/run/ablation/ablation.csv"
 [ "$(tail -n +2 "$csv" | wc -l)" -eq 16 ] || { cat "$csv"; fail "expected 8 rows x 2 splits"; }
-awk -F, 'NR > 1 && !($5 >= 0 && $5 <= 100 && $6 >= 0 && $6 <= 100) { exit 1 }' "$csv" || { cat "$csv"; fail "a score outside [0, 100]"; }
+head -1 "$csv" | grep -qx "split,hftdn,gftm,s2d,nr_cls,r_cls,raw_nr_cls,raw_r_cls,checkpoint" ||
+  { cat "$csv"; fail "not the stacked and raw columns"; }
+awk -F, 'NR > 1 { for (i = 5; i <= 8; ++i) if (!($i >= 0 && $i <= 100)) exit 1 }' "$csv" ||
+  { cat "$csv"; fail "a score outside [0, 100]"; }
 grep -q "^synth-random,0,0,0,.*/baseline/checkpoints/main-final.ckpt$" "$csv" || fail "baseline row not the main checkpoint"
 grep -q "^synth-hard,1,1,1,.*/gftm_s2d/final.ckpt$" "$csv" || fail "full row not the final checkpoint"
-grep -q "| HFTDN | GFTM | S2D | NR-CLS | R-CLS |" "$work/first.log" || fail "no table printed"
+grep -q "| HFTDN | GFTM | S2D | NR-CLS | R-CLS | raw NR-CLS | raw R-CLS |" "$work/first.log" || fail "no table printed"
 [ "$(grep -c '| ✓ | ✓ | ✓ |' "$work/run/ablation/ablation.md")" -eq 2 ] || fail "no full row in both tables"
 
 cp "$csv" "$work/first.csv"
