@@ -3,6 +3,7 @@
 # (uniplanner_raw) and the network with GameFormer-Planner's stack (uniplanner), NR-CLS and R-CLS
 # on synth-random and synth-hard, one `simulate` per (planner, split, agents) under mpirun.
 #   launch/scripts/closed_loop_table.sh RUN_DIR     scores RUN_DIR/final.ckpt into RUN_DIR/closed_loop/
+#   launch/scripts/closed_loop_table.sh             only the rule-based planners (fills the cache)
 # Env: RANKS (2), PER_TYPE (4), HARD_CANDIDATES (12), SPLIT_SEED (2026), BASELINE_CACHE
 # (runs/closed_loop_baselines). The rule-based planners do not depend on the run: their results
 # are cached in BASELINE_CACHE under a key of the split options and the git trees of the code they
@@ -11,12 +12,11 @@
 # Prints the table and writes RUN_DIR/closed_loop/closed_loop_table.md.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-run_dir=${1:?usage: closed_loop_table.sh RUN_DIR}
+run_dir=${1:-}
 ranks=${RANKS:-2} per_type=${PER_TYPE:-4} hard=${HARD_CANDIDATES:-12} seed=${SPLIT_SEED:-2026}
 code=$(git rev-parse --short HEAD:core/simulation HEAD:core/world HEAD:core/data 2>/dev/null | tr '\n' '-' || true)
 cache=${BASELINE_CACHE:-runs/closed_loop_baselines}/seed${seed}_${per_type}of${hard}_${code:-nogit}
-out=$run_dir/closed_loop
-mkdir -p "$cache" "$out"
+mkdir -p "$cache"
 split_args=(--per-type "$per_type" --hard-candidates "$hard" --seed "$seed")
 
 simulate() {  # planner split agents output-dir [extra simulate arguments]
@@ -34,7 +34,14 @@ for split in "${splits[@]}"; do
     for planner in log_replay idm pdm_closed; do
       [ -f "$cache/${planner}_${split}_${agents}.csv" ] || simulate "$planner" "$split" "$agents" "$cache"
     done
-    cp -f "$cache"/synth-hard_seed*.txt "$out/" 2>/dev/null || true  # the hard split, chosen once
+  done
+done
+[ -n "$run_dir" ] || exit 0
+out=$run_dir/closed_loop
+mkdir -p "$out"
+cp -f "$cache"/synth-hard_seed*.txt "$out/"  # synth-hard, chosen once by the cached PDM-Closed runs
+for split in "${splits[@]}"; do
+  for agents in "${modes[@]}"; do
     for planner in uniplanner_raw uniplanner; do
       simulate "$planner" "$split" "$agents" "$out" --checkpoint "$run_dir/final.ckpt"
     done
@@ -59,4 +66,11 @@ overall() {  # the overall score of DIR/PLANNER_SPLIT_AGENTS.csv
   echo
   echo "$((13 * per_type)) scenarios per split (seed $seed; synth-hard: the $per_type lowest of $hard PDM-Closed runs per type)."
   echo "Per scenario: $out/<planner>_<split>_<agents>_scenarios.csv; rule-based planners: $cache/."
+  for split in "${splits[@]}"; do
+    for agents in "${modes[@]}"; do  # the stack's fallbacks, as simulate printed them
+      echo
+      echo "UniPlanner with the stack, $split, $agents agents: planning steps that fell back to the raw plan"
+      awk '/planning steps that fell back/ { on = 1; next } /^wrote / { on = 0 } on' "$out/uniplanner_${split}_${agents}.log"
+    done
+  done
 } | tee "$out/closed_loop_table.md"
