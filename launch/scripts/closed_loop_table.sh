@@ -14,7 +14,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 run_dir=${1:-}
 ranks=${RANKS:-2} per_type=${PER_TYPE:-4} hard=${HARD_CANDIDATES:-12} seed=${SPLIT_SEED:-2026}
-code=$(git rev-parse --short HEAD:core/simulation HEAD:core/world HEAD:core/data 2>/dev/null | tr '\n' '-' || true)
+code=$(for tree in core/simulation core/world core/data; do git rev-parse "HEAD:$tree" 2>/dev/null | cut -c1-7; done | paste -sd-)
 cache=${BASELINE_CACHE:-runs/closed_loop_baselines}/seed${seed}_${per_type}of${hard}_${code:-nogit}
 mkdir -p "$cache"
 split_args=(--per-type "$per_type" --hard-candidates "$hard" --seed "$seed")
