@@ -77,7 +77,10 @@ int run_simulate(const SimulateArgs& args) {
 
 CommandRegistrar registrar("simulate", "Closed-loop evaluation (nuPlan NR-CLS / R-CLS) on a synthetic split", [](CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
-  app.add_option("--planner", args->planner, "log_replay | idm | pdm_closed | uniplanner (the network with the planning stack) | uniplanner_raw (its bare plan)")->capture_default_str();
+  app.add_option("--planner", args->planner,
+                 "log_replay | idm | pdm_closed | uniplanner (the network with the planning stack) | "
+                 "uniplanner_raw (its bare plan)")
+      ->capture_default_str();
   app.add_option("--checkpoint", args->checkpoint,
                  "uniplanner, uniplanner_raw: a trainer checkpoint (RUN_DIR/final.ckpt, a main or hftdn checkpoint)");
   app.add_option("--dictionary", args->dictionary,

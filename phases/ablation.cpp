@@ -103,8 +103,8 @@ const MainNetwork& network_of(const std::vector<MainNetwork>& networks, const Ab
 }
 
 // Overall CLS x100 of the checkpoint's planner (with the stack or raw) on `split`.
-double overall_score(const LoadedLearnedPlanner& planner, LearnedPlannerKind kind, const std::vector<ScenarioSpec>& split,
-                     sim::AgentMode agents, const dist::Communicator& comm) {
+double overall_score(const LoadedLearnedPlanner& planner, LearnedPlannerKind kind,
+                     const std::vector<ScenarioSpec>& split, sim::AgentMode agents, const dist::Communicator& comm) {
   sim::SimulationConfig config;
   config.agents = agents;
   const ClosedLoopResult result = run_closed_loop(split, [&] { return planner.make_planner(kind); }, config, comm);

@@ -263,8 +263,9 @@ std::string fallback_table_markdown(const std::vector<sim::ScenarioMetrics>& met
   if (steps == 0) return "";
   const auto row = [](const std::string& name, long n, long fell, bool overall) {
     char line[256];
-    std::snprintf(line, sizeof line, overall ? "| **%s** | %ld | %ld | **%.1f %%** |\n" : "| %s | %ld | %ld | %.1f %% |\n",
-                  name.c_str(), n, fell, n > 0 ? 100.0 * static_cast<double>(fell) / static_cast<double>(n) : 0.0);
+    const char* format = overall ? "| **%s** | %ld | %ld | **%.1f %%** |\n" : "| %s | %ld | %ld | %.1f %% |\n";
+    const double share = n > 0 ? 100.0 * static_cast<double>(fell) / static_cast<double>(n) : 0.0;
+    std::snprintf(line, sizeof line, format, name.c_str(), n, fell, share);
     return std::string(line);
   };
   std::string out = "| scenario type | planning steps | fell back | share |\n|---|---:|---:|---:|\n";

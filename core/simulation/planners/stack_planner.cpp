@@ -38,7 +38,8 @@ PlannedTrajectory StackPlanner::plan(const PlannerInput& input) {
   const SourcePlan source = source_->plan(input);
   ++fallbacks_.planning_steps;
   const StackStep stacked = stacked_plan(source, input.now());
-  if (!stacked.reason.empty()) fallbacks_.fallbacks.push_back({input.frame - input.scenario.start_frame(), stacked.reason});
+  if (!stacked.reason.empty())
+    fallbacks_.fallbacks.push_back({input.frame - input.scenario.start_frame(), stacked.reason});
   return plan_in_world_frame(stacked.plan.empty() ? source.outputs.plan : stacked.plan, input.now().ego.rear_axle);
 }
 

@@ -38,7 +38,8 @@ std::vector<LatticePath> lattice_paths(const CandidatePolyline& candidate, int c
     const size_t t = static_cast<size_t>(target);
     LatticePath path{candidate_index,
                      bezier_connector(rear_axle, candidate.points[t], candidate.headings[t], target)};
-    if (t + 1 < previous.size()) path.points.insert(path.points.end(), previous.begin() + static_cast<std::ptrdiff_t>(t + 1), previous.end());
+    if (t + 1 < previous.size())
+      path.points.insert(path.points.end(), previous.begin() + static_cast<std::ptrdiff_t>(t + 1), previous.end());
     previous = path.points;
     paths.push_back(std::move(path));
   }

@@ -15,7 +15,8 @@ constexpr double kSampleSpacing = 0.1;  // m
 NaturalCubicSpline::NaturalCubicSpline(const std::vector<double>& knots, const std::vector<double>& values)
     : knots_(knots), a_(values) {
   const size_t n = knots.size();
-  if (n < 2 || values.size() != n) throw std::invalid_argument("NaturalCubicSpline: needs >= 2 knots and one value each");
+  if (n < 2 || values.size() != n)
+    throw std::invalid_argument("NaturalCubicSpline: needs >= 2 knots and one value each");
   std::vector<double> h(n - 1);
   for (size_t i = 0; i + 1 < n; ++i) {
     h[i] = knots[i + 1] - knots[i];

@@ -170,7 +170,8 @@ void RoutePathPlanner::fill_reference(const std::vector<PathSample>& samples, co
       if (lane.baseline.size() < kMinRedLightPoints) continue;
       mark_red_light(lane.baseline, origin, n, reference);
     }
-  for (Eigen::Index r = static_cast<Eigen::Index>(n); r < kPathSamples; ++r) m.row(r) = m.row(static_cast<Eigen::Index>(n) - 1);
+  const auto last = static_cast<Eigen::Index>(n) - 1;
+  for (Eigen::Index r = last + 1; r < kPathSamples; ++r) m.row(r) = m.row(last);
 }
 
 }  // namespace up::sim

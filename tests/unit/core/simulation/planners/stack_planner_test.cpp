@@ -47,7 +47,8 @@ TEST(StackPlanner, TheExpertsFutureThroughTheStackScoresWithin3PointsOfLogReplay
 // `levels` decoded levels of one mode with no neighbour.
 class FixedSource final : public PlanSource {
  public:
-  explicit FixedSource(bool with_levels, float plan_value = 0.0f) : with_levels_(with_levels), nan_(std::isnan(plan_value)) {}
+  explicit FixedSource(bool with_levels, float plan_value = 0.0f)
+      : with_levels_(with_levels), nan_(std::isnan(plan_value)) {}
   void initialize(const Scenario&) override {}
   SourcePlan plan(const PlannerInput&) override {
     SourcePlan out;
@@ -101,7 +102,8 @@ TEST(StackPlanner, OffTheRouteItDrivesTheRawPlanAndRecordsTheStep) {
   StackPlanner planner(std::make_unique<FixedSource>(true));
   planner.initialize(road.scenario);
   const PlannedTrajectory plan = planner.plan(road.input(road.scenario.start_frame() + 7));
-  const PlannedTrajectory raw = plan_in_world_frame(FixedSource(true).plan(road.input(0)).outputs.plan, {0.0, 10.0, 0.3});
+  const Tensor raw_plan = FixedSource(true).plan(road.input(0)).outputs.plan;
+  const PlannedTrajectory raw = plan_in_world_frame(raw_plan, {0.0, 10.0, 0.3});
   ASSERT_EQ(plan.poses.size(), raw.poses.size());
   for (size_t k = 0; k < plan.poses.size(); ++k) EXPECT_EQ(plan.poses[k].x, raw.poses[k].x) << k;
   const PlannerFallbacks report = planner.fallbacks();
