@@ -4,7 +4,7 @@
 #   tests/<label>/.../<name>_test.cpp  -> one gtest executable, every TEST registered with the label;
 #                                     under tests/mpi/ the whole executable runs under mpirun -np 2.
 #   tests/<label>/.../<name>_test.sh   -> a bash script test; it gets UNIPLANNER_BIN, UNIPLANNER_SOURCE_DIR
-#                                     and UNIPLANNER_BUILD_DIR in its environment.
+#                                     and UNIPLANNER_BUILD_DIR in its environment; exit 77 reports it skipped.
 include(GoogleTest)
 
 file(GLOB TESTING_SOURCES CONFIGURE_DEPENDS common/*.cpp)
@@ -35,7 +35,7 @@ foreach(label unit gradcheck parity mpi slow)
   foreach(script ${test_scripts})
     get_filename_component(name ${script} NAME_WE)
     add_test(NAME ${label}_${name} COMMAND bash ${script})
-    set_tests_properties(${label}_${name} PROPERTIES LABELS ${label} TIMEOUT 900
+    set_tests_properties(${label}_${name} PROPERTIES LABELS ${label} TIMEOUT 900 SKIP_RETURN_CODE 77
                          ENVIRONMENT "${SCRIPT_ENV}")
   endforeach()
 endforeach()
