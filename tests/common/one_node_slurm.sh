@@ -71,7 +71,7 @@ node_idle() { sinfo -h -N -o %t | grep -qx idle; }
 
 slurm_start() {
   local dir=$1
-  if [ -z "${SLURM_CONF:-}" ] && sinfo -h > /dev/null 2>&1; then
+  if sinfo -h > /dev/null 2>&1; then
     echo "using this machine's Slurm"
     return 0
   fi
