@@ -47,8 +47,10 @@ if [ "${UNIPLANNER_SKIP_APT:-0}" != 1 ] && [ ${#need_install[@]} -gt 0 ]; then
   export DEBIAN_FRONTEND=noninteractive
   apt-get update -q
   apt-get install -y -q --no-install-recommends "${need_install[@]}"
+elif [ ${#need_install[@]} -gt 0 ]; then
+  stage "Debian packages: ${#need_install[@]} missing, not installed (UNIPLANNER_SKIP_APT=1): ${need_install[*]}"
 else
-  stage "Debian packages: nothing to install"
+  stage "Debian packages: all ${#packages[@]} present"
 fi
 
 stage "configuring build/ (CMake, Release)"
