@@ -24,6 +24,7 @@ packages=(
   python3-numpy python3-torch python3-sklearn  # reference scripts (parity, goldens, benchmarks)
   libopenblas0-pthread     # an optimised BLAS for python3-torch: without it torch runs netlib BLAS (~1.5 GFLOP/s), an unfair baseline
   clang libclang-rt-14-dev # libFuzzer for the reader fuzzers
+  clang-format             # the format check (tests/unit/format_test.sh, clang-format 14)
 )
 
 need_install=()
