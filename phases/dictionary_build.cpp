@@ -1,7 +1,8 @@
 #include "phases/dictionary_build.h"
 
 #include "core/world/unicycle_pairs.h"
-#include "phases/dictionary_build_mpi.h"
+#include "dist/agreed_step.h"
+#include "phases/dictionary_build_clock.h"
 #include "phases/dictionary_build_shards.h"
 #include "storage/pair_npz.h"
 
@@ -12,9 +13,7 @@
 namespace up {
 namespace {
 
-using dictionary_build::gather_records;
-using dictionary_build::RecordType;
-using dictionary_build::run_agreed;
+using dist::run_agreed;
 
 constexpr int64_t kExchangeRecordsPerRound = 1 << 17;  // ≈ 185 MB of BinnedPair per destination and round
 
@@ -74,23 +73,17 @@ void exchange_bins(const dist::Communicator& comm, std::vector<BinnedPair>& pair
   int64_t largest = 0;
   for (const auto& out : outgoing) largest = std::max<int64_t>(largest, static_cast<int64_t>(out.size()));
   const int64_t rounds = (comm.allreduce(largest, dist::ReduceOp::max) + kExchangeRecordsPerRound - 1) / kExchangeRecordsPerRound;
-  const RecordType<BinnedPair> type;
-  std::vector<int> send_counts(ranks), send_offsets(ranks), receive_counts(ranks), receive_offsets(ranks);
+  std::vector<int> send_counts(ranks);
   std::vector<BinnedPair> send, receive;
   for (int64_t round = 0; round < rounds; ++round) {
     send.clear();
     for (int r = 0; r < ranks; ++r) {
       const int64_t begin = std::min<int64_t>(round * kExchangeRecordsPerRound, outgoing[r].size());
       const int64_t end = std::min<int64_t>(begin + kExchangeRecordsPerRound, outgoing[r].size());
-      send_offsets[r] = static_cast<int>(send.size());
       send_counts[r] = static_cast<int>(end - begin);
       send.insert(send.end(), outgoing[r].begin() + begin, outgoing[r].begin() + end);
     }
-    MPI_Alltoall(send_counts.data(), 1, MPI_INT, receive_counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
-    std::exclusive_scan(receive_counts.begin(), receive_counts.end(), receive_offsets.begin(), 0);
-    receive.resize(receive_offsets.back() + receive_counts.back());
-    MPI_Alltoallv(send.data(), send_counts.data(), send_offsets.data(), type.get(), receive.data(),
-                  receive_counts.data(), receive_offsets.data(), type.get(), MPI_COMM_WORLD);
+    comm.alltoallv(std::span<const BinnedPair>(send), std::span<const int>(send_counts), &receive);
     pairs.insert(pairs.end(), receive.begin(), receive.end());
   }
 }
@@ -135,7 +128,7 @@ std::optional<TrajectoryDictionary> build_dictionary_across_ranks(const dist::Co
   std::vector<BinnedPair>().swap(pairs);
   bins = comm.allreduce(bins, dist::ReduceOp::sum);
   clock.lap(local.cluster);
-  const std::vector<BinnedPair> all = gather_records(comm, kept, /*root=*/0);
+  const std::vector<BinnedPair> all = comm.gatherv(std::span<const BinnedPair>(kept), /*root=*/0);
   std::optional<TrajectoryDictionary> dictionary;
   if (comm.is_root()) dictionary = assemble_dictionary(all, total_pairs, bins, unflatten_motion_counts(motion_counts), config);
   clock.lap(local.gather);

@@ -7,7 +7,7 @@
 //      (file f to rank f mod R), synthetic pairs by contiguous index range; a pair's index is its
 //      position in the whole input (files in the order given), whichever rank loaded it;
 //   2. each rank computes features and bin keys of its pairs;
-//   3. pairs move to the rank that owns their bin, hash(bin key) mod R (MPI_Alltoallv in rounds
+//   3. pairs move to the rank that owns their bin, hash(bin key) mod R (an all-to-all in rounds
 //      of bounded size), so every bin lives on exactly one rank;
 //   4. each rank clusters its bins (core/dictionary/trajectory_dictionary.h);
 //   5. rank 0 gathers the kept pairs and assembles the dictionary.

@@ -1,6 +1,7 @@
 #include "phases/dictionary_build_shards.h"
 
-#include "phases/dictionary_build_mpi.h"
+#include "dist/agreed_step.h"
+#include "phases/dictionary_build_clock.h"
 #include "storage/shard.h"
 
 #include <algorithm>
@@ -10,9 +11,7 @@
 namespace up {
 namespace {
 
-using dictionary_build::exchange_records;
-using dictionary_build::gather_records;
-using dictionary_build::run_agreed;
+using dist::run_agreed;
 
 constexpr int kHistoryValues = kHistorySteps * kHistoryFeatures;  // 100
 constexpr int kFutureValues = kFutureSteps * kFutureFeatures;     // 240
@@ -148,7 +147,7 @@ std::vector<int> assign_bins(const std::vector<BinSize>& bins, int ranks) {
 
 // Bins of all ranks, merged by key and in key order, from every rank's local sizes.
 std::vector<BinSize> global_bin_sizes(const dist::Communicator& comm, const std::vector<BinnedIndex>& binned) {
-  std::vector<BinSize> all = gather_records(comm, bin_sizes(binned));
+  std::vector<BinSize> all = comm.allgatherv(std::span<const BinSize>(bin_sizes(binned)));
   std::sort(all.begin(), all.end(), [](const BinSize& a, const BinSize& b) { return bin_key_less(a.key, b.key); });
   std::vector<BinSize> merged;
   for (const BinSize& b : all) {
@@ -175,7 +174,7 @@ std::vector<BinnedIndex> exchange_bins(const dist::Communicator& comm, std::vect
   std::vector<BinnedIndex> send(binned.size());  // grouped by destination
   for (size_t i = 0; i < binned.size(); ++i) send[next[record_owner[i]]++] = binned[i];
   std::vector<BinnedIndex>& mine = binned;  // received into the memory of the records sent
-  exchange_records(comm, send, counts, &mine);
+  comm.alltoallv(std::span<const BinnedIndex>(send), std::span<const int>(counts), &mine);
   sort_by_bin(mine, bins, position_of);
   return std::move(mine);
 }
@@ -224,7 +223,7 @@ std::optional<TrajectoryDictionary> build_dictionary_from_shards(const dist::Com
   bins = comm.allreduce(bins, dist::ReduceOp::sum);
   clock.lap(local.cluster);
 
-  const std::vector<BinnedIndex> all_kept = gather_records(comm, kept, /*root=*/0);
+  const std::vector<BinnedIndex> all_kept = comm.gatherv(std::span<const BinnedIndex>(kept), /*root=*/0);
   std::optional<TrajectoryDictionary> dictionary;
   if (comm.is_root()) {
     std::vector<BinnedPair> entries(all_kept.size());

@@ -89,6 +89,91 @@ TEST(Communicator, AlltoallTransposesBlocks) {
   }
 }
 
+// A record that is no MPI type: it travels as its bytes.
+struct Record {
+  int32_t rank;
+  int32_t index;
+  double value;
+};
+
+// Rank r contributes r + 1 records (rank 0: one, rank 1: two, ...).
+std::vector<Record> records_of(int rank) {
+  std::vector<Record> mine;
+  for (int i = 0; i <= rank; ++i) mine.push_back({rank, i, 0.5 * rank + i});
+  return mine;
+}
+
+void expect_all_ranks_records(const std::vector<Record>& all, int ranks) {
+  size_t k = 0;
+  for (int r = 0; r < ranks; ++r)
+    for (int i = 0; i <= r; ++i, ++k) {
+      ASSERT_LT(k, all.size());
+      EXPECT_EQ(all[k].rank, r);
+      EXPECT_EQ(all[k].index, i);
+      EXPECT_EQ(all[k].value, 0.5 * r + i);
+    }
+  EXPECT_EQ(k, all.size());
+}
+
+TEST(Communicator, AllgathervConcatenatesRecordsOfUnequalCountsInRankOrder) {
+  const Communicator& world = test_world();
+  const std::vector<Record> mine = records_of(world.rank());
+  expect_all_ranks_records(world.allgatherv(std::span<const Record>(mine)), world.size());
+}
+
+TEST(Communicator, GathervDeliversRecordsOnTheRootOnly) {
+  const Communicator& world = test_world();
+  const std::vector<Record> mine = records_of(world.rank());
+  for (int root = 0; root < world.size(); ++root) {
+    const std::vector<Record> all = world.gatherv(std::span<const Record>(mine), root);
+    if (world.rank() == root) expect_all_ranks_records(all, world.size());
+    else EXPECT_TRUE(all.empty());
+  }
+  EXPECT_THROW(world.gatherv(std::span<const Record>(mine), world.size()), std::invalid_argument);
+}
+
+TEST(Communicator, AlltoallvSendsEachRankItsRecordsAndReusesTheReceiveBuffer) {
+  const Communicator& world = test_world();
+  const int n = world.size(), me = world.rank();
+  std::vector<Record> send;
+  std::vector<int> counts(n);
+  for (int to = 0; to < n; ++to) {  // to rank `to`: to + me + 1 records (me, k, to)
+    counts[to] = to + me + 1;
+    for (int k = 0; k < counts[to]; ++k) send.push_back({me, k, static_cast<double>(to)});
+  }
+  std::vector<Record> received(1000);  // larger than needed: resized, its memory kept
+  const Record* memory = received.data();
+  world.alltoallv(std::span<const Record>(send), std::span<const int>(counts), &received);
+  EXPECT_EQ(received.data(), memory);
+  size_t k = 0;
+  for (int from = 0; from < n; ++from)
+    for (int i = 0; i < me + from + 1; ++i, ++k) {
+      ASSERT_LT(k, received.size());
+      EXPECT_EQ(received[k].rank, from);
+      EXPECT_EQ(received[k].index, i);
+      EXPECT_EQ(received[k].value, static_cast<double>(me));
+    }
+  EXPECT_EQ(k, received.size());
+  counts[0] += 1;  // no longer adds up to send.size()
+  EXPECT_THROW(world.alltoallv(std::span<const Record>(send), std::span<const int>(counts), &received),
+               std::invalid_argument);
+}
+
+TEST(Communicator, BroadcastsAndAlltoallsRecords) {
+  const Communicator& world = test_world();
+  std::vector<Record> one{{world.rank(), 7, 1.25 * world.rank()}};
+  world.broadcast(std::span<Record>(one), world.size() - 1);
+  EXPECT_EQ(one[0].rank, world.size() - 1);
+  EXPECT_EQ(one[0].value, 1.25 * (world.size() - 1));
+  std::vector<Record> send(world.size()), received(world.size());
+  for (int to = 0; to < world.size(); ++to) send[to] = {world.rank(), to, 0.0};
+  world.alltoall(std::span<const Record>(send), std::span<Record>(received));
+  for (int from = 0; from < world.size(); ++from) {
+    EXPECT_EQ(received[from].rank, from);
+    EXPECT_EQ(received[from].index, world.rank());
+  }
+}
+
 TEST(Communicator, BarrierReturnsOnEveryRank) {
   test_world().barrier();
   SUCCEED();

@@ -33,6 +33,34 @@ TEST(SingleProcessCommunicator, IsAWorldOfOneWithIdentityCollectives) {
   EXPECT_THROW(world.broadcast(std::span<float>(data), 1), std::invalid_argument);
 }
 
+TEST(SingleProcessCommunicator, RecordCollectivesAreCopies) {
+  struct Record {
+    int32_t key;
+    double value;
+  };
+  Communicator world;
+  const std::vector<Record> mine{{3, 0.5}, {1, -2.0}};
+  const auto same = [&](const std::vector<Record>& got) {
+    ASSERT_EQ(got.size(), mine.size());
+    for (size_t i = 0; i < mine.size(); ++i) {
+      EXPECT_EQ(got[i].key, mine[i].key);
+      EXPECT_EQ(got[i].value, mine[i].value);
+    }
+  };
+  same(world.allgatherv(std::span<const Record>(mine)));
+  same(world.gatherv(std::span<const Record>(mine), 0));
+  std::vector<Record> received;
+  const int counts[1] = {2};
+  world.alltoallv(std::span<const Record>(mine), std::span<const int>(counts), &received);
+  same(received);
+  std::vector<Record> broadcast = mine;
+  world.broadcast(std::span<Record>(broadcast), 0);
+  same(broadcast);
+  const int wrong[1] = {1};
+  EXPECT_THROW(world.alltoallv(std::span<const Record>(mine), std::span<const int>(wrong), &received),
+               std::invalid_argument);
+}
+
 TEST(SingleProcessCommunicator, DataParallelInAWorldOfOneLeavesGradientsAndAgreesOnNan) {
   Communicator world;
   ParameterStore store;
