@@ -8,7 +8,7 @@
 // samples, the gradients are all-reduced in buckets overlapped with backward, and samples_per_s
 // is the GLOBAL rate (world x batch / the slowest rank's seconds per step). It then also prints
 // exposed_comm_fraction= (time a step waited in the gradient sync / step time, mean over ranks)
-// and allreduce_efficiency= (dist/sync_benchmark.h). tests/bench/scaling.sh compares 1 and 2 ranks.
+// and allreduce_efficiency= (launch/sync_benchmark.h). tests/bench/scaling.sh compares 1 and 2 ranks.
 // With --split-wait a timed barrier before the sync first absorbs the ranks' compute imbalance
 // (imbalance_fraction=), so exposed_comm_fraction= is then the communication alone.
 // Every run also prints, per rank, the mean seconds per timed step of each part of the step:
@@ -19,8 +19,8 @@
 #include "core/optim/adamw.h"
 #include "core/model/gftm_pretraining.h"
 #include "dist/data_parallel.h"
-#include "dist/sync_benchmark.h"
 #include "launch/bench_registry.h"
+#include "launch/sync_benchmark.h"
 
 #include <Eigen/Core>
 #include <array>
@@ -93,8 +93,8 @@ void print_sync_figures(const dist::Communicator& comm, ParameterStore& store, c
   };
   const double exposed = mean_fraction(sync_seconds);
   const double imbalance = mean_fraction(imbalance_seconds);
-  const dist::SyncBandwidth bandwidth =
-      dist::measure_sync_bandwidth(comm, store, data_parallel_config(o).sync, o.sync_rounds);
+  const SyncBandwidth bandwidth =
+      measure_sync_bandwidth(comm, store, data_parallel_config(o).sync, o.sync_rounds);
   if (!comm.is_root()) return;
   std::printf("buckets=%d gradient_bytes=%lld overlap=%d engine=%s\n", bandwidth.buckets,
               static_cast<long long>(bandwidth.bytes), o.no_overlap ? 0 : 1, o.engine.c_str());

@@ -23,6 +23,12 @@ foreach(label unit gradcheck parity mpi slow)
     set(target ${label}_${name})
     add_executable(${target} ${source})
     target_link_libraries(${target} PRIVATE uniplanner_testing GTest::gtest_main)
+    # launch/ is compiled into the executable, not a library: tests/<label>/launch/X_test.cpp
+    # builds launch/X.cpp itself.
+    if(source MATCHES "/launch/[^/]*_test.cpp$")
+      string(REGEX REPLACE "_test$" "" tested ${name})
+      target_sources(${target} PRIVATE ${CMAKE_SOURCE_DIR}/launch/${tested}.cpp)
+    endif()
     if(label STREQUAL "mpi")
       add_test(NAME ${target} COMMAND ${MPIEXEC_EXECUTABLE} ${MPIRUN_FLAGS} $<TARGET_FILE:${target}>)
       set_tests_properties(${target} PROPERTIES LABELS mpi TIMEOUT 300 ENVIRONMENT "${SCRIPT_ENV}")

@@ -1,6 +1,5 @@
 // Bucketed overlapped all-reduce (dist/gradient_sync.h) against closed forms, under 2 ranks.
 #include "dist/gradient_sync.h"
-#include "dist/sync_benchmark.h"
 #include "tests/common/test_world.h"
 
 #include <gtest/gtest.h>
@@ -273,17 +272,6 @@ TEST(GradientSync, RanksWithDifferentFrozenSetsAreRefused) {
   if (world.rank() == 1) store.set_frozen("b", true);
   GradientSync sync(world, store, {.bucket_bytes = 100});
   EXPECT_THROW(sync.begin_backward(), std::runtime_error);
-}
-
-TEST(SyncBandwidth, TimesTheTrainerPathAndARawAllreduceOfTheSameBytes) {
-  const Communicator& world = test_world();
-  ParameterStore store = odd_store();
-  const SyncBandwidth measured = measure_sync_bandwidth(world, store, {.bucket_bytes = 100}, 5);
-  EXPECT_EQ(measured.bytes, store.trainable_numel() * 4);
-  EXPECT_EQ(measured.buckets, 3);
-  EXPECT_GT(measured.trainer_seconds, 0.0);
-  EXPECT_GT(measured.raw_seconds, 0.0);
-  EXPECT_GT(measured.efficiency(), 0.0);
 }
 
 }  // namespace

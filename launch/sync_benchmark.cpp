@@ -1,11 +1,11 @@
-#include "dist/sync_benchmark.h"
+#include "launch/sync_benchmark.h"
 
 #include <algorithm>
 #include <chrono>
 #include <stdexcept>
 #include <vector>
 
-namespace up::dist {
+namespace up::launch {
 
 namespace {
 using Clock = std::chrono::steady_clock;
@@ -25,10 +25,10 @@ void report_backward(const ParameterStore& store) {
 }
 }  // namespace
 
-SyncBandwidth measure_sync_bandwidth(const Communicator& comm, ParameterStore& store,
-                                     GradientSyncConfig config, int rounds) {
+SyncBandwidth measure_sync_bandwidth(const dist::Communicator& comm, ParameterStore& store,
+                                     dist::GradientSyncConfig config, int rounds) {
   if (rounds < 1) throw std::invalid_argument("measure_sync_bandwidth: rounds must be >= 1");
-  GradientSync sync(comm, store, config);
+  dist::GradientSync sync(comm, store, config);
   std::vector<float> raw(static_cast<size_t>(store.trainable_numel()), 1.0f);  // (trainable numel)
   std::vector<double> trainer_times, raw_times;
   for (int round = -1; round < rounds; ++round) {  // round -1 warms up and learns the hooks
@@ -42,7 +42,7 @@ SyncBandwidth measure_sync_bandwidth(const Communicator& comm, ParameterStore& s
     std::fill(raw.begin(), raw.end(), 1.0f);
     comm.barrier();
     start = Clock::now();
-    comm.allreduce(std::span<float>(raw), ReduceOp::sum);
+    comm.allreduce(std::span<float>(raw), dist::ReduceOp::sum);
     if (round >= 0) raw_times.push_back(seconds_since(start));
   }
   SyncBandwidth result;
@@ -53,4 +53,4 @@ SyncBandwidth measure_sync_bandwidth(const Communicator& comm, ParameterStore& s
   return result;
 }
 
-}  // namespace up::dist
+}  // namespace up::launch

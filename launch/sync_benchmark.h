@@ -15,7 +15,7 @@
 
 #include <cstdint>
 
-namespace up::dist {
+namespace up::launch {
 
 struct SyncBandwidth {
   int64_t bytes = 0;              // trainable gradient bytes per round
@@ -26,7 +26,7 @@ struct SyncBandwidth {
 };
 
 // The store's gradients are overwritten (zeroed); call it outside a training step.
-SyncBandwidth measure_sync_bandwidth(const Communicator& comm, ParameterStore& store,
-                                     GradientSyncConfig config, int rounds);
+SyncBandwidth measure_sync_bandwidth(const dist::Communicator& comm, ParameterStore& store,
+                                     dist::GradientSyncConfig config, int rounds);
 
-}  // namespace up::dist
+}  // namespace up::launch
