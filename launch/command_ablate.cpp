@@ -4,6 +4,7 @@
 // prints NR-CLS and R-CLS in the paper's layout; writes OUTPUT/ablation.md and .csv.
 #include "launch/command_registry.h"
 
+#include "dist/agreed_step.h"
 #include "dist/communicator.h"
 #include "dist/rank_logging.h"
 #include "phases/ablation.h"
@@ -48,17 +49,18 @@ int ablate(const AblateOptions& options) {
   split.cache_dir = out_dir.string();
   const phases::AblationResult result = phases::run_ablation(config, split, pipeline, comm);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  if (!comm.is_root()) return 0;
   if (!result.finished) {
-    spdlog::warn("stopped after {:.1f} s; run the same command again to resume", seconds);
+    if (comm.is_root()) spdlog::warn("stopped after {:.1f} s; run the same command again to resume", seconds);
     return 0;
   }
-  std::filesystem::create_directories(out_dir);
-  const std::string markdown = phases::ablation_markdown(result);
-  write_text(out_dir / "ablation.md", markdown);
-  write_text(out_dir / "ablation.csv", phases::ablation_csv(result));
-  std::cout << "\n" << markdown << "\n(" << comm.size() << " rank(s), " << seconds << " s; wrote "
-            << (out_dir / "ablation.md").string() << " and ablation.csv)\n";
+  dist::run_on_root_agreed(comm, "writing the ablation tables", [&] {
+    std::filesystem::create_directories(out_dir);
+    const std::string markdown = phases::ablation_markdown(result);
+    write_text(out_dir / "ablation.md", markdown);
+    write_text(out_dir / "ablation.csv", phases::ablation_csv(result));
+    std::cout << "\n" << markdown << "\n(" << comm.size() << " rank(s), " << seconds << " s; wrote "
+              << (out_dir / "ablation.md").string() << " and ablation.csv)\n";
+  });
   return 0;
 }
 

@@ -3,6 +3,7 @@
 //   mpirun -np R build/uniplanner build-dict --pairs a.npz b.npz ... --out dictionary.updict
 //   build/uniplanner build-dict --synthetic-pairs 100000 --out dictionary.updict --report table1
 #include "core/dictionary/dictionary_table.h"
+#include "dist/agreed_step.h"
 #include "launch/command_registry.h"
 #include "phases/dictionary_build.h"
 #include "storage/dictionary_file.h"
@@ -35,20 +36,21 @@ int run_build_dict(const BuildDictOptions& options) {
   DictionaryBuildTimings timings;
   const std::optional<TrajectoryDictionary> dictionary =
       build_dictionary_across_ranks(comm, options.inputs, options.config, &timings);
-  if (!comm.is_root()) return 0;
-  write_dictionary_file(options.out, *dictionary);
-  if (!options.report.empty()) {
-    write_text(options.report + ".md", dictionary_table_markdown(*dictionary));
-    write_text(options.report + ".csv", dictionary_table_csv(*dictionary));
-  }
-  std::printf("ranks=%d pairs=%lld bins=%lld entries=%lld out=%s\n", comm.size(),
-              static_cast<long long>(dictionary->input_pairs), static_cast<long long>(dictionary->bins),
-              static_cast<long long>(dictionary->size()), options.out.c_str());
-  std::printf("build_seconds=%.3f (rank 0: load %.3f, bin %.3f, exchange %.3f, cluster %.3f, gather %.3f)\n",
-              timings.total, timings.load, timings.bin, timings.exchange, timings.cluster, timings.gather);
-  std::printf("compute_seconds=%.3f (build_seconds without loading the pairs)\n", timings.total - timings.load);
-  // CPU time of rank 0, writing the file included: what one core does, even on a shared machine.
-  std::printf("cpu_seconds=%.3f (rank 0)\n", static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC);
+  dist::run_on_root_agreed(comm, "writing the dictionary", [&] {
+    write_dictionary_file(options.out, *dictionary);
+    if (!options.report.empty()) {
+      write_text(options.report + ".md", dictionary_table_markdown(*dictionary));
+      write_text(options.report + ".csv", dictionary_table_csv(*dictionary));
+    }
+    std::printf("ranks=%d pairs=%lld bins=%lld entries=%lld out=%s\n", comm.size(),
+                static_cast<long long>(dictionary->input_pairs), static_cast<long long>(dictionary->bins),
+                static_cast<long long>(dictionary->size()), options.out.c_str());
+    std::printf("build_seconds=%.3f (rank 0: load %.3f, bin %.3f, exchange %.3f, cluster %.3f, gather %.3f)\n",
+                timings.total, timings.load, timings.bin, timings.exchange, timings.cluster, timings.gather);
+    std::printf("compute_seconds=%.3f (build_seconds without loading the pairs)\n", timings.total - timings.load);
+    // CPU time of rank 0, writing the file included: what one core does, even on a shared machine.
+    std::printf("cpu_seconds=%.3f (rank 0)\n", static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC);
+  });
   return 0;
 }
 

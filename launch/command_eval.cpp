@@ -3,6 +3,7 @@
 // (phases/checkpoint_evaluation.h). Under mpirun the scenes are split over the ranks.
 #include "launch/command_registry.h"
 
+#include "dist/agreed_step.h"
 #include "dist/communicator.h"
 #include "dist/rank_logging.h"
 #include "phases/checkpoint_evaluation.h"
@@ -24,14 +25,15 @@ int evaluate(const EvalOptions& options) {
   dist::Communicator comm;
   dist::configure_rank_logging(comm, spdlog::level::info);
   const phases::CheckpointEvaluation evaluation = phases::evaluate_checkpoint(options.request, comm);
-  if (!comm.is_root()) return 0;
-  const std::string csv = options.csv.empty()
-                              ? (std::filesystem::path(options.request.checkpoint).parent_path() / "eval.csv").string()
-                              : options.csv;
-  storage::write_file_atomically(csv, phases::evaluation_csv(evaluation));
-  std::cout << "Open-loop evaluation of " << options.request.checkpoint << " on " << evaluation.scene_directory << " ("
-            << comm.size() << " rank(s))\n"
-            << phases::evaluation_table(evaluation) << "csv: " << csv << "\n";
+  dist::run_on_root_agreed(comm, "writing the evaluation", [&] {
+    const std::string csv = options.csv.empty()
+                                ? (std::filesystem::path(options.request.checkpoint).parent_path() / "eval.csv").string()
+                                : options.csv;
+    storage::write_file_atomically(csv, phases::evaluation_csv(evaluation));
+    std::cout << "Open-loop evaluation of " << options.request.checkpoint << " on " << evaluation.scene_directory << " ("
+              << comm.size() << " rank(s))\n"
+              << phases::evaluation_table(evaluation) << "csv: " << csv << "\n";
+  });
   return 0;
 }
 

@@ -1,6 +1,7 @@
 // `uniplanner simulate`: closed-loop evaluation of a planner on a synthetic split, printing and
 // writing the per-type and overall NR-CLS (non-reactive agents) or R-CLS (reactive IDM agents).
 // Under mpirun the scenarios are spread over the ranks; rank 0 prints and writes.
+#include "dist/agreed_step.h"
 #include "launch/command_registry.h"
 #include "phases/closed_loop_evaluation.h"
 #include "phases/closed_loop_learned_planner.h"
@@ -55,21 +56,21 @@ int run_simulate(const SimulateArgs& args) {
   const std::string render_dir = args.render ? (out_dir / (stem + "_svg")).string() : "";
   const phases::ClosedLoopResult result =
       phases::run_closed_loop(split, make_planner, config, comm, render_dir);
-  if (!comm.is_root()) return 0;
-
-  const std::string column = config.agents == sim::AgentMode::reactive ? "R-CLS" : "NR-CLS";
-  const sim::ScoreTable table = sim::aggregate_scores(result.metrics);
-  const std::string markdown = phases::score_table_markdown(table, column);
-  const double speed = result.simulated_seconds / result.wall_seconds / result.ranks;
-  std::cout << "# " << args.planner << " on " << args.split.name << ", " << args.agents << " agents\n\n"
-            << markdown << "\nsimulated " << result.simulated_seconds << " scenario-s in " << result.wall_seconds
-            << " s wall on " << result.ranks << " rank(s): " << speed << " scenario-s per wall-s per core\n";
-  std::filesystem::create_directories(out_dir);
-  write_file(out_dir / (stem + ".md"), markdown);
-  write_file(out_dir / (stem + ".csv"), phases::score_table_csv(table, column));
-  write_file(out_dir / (stem + "_scenarios.csv"), phases::scenario_metrics_csv(result.metrics));
-  std::cout << "wrote " << (out_dir / (stem + ".md")).string() << ", .csv and _scenarios.csv"
-            << (args.render ? ", pictures in " + render_dir : "") << "\n";
+  dist::run_on_root_agreed(comm, "writing the scores", [&] {
+    const std::string column = config.agents == sim::AgentMode::reactive ? "R-CLS" : "NR-CLS";
+    const sim::ScoreTable table = sim::aggregate_scores(result.metrics);
+    const std::string markdown = phases::score_table_markdown(table, column);
+    const double speed = result.simulated_seconds / result.wall_seconds / result.ranks;
+    std::cout << "# " << args.planner << " on " << args.split.name << ", " << args.agents << " agents\n\n"
+              << markdown << "\nsimulated " << result.simulated_seconds << " scenario-s in " << result.wall_seconds
+              << " s wall on " << result.ranks << " rank(s): " << speed << " scenario-s per wall-s per core\n";
+    std::filesystem::create_directories(out_dir);
+    write_file(out_dir / (stem + ".md"), markdown);
+    write_file(out_dir / (stem + ".csv"), phases::score_table_csv(table, column));
+    write_file(out_dir / (stem + "_scenarios.csv"), phases::scenario_metrics_csv(result.metrics));
+    std::cout << "wrote " << (out_dir / (stem + ".md")).string() << ", .csv and _scenarios.csv"
+              << (args.render ? ", pictures in " + render_dir : "") << "\n";
+  });
   return 0;
 }
 

@@ -1,12 +1,13 @@
 // uniplanner: the command-line entry point. Subcommands register themselves
 // (launch/command_registry.h); this file only parses and dispatches, and turns any exception
-// into a one-line error and exit code 1.
+// into a one-line error naming the rank, and exit code 1 for the whole job (dist/communicator.h,
+// end_job_after_error: a rank that failed alone does not leave the others waiting).
 #include "core/tensor/allocation_policy.h"
+#include "dist/communicator.h"
 #include "launch/command_registry.h"
 
 #include <algorithm>
 #include <exception>
-#include <iostream>
 #include <map>
 
 namespace up::launch {
@@ -37,8 +38,7 @@ int main(int argc, char** argv) {
     for (auto& [sub, run] : runners)
       if (sub->parsed()) return run();
   } catch (const std::exception& e) {
-    std::cerr << "uniplanner: error: " << e.what() << "\n";
-    return 1;
+    return up::dist::end_job_after_error(e.what());
   }
   return 1;
 }

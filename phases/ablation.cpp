@@ -1,6 +1,7 @@
 #include "phases/ablation.h"
 
 #include "core/model/uniplanner_model.h"
+#include "dist/agreed_step.h"
 #include "phases/closed_loop_learned_planner.h"
 #include "phases/coordinator.h"
 #include "phases/phase_runner.h"
@@ -127,11 +128,10 @@ AblationResult run_ablation(const RunConfig& base, const SplitOptions& split, Pi
   AblationResult result;
   const std::vector<MainNetwork> networks = main_networks(base);
   for (size_t i = 0; i < networks.size(); ++i) {
-    if (comm.is_root()) {
+    dist::run_on_root_agreed(comm, "sharing finished stages", [&] {
       spdlog::info("[ablation] training run {}/{}: {}", i + 1, networks.size(), networks[i].config.run_dir);
       share_finished_stages(std::span(networks).first(i), networks[i]);
-    }
-    comm.barrier();
+    });
     if (!run_pipeline(networks[i].config, steps, comm).finished) return result;
   }
 

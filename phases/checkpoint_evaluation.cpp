@@ -1,5 +1,6 @@
 #include "phases/checkpoint_evaluation.h"
 
+#include "dist/agreed_step.h"
 #include "phases/phase_runner.h"
 #include "phases/run_directory.h"
 #include "phases/synthetic_data.h"
@@ -66,7 +67,9 @@ CheckpointEvaluation evaluate_checkpoint(const CheckpointEvaluationRequest& requ
   restore_parameters(model->store(), state.parameters, request.checkpoint, false);
   std::vector<int64_t> mine(static_cast<size_t>(model->heldout_size()));
   for (size_t i = 0; i < mine.size(); ++i) mine[i] = static_cast<int64_t>(i);
-  evaluation.metrics = reduce_metric_sums(model->evaluate(mine), comm);
+  MetricSums sums;  // this rank's share; a bad scene on any rank stops every rank
+  dist::run_agreed(comm, "evaluating the held-out scenes", [&] { sums = model->evaluate(mine); });
+  evaluation.metrics = reduce_metric_sums(sums, comm);
   return evaluation;
 }
 

@@ -3,6 +3,7 @@
 #include "core/tensor/random.h"
 #include "core/simulation/scenario/scenario_catalog.h"
 #include "core/simulation/svg_render.h"
+#include "dist/agreed_step.h"
 #include "storage/atomic_file.h"
 
 #include <spdlog/spdlog.h>
@@ -170,8 +171,8 @@ std::vector<ScenarioSpec> build_split(const SplitOptions& options, const dist::C
                      [&](size_t a, size_t b) { return pdm.metrics[a].score < pdm.metrics[b].score; });
     for (int k = 0; k < options.per_type; ++k) hard.push_back(candidates[order[static_cast<size_t>(k)]]);
   }
-  if (!cache.empty() && comm.is_root()) write_split_file(cache, hard);
-  comm.barrier();
+  if (!cache.empty())
+    dist::run_on_root_agreed(comm, "writing the synth-hard split", [&] { write_split_file(cache, hard); });
   return hard;
 }
 

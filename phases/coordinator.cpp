@@ -1,5 +1,6 @@
 #include "phases/coordinator.h"
 
+#include "dist/agreed_step.h"
 #include "phases/run_directory.h"
 #include "storage/atomic_file.h"
 #include "storage/sha256.h"
@@ -121,15 +122,13 @@ class Pipeline {
         config_text_(canonical_config_text(config)) {}
 
   RunReport run() {
-    if (comm_.is_root()) {
+    dist::run_on_root_agreed(comm_, "creating the run directory", [&] {
       run_dir_.create();
       storage::write_file_atomically(run_dir_.config_text(), config_text_);
       spdlog::info("run directory {} (configuration sha256 {})", run_dir_.root(),
                    storage::sha256_hex(config_text_).substr(0, 16));
-    }
-    comm_.barrier();
-    steps_.prepare_data(config_, comm_.is_root());
-    comm_.barrier();
+    });
+    dist::run_agreed(comm_, "preparing the data", [&] { steps_.prepare_data(config_, comm_.is_root()); });
 
     if (config_.ablation.gftm) {
       if (!train(Phase::gftm, {})) return report_;
@@ -181,29 +180,32 @@ class Pipeline {
   void build_dictionary() {
     const std::string fingerprint = stage_fingerprint(config_, "dictionary");
     // Rank 0's view decides, so that every rank takes the same (collective) branch.
-    int done_flag = comm_.is_root() && std::filesystem::exists(run_dir_.dictionary()) &&
-                    read_text_file(run_dir_.dictionary_fingerprint()) == fingerprint;
+    int done_flag = 0;
+    dist::run_on_root_agreed(comm_, "reading the dictionary fingerprint", [&] {
+      done_flag = std::filesystem::exists(run_dir_.dictionary()) &&
+                  read_text_file(run_dir_.dictionary_fingerprint()) == fingerprint;
+    });
     comm_.broadcast(std::span(&done_flag, 1));
     const bool done = done_flag != 0;
     if (!done) {
       if (comm_.is_root()) spdlog::info("[dictionary] building from the auxiliary pairs on {} ranks", comm_.size());
       steps_.build_dictionary(config_, run_dir_.dictionary(), comm_);
-      if (comm_.is_root()) storage::write_file_atomically(run_dir_.dictionary_fingerprint(), fingerprint);
+      dist::run_on_root_agreed(comm_, "writing the dictionary fingerprint", [&] {
+        storage::write_file_atomically(run_dir_.dictionary_fingerprint(), fingerprint);
+      });
     } else if (comm_.is_root()) {
       spdlog::info("[dictionary] already built with this configuration: skipped");
     }
-    comm_.barrier();
     report_.phases.push_back({"dictionary", done ? "skipped (done)" : "built", {}});
   }
 
   void finish() {
     report_.finished = true;
     const std::string final_path = run_dir_.run_final_checkpoint();
-    if (comm_.is_root()) {
+    dist::run_on_root_agreed(comm_, "writing the final checkpoint", [&] {
       storage::write_checkpoint(final_path, storage::read_checkpoint(report_.final_checkpoint));
       storage::write_file_atomically(run_dir_.results(), results_table(report_));
-    }
-    comm_.barrier();
+    });
     report_.final_checkpoint = final_path;
   }
 

@@ -4,6 +4,7 @@
 #include "core/optim/gradient_clipping.h"
 #include "core/optim/lr_schedule.h"
 #include "core/tensor/random.h"
+#include "dist/agreed_step.h"
 #include "phases/stop_signal.h"
 #include "phases/test_fault_injection.h"
 #include "phases/training_batches.h"
@@ -161,7 +162,7 @@ class PhaseLoop {
     result.metrics = {{"final_loss", loop_.last_epoch_loss}, {"skipped_steps", static_cast<double>(loop_.skipped)}};
     for (const storage::NamedValue& metric : evaluate_heldout(model_, comm_)) result.metrics.push_back(metric);
     result.final_checkpoint = run_dir_.final_checkpoint(name_);
-    if (comm_.is_root()) {
+    dist::run_on_root_agreed(comm_, "writing the final checkpoint", [&] {
       storage::write_checkpoint(result.final_checkpoint,
                                 make_checkpoint(settings_, model_.store(), adam_, loop_, schedule_.lr_at(loop_.epoch),
                                                 comm_.size(), true, result.metrics));
@@ -169,8 +170,7 @@ class PhaseLoop {
       for (const storage::NamedValue& metric : result.metrics) line[metric.name] = metric.value;
       append_metrics_line(run_dir_.metrics(name_), line);
       run_dir_.prune_step_checkpoints(name_, 0);  // the final one supersedes them
-    }
-    comm_.barrier();
+    });
     return result;
   }
 
@@ -209,12 +209,11 @@ class PhaseLoop {
   }
 
   void write_step_checkpoint(float lr) {
-    if (comm_.is_root()) {
+    dist::run_on_root_agreed(comm_, "writing a step checkpoint", [&] {
       storage::write_checkpoint(run_dir_.step_checkpoint(name_, loop_.step),
                                 make_checkpoint(settings_, model_.store(), adam_, loop_, lr, comm_.size(), false, {}));
       run_dir_.prune_step_checkpoints(name_, settings_.checkpoint.keep_last);
-    }
-    comm_.barrier();
+    });
   }
 
   void finish_epoch(float lr) {
@@ -223,14 +222,14 @@ class PhaseLoop {
     loop_.epoch_applied = 0;
     loop_.position = 0;
     ++loop_.epoch;
-    if (comm_.is_root()) {
+    dist::run_on_root_agreed(comm_, "writing the epoch's metrics", [&] {
       spdlog::info("[{}] epoch {}/{} done: train loss {:.5f}, lr {:.3g}", name_, loop_.epoch, settings_.schedule.epochs,
                    loop_.last_epoch_loss, lr);
       append_metrics_line(run_dir_.metrics(name_), {{"event", "epoch"}, {"phase", name_}, {"epoch", loop_.epoch},
                                                     {"step", loop_.step}, {"train_loss", loop_.last_epoch_loss},
                                                     {"lr", lr}, {"world_size", comm_.size()},
                                                     {"skipped_steps", loop_.skipped}});
-    }
+    });
   }
 
   void log_progress(double loss, int64_t total_steps) {

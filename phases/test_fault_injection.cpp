@@ -18,7 +18,7 @@ constexpr const char* kVariable = "UNIPLANNER_TEST_FAULT";
 
 [[noreturn]] void malformed(const std::string& value) {
   throw std::invalid_argument(std::string(kVariable) + "='" + value +
-                              "': expected KIND:PHASE:RANK:STEP with KIND nan_loss, stall or kill");
+                              "': expected KIND:PHASE:RANK:STEP with KIND nan_loss, stall, kill or error");
 }
 
 }  // namespace
@@ -35,6 +35,7 @@ TestFaultInjection TestFaultInjection::from_environment() {
   if (parts[0] == "nan_loss") fault.kind_ = Kind::nan_loss;
   else if (parts[0] == "stall") fault.kind_ = Kind::stall;
   else if (parts[0] == "kill") fault.kind_ = Kind::kill;
+  else if (parts[0] == "error") fault.kind_ = Kind::error;
   else malformed(value);
   fault.phase_ = parts[1];
   try {
@@ -53,6 +54,9 @@ double TestFaultInjection::apply(std::string_view phase, int rank, int64_t step,
     case Kind::nan_loss: return std::numeric_limits<double>::quiet_NaN();
     case Kind::stall: std::this_thread::sleep_for(std::chrono::hours(1)); break;
     case Kind::kill: std::raise(SIGKILL); break;
+    case Kind::error:
+      throw std::runtime_error(std::string(kVariable) + ": an error on rank " + std::to_string(rank) + " in phase " +
+                               std::string(phase) + " step " + std::to_string(step));
     case Kind::none: break;
   }
   return loss;

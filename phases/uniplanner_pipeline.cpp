@@ -5,6 +5,7 @@
 #include "core/model/gftm_history.h"
 #include "core/model/uniplanner_model.h"
 #include "core/data/pair_batch.h"
+#include "dist/agreed_step.h"
 #include "phases/dictionary_build.h"
 #include "phases/synthetic_data.h"
 #include "storage/dictionary_file.h"
@@ -187,7 +188,7 @@ void UniPlannerPipeline::build_dictionary(const RunConfig& config, const std::st
   build.kmeans.n_clusters = static_cast<int>(config.dictionary.clusters);
   const DictionaryBuildInputs inputs{.pair_files = {training_shard(config, ShardKind::kPair)}};
   const std::optional<TrajectoryDictionary> dictionary = build_dictionary_across_ranks(comm, inputs, build);
-  if (comm.is_root()) write_dictionary_file(path, *dictionary);
+  dist::run_on_root_agreed(comm, "writing the dictionary", [&] { write_dictionary_file(path, *dictionary); });
 }
 
 }  // namespace up::phases
