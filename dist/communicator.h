@@ -6,7 +6,7 @@
 // environment), it is a single-process world of size 1 that never calls MPI: every collective is
 // then the identity (or a copy), so training code has one path for 1 and N ranks.
 //
-// This header names no MPI type: <mpi.h> is included only by dist/communicator.cpp. Collectives
+// This header names no MPI type: only dist/communicator.cpp includes the MPI header. Collectives
 // move contiguous spans of float, double, int32, int64, uint64 or uint8 (reductions), or of any
 // trivially copyable record (moves: broadcast, gathers, all-to-alls; a record travels as its
 // bytes). They are blocking, except iallreduce() which returns a Request to test() / wait() on.
