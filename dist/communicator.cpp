@@ -27,6 +27,8 @@ namespace {
 
 // Only end_job_after_error's barrier runs here, so it never matches a collective a peer is in.
 MPI_Comm failure_comm = MPI_COMM_NULL;
+// True once a Communicator in MPI mode exists: before that (single-process mode) no MPI call is made.
+bool mpi_in_use = false;
 
 bool mpi_is_running() {
   int initialised = 0, finalised = 0;
@@ -133,6 +135,7 @@ Communicator::Communicator(Mode mode) : uncaught_at_construction_(std::uncaught_
     return;
   }
   mpi_ = std::make_unique<Mpi>();
+  mpi_in_use = true;
   int initialised = 0;
   MPI_Initialized(&initialised);
   int provided = MPI_THREAD_SINGLE;
@@ -175,7 +178,7 @@ Communicator::~Communicator() {
 }
 
 int end_job_after_error(const std::string& message, double peer_wait_seconds) {
-  if (!mpi_is_running()) {
+  if (!mpi_in_use || !mpi_is_running()) {
     std::fprintf(stderr, "uniplanner: error: %s\n", message.c_str());
     return 1;
   }
