@@ -26,12 +26,11 @@ int evaluate(const EvalOptions& options) {
   dist::configure_rank_logging(comm, spdlog::level::info);
   const phases::CheckpointEvaluation evaluation = phases::evaluate_checkpoint(options.request, comm);
   dist::run_on_root_agreed(comm, "writing the evaluation", [&] {
-    const std::string csv = options.csv.empty()
-                                ? (std::filesystem::path(options.request.checkpoint).parent_path() / "eval.csv").string()
-                                : options.csv;
+    const std::filesystem::path checkpoint(options.request.checkpoint);
+    const std::string csv = options.csv.empty() ? (checkpoint.parent_path() / "eval.csv").string() : options.csv;
     storage::write_file_atomically(csv, phases::evaluation_csv(evaluation));
-    std::cout << "Open-loop evaluation of " << options.request.checkpoint << " on " << evaluation.scene_directory << " ("
-              << comm.size() << " rank(s))\n"
+    std::cout << "Open-loop evaluation of " << options.request.checkpoint << " on " << evaluation.scene_directory
+              << " (" << comm.size() << " rank(s))\n"
               << phases::evaluation_table(evaluation) << "csv: " << csv << "\n";
   });
   return 0;

@@ -91,10 +91,12 @@ accept() {
 }
 mpi=mpi.h  # spelled apart, so that a grep for the include finds only dist/*.cpp
 tensor_file=$(cd "$source_dir" && ls core/tensor/*.h | head -1)
-plant "$tensor_file" '#include "phases/coordinator.h"' "tensor includes phases/coordinator.h from phases, a room above it"
+plant "$tensor_file" '#include "phases/coordinator.h"' \
+  "tensor includes phases/coordinator.h from phases, a room above it"
 plant "$tensor_file" '#include "core/model/gftm.h"' "tensor includes core/model/gftm.h from model, a room above it"
 plant storage/shard.h '#include "dist/communicator.h"' "storage includes dist/communicator.h from dist, a room above it"
-plant dist/communicator.h '#include "core/model/gftm.h"' "dist includes core/model/gftm.h from model; of core it uses only core/tensor"
+plant dist/communicator.h '#include "core/model/gftm.h"' \
+  "dist includes core/model/gftm.h from model; of core it uses only core/tensor"
 plant phases/coordinator.h "#include <${mpi}>" "phases/coordinator.h:"
 plant dist/communicator.h "#include <${mpi}>" "dist/communicator.h:"
 plant tests/common/golden.h '#include "mpi.h"' "tests/common/golden.h:"
@@ -103,6 +105,7 @@ plant "$sim_file" '#include "core/simulation/planners/planner.h"' \
   "simulation/scenario includes core/simulation/planners/planner.h from simulation/planners, a room above it"
 plant core/tensor/tensor.h '#include "core/newroom/x.h"' 'which is not a room of the layering'
 accept core/geometry/planted.h '#include "core/tensor/tensor.h"'  # core/geometry/ is a room, above tensor
-plant core/geometry/planted.h '#include "core/data/scene.h"' "geometry includes core/data/scene.h from data, a room above it"
+plant core/geometry/planted.h '#include "core/data/scene.h"' \
+  "geometry includes core/data/scene.h from data, a room above it"
 accept dist/planted.cpp "#include <${mpi}>"
 echo "PASS: the layering holds, and every planted bad include is reported"

@@ -10,10 +10,13 @@
 #                      alone in main()'s handler, ends the job.
 set -uo pipefail
 source "$UNIPLANNER_SOURCE_DIR/tests/common/tiny_run.sh"
+config=$UNIPLANNER_SOURCE_DIR/launch/configs/quickstart.yaml
+main_only=(ablation.gftm=false ablation.s2d=false ablation.hftdn=false)  # the main network alone: quick
 work=$(mktemp -d /tmp/uniplanner_rank_failure.XXXXXX)
 read_only=""
 cleanup() {
-  if [[ -n "$read_only" ]]; then umount "$read_only" 2> /dev/null || chattr -i "$read_only" 2> /dev/null || chmod u+w "$read_only"; fi
+  [[ -z "$read_only" ]] ||
+    umount "$read_only" 2> /dev/null || chattr -i "$read_only" 2> /dev/null || chmod u+w "$read_only"
   rm -rf "$work"
 }
 trap cleanup EXIT
@@ -40,8 +43,8 @@ expect_failed() {
 }
 train() {  # train RUN_DIR DATA_DIR [overrides]: the tiny pipeline, main network only
   local run_dir=$1 data_dir=$2; shift 2
-  "$UNIPLANNER_BIN" train --config "$UNIPLANNER_SOURCE_DIR/launch/configs/quickstart.yaml" "${TINY_OVERRIDES[@]}" \
-    run_dir="$run_dir" data.dir="$data_dir" ablation.gftm=false ablation.s2d=false ablation.hftdn=false main.epochs=1 "$@"
+  "$UNIPLANNER_BIN" train --config "$config" "${TINY_OVERRIDES[@]}" \
+    run_dir="$run_dir" data.dir="$data_dir" "${main_only[@]}" main.epochs=1 "$@"
 }
 
 # A read-only directory: a read-only bind mount as root (root writes through file modes), else modes.
@@ -55,14 +58,15 @@ make_read_only() {
 
 mkdir "$work/run_ro"
 make_read_only "$work/run_ro"
-run_job read_only_run_dir "${MPIRUN[@]}" "$UNIPLANNER_BIN" train --config "$UNIPLANNER_SOURCE_DIR/launch/configs/quickstart.yaml" \
+run_job read_only_run_dir "${MPIRUN[@]}" "$UNIPLANNER_BIN" train --config "$config" \
   "${TINY_OVERRIDES[@]}" run_dir="$work/run_ro/run" data.dir="$work/data_ro"
 denied="(Read-only|Operation not permitted|Permission denied)"
-expect_failed read_only_run_dir "uniplanner: error: rank 0 of 2: (.*$work/run_ro/run.*$denied|.*$denied.*$work/run_ro/run)" \
+expect_failed read_only_run_dir \
+  "uniplanner: error: rank 0 of 2: (.*$work/run_ro/run.*$denied|.*$denied.*$work/run_ro/run)" \
   "uniplanner: error: rank 1 of 2: .*failed on rank 0"
 
 mkdir "$work/empty"
-run_job no_data "${MPIRUN[@]}" "$UNIPLANNER_BIN" train --config "$UNIPLANNER_SOURCE_DIR/launch/configs/quickstart.yaml" \
+run_job no_data "${MPIRUN[@]}" "$UNIPLANNER_BIN" train --config "$config" \
   "${TINY_OVERRIDES[@]}" run_dir="$work/run_no_data" data.dir="$work/empty" data.generate_when_absent=false
 expect_failed no_data "uniplanner: error: rank 0 of 2: $work/empty: no scenes/train and pairs/train .npz files"
 
@@ -72,8 +76,8 @@ train "$work/run" "$work/data" > "$work/good.log" 2>&1 || { cat "$work/good.log"
 cp -r "$work/data" "$work/data_bad"
 rm "$work/data_bad/SYNTHETIC"  # prepared data, used as it is (synthetic data would be regenerated here)
 head -c 3000 /dev/urandom > "$work/data_bad/scenes/train/scene_999999.npz"
-run_job bad_npz "${MPIRUN[@]}" "$UNIPLANNER_BIN" train --config "$UNIPLANNER_SOURCE_DIR/launch/configs/quickstart.yaml" \
-  "${TINY_OVERRIDES[@]}" run_dir="$work/run_bad_npz" data.dir="$work/data_bad" ablation.gftm=false ablation.s2d=false ablation.hftdn=false
+run_job bad_npz "${MPIRUN[@]}" "$UNIPLANNER_BIN" train --config "$config" \
+  "${TINY_OVERRIDES[@]}" run_dir="$work/run_bad_npz" data.dir="$work/data_bad" "${main_only[@]}"
 expect_failed bad_npz "uniplanner: error: rank 0 of 2: .*scene_999999\.npz"
 
 # Four held-out scenes, the last one garbage: rank 1's share, whether scenes are dealt in blocks or round-robin.
@@ -84,9 +88,10 @@ head -c 3000 /dev/urandom > "$work/eval_scenes/zz_bad_scene.npz"
 run_job bad_eval_scene "${MPIRUN[@]}" "$UNIPLANNER_BIN" eval --checkpoint "$work/run/final.ckpt" \
   --data "$work/eval_scenes" --csv "$work/eval.csv"
 expect_failed bad_eval_scene "uniplanner: error: rank 1 of 2: .*zz_bad_scene\.npz"
-run_job step_error env UNIPLANNER_TEST_FAULT=error:main:1:2 "${MPIRUN[@]}" -x UNIPLANNER_TEST_FAULT "$UNIPLANNER_BIN" train \
-  --config "$UNIPLANNER_SOURCE_DIR/launch/configs/quickstart.yaml" "${TINY_OVERRIDES[@]}" run_dir="$work/run_step_error" \
-  data.dir="$work/data" ablation.gftm=false ablation.s2d=false ablation.hftdn=false
-expect_failed step_error "uniplanner: error: rank 1 of 2: UNIPLANNER_TEST_FAULT: an error on rank 1 in phase main step 2" \
+run_job step_error env UNIPLANNER_TEST_FAULT=error:main:1:2 "${MPIRUN[@]}" -x UNIPLANNER_TEST_FAULT \
+  "$UNIPLANNER_BIN" train --config "$config" "${TINY_OVERRIDES[@]}" run_dir="$work/run_step_error" \
+  data.dir="$work/data" "${main_only[@]}"
+expect_failed step_error \
+  "uniplanner: error: rank 1 of 2: UNIPLANNER_TEST_FAULT: an error on rank 1 in phase main step 2" \
   "MPI_ABORT was invoked on rank 1"
 echo "PASS: each error on one rank ended the 2-rank job within 30 s with its message"
