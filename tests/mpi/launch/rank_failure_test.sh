@@ -5,6 +5,9 @@
 #   no_data            data.generate_when_absent=false and data.dir holds no data;
 #   bad_npz            a random *.npz among the training scenes (rank 0 packs data.dir);
 #   bad_eval_scene     eval on 2 ranks, the bad scene in rank 1's share of the held-out scenes;
+#   full_disk          the run_dir's file system (a 900 KiB tmpfs) fills while rank 0 writes the final
+#                      checkpoint: the step checkpoints before it stay intact, and once space is freed
+#                      the rerun resumes and ends with the parameters of an uninterrupted run;
 #   step_error         rank 1 throws inside a training step (UNIPLANNER_TEST_FAULT=error:...), an
 #                      error no step agrees on: rank 0 waits in the gradient all-reduce until rank 1,
 #                      alone in main()'s handler, ends the job.
@@ -13,10 +16,11 @@ source "$UNIPLANNER_SOURCE_DIR/tests/common/tiny_run.sh"
 config=$UNIPLANNER_SOURCE_DIR/launch/configs/quickstart.yaml
 main_only=(ablation.gftm=false ablation.s2d=false ablation.hftdn=false)  # the main network alone: quick
 work=$(mktemp -d /tmp/uniplanner_rank_failure.XXXXXX)
-read_only=""
+read_only="" tmpfs=""
 cleanup() {
   [[ -z "$read_only" ]] ||
     umount "$read_only" 2> /dev/null || chattr -i "$read_only" 2> /dev/null || chmod u+w "$read_only"
+  [[ -z "$tmpfs" ]] || umount "$tmpfs"
   rm -rf "$work"
 }
 trap cleanup EXIT
@@ -88,10 +92,34 @@ head -c 3000 /dev/urandom > "$work/eval_scenes/zz_bad_scene.npz"
 run_job bad_eval_scene "${MPIRUN[@]}" "$UNIPLANNER_BIN" eval --checkpoint "$work/run/final.ckpt" \
   --data "$work/eval_scenes" --csv "$work/eval.csv"
 expect_failed bad_eval_scene "uniplanner: error: rank 1 of 2: .*zz_bad_scene\.npz"
+# Two step checkpoints (365 KB each at this size) fit in 900 KiB, the final checkpoint does not.
+if [[ $EUID -eq 0 ]] && mkdir "$work/small" && mount -t tmpfs -o size=900k tmpfs "$work/small"; then
+  tmpfs=$work/small
+  two_ranks_train=("${MPIRUN[@]}" "$UNIPLANNER_BIN" train --config "$config" "${TINY_OVERRIDES[@]}"
+                   data.dir="$work/data" "${main_only[@]}" main.epochs=1)
+  run_job full_disk "${two_ranks_train[@]}" run_dir="$tmpfs/run"
+  expect_failed full_disk "uniplanner: error: rank 0 of 2: .*$tmpfs/run/checkpoints/main-final.ckpt.*No space left" \
+    "uniplanner: error: rank 1 of 2: writing the final checkpoint failed on rank 0"
+  for step in 1 2; do
+    params_of "$tmpfs/run/checkpoints/main-step-00000000$step.ckpt" > /dev/null ||
+      fail "full_disk: step checkpoint $step is not intact"
+  done
+  mount -o remount,size=8m "$tmpfs"
+  "${two_ranks_train[@]}" run_dir="$tmpfs/run" > "$work/resumed.log" 2>&1 || { cat "$work/resumed.log"; fail "no resume"; }
+  grep -q "resuming from .*main-step-000000002.ckpt" "$work/resumed.log" ||
+    { cat "$work/resumed.log"; fail "full_disk: the rerun did not resume from step 2"; }
+  "${two_ranks_train[@]}" run_dir="$work/run_whole" > "$work/whole.log" 2>&1 || { cat "$work/whole.log"; fail "no run"; }
+  [[ "$(params_of "$tmpfs/run/final.ckpt")" == "$(params_of "$work/run_whole/final.ckpt")" ]] ||
+    fail "full_disk: the resumed run's parameters differ from an uninterrupted run's"
+else
+  echo "SKIP full_disk: mounting a small tmpfs needs root"
+fi
+
 run_job step_error env UNIPLANNER_TEST_FAULT=error:main:1:2 "${MPIRUN[@]}" -x UNIPLANNER_TEST_FAULT \
   "$UNIPLANNER_BIN" train --config "$config" "${TINY_OVERRIDES[@]}" run_dir="$work/run_step_error" \
   data.dir="$work/data" "${main_only[@]}"
 expect_failed step_error \
-  "uniplanner: error: rank 1 of 2: UNIPLANNER_TEST_FAULT: an error on rank 1 in phase main step 2" \
-  "MPI_ABORT was invoked on rank 1"
+  "uniplanner: error: rank 1 of 2: UNIPLANNER_TEST_FAULT: an error on rank 1 in phase main step 2"
+# Rank 0 never failed: it waited in the all-reduce until rank 1's MPI_Abort ended it.
+! grep -q "uniplanner: error: rank 0" "$log" || { cat "$log"; fail "step_error: rank 0 reported an error of its own"; }
 echo "PASS: each error on one rank ended the 2-rank job within 30 s with its message"
