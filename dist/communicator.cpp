@@ -177,29 +177,39 @@ Communicator::~Communicator() {
   MPI_Finalize();
 }
 
+namespace {
+
+void print_error(const std::string& message, int rank, int size) {
+  if (size == 1) std::fprintf(stderr, "uniplanner: error: %s\n", message.c_str());
+  else std::fprintf(stderr, "uniplanner: error: rank %d of %d: %s\n", rank, size, message.c_str());
+  std::fflush(stderr);
+}
+
+// True when every rank reaches this barrier (on failure_comm, which nothing else uses) in time.
+bool every_rank_arrives_within(double seconds) {
+  if (failure_comm == MPI_COMM_NULL) return false;
+  MPI_Request arrived = MPI_REQUEST_NULL;
+  MPI_Ibarrier(failure_comm, &arrived);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  int flag = 0;
+  while (MPI_Test(&arrived, &flag, MPI_STATUS_IGNORE) == MPI_SUCCESS && !flag &&
+         std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  return flag != 0;
+}
+
+}  // namespace
+
 int end_job_after_error(const std::string& message, double peer_wait_seconds) {
   if (!mpi_in_use || !mpi_is_running()) {
-    std::fprintf(stderr, "uniplanner: error: %s\n", message.c_str());
+    print_error(message, 0, 1);
     return 1;
   }
   int rank = 0, size = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
-  if (size == 1) std::fprintf(stderr, "uniplanner: error: %s\n", message.c_str());
-  else std::fprintf(stderr, "uniplanner: error: rank %d of %d: %s\n", rank, size, message.c_str());
-  std::fflush(stderr);
-  bool every_rank_failed = size == 1;
-  if (!every_rank_failed && failure_comm != MPI_COMM_NULL) {
-    MPI_Request arrived = MPI_REQUEST_NULL;
-    MPI_Ibarrier(failure_comm, &arrived);
-    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(peer_wait_seconds);
-    int flag = 0;
-    while (MPI_Test(&arrived, &flag, MPI_STATUS_IGNORE) == MPI_SUCCESS && !flag &&
-           std::chrono::steady_clock::now() < until)
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    every_rank_failed = flag != 0;
-  }
-  if (!every_rank_failed) MPI_Abort(MPI_COMM_WORLD, 1);
+  print_error(message, rank, size);
+  if (size > 1 && !every_rank_arrives_within(peer_wait_seconds)) MPI_Abort(MPI_COMM_WORLD, 1);
   MPI_Finalize();
   return 1;
 }
