@@ -61,25 +61,17 @@ int run_simulate(const SimulateArgs& args) {
     const sim::ScoreTable table = sim::aggregate_scores(result.metrics);
     const std::string markdown = phases::score_table_markdown(table, column);
     const double speed = result.simulated_seconds / result.wall_seconds / result.ranks;
-    std::cout << "# " << args.planner << " on " << args.split.name << ", " << args.agents << " agents
-
-"
-              << markdown << "
-simulated " << result.simulated_seconds << " scenario-s in " << result.wall_seconds
-              << " s wall on " << result.ranks << " rank(s): " << speed << " scenario-s per wall-s per core
-";
+    std::cout << "# " << args.planner << " on " << args.split.name << ", " << args.agents << " agents\n\n"
+              << markdown << "\nsimulated " << result.simulated_seconds << " scenario-s in " << result.wall_seconds
+              << " s wall on " << result.ranks << " rank(s): " << speed << " scenario-s per wall-s per core\n";
     const std::string fallbacks = phases::fallback_table_markdown(result.metrics);
-    if (!fallbacks.empty()) std::cout << "
-planning steps that fell back to the raw network plan
-
-" << fallbacks;
+    if (!fallbacks.empty()) std::cout << "\nplanning steps that fell back to the raw network plan\n\n" << fallbacks;
     std::filesystem::create_directories(out_dir);
     write_file(out_dir / (stem + ".md"), markdown);
     write_file(out_dir / (stem + ".csv"), phases::score_table_csv(table, column));
     write_file(out_dir / (stem + "_scenarios.csv"), phases::scenario_metrics_csv(result.metrics));
     std::cout << "wrote " << (out_dir / (stem + ".md")).string() << ", .csv and _scenarios.csv"
-              << (args.render ? ", pictures in " + render_dir : "") << "
-";
+              << (args.render ? ", pictures in " + render_dir : "") << "\n";
   });
   return 0;
 }
