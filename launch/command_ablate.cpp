@@ -10,12 +10,12 @@
 #include "phases/config_file.h"
 #include "phases/stop_signal.h"
 #include "phases/uniplanner_pipeline.h"
+#include "storage/atomic_file.h"
 
 #include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 
@@ -29,12 +29,6 @@ struct AblateOptions {
   phases::SplitOptions split{
       .name = "", .per_type = 1, .hard_candidates_per_type = 2, .seed = 2026, .types = {}, .cache_dir = {}};
 };
-
-void write_text(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  if (!out) throw std::runtime_error("cannot write " + path.string());
-}
 
 int ablate(const AblateOptions& options) {
   phases::install_stop_signal_handlers();
@@ -55,8 +49,8 @@ int ablate(const AblateOptions& options) {
   }
   std::filesystem::create_directories(out_dir);
   const std::string markdown = phases::ablation_markdown(result);
-  write_text(out_dir / "ablation.md", markdown);
-  write_text(out_dir / "ablation.csv", phases::ablation_csv(result));
+  storage::write_file_atomically(out_dir / "ablation.md", markdown);
+  storage::write_file_atomically(out_dir / "ablation.csv", phases::ablation_csv(result));
   std::cout << "\n" << markdown << "\n(" << comm.size() << " rank(s), " << seconds << " s; wrote "
             << (out_dir / "ablation.md").string() << " and ablation.csv)\n";
   return 0;

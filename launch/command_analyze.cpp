@@ -7,7 +7,7 @@
 #include "core/data/scene_ego_pair.h"
 #include "launch/command_registry.h"
 #include "storage/data_files.h"
-#include "storage/file_bytes.h"
+#include "storage/atomic_file.h"
 #include "storage/pair_npz.h"
 #include "storage/scene_npz.h"
 
@@ -19,10 +19,6 @@ namespace up::launch {
 namespace {
 
 namespace fs = std::filesystem;
-
-void write_text(const fs::path& path, const std::string& text) {
-  write_file_atomic(path, std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
-}
 
 struct AnalyzeOptions {
   std::vector<std::string> inputs;
@@ -37,12 +33,12 @@ int run_analyze(const AnalyzeOptions& o) {
     s.dataset = pair_source_name(pair.source);
     s.add(pair, o.thresholds);
   };
-  for (const fs::path& file : expand_data_files(o.inputs, ".npz")) {
-    const NpzArchive archive = read_npz(file);
+  for (const fs::path& file : storage::expand_data_files(o.inputs, ".npz")) {
+    const storage::NpzArchive archive = storage::read_npz(file);
     if (archive.contains("history")) {
-      for (const TrajectoryPair& pair : pairs_from_npz(archive)) add(pair);
+      for (const TrajectoryPair& pair : storage::pairs_from_npz(archive)) add(pair);
     } else {
-      add(ego_pair_from_scene(scene_from_npz(archive)));
+      add(ego_pair_from_scene(storage::scene_from_npz(archive)));
     }
   }
   std::vector<MotionStatistics> datasets;
@@ -50,11 +46,11 @@ int run_analyze(const AnalyzeOptions& o) {
   fs::create_directories(o.out);
   const fs::path out(o.out);
   const std::string report = motion_report_markdown(datasets, o.thresholds);
-  write_text(out / "motion_report.md", report);
-  write_text(out / "motion_distribution.csv", motion_distribution_csv(datasets));
-  write_text(out / "motion_transitions.csv", motion_transitions_csv(datasets));
-  write_text(out / "motion_distribution.svg", motion_distribution_svg(datasets));
-  for (const MotionStatistics& s : datasets) write_text(out / ("transitions_" + s.dataset + ".svg"), motion_transition_heatmap_svg(s));
+  storage::write_file_atomically(out / "motion_report.md", report);
+  storage::write_file_atomically(out / "motion_distribution.csv", motion_distribution_csv(datasets));
+  storage::write_file_atomically(out / "motion_transitions.csv", motion_transitions_csv(datasets));
+  storage::write_file_atomically(out / "motion_distribution.svg", motion_distribution_svg(datasets));
+  for (const MotionStatistics& s : datasets) storage::write_file_atomically(out / ("transitions_" + s.dataset + ".svg"), motion_transition_heatmap_svg(s));
   std::cout << report;
   return 0;
 }

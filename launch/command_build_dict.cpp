@@ -5,11 +5,11 @@
 #include "core/dictionary/dictionary_table.h"
 #include "launch/command_registry.h"
 #include "phases/dictionary_build.h"
+#include "storage/atomic_file.h"
 #include "storage/dictionary_file.h"
 
 #include <cstdio>
 #include <ctime>
-#include <fstream>
 #include <memory>
 
 namespace up::launch {
@@ -22,11 +22,6 @@ struct BuildDictOptions {
   std::string report;  // prefix of the Table 1 report files, empty for none
 };
 
-void write_text(const std::string& path, const std::string& text) {
-  std::ofstream file(path);
-  if (!(file << text)) throw std::runtime_error("build-dict: cannot write " + path);
-}
-
 int run_build_dict(const BuildDictOptions& options) {
   if (options.inputs.pair_files.empty() == (options.inputs.synthetic_pairs == 0))
     throw std::invalid_argument("build-dict: give either --pairs or --synthetic-pairs");
@@ -36,10 +31,10 @@ int run_build_dict(const BuildDictOptions& options) {
   const std::optional<TrajectoryDictionary> dictionary =
       build_dictionary_across_ranks(comm, options.inputs, options.config, &timings);
   if (!comm.is_root()) return 0;
-  write_dictionary_file(options.out, *dictionary);
+  storage::write_dictionary_file(options.out, *dictionary);
   if (!options.report.empty()) {
-    write_text(options.report + ".md", dictionary_table_markdown(*dictionary));
-    write_text(options.report + ".csv", dictionary_table_csv(*dictionary));
+    storage::write_file_atomically(options.report + ".md", dictionary_table_markdown(*dictionary));
+    storage::write_file_atomically(options.report + ".csv", dictionary_table_csv(*dictionary));
   }
   std::printf("ranks=%d pairs=%lld bins=%lld entries=%lld out=%s\n", comm.size(),
               static_cast<long long>(dictionary->input_pairs), static_cast<long long>(dictionary->bins),

@@ -24,22 +24,22 @@ struct GenDataOptions {
   int64_t pairs_per_file = 100000;
 };
 
-int write_scenes(const GenDataOptions& o, world::DatasetStyle style, ZipCompression compression) {
+int write_scenes(const GenDataOptions& o, world::DatasetStyle style, storage::ZipCompression compression) {
   for (int64_t i = 0; i < o.count; ++i) {
     const Scene scene = world::generate_scene(style, o.seed, static_cast<uint64_t>(i));
-    write_scene_npz(std::filesystem::path(o.out) / (scene.map_name + "_" + scene.token + ".npz"), scene, compression);
+    storage::write_scene_npz(std::filesystem::path(o.out) / (scene.map_name + "_" + scene.token + ".npz"), scene, compression);
   }
   return 0;
 }
 
-int write_pairs(const GenDataOptions& o, world::DatasetStyle style, ZipCompression compression) {
+int write_pairs(const GenDataOptions& o, world::DatasetStyle style, storage::ZipCompression compression) {
   std::vector<TrajectoryPair> buffer;
   int64_t written = 0;
   int file = 0;
   auto flush = [&](size_t n) {
     char name[64];
     std::snprintf(name, sizeof name, "pairs_%s_%05d.npz", o.style.c_str(), file++);
-    write_pairs_npz(std::filesystem::path(o.out) / name, std::span(buffer.data(), n), compression);
+    storage::write_pairs_npz(std::filesystem::path(o.out) / name, std::span(buffer.data(), n), compression);
     buffer.erase(buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(n));
     written += static_cast<int64_t>(n);
   };
@@ -64,7 +64,7 @@ CommandRegistrar registrar("gen-data", "Generate a synthetic dataset (nuplan sce
   return CommandRunner([o] {
     std::filesystem::create_directories(o->out);
     const auto style = world::dataset_style_from_name(o->style);
-    const auto compression = o->compressed ? ZipCompression::kDeflated : ZipCompression::kStored;
+    const auto compression = o->compressed ? storage::ZipCompression::kDeflated : storage::ZipCompression::kStored;
     const auto start = std::chrono::steady_clock::now();
     const std::clock_t cpu_start = std::clock();
     const int rc = style == world::DatasetStyle::kNuplan ? write_scenes(*o, style, compression) : write_pairs(*o, style, compression);

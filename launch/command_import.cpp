@@ -19,7 +19,7 @@ struct ImportOptions {
   std::string format;
   std::vector<std::string> inputs;
   std::string out;
-  PairExtractionOptions extraction;
+  storage::PairExtractionOptions extraction;
   bool compressed = false;
 };
 
@@ -27,7 +27,7 @@ struct ImportOptions {
 class PairSink {
  public:
   explicit PairSink(const ImportOptions& o) : o_(o) {
-    if (std::filesystem::path(o.out).extension() == ".shard") shard_ = std::make_unique<ShardWriter>(o.out, ShardKind::kPair);
+    if (std::filesystem::path(o.out).extension() == ".shard") shard_ = std::make_unique<storage::ShardWriter>(o.out, storage::ShardKind::kPair);
   }
   void take(std::vector<TrajectoryPair>& pairs) {
     if (!shard_) return;
@@ -36,29 +36,29 @@ class PairSink {
   }
   void finish(const std::vector<TrajectoryPair>& pairs) {
     if (shard_) return shard_->finish();
-    write_pairs_npz(o_.out, pairs, o_.compressed ? ZipCompression::kDeflated : ZipCompression::kStored);
+    storage::write_pairs_npz(o_.out, pairs, o_.compressed ? storage::ZipCompression::kDeflated : storage::ZipCompression::kStored);
   }
 
  private:
   const ImportOptions& o_;
-  std::unique_ptr<ShardWriter> shard_;
+  std::unique_ptr<storage::ShardWriter> shard_;
 };
 
 int run_import(const ImportOptions& o) {
   const PairSource source = pair_source_from_name(o.format);
   PairSink sink(o);
   std::vector<TrajectoryPair> pairs;
-  PairCounts counts;
+  storage::PairCounts counts;
   int64_t records = 0;
-  auto add_log = [&](const RecordedLog& log) {
+  auto add_log = [&](const storage::RecordedLog& log) {
     extract_recorded_pairs(log, source, o.extraction, pairs, counts);
     sink.take(pairs);
   };
   for (const std::string& input : o.inputs) {
     if (source == PairSource::kWaymo)
-      records += read_waymo_file(input, [&](const WaymoScenario& s) { add_log(s.log); });
+      records += storage::read_waymo_file(input, [&](const storage::WaymoScenario& s) { add_log(s.log); });
     else
-      records += read_lyft_zarr(input, add_log);
+      records += storage::read_lyft_zarr(input, add_log);
   }
   sink.finish(pairs);
   std::cout << "import " << o.format << ": " << o.inputs.size() << " inputs, " << records

@@ -19,25 +19,25 @@ struct LoaderBenchOptions {
 };
 
 int run_loader_bench(const LoaderBenchOptions& o) {
-  LoaderConfig config;
+  storage::LoaderConfig config;
   config.batch_size = o.batch;
-  ShardLoader loader(expand_data_files(o.shards, ".shard"), config);
+  storage::ShardLoader loader(storage::expand_data_files(o.shards, ".shard"), config);
   int64_t samples = 0;
   double checksum = 0;  // consumes the batches so nothing is optimised away
   const auto start = std::chrono::steady_clock::now();
   const std::clock_t cpu_start = std::clock();  // all threads: consumer + prefetch
   for (int epoch = 0; epoch < o.epochs; ++epoch) {
     loader.start_epoch(epoch);
-    RecordBatch batch;
+    storage::RecordBatch batch;
     while (loader.next(batch)) {
-      if (loader.kind() == ShardKind::kScene) checksum += scene_batch_from_records(batch).ego_agent_future[0];
-      else checksum += pair_batch_from_records(batch).history[0];
+      if (loader.kind() == storage::ShardKind::kScene) checksum += storage::scene_batch_from_records(batch).ego_agent_future[0];
+      else checksum += storage::pair_batch_from_records(batch).history[0];
       samples += static_cast<int64_t>(batch.indices.size());
     }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
-  std::cout << "loader: " << samples << (loader.kind() == ShardKind::kScene ? " scenes" : " pairs") << " in " << seconds
+  std::cout << "loader: " << samples << (loader.kind() == storage::ShardKind::kScene ? " scenes" : " pairs") << " in " << seconds
             << " s wall, " << cpu_seconds << " s CPU (batch " << o.batch << ", checksum " << checksum << ")\n"
             << "cpu_samples_per_s=" << samples / cpu_seconds << "\nsamples_per_s=" << samples / seconds << "\n";
   return 0;

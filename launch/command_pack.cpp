@@ -25,7 +25,7 @@ struct PackOptions {
 // Rolls over to a new shard file every records_per_shard records.
 class ShardSequence {
  public:
-  ShardSequence(std::filesystem::path dir, std::string prefix, ShardKind kind, int64_t per_shard)
+  ShardSequence(std::filesystem::path dir, std::string prefix, storage::ShardKind kind, int64_t per_shard)
       : dir_(std::move(dir)), prefix_(std::move(prefix)), kind_(kind), per_shard_(per_shard) {}
   template <typename Record>
   void append(const Record& r) {
@@ -44,22 +44,22 @@ class ShardSequence {
     if (writer_) writer_->finish();
     char name[64];
     std::snprintf(name, sizeof name, "%s-%05d.shard", prefix_.c_str(), files_++);
-    writer_ = std::make_unique<ShardWriter>(dir_ / name, kind_);
+    writer_ = std::make_unique<storage::ShardWriter>(dir_ / name, kind_);
     in_shard_ = 0;
   }
   std::filesystem::path dir_;
   std::string prefix_;
-  ShardKind kind_;
+  storage::ShardKind kind_;
   int64_t per_shard_;
-  std::unique_ptr<ShardWriter> writer_;
+  std::unique_ptr<storage::ShardWriter> writer_;
   int64_t in_shard_ = 0, total_ = 0;
   int files_ = 0;
 };
 
 int run_pack(const PackOptions& o) {
   std::filesystem::create_directories(o.out);
-  ShardSequence scenes(o.out, "scenes", ShardKind::kScene, o.records_per_shard);
-  ShardSequence pairs(o.out, "pairs", ShardKind::kPair, o.records_per_shard);
+  ShardSequence scenes(o.out, "scenes", storage::ShardKind::kScene, o.records_per_shard);
+  ShardSequence pairs(o.out, "pairs", storage::ShardKind::kPair, o.records_per_shard);
   if (!o.generate_style.empty()) {
     const auto style = world::dataset_style_from_name(o.generate_style);
     if (style == world::DatasetStyle::kNuplan) {
@@ -72,12 +72,12 @@ int run_pack(const PackOptions& o) {
     }
   }
   if (!o.inputs.empty())
-    for (const auto& file : expand_data_files(o.inputs, ".npz")) {
-      const NpzArchive archive = read_npz(file);
+    for (const auto& file : storage::expand_data_files(o.inputs, ".npz")) {
+      const storage::NpzArchive archive = storage::read_npz(file);
       if (archive.contains("history")) {
-        for (const TrajectoryPair& p : pairs_from_npz(archive)) pairs.append(p);
+        for (const TrajectoryPair& p : storage::pairs_from_npz(archive)) pairs.append(p);
       } else {
-        scenes.append(scene_from_npz(archive));
+        scenes.append(storage::scene_from_npz(archive));
       }
     }
   const int64_t n_scenes = scenes.finish(), n_pairs = pairs.finish();

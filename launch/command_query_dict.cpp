@@ -29,7 +29,7 @@ struct QueryDictOptions {
 Tensor load_queries(const QueryDictOptions& options) {
   const std::vector<TrajectoryPair> pairs =
       options.pairs.empty() ? generate_synthetic_pairs({options.synthetic_queries, options.synthetic_seed})
-                            : read_pairs_npz(options.pairs);
+                            : storage::read_pairs_npz(options.pairs);
   if (pairs.empty()) throw std::invalid_argument("query-dict: no queries (give --pairs or --synthetic-queries)");
   Tensor histories({static_cast<int64_t>(pairs.size()), kHistorySteps, kHistoryFeatures});  // (B, 20, 5)
   for (size_t i = 0; i < pairs.size(); ++i)
@@ -38,7 +38,7 @@ Tensor load_queries(const QueryDictOptions& options) {
 }
 
 int run_query_dict(const QueryDictOptions& options) {
-  const TrajectoryDictionary dictionary = read_dictionary_file(options.dictionary);
+  const TrajectoryDictionary dictionary = storage::read_dictionary_file(options.dictionary);
   const DictionaryRetriever retriever(dictionary);
   const Tensor queries = load_queries(options);
   RetrievalResult result;

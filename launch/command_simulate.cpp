@@ -4,9 +4,9 @@
 #include "launch/command_registry.h"
 #include "phases/closed_loop_evaluation.h"
 #include "phases/closed_loop_learned_planner.h"
+#include "storage/atomic_file.h"
 
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
 namespace up::launch {
@@ -21,12 +21,6 @@ struct SimulateArgs {
   bool render = false;
   phases::SplitOptions split;
 };
-
-void write_file(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  if (!out) throw std::runtime_error("cannot write " + path.string());
-}
 
 // The planner factory of --planner; loads the checkpoint once (every scenario shares the network).
 phases::PlannerFactory planner_factory(const SimulateArgs& args) {
@@ -65,9 +59,9 @@ int run_simulate(const SimulateArgs& args) {
             << markdown << "\nsimulated " << result.simulated_seconds << " scenario-s in " << result.wall_seconds
             << " s wall on " << result.ranks << " rank(s): " << speed << " scenario-s per wall-s per core\n";
   std::filesystem::create_directories(out_dir);
-  write_file(out_dir / (stem + ".md"), markdown);
-  write_file(out_dir / (stem + ".csv"), phases::score_table_csv(table, column));
-  write_file(out_dir / (stem + "_scenarios.csv"), phases::scenario_metrics_csv(result.metrics));
+  storage::write_file_atomically(out_dir / (stem + ".md"), markdown);
+  storage::write_file_atomically(out_dir / (stem + ".csv"), phases::score_table_csv(table, column));
+  storage::write_file_atomically(out_dir / (stem + "_scenarios.csv"), phases::scenario_metrics_csv(result.metrics));
   std::cout << "wrote " << (out_dir / (stem + ".md")).string() << ", .csv and _scenarios.csv"
             << (args.render ? ", pictures in " + render_dir : "") << "\n";
   return 0;

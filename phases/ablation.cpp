@@ -6,6 +6,7 @@
 #include "phases/phase_runner.h"
 #include "phases/run_directory.h"
 #include "phases/uniplanner_pipeline.h"
+#include "storage/atomic_file.h"
 #include "storage/checkpoint.h"
 
 #include <spdlog/spdlog.h>
@@ -49,7 +50,7 @@ std::vector<MainNetwork> main_networks(const RunConfig& base) {
 
 void copy_into(const std::string& from, const std::string& to) {
   std::filesystem::create_directories(std::filesystem::path(to).parent_path());
-  std::filesystem::copy_file(from, to, std::filesystem::copy_options::overwrite_existing);
+  storage::copy_file_atomically(from, to);
   spdlog::info("[ablation] {} shared from {}", to, from);
 }
 

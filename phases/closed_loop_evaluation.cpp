@@ -4,6 +4,7 @@
 #include "core/simulation/scenario/scenario_catalog.h"
 #include "core/simulation/svg_render.h"
 #include "storage/atomic_file.h"
+#include "storage/file_bytes.h"
 
 #include <spdlog/spdlog.h>
 
@@ -11,7 +12,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -35,7 +35,7 @@ std::vector<ScenarioSpec> sample_specs(int per_type, uint64_t seed, const std::v
 }
 
 std::vector<ScenarioSpec> read_split_file(const std::string& path) {
-  std::ifstream in(path);
+  std::istringstream in(storage::read_file_text(path));
   std::vector<ScenarioSpec> specs;
   std::string line;
   for (int number = 1; std::getline(in, line); ++number) {
@@ -91,10 +91,10 @@ sim::ScenarioMetrics run_one(const sim::Scenario& scenario, sim::Planner& planne
     local.keep_plans = local.keep_plans || !render_dir.empty();
     const sim::SimulationLog log = sim::simulate_scenario(scenario, planner, local);
     if (!render_dir.empty()) {
-      std::ofstream out(std::filesystem::path(render_dir) / (scenario.name + ".svg"));
-      out << sim::render_svg(scenario, {{&log, "#d62728", planner.name() + " (" + sim::agent_mode_name(config.agents) + ")"}},
-                             config.vehicle);
-      if (!out) throw std::runtime_error("cannot write the picture of " + scenario.name + " under " + render_dir);
+      storage::write_file_atomically(
+          std::filesystem::path(render_dir) / (scenario.name + ".svg"),
+          sim::render_svg(scenario, {{&log, "#d62728", planner.name() + " (" + sim::agent_mode_name(config.agents) + ")"}},
+                          config.vehicle));
     }
     return sim::evaluate_closed_loop(log, scenario, config.vehicle);
   } catch (const sim::ScenarioError& e) {

@@ -61,7 +61,7 @@ LoadedLearnedPlanner::LoadedLearnedPlanner(const std::string& checkpoint_path, c
   if (!std::filesystem::is_regular_file(path))
     throw std::runtime_error(checkpoint_path + ": the network has HFTDN but its dictionary " + path +
                              " does not exist (pass --dictionary)");
-  retriever_ = std::make_unique<DictionaryRetriever>(read_dictionary_file(path));
+  retriever_ = std::make_unique<DictionaryRetriever>(storage::read_dictionary_file(path));
 }
 
 std::unique_ptr<sim::Planner> LoadedLearnedPlanner::make_planner() const {

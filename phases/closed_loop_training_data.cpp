@@ -28,7 +28,7 @@ int write_scenes(const fs::path& directory, const std::vector<ScenarioSpec>& spe
     for (const Scene& scene : sim::expert_scenes(sim::make_scenario(spec.type, spec.seed), samples)) {
       char name[32];
       std::snprintf(name, sizeof(name), "scene_%06d.npz", written++);
-      write_scene_npz(directory / name, scene);
+      storage::write_scene_npz(directory / name, scene);
     }
   return written;
 }

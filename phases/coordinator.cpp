@@ -2,6 +2,7 @@
 
 #include "phases/run_directory.h"
 #include "storage/atomic_file.h"
+#include "storage/file_bytes.h"
 #include "storage/sha256.h"
 
 #include <spdlog/spdlog.h>
@@ -9,7 +10,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -23,11 +23,6 @@ std::vector<std::string> stage_keys(std::string_view stage) {
   if (stage == "dictionary") return {"seed", "data", "dictionary"};
   if (stage == "hftdn") return {"seed", "data", "retrieval", "hftdn"};
   throw std::invalid_argument("unknown stage '" + std::string(stage) + "'");
-}
-
-std::string read_text_file(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
 const ParameterInfo* find_info(const ParameterStore& store, std::string_view name) {
@@ -182,7 +177,8 @@ class Pipeline {
     const std::string fingerprint = stage_fingerprint(config_, "dictionary");
     // Rank 0's view decides, so that every rank takes the same (collective) branch.
     int done_flag = comm_.is_root() && std::filesystem::exists(run_dir_.dictionary()) &&
-                    read_text_file(run_dir_.dictionary_fingerprint()) == fingerprint;
+                    std::filesystem::exists(run_dir_.dictionary_fingerprint()) &&
+                    storage::read_file_text(run_dir_.dictionary_fingerprint()) == fingerprint;
     comm_.broadcast(std::span(&done_flag, 1));
     const bool done = done_flag != 0;
     if (!done) {

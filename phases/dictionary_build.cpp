@@ -38,7 +38,7 @@ std::vector<BinnedPair> load_share(const dist::Communicator& comm, const Diction
   std::vector<std::vector<TrajectoryPair>> mine;  // the files this rank read, in file order
   run_agreed(comm, "reading pair files", [&] {
     for (size_t f = comm.rank(); f < files; f += comm.size()) {
-      mine.push_back(read_pairs_npz(inputs.pair_files[f]));
+      mine.push_back(storage::read_pairs_npz(inputs.pair_files[f]));
       counts[f] = static_cast<int64_t>(mine.back().size());
     }
   });

@@ -24,8 +24,8 @@ class PairShards {
  public:
   explicit PairShards(const std::vector<std::string>& paths) : offsets_{0} {
     for (const std::string& path : paths) {
-      readers_.push_back(std::make_unique<ShardReader>(path));
-      if (readers_.back()->kind() != ShardKind::kPair)
+      readers_.push_back(std::make_unique<storage::ShardReader>(path));
+      if (readers_.back()->kind() != storage::ShardKind::kPair)
         throw std::invalid_argument(path + ": not a pair shard (build-dict needs pair records)");
       offsets_.push_back(offsets_.back() + readers_.back()->size());
     }
@@ -56,7 +56,7 @@ class PairShards {
   }
 
  private:
-  std::vector<std::unique_ptr<ShardReader>> readers_;
+  std::vector<std::unique_ptr<storage::ShardReader>> readers_;
   std::vector<int64_t> offsets_;  // (F + 1) first pair index of each shard
 };
 
@@ -229,7 +229,7 @@ std::optional<TrajectoryDictionary> build_dictionary_from_shards(const dist::Com
   if (comm.is_root()) {
     std::vector<BinnedPair> entries(all_kept.size());
     for (size_t i = 0; i < all_kept.size(); ++i) {
-      entries[i].pair = record_to_pair(shards->record(all_kept[i].pair_index));
+      entries[i].pair = storage::record_to_pair(shards->record(all_kept[i].pair_index));
       entries[i].pair_index = all_kept[i].pair_index;
       bin_pair(entries[i], config);
     }

@@ -8,7 +8,7 @@ namespace up::phases {
 
 HeldoutExamples HeldoutExamples::from_shard(const std::filesystem::path& shard) {
   HeldoutExamples examples;
-  examples.shard_ = std::make_shared<const ShardReader>(shard);
+  examples.shard_ = std::make_shared<const storage::ShardReader>(shard);
   return examples;
 }
 
@@ -22,9 +22,9 @@ int64_t HeldoutExamples::size() const {
   return shard_ ? shard_->size() : static_cast<int64_t>(scene_files_.size());
 }
 
-RecordBatch HeldoutExamples::records(std::span<const int64_t> indices) const {
-  const int64_t floats = shard_ ? shard_->record_floats() : shard_record_floats(ShardKind::kScene);
-  RecordBatch batch{Tensor::uninitialized({static_cast<int64_t>(indices.size()), floats}),
+storage::RecordBatch HeldoutExamples::records(std::span<const int64_t> indices) const {
+  const int64_t floats = shard_ ? shard_->record_floats() : storage::shard_record_floats(storage::ShardKind::kScene);
+  storage::RecordBatch batch{Tensor::uninitialized({static_cast<int64_t>(indices.size()), floats}),
                     {indices.begin(), indices.end()}};
   for (size_t k = 0; k < indices.size(); ++k) {
     const std::span<float> record(batch.records.data() + static_cast<int64_t>(k) * floats, static_cast<size_t>(floats));
@@ -33,7 +33,7 @@ RecordBatch HeldoutExamples::records(std::span<const int64_t> indices) const {
       const std::span<const float> stored = shard_->record(indices[k]);
       std::memcpy(record.data(), stored.data(), stored.size_bytes());
     } else {
-      scene_to_record(read_scene_npz(scene_files_[static_cast<size_t>(indices[k])]), record);
+      storage::scene_to_record(storage::read_scene_npz(scene_files_[static_cast<size_t>(indices[k])]), record);
     }
   }
   return batch;

@@ -24,10 +24,10 @@ class HeldoutExamples {
 
   int64_t size() const;
   // (len(indices), floats per record) the examples `indices`, as records of the shard schema.
-  RecordBatch records(std::span<const int64_t> indices) const;
+  storage::RecordBatch records(std::span<const int64_t> indices) const;
 
  private:
-  std::shared_ptr<const ShardReader> shard_;  // or
+  std::shared_ptr<const storage::ShardReader> shard_;  // or
   std::vector<std::filesystem::path> scene_files_;
 };
 

@@ -50,7 +50,7 @@ class PhaseModel {
   // train_batch). A model implements one of the two pairs. Both train calls follow the contract
   // above; `step_seed` seeds anything random in the step (dropout), so a resumed step repeats.
   virtual std::vector<std::string> train_shards() const { return {}; }
-  virtual double train_records(const RecordBatch& /*batch*/, uint64_t /*step_seed*/) {
+  virtual double train_records(const storage::RecordBatch& /*batch*/, uint64_t /*step_seed*/) {
     throw std::logic_error("this phase model trains from examples in memory, not from shards");
   }
   virtual int64_t train_size() const { return 0; }

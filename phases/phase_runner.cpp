@@ -7,6 +7,7 @@
 #include "phases/stop_signal.h"
 #include "phases/test_fault_injection.h"
 #include "phases/training_batches.h"
+#include "storage/record_log.h"
 #include "storage/sha256.h"
 
 #include <nlohmann/json.hpp>
@@ -15,7 +16,6 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <stdexcept>
 
@@ -96,8 +96,7 @@ void restore_loop(const storage::CheckpointState& s, const std::string& path, Pa
 }
 
 void append_metrics_line(const std::string& path, const nlohmann::json& line) {
-  std::ofstream out(path, std::ios::app);
-  out << line.dump() << "\n";
+  storage::append_record(path, line.dump());
 }
 
 // Everything that varies per step of the loop, kept in one place.

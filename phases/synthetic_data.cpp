@@ -2,6 +2,7 @@
 
 #include "core/world/synthetic_dataset.h"
 #include "storage/atomic_file.h"
+#include "storage/file_bytes.h"
 #include "storage/pair_npz.h"
 #include "storage/scene_npz.h"
 #include "storage/shard.h"
@@ -10,7 +11,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 
 namespace up::phases {
 namespace fs = std::filesystem;
@@ -35,7 +35,7 @@ void write_scenes(const fs::path& directory, uint64_t seed, int64_t first, int64
     const Scene scene = world::generate_scene(world::DatasetStyle::kNuplan, seed, static_cast<uint64_t>(i));
     char name[32];
     std::snprintf(name, sizeof(name), "scene_%06lld.npz", static_cast<long long>(i));
-    write_scene_npz(directory / name, scene);
+    storage::write_scene_npz(directory / name, scene);
   }
 }
 
@@ -48,28 +48,23 @@ std::string source_manifest(const std::vector<fs::path>& files) {
   return text;
 }
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 // Packs the .npz files of `source` into `shard` unless the shard's manifest says it already
 // holds exactly these files.
-void pack_split(const fs::path& source, const fs::path& shard, ShardKind kind) {
+void pack_split(const fs::path& source, const fs::path& shard, storage::ShardKind kind) {
   const std::vector<fs::path> files = npz_files(source);
   if (files.empty()) throw std::runtime_error(source.string() + ": no .npz files to pack into " + shard.string());
   const fs::path manifest_path = fs::path(shard.string() + ".source");
   const std::string manifest = source_manifest(files);
-  if (fs::exists(shard) && fs::exists(manifest_path) && read_text(manifest_path) == manifest) return;
+  if (fs::exists(shard) && fs::exists(manifest_path) && storage::read_file_text(manifest_path) == manifest) return;
   spdlog::info("packing {} .npz files of {} into {}", files.size(), source.string(), shard.string());
   fs::create_directories(shard.parent_path());
   fs::remove(manifest_path);
-  ShardWriter writer(shard, kind);
+  storage::ShardWriter writer(shard, kind);
   for (const fs::path& file : files) {
-    if (kind == ShardKind::kScene) {
-      writer.append(read_scene_npz(file));
+    if (kind == storage::ShardKind::kScene) {
+      writer.append(storage::read_scene_npz(file));
     } else {
-      for (const TrajectoryPair& pair : read_pairs_npz(file)) writer.append(pair);
+      for (const TrajectoryPair& pair : storage::read_pairs_npz(file)) writer.append(pair);
     }
   }
   writer.finish();
@@ -89,19 +84,19 @@ void write_pairs(const std::string& directory_name, uint64_t seed, int64_t count
     if (world_index > 100000) throw std::runtime_error("synthetic world yields no trajectory pairs");
   }
   pairs.resize(static_cast<size_t>(count));
-  write_pairs_npz(directory / "pairs_00000.npz", pairs);
+  storage::write_pairs_npz(directory / "pairs_00000.npz", pairs);
 }
 
-std::string split_shard(const RunConfig& config, ShardKind kind, const std::string& split) {
-  const std::string examples = kind == ShardKind::kScene ? "scenes" : "pairs";
+std::string split_shard(const RunConfig& config, storage::ShardKind kind, const std::string& split) {
+  const std::string examples = kind == storage::ShardKind::kScene ? "scenes" : "pairs";
   return (fs::path(config.data.dir) / "shards" / (examples + "-" + split + ".shard")).string();
 }
 
 void pack_data_shards(const RunConfig& config) {
   const fs::path root(config.data.dir);
   for (const std::string split : {"train", "heldout"}) {
-    pack_split(root / "scenes" / split, split_shard(config, ShardKind::kScene, split), ShardKind::kScene);
-    pack_split(root / "pairs" / split, split_shard(config, ShardKind::kPair, split), ShardKind::kPair);
+    pack_split(root / "scenes" / split, split_shard(config, storage::ShardKind::kScene, split), storage::ShardKind::kScene);
+    pack_split(root / "pairs" / split, split_shard(config, storage::ShardKind::kPair, split), storage::ShardKind::kPair);
   }
 }
 
@@ -111,8 +106,7 @@ void prepare_synthetic_data(const RunConfig& config) {
   const bool has_data = !npz_files(root / "scenes" / "train").empty() && !npz_files(root / "pairs" / "train").empty();
   if (has_data && !fs::exists(marker)) return;  // prepared (real) data: used as it is
   if (has_data) {
-    std::ifstream in(marker);
-    if (std::string(std::istreambuf_iterator<char>(in), {}) == data_description(config)) return;
+    if (storage::read_file_text(marker) == data_description(config)) return;
     spdlog::info("synthetic data in {} was made for other data.* values: regenerating", config.data.dir);
   }
   if (!config.data.generate_when_absent)
@@ -134,7 +128,7 @@ void prepare_synthetic_data(const RunConfig& config) {
 std::vector<Scene> read_scenes(const RunConfig& config, const std::string& split) {
   std::vector<Scene> scenes;
   for (const fs::path& file : scene_files((fs::path(config.data.dir) / "scenes" / split).string()))
-    scenes.push_back(read_scene_npz(file));
+    scenes.push_back(storage::read_scene_npz(file));
   return scenes;
 }
 
@@ -151,7 +145,7 @@ std::vector<TrajectoryPair> read_pairs(const RunConfig& config, const std::strin
   const fs::path directory = fs::path(config.data.dir) / "pairs" / split;
   std::vector<TrajectoryPair> pairs;
   for (const fs::path& file : npz_files(directory)) {
-    const std::vector<TrajectoryPair> more = read_pairs_npz(file);
+    const std::vector<TrajectoryPair> more = storage::read_pairs_npz(file);
     pairs.insert(pairs.end(), more.begin(), more.end());
   }
   if (pairs.empty()) throw std::runtime_error(directory.string() + ": no trajectory pair .npz files");

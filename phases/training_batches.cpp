@@ -25,10 +25,10 @@ TrainingBatches::TrainingBatches(PhaseModel& model, int64_t batch_size, uint64_t
   if (!shards.empty()) {
     const std::vector<std::filesystem::path> paths(shards.begin(), shards.end());
     int64_t examples = 0;
-    for (const std::filesystem::path& path : paths) examples += ShardReader(path).size();
+    for (const std::filesystem::path& path : paths) examples += storage::ShardReader(path).size();
     local_batch_ = local_batch_size(batch_size, examples, world_size);
-    loader_ = std::make_unique<ShardLoader>(
-        paths, LoaderConfig{.batch_size = local_batch_, .seed = seed, .rank = rank, .world_size = world_size,
+    loader_ = std::make_unique<storage::ShardLoader>(
+        paths, storage::LoaderConfig{.batch_size = local_batch_, .seed = seed, .rank = rank, .world_size = world_size,
                             .shuffle = true, .drop_last = true});
     steps_per_epoch_ = loader_->rank_records() / local_batch_;
   } else {

@@ -53,8 +53,8 @@ class GftmPhaseModel : public PhaseModel {
   int64_t heldout_size() const override { return heldout_.size(); }
   std::vector<std::string> train_shards() const override { return {train_shard_}; }
 
-  double train_records(const RecordBatch& records, uint64_t) override {
-    const PairBatch batch = pair_batch_from_records(records);
+  double train_records(const storage::RecordBatch& records, uint64_t) override {
+    const PairBatch batch = storage::pair_batch_from_records(records);
     return model_.gftm_pretrain_step(batch.history, batch.future);
   }
 
@@ -63,7 +63,7 @@ class GftmPhaseModel : public PhaseModel {
     MetricSums sums = empty_metric_sums(5);
     for (size_t begin = 0; begin < indices.size(); begin += kEvaluationChunk) {
       const auto chunk = indices.subspan(begin, std::min<size_t>(kEvaluationChunk, indices.size() - begin));
-      const PairBatch batch = pair_batch_from_records(heldout_.records(chunk));
+      const PairBatch batch = storage::pair_batch_from_records(heldout_.records(chunk));
       add_metrics(sums, model_.gftm_pretrain_evaluate(batch.history, batch.future), static_cast<int64_t>(chunk.size()));
     }
     return sums;
@@ -84,7 +84,7 @@ class PlannerPhaseModel : public PhaseModel {
       : phase_(phase), config_(config), model_(network_config(config), config.seed),
         train_shard_(std::move(train_shard)), heldout_(std::move(heldout)) {
     model_.set_phase(phase == Phase::main ? model::Phase::kMain : model::Phase::kHftdn);
-    if (phase == Phase::hftdn) retriever_.emplace(read_dictionary_file(dictionary_path));
+    if (phase == Phase::hftdn) retriever_.emplace(storage::read_dictionary_file(dictionary_path));
   }
   ParameterStore& store() override { return model_.parameters(); }
   int64_t heldout_size() const override { return heldout_.size(); }
@@ -92,8 +92,8 @@ class PlannerPhaseModel : public PhaseModel {
     return train_shard_.empty() ? std::vector<std::string>{} : std::vector<std::string>{train_shard_};
   }
 
-  double train_records(const RecordBatch& records, uint64_t step_seed) override {
-    const SceneBatch batch = scene_batch_from_records(records);
+  double train_records(const storage::RecordBatch& records, uint64_t step_seed) override {
+    const SceneBatch batch = storage::scene_batch_from_records(records);
     const Tensor* candidates = phase_ == Phase::hftdn ? &retrieve(batch) : nullptr;
     const DropoutStep dropout{.seed = step_seed, .step = 0, .training = true};
     return model_.train_step({&batch, candidates}, dropout).loss;
@@ -104,7 +104,7 @@ class PlannerPhaseModel : public PhaseModel {
     const model::UniPlannerConfig& network = model_.config();
     for (size_t begin = 0; begin < indices.size(); begin += kEvaluationChunk) {
       const auto chunk = indices.subspan(begin, std::min<size_t>(kEvaluationChunk, indices.size() - begin));
-      const SceneBatch batch = scene_batch_from_records(heldout_.records(chunk));
+      const SceneBatch batch = storage::scene_batch_from_records(heldout_.records(chunk));
       Tensor no_candidates;  // zeros when the network has HFTDN but phase III has not run yet
       const Tensor* candidates = nullptr;
       if (network.use_hftdn && phase_ == Phase::hftdn) {
@@ -173,11 +173,11 @@ void UniPlannerPipeline::prepare_data(const RunConfig& config, bool is_root) {
 std::unique_ptr<PhaseModel> UniPlannerPipeline::make_model(Phase phase, const RunConfig& config,
                                                            const std::string& dictionary_path) {
   if (phase == Phase::gftm)
-    return std::make_unique<GftmPhaseModel>(config, training_shard(config, ShardKind::kPair),
-                                            HeldoutExamples::from_shard(split_shard(config, ShardKind::kPair, "heldout")));
+    return std::make_unique<GftmPhaseModel>(config, training_shard(config, storage::ShardKind::kPair),
+                                            HeldoutExamples::from_shard(split_shard(config, storage::ShardKind::kPair, "heldout")));
   return std::make_unique<PlannerPhaseModel>(
-      phase, config, training_shard(config, ShardKind::kScene),
-      HeldoutExamples::from_shard(split_shard(config, ShardKind::kScene, "heldout")), dictionary_path);
+      phase, config, training_shard(config, storage::ShardKind::kScene),
+      HeldoutExamples::from_shard(split_shard(config, storage::ShardKind::kScene, "heldout")), dictionary_path);
 }
 
 void UniPlannerPipeline::build_dictionary(const RunConfig& config, const std::string& path,
@@ -185,9 +185,9 @@ void UniPlannerPipeline::build_dictionary(const RunConfig& config, const std::st
   DictionaryBuildConfig build;
   std::copy(config.dictionary.bin_resolution.begin(), config.dictionary.bin_resolution.end(), build.resolution.begin());
   build.kmeans.n_clusters = static_cast<int>(config.dictionary.clusters);
-  const DictionaryBuildInputs inputs{.pair_files = {training_shard(config, ShardKind::kPair)}};
+  const DictionaryBuildInputs inputs{.pair_files = {training_shard(config, storage::ShardKind::kPair)}};
   const std::optional<TrajectoryDictionary> dictionary = build_dictionary_across_ranks(comm, inputs, build);
-  if (comm.is_root()) write_dictionary_file(path, *dictionary);
+  if (comm.is_root()) storage::write_dictionary_file(path, *dictionary);
 }
 
 }  // namespace up::phases

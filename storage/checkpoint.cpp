@@ -1,19 +1,24 @@
 #include "storage/checkpoint.h"
 
 #include "storage/atomic_file.h"
+#include "storage/framed_file.h"
+#include "storage/little_endian.h"
 #include "storage/sha256.h"
 
 #include <cereal/archives/portable_binary.hpp>
 
 #include <bit>
-#include <cstring>
-#include <fstream>
 #include <sstream>
 
 namespace up::storage {
 namespace {
 
-constexpr char kMagic[8] = {'U', 'P', 'L', 'N', 'C', 'K', 'P', 'T'};
+constexpr FrameFormat kCheckpointFrame{.magic = "UPLNCKPT",
+                                       .version = kCheckpointFormatVersion,
+                                       .reserved_word = true,
+                                       .kind = "checkpoint",
+                                       .max_payload_bytes = kMaxCheckpointPayloadBytes};
+static_assert(kCheckpointFrame.header_bytes() == kCheckpointHeaderBytes);
 
 // ---------------------------------------------------------------------------------------------
 // Payload encoding. Every variable-length field is a uint64 count followed by the elements; the
@@ -181,68 +186,21 @@ CheckpointState decode_payload(const std::string& payload) {
   return s;
 }
 
-void put_u32(char* out, uint32_t value) {
-  for (int i = 0; i < 4; ++i) out[i] = static_cast<char>((value >> (8 * i)) & 0xff);
-}
-void put_u64(char* out, uint64_t value) {
-  for (int i = 0; i < 8; ++i) out[i] = static_cast<char>((value >> (8 * i)) & 0xff);
-}
-uint64_t get_le(const char* in, int bytes) {
-  uint64_t value = 0;
-  for (int i = 0; i < bytes; ++i) value |= static_cast<uint64_t>(static_cast<unsigned char>(in[i])) << (8 * i);
-  return value;
-}
-
-std::string digest_bytes(const std::string& hex) {
-  std::string bytes(32, '\0');
-  for (size_t i = 0; i < 32; ++i) bytes[i] = static_cast<char>(std::stoi(hex.substr(2 * i, 2), nullptr, 16));
-  return bytes;
-}
-
-CheckpointState read_verified(const std::string& path) {
-  std::ifstream file(path, std::ios::binary | std::ios::ate);
-  if (!file) throw CheckpointError("cannot open the file");
-  const auto file_bytes = static_cast<uint64_t>(file.tellg());
-  if (file_bytes < kCheckpointHeaderBytes)
-    throw CheckpointError("truncated: " + std::to_string(file_bytes) + " bytes, shorter than the 56-byte header");
-  file.seekg(0);
-  char header[kCheckpointHeaderBytes];
-  file.read(header, sizeof(header));
-  if (std::memcmp(header, kMagic, sizeof(kMagic)) != 0) throw CheckpointError("not a uniplanner checkpoint (bad magic)");
-  const uint64_t version = get_le(header + 8, 4);
-  if (version != kCheckpointFormatVersion)
-    throw CheckpointError("format version " + std::to_string(version) + ", this build reads version " +
-                          std::to_string(kCheckpointFormatVersion));
-  if (get_le(header + 12, 4) != 0) throw CheckpointError("corrupt header (reserved word is not 0)");
-  const uint64_t payload_bytes = get_le(header + 16, 8);
-  if (payload_bytes > kMaxCheckpointPayloadBytes || payload_bytes != file_bytes - kCheckpointHeaderBytes)
-    throw CheckpointError("truncated or corrupt: header announces " + std::to_string(payload_bytes) +
-                          " payload bytes, the file holds " + std::to_string(file_bytes - kCheckpointHeaderBytes));
-  std::string payload(payload_bytes, '\0');
-  if (!file.read(payload.data(), static_cast<std::streamsize>(payload_bytes))) throw CheckpointError("read failed");
-  if (digest_bytes(sha256_hex(payload)) != std::string(header + 24, 32))
-    throw CheckpointError("corrupt: the payload's SHA-256 does not match the header");
-  return decode_payload(payload);
-}
-
 }  // namespace
 
 void write_checkpoint(const std::string& path, const CheckpointState& state) {
-  const std::string payload = encode_payload(state);
-  std::string bytes(kCheckpointHeaderBytes, '\0');
-  std::memcpy(bytes.data(), kMagic, sizeof(kMagic));
-  put_u32(bytes.data() + 8, kCheckpointFormatVersion);
-  put_u32(bytes.data() + 12, 0);
-  put_u64(bytes.data() + 16, payload.size());
-  const std::string digest = digest_bytes(sha256_hex(payload));
-  std::memcpy(bytes.data() + 24, digest.data(), 32);
-  bytes += payload;
-  write_file_atomically(path, bytes);
+  write_file_atomically(path, encode_framed(kCheckpointFrame, encode_payload(state)));
 }
 
 CheckpointState read_checkpoint(const std::string& path) {
+  std::string payload;
   try {
-    return read_verified(path);
+    payload = read_framed_file(path, kCheckpointFrame);
+  } catch (const std::runtime_error& e) {  // a format error or one of opening and reading: both name the path
+    throw CheckpointError(e.what());
+  }
+  try {
+    return decode_payload(payload);
   } catch (const CheckpointError& e) {
     throw CheckpointError(path + ": " + e.what());
   } catch (const cereal::Exception& e) {
@@ -257,7 +215,7 @@ std::string parameters_sha256(const std::vector<CheckpointTensor>& parameters) {
     hash.update("\0", 1);
     for (int64_t extent : tensor.shape) {
       char bytes[8];
-      put_u64(bytes, static_cast<uint64_t>(extent));
+      put_le(bytes, static_cast<uint64_t>(extent), 8);
       hash.update(bytes, 8);
     }
     hash.update(tensor.frozen ? "F" : "T", 1);

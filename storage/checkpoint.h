@@ -7,15 +7,17 @@
 //         16..23  uint64 payload size in bytes (= file size - 56)
 //         24..55  SHA-256 of the payload
 //         56..    payload: a Cereal portable-binary archive of CheckpointState
-// Reading checks, in order: size of the header, magic, version, reserved word, payload size
-// against the file size, the SHA-256, then decodes the payload with every length bounded by the
+// The header is storage/framed_file.h's, with its reserved word. Reading checks, in order: that
+// the path is a regular file, the size of the header, magic, version, reserved word, payload size
+// against the file's size, the SHA-256, then decodes the payload with every length bounded by the
 // bytes that remain before anything is allocated; any failure is a CheckpointError naming the
 // file and what was wrong. Writing is atomic (storage/atomic_file.h).
 #pragma once
 
+#include "storage/framed_file.h"
+
 #include <array>
 #include <cstdint>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -25,9 +27,10 @@ inline constexpr uint32_t kCheckpointFormatVersion = 1;
 inline constexpr uint64_t kCheckpointHeaderBytes = 56;
 inline constexpr uint64_t kMaxCheckpointPayloadBytes = uint64_t{64} << 30;  // 64 GiB
 
-class CheckpointError : public std::runtime_error {
+// A checkpoint that cannot be read (missing, truncated, corrupt, incompatible).
+class CheckpointError : public FileFormatError {
  public:
-  using std::runtime_error::runtime_error;
+  using FileFormatError::FileFormatError;
 };
 
 // A named float32 tensor with its frozen flag (parameters) or just a name (optimiser moments).
@@ -68,7 +71,7 @@ struct CheckpointState {
   std::vector<NamedValue> metrics;                 // the phase's latest loss and open-loop metrics
 };
 
-// Serialises with the header above and writes atomically. Throws std::runtime_error on I/O errors.
+// Serialises with the header above and writes atomically. Throws std::system_error on I/O errors.
 void write_checkpoint(const std::string& path, const CheckpointState& state);
 // Throws CheckpointError "<path>: <what is wrong>" for a missing, truncated, corrupt or
 // incompatible file.

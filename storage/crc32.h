@@ -8,8 +8,8 @@
 #include <cstddef>
 #include <cstdint>
 
-namespace up {
+namespace up::storage {
 
 uint32_t crc32_update(uint32_t crc, const void* data, size_t bytes);
 
-}  // namespace up
+}  // namespace up::storage

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-namespace up {
+namespace up::storage {
 
 std::vector<std::filesystem::path> expand_data_files(const std::vector<std::string>& inputs, const std::string& extension) {
   namespace fs = std::filesystem;
@@ -25,4 +25,4 @@ std::vector<std::filesystem::path> expand_data_files(const std::vector<std::stri
   return files;
 }
 
-}  // namespace up
+}  // namespace up::storage

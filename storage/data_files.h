@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-namespace up {
+namespace up::storage {
 
 std::vector<std::filesystem::path> expand_data_files(const std::vector<std::string>& inputs, const std::string& extension);
 
-}  // namespace up
+}  // namespace up::storage

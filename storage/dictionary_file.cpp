@@ -1,14 +1,13 @@
 #include "storage/dictionary_file.h"
 
+#include "storage/atomic_file.h"
+#include "storage/framed_file.h"
+
 #include <cereal/archives/portable_binary.hpp>
 #include <cereal/types/array.hpp>
 #include <cereal/types/string.hpp>
 #include <cereal/types/vector.hpp>
-#include <openssl/sha.h>
 
-#include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -44,6 +43,9 @@ void serialize(Archive& ar, MotionStatistics& s) {
   ar(s.dataset, s.pairs, s.history, s.future, s.transitions);
 }
 
+}  // namespace up
+
+namespace up::storage {
 namespace {
 
 template <class Archive>
@@ -59,18 +61,9 @@ Tensor load_tensor(Archive& ar) {
   return Tensor(std::move(shape), std::move(values));  // throws when numel and size disagree
 }
 
-constexpr char kMagic[8] = {'U', 'P', 'D', 'I', 'C', 'T', '\r', '\n'};
-constexpr size_t kHeaderBytes = 8 + 4 + 8 + SHA256_DIGEST_LENGTH;
-
-void put_le(std::vector<uint8_t>& out, uint64_t value, int bytes) {
-  for (int i = 0; i < bytes; ++i) out.push_back(static_cast<uint8_t>(value >> (8 * i)));
-}
-
-uint64_t get_le(const uint8_t* in, int bytes) {
-  uint64_t value = 0;
-  for (int i = 0; i < bytes; ++i) value |= static_cast<uint64_t>(in[i]) << (8 * i);
-  return value;
-}
+constexpr FrameFormat kDictionaryFrame{
+    .magic = "UPDICT\r\n", .version = kDictionaryFormatVersion, .reserved_word = false, .kind = "dictionary file"};
+static_assert(kDictionaryFrame.header_bytes() == 52);
 
 std::string payload_of(const TrajectoryDictionary& d) {
   std::ostringstream stream(std::ios::binary);
@@ -90,13 +83,13 @@ std::string payload_of(const TrajectoryDictionary& d) {
 
 void check_rows(const std::string& name, const char* field, int64_t rows, int64_t expected) {
   if (rows != expected)
-    throw std::runtime_error(name + ": field '" + field + "' has " + std::to_string(rows) + " rows, expected " +
+    throw FileFormatError(name + ": field '" + field + "' has " + std::to_string(rows) + " rows, expected " +
                              std::to_string(expected));
 }
 
-TrajectoryDictionary parse_payload(const uint8_t* data, size_t size, const std::string& name) {
+TrajectoryDictionary parse_payload(std::string_view payload, const std::string& name) {
   TrajectoryDictionary d;
-  std::istringstream stream(std::string(reinterpret_cast<const char*>(data), size), std::ios::binary);
+  std::istringstream stream{std::string(payload), std::ios::binary};
   try {
     cereal::PortableBinaryInputArchive ar(stream);
     ar(d.config);
@@ -108,71 +101,40 @@ TrajectoryDictionary parse_payload(const uint8_t* data, size_t size, const std::
     ar(d.input_motion, d.entry_motion);
     for (int32_t s : sources) d.sources.push_back(static_cast<PairSource>(s));
   } catch (const std::exception& e) {
-    throw std::runtime_error(name + ": payload does not parse: " + e.what());
+    throw FileFormatError(name + ": payload does not parse: " + e.what());
   }
   const int64_t m = d.size();
-  check_shape(d.histories, {m, kHistorySteps, kHistoryFeatures}, name, "histories");
-  check_shape(d.futures, {m, kFutureSteps, kFutureFeatures}, name, "futures");
-  check_shape(d.features, {m, kMotionFeatures}, name, "features");
+  try {
+    check_shape(d.histories, {m, kHistorySteps, kHistoryFeatures}, name, "histories");
+    check_shape(d.futures, {m, kFutureSteps, kFutureFeatures}, name, "futures");
+    check_shape(d.features, {m, kMotionFeatures}, name, "features");
+  } catch (const std::invalid_argument& e) {
+    throw FileFormatError(e.what());
+  }
   check_rows(name, "bin_keys", static_cast<int64_t>(d.bin_keys.size()), m);
   check_rows(name, "sources", static_cast<int64_t>(d.sources.size()), m);
-  if (m == 0) throw std::runtime_error(name + ": the dictionary has no entries");
+  if (m == 0) throw FileFormatError(name + ": the dictionary has no entries");
   return d;
 }
 
 }  // namespace
 
 std::vector<uint8_t> encode_dictionary_file(const TrajectoryDictionary& dictionary) {
-  const std::string payload = payload_of(dictionary);
-  std::vector<uint8_t> bytes(kMagic, kMagic + 8);
-  put_le(bytes, kDictionaryFormatVersion, 4);
-  put_le(bytes, payload.size(), 8);
-  uint8_t digest[SHA256_DIGEST_LENGTH];
-  SHA256(reinterpret_cast<const uint8_t*>(payload.data()), payload.size(), digest);
-  bytes.insert(bytes.end(), digest, digest + SHA256_DIGEST_LENGTH);
-  bytes.insert(bytes.end(), payload.begin(), payload.end());
-  return bytes;
+  const std::string bytes = encode_framed(kDictionaryFrame, payload_of(dictionary));
+  return std::vector<uint8_t>(bytes.begin(), bytes.end());
 }
 
 TrajectoryDictionary decode_dictionary_file(const std::vector<uint8_t>& bytes, const std::string& name) {
-  if (bytes.size() < kHeaderBytes)
-    throw std::runtime_error(name + ": truncated: " + std::to_string(bytes.size()) +
-                             " bytes, shorter than the " + std::to_string(kHeaderBytes) + "-byte header");
-  if (std::memcmp(bytes.data(), kMagic, 8) != 0)
-    throw std::runtime_error(name + ": not a uniplanner dictionary file (bad magic)");
-  const uint64_t version = get_le(bytes.data() + 8, 4);
-  if (version != kDictionaryFormatVersion)
-    throw std::runtime_error(name + ": dictionary format version " + std::to_string(version) +
-                             ", this build reads version " + std::to_string(kDictionaryFormatVersion));
-  const uint64_t payload_size = get_le(bytes.data() + 12, 8);
-  if (payload_size != bytes.size() - kHeaderBytes)
-    throw std::runtime_error(name + ": truncated or padded: the header promises " + std::to_string(payload_size) +
-                             " payload bytes, the file holds " + std::to_string(bytes.size() - kHeaderBytes));
-  const uint8_t* payload = bytes.data() + kHeaderBytes;
-  uint8_t digest[SHA256_DIGEST_LENGTH];
-  SHA256(payload, payload_size, digest);
-  if (std::memcmp(digest, bytes.data() + 20, SHA256_DIGEST_LENGTH) != 0)
-    throw std::runtime_error(name + ": checksum mismatch: the payload is corrupted");
-  return parse_payload(payload, payload_size, name);
+  const std::string_view view(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  return parse_payload(decode_framed(view, kDictionaryFrame, name), name);
 }
 
 void write_dictionary_file(const std::string& path, const TrajectoryDictionary& dictionary) {
-  const std::vector<uint8_t> bytes = encode_dictionary_file(dictionary);
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path + ": cannot open " + temporary + " for writing");
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    if (!out.flush()) throw std::runtime_error(path + ": writing " + temporary + " failed");
-  }
-  std::filesystem::rename(temporary, path);
+  write_file_atomically(path, encode_framed(kDictionaryFrame, payload_of(dictionary)));
 }
 
 TrajectoryDictionary read_dictionary_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open the dictionary file");
-  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return decode_dictionary_file(bytes, path);
+  return parse_payload(read_framed_file(path, kDictionaryFrame), path);
 }
 
-}  // namespace up
+}  // namespace up::storage

@@ -10,9 +10,11 @@
 //                 indices, sources, standardisation statistics, input and bin counts, and the
 //                 motion-type counts of the input pairs per source and of the entries)
 //
-// The same dictionary always gives the same bytes (no time stamps, no rank count, no paths).
-// Reading checks magic, version, size and checksum before parsing, and every field's size after;
-// each failure is a std::runtime_error naming the file and what is wrong.
+// The header is storage/framed_file.h's, without the reserved word. The same dictionary always
+// gives the same bytes (no time stamps, no rank count, no paths). Reading checks that the path is a
+// regular file, then magic, version, size against the file's size and checksum before parsing,
+// and every field's size after; each failure is a FileFormatError naming the file and what is
+// wrong (opening and reading errors are std::runtime_errors naming it too).
 #pragma once
 
 #include "core/dictionary/trajectory_dictionary.h"
@@ -21,15 +23,15 @@
 #include <string>
 #include <vector>
 
-namespace up {
+namespace up::storage {
 
 inline constexpr uint32_t kDictionaryFormatVersion = 1;
 
 std::vector<uint8_t> encode_dictionary_file(const TrajectoryDictionary& dictionary);
 TrajectoryDictionary decode_dictionary_file(const std::vector<uint8_t>& bytes, const std::string& name);
 
-// Writes to path + ".tmp", then renames over path.
+// Written crash-safely (storage/atomic_file.h).
 void write_dictionary_file(const std::string& path, const TrajectoryDictionary& dictionary);
 TrajectoryDictionary read_dictionary_file(const std::string& path);
 
-}  // namespace up
+}  // namespace up::storage

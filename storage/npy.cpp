@@ -6,7 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 constexpr char kMagic[] = "\x93NUMPY";
@@ -186,7 +186,10 @@ std::string NpyDtype::descr() const {
   return "?";
 }
 
-NpyArray parse_npy(std::span<const uint8_t> bytes, std::string_view where) {
+namespace {
+
+// The array described by the header of `bytes`, without its data, and where the data starts.
+std::pair<NpyArray, size_t> parse_npy_header(std::span<const uint8_t> bytes, std::string_view where) {
   if (bytes.size() < kMagicSize + 4 || std::memcmp(bytes.data(), kMagic, kMagicSize) != 0)
     fail(where, "not an .npy array (wrong magic)");
   const uint8_t major = bytes[6];
@@ -221,7 +224,21 @@ NpyArray parse_npy(std::span<const uint8_t> bytes, std::string_view where) {
     fail(where, "data size mismatch: shape " + shape_string(array.shape) + " of " + array.dtype.descr() +
                     " needs " + (expected == std::numeric_limits<size_t>::max() ? std::string("more") : std::to_string(expected)) +
                     " bytes, the array holds " + std::to_string(payload));
+  return {std::move(array), data_offset};
+}
+
+}  // namespace
+
+NpyArray parse_npy(std::span<const uint8_t> bytes, std::string_view where) {
+  auto [array, data_offset] = parse_npy_header(bytes, where);
   array.bytes.assign(bytes.begin() + static_cast<std::ptrdiff_t>(data_offset), bytes.end());
+  return array;
+}
+
+NpyArray parse_npy(std::vector<uint8_t>&& bytes, std::string_view where) {
+  auto [array, data_offset] = parse_npy_header(bytes, where);
+  bytes.erase(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(data_offset));
+  array.bytes = std::move(bytes);
   return array;
 }
 
@@ -315,4 +332,4 @@ std::string npy_to_string(const NpyArray& array, std::string_view where) {
   return out;
 }
 
-}  // namespace up
+}  // namespace up::storage

@@ -14,7 +14,7 @@
 #include <string_view>
 #include <vector>
 
-namespace up {
+namespace up::storage {
 
 enum class NpyKind : uint8_t { kFloat, kSignedInt, kUnsignedInt, kBool, kUnicode, kBytes };
 
@@ -33,6 +33,8 @@ struct NpyArray {
 };
 
 NpyArray parse_npy(std::span<const uint8_t> bytes, std::string_view where);
+// The same, taking over `bytes` as the array's data (a member of several GiB is not copied).
+NpyArray parse_npy(std::vector<uint8_t>&& bytes, std::string_view where);
 // Writes format version 1.0 (2.0 when the header would exceed 65535 bytes), as numpy does.
 std::vector<uint8_t> serialize_npy(const NpyArray& array);
 
@@ -45,4 +47,4 @@ Tensor npy_to_tensor(const NpyArray& array, std::string_view where);
 std::vector<int64_t> npy_to_int64(const NpyArray& array, std::string_view where);  // integer/bool
 std::string npy_to_string(const NpyArray& array, std::string_view where);  // 0-d or 1-element U/S
 
-}  // namespace up
+}  // namespace up::storage

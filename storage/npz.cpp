@@ -1,11 +1,12 @@
 #include "storage/npz.h"
 
+#include "storage/atomic_file.h"
 #include "storage/file_bytes.h"
 
 #include <algorithm>
 #include <stdexcept>
 
-namespace up {
+namespace up::storage {
 
 void NpzArchive::add(std::string key, NpyArray array) {
   for (auto& [k, a] : arrays_)
@@ -55,7 +56,7 @@ NpzArchive parse_npz(std::span<const uint8_t> bytes, std::string_view source) {
     const std::string member_where = std::string(source) + ": " + m.name;
     if (m.name.size() < 5 || m.name.substr(m.name.size() - 4) != ".npy")
       throw std::runtime_error(member_where + ": not an .npy member");
-    archive.add(m.name.substr(0, m.name.size() - 4), parse_npy(m.data, member_where));
+    archive.add(m.name.substr(0, m.name.size() - 4), parse_npy(std::move(m.data), member_where));
   }
   return archive;
 }
@@ -69,7 +70,7 @@ std::vector<uint8_t> serialize_npz(const NpzArchive& archive, ZipCompression com
 NpzArchive read_npz(const std::filesystem::path& path) { return parse_npz(read_file_bytes(path), path.string()); }
 
 void write_npz(const std::filesystem::path& path, const NpzArchive& archive, ZipCompression compression) {
-  write_file_atomic(path, serialize_npz(archive, compression));
+  write_file_atomically(path, serialize_npz(archive, compression));
 }
 
-}  // namespace up
+}  // namespace up::storage

@@ -15,7 +15,7 @@
 #include <string_view>
 #include <vector>
 
-namespace up {
+namespace up::storage {
 
 class NpzArchive {
  public:
@@ -45,4 +45,4 @@ std::vector<uint8_t> serialize_npz(const NpzArchive& archive, ZipCompression com
 NpzArchive read_npz(const std::filesystem::path& path);
 void write_npz(const std::filesystem::path& path, const NpzArchive& archive, ZipCompression compression);
 
-}  // namespace up
+}  // namespace up::storage

@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-namespace up {
+namespace up::storage {
 
 NpzArchive pairs_to_npz(std::span<const TrajectoryPair> pairs) {
   const PairBatch batch = stack_pairs(pairs);
@@ -39,4 +39,4 @@ void write_pairs_npz(const std::filesystem::path& path, std::span<const Trajecto
   write_npz(path, pairs_to_npz(pairs), compression);
 }
 
-}  // namespace up
+}  // namespace up::storage

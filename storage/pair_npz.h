@@ -12,7 +12,7 @@
 #include <span>
 #include <vector>
 
-namespace up {
+namespace up::storage {
 
 NpzArchive pairs_to_npz(std::span<const TrajectoryPair> pairs);
 std::vector<TrajectoryPair> pairs_from_npz(const NpzArchive& archive);
@@ -21,4 +21,4 @@ std::vector<TrajectoryPair> read_pairs_npz(const std::filesystem::path& path);
 void write_pairs_npz(const std::filesystem::path& path, std::span<const TrajectoryPair> pairs,
                      ZipCompression compression = ZipCompression::kStored);
 
-}  // namespace up
+}  // namespace up::storage

@@ -1,10 +1,12 @@
 #include "storage/safetensors.h"
 
+#include "storage/atomic_file.h"
+#include "storage/file_bytes.h"
+#include "storage/little_endian.h"
+
 #include <nlohmann/json.hpp>
 
-#include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <stdexcept>
 
 namespace up::storage {
@@ -71,38 +73,29 @@ Tensor parse_tensor(const std::filesystem::path& path, const std::string& name, 
 void write_safetensors(const std::filesystem::path& path, const TensorMap& tensors,
                        const Metadata& metadata) {
   const std::string header = build_header(tensors, metadata);
-  const std::filesystem::path temporary = path.string() + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) fail(path, "cannot open " + temporary.string() + " for writing");
-    const uint64_t header_size = header.size();  // little-endian on every supported target
-    out.write(reinterpret_cast<const char*>(&header_size), sizeof header_size);
-    out.write(header.data(), static_cast<std::streamsize>(header.size()));
-    for (const auto& [name, tensor] : tensors)
-      out.write(reinterpret_cast<const char*>(tensor.data()),
-                static_cast<std::streamsize>(tensor.numel() * sizeof(float)));
-    out.flush();
-    if (!out) fail(path, "write failed");
-  }
-  std::filesystem::rename(temporary, path);
+  AtomicFileWriter out(path);
+  char header_size[8];
+  put_le(header_size, header.size(), 8);
+  out.write(header_size, sizeof header_size);
+  out.write(header);
+  for (const auto& [name, tensor] : tensors) out.write(tensor.data(), static_cast<size_t>(tensor.numel()) * sizeof(float));
+  out.commit();
 }
 
 SafetensorsFile read_safetensors(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) fail(path, "cannot open for reading");
-  const uint64_t file_size = static_cast<uint64_t>(in.tellg());
-  in.seekg(0);
-  uint64_t header_size = 0;
-  if (file_size < sizeof header_size) fail(path, "file of " + std::to_string(file_size) + " bytes is truncated");
-  in.read(reinterpret_cast<char*>(&header_size), sizeof header_size);
-  if (header_size > kMaxHeaderBytes || header_size > file_size - sizeof header_size)
+  const InputFile in(path);  // throws naming the path
+  const uint64_t file_size = in.size();
+  if (file_size < 8) fail(path, "file of " + std::to_string(file_size) + " bytes is truncated");
+  char header_size_bytes[8];
+  in.read_at(0, header_size_bytes, sizeof header_size_bytes);
+  const uint64_t header_size = get_le(header_size_bytes, 8);
+  if (header_size > kMaxHeaderBytes || header_size > file_size - 8)
     fail(path, "header size " + std::to_string(header_size) + " exceeds the file (" +
                    std::to_string(file_size) + " bytes)");
   std::string header_text(header_size, '\0');
-  in.read(header_text.data(), static_cast<std::streamsize>(header_size));
-  std::vector<char> data(file_size - sizeof header_size - header_size);
-  in.read(data.data(), static_cast<std::streamsize>(data.size()));
-  if (!in) fail(path, "read failed");
+  in.read_at(8, header_text.data(), header_text.size());
+  std::vector<char> data(file_size - 8 - header_size);
+  in.read_at(8 + header_size, data.data(), data.size());
 
   json header;
   try {

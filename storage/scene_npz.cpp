@@ -1,6 +1,6 @@
 #include "storage/scene_npz.h"
 
-namespace up {
+namespace up::storage {
 
 NpzArchive scene_to_npz(const Scene& scene) {
   validate_scene(scene, "scene_to_npz: " + scene.token);
@@ -25,4 +25,4 @@ void write_scene_npz(const std::filesystem::path& path, const Scene& scene, ZipC
   write_npz(path, scene_to_npz(scene), compression);
 }
 
-}  // namespace up
+}  // namespace up::storage

@@ -9,7 +9,7 @@
 
 #include <filesystem>
 
-namespace up {
+namespace up::storage {
 
 NpzArchive scene_to_npz(const Scene& scene);
 Scene scene_from_npz(const NpzArchive& archive);
@@ -18,4 +18,4 @@ Scene read_scene_npz(const std::filesystem::path& path);
 void write_scene_npz(const std::filesystem::path& path, const Scene& scene,
                      ZipCompression compression = ZipCompression::kStored);
 
-}  // namespace up
+}  // namespace up::storage

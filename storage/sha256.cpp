@@ -18,18 +18,28 @@ void Sha256::update(const void* data, size_t bytes) {
     throw std::runtime_error("sha256: OpenSSL EVP update failed");
 }
 
-std::string Sha256::hex_digest() {
-  unsigned char digest[EVP_MAX_MD_SIZE];
+std::array<uint8_t, 32> Sha256::digest() {
+  std::array<uint8_t, 32> digest{};
   unsigned int length = 0;
-  if (EVP_DigestFinal_ex(static_cast<EVP_MD_CTX*>(context_), digest, &length) != 1)
+  if (EVP_DigestFinal_ex(static_cast<EVP_MD_CTX*>(context_), digest.data(), &length) != 1 || length != digest.size())
     throw std::runtime_error("sha256: OpenSSL EVP final failed");
+  return digest;
+}
+
+std::string Sha256::hex_digest() {
   static constexpr char kHex[] = "0123456789abcdef";
   std::string hex;
-  for (unsigned int i = 0; i < length; ++i) {
-    hex += kHex[digest[i] >> 4];
-    hex += kHex[digest[i] & 15];
+  for (const uint8_t byte : digest()) {
+    hex += kHex[byte >> 4];
+    hex += kHex[byte & 15];
   }
   return hex;
+}
+
+std::array<uint8_t, 32> sha256_digest(const void* data, size_t bytes) {
+  Sha256 hash;
+  hash.update(data, bytes);
+  return hash.digest();
 }
 
 std::string sha256_hex(const void* data, size_t bytes) {

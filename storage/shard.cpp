@@ -1,18 +1,18 @@
 #include "storage/shard.h"
 
 #include "storage/crc32.h"
+#include "storage/file_bytes.h"
 
 #include <sys/mman.h>
-#include <fcntl.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <bit>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 constexpr char kMagic[8] = {'U', 'P', 'S', 'H', 'A', 'R', 'D', '1'};
@@ -91,14 +91,12 @@ TrajectoryPair record_to_pair(std::span<const float> record) {
 
 // ------------------------------------------------------------------------------------------------
 ShardWriter::ShardWriter(const std::filesystem::path& path, ShardKind kind, uint32_t records_per_block)
-    : path_(path), tmp_(path.string() + ".tmp"), out_(tmp_, std::ios::binary | std::ios::trunc), kind_(kind),
-      records_per_block_(std::max<uint32_t>(records_per_block, 1)),
+    : path_(path), out_(path), kind_(kind), records_per_block_(std::max<uint32_t>(records_per_block, 1)),
       scratch_(static_cast<size_t>(shard_record_floats(kind))) {
-  if (!out_) throw std::runtime_error(tmp_.string() + ": cannot open for writing");
   const std::string schema = shard_schema_text(kind);
   std::vector<char> prefix(align_up(kHeaderSize + schema.size() + 1), 0);  // header written by finish()
   std::memcpy(prefix.data() + kHeaderSize, schema.data(), schema.size());
-  out_.write(prefix.data(), static_cast<std::streamsize>(prefix.size()));
+  out_.write(prefix.data(), prefix.size());
   block_crc_ = 0;
 }
 
@@ -106,7 +104,7 @@ void ShardWriter::append(std::span<const float> record) {
   if (static_cast<int64_t>(record.size()) != shard_record_floats(kind_))
     throw std::invalid_argument(path_.string() + ": record of " + std::to_string(record.size()) + " floats, schema needs " +
                                 std::to_string(shard_record_floats(kind_)));
-  out_.write(reinterpret_cast<const char*>(record.data()), static_cast<std::streamsize>(record.size_bytes()));
+  out_.write(record.data(), record.size_bytes());
   block_crc_ = crc32_update(block_crc_, record.data(), record.size_bytes());
   if (++count_ % records_per_block_ == 0) close_block();
 }
@@ -142,38 +140,26 @@ void ShardWriter::finish() {
   h.schema_bytes = static_cast<uint32_t>(schema.size());
   h.data_offset = align_up(kHeaderSize + schema.size() + 1);
   h.checksum_offset = h.data_offset + count_ * h.record_floats * sizeof(float);
-  out_.write(reinterpret_cast<const char*>(checksums_.data()), static_cast<std::streamsize>(checksums_.size() * sizeof(uint32_t)));
-  out_.seekp(0);
-  out_.write(reinterpret_cast<const char*>(&h), sizeof h);
-  out_.close();
-  if (!out_) throw std::runtime_error(tmp_.string() + ": write failed");
-  std::filesystem::rename(tmp_, path_);
+  out_.write(checksums_.data(), checksums_.size() * sizeof(uint32_t));
+  out_.write_at(0, &h, sizeof h);
+  out_.commit();
   finished_ = true;
-}
-
-ShardWriter::~ShardWriter() {
-  if (!finished_) {  // abandoned (an exception on the way): leave no partial file behind
-    out_.close();
-    std::error_code ignored;
-    std::filesystem::remove(tmp_, ignored);
-  }
 }
 
 // ------------------------------------------------------------------------------------------------
 ShardReader::ShardReader(const std::filesystem::path& path) : name_(path.string()) {
-  const int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0) fail(name_, "cannot open for reading");
-  const off_t end = ::lseek(fd, 0, SEEK_END);
-  size_ = end > 0 ? static_cast<size_t>(end) : 0;
-  if (size_ > 0) {
-    mapping_ = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
-    if (mapping_ == MAP_FAILED) {
-      ::close(fd);
-      fail(name_, "mmap failed");
+  {
+    const InputFile file(path);  // a regular file, its size from the file system
+    size_ = static_cast<size_t>(file.size());
+    if (size_ > 0) {
+      mapping_ = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, file.descriptor(), 0);
+      if (mapping_ == MAP_FAILED) {
+        mapping_ = nullptr;
+        fail(name_, std::string("mmap failed: ") + std::strerror(errno));
+      }
+      bytes_ = static_cast<const uint8_t*>(mapping_);
     }
-    bytes_ = static_cast<const uint8_t*>(mapping_);
   }
-  ::close(fd);
   try {
     parse();
   } catch (...) {
@@ -293,4 +279,4 @@ void ShardReader::fail_non_finite(int64_t index, std::span<const float> r) const
   fail(name_, "record " + std::to_string(index) + ": " + key + " non-finite at element " + std::to_string(i));
 }
 
-}  // namespace up
+}  // namespace up::storage

@@ -13,17 +13,17 @@
 
 #include "core/data/pair_batch.h"
 #include "core/data/scene.h"
+#include "storage/atomic_file.h"
 
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <span>
 #include <string>
 #include <vector>
 
-namespace up {
+namespace up::storage {
 
 enum class ShardKind : uint32_t { kScene = 1, kPair = 2 };
 
@@ -45,13 +45,12 @@ class ShardWriter {
   void append(std::span<const float> record);
   void append(const Scene& scene);
   void append(const TrajectoryPair& pair);
-  void finish();  // writes checksums and the header, then renames "<path>.tmp" to path
-  ~ShardWriter();
+  void finish();  // writes checksums and the header, then commits the file (storage/atomic_file.h)
 
  private:
   void close_block();
-  std::filesystem::path path_, tmp_;
-  std::ofstream out_;
+  std::filesystem::path path_;
+  AtomicFileWriter out_;  // abandoned without finish(): no partial file is left behind
   ShardKind kind_;
   uint32_t records_per_block_;
   uint64_t count_ = 0;
@@ -103,4 +102,4 @@ class ShardReader {
   mutable std::unique_ptr<std::atomic<uint8_t>[]> verified_;
 };
 
-}  // namespace up
+}  // namespace up::storage

@@ -6,7 +6,7 @@
 #include <numeric>
 #include <stdexcept>
 
-namespace up {
+namespace up::storage {
 
 ShardLoader::ShardLoader(const std::vector<std::filesystem::path>& shards, LoaderConfig config) : config_(config) {
   if (shards.empty()) throw std::invalid_argument("ShardLoader: no shard files");
@@ -140,4 +140,4 @@ PairBatch pair_batch_from_records(const RecordBatch& batch) {
   return stack_pairs(pairs);
 }
 
-}  // namespace up
+}  // namespace up::storage

@@ -16,7 +16,7 @@
 #include <mutex>
 #include <thread>
 
-namespace up {
+namespace up::storage {
 
 struct LoaderConfig {
   int64_t batch_size = 32;
@@ -76,4 +76,4 @@ class ShardLoader {
 SceneBatch scene_batch_from_records(const RecordBatch& batch);
 PairBatch pair_batch_from_records(const RecordBatch& batch);
 
-}  // namespace up
+}  // namespace up::storage

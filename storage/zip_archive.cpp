@@ -2,10 +2,11 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <limits>
 #include <stdexcept>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 constexpr uint32_t kLocalHeaderSig = 0x04034b50;
@@ -128,17 +129,33 @@ std::vector<CentralEntry> read_central_directory(const ByteReader& r, std::strin
   return entries;
 }
 
+// zlib counts bytes in 32-bit uInt: a member of 4 GiB or more is handed to it in pieces of this size.
+constexpr uint64_t kZlibPiece = uint64_t{1} << 30;
+
+// Refills z's input and output windows from the remaining bytes, at most kZlibPiece at a time.
+void refill(z_stream& z, const uint8_t* in_end, uint8_t* out_end) {
+  if (z.avail_in == 0)
+    z.avail_in = static_cast<uInt>(std::min<uint64_t>(kZlibPiece, static_cast<uint64_t>(in_end - z.next_in)));
+  if (z.avail_out == 0)
+    z.avail_out = static_cast<uInt>(std::min<uint64_t>(kZlibPiece, static_cast<uint64_t>(out_end - z.next_out)));
+}
+
+// Inflates into exactly `size` bytes, the member's checked size, and never allocates more.
 std::vector<uint8_t> inflate_raw(std::span<const uint8_t> in, uint64_t size, const std::string& where) {
   if (size > in.size() * kMaxDeflateRatio + 1024) fail(where, "corrupt zip: implausible uncompressed size");
   std::vector<uint8_t> out(static_cast<size_t>(size));
+  uint8_t empty = 0;  // zlib refuses a null output pointer, even for no output
+  uint8_t* const out_begin = out.empty() ? &empty : out.data();
   z_stream z{};
   if (inflateInit2(&z, -MAX_WBITS) != Z_OK) fail(where, "zlib inflateInit2 failed");
   z.next_in = const_cast<Bytef*>(in.data());
-  z.avail_in = static_cast<uInt>(in.size());
-  z.next_out = out.data();
-  z.avail_out = static_cast<uInt>(out.size());
-  const int status = inflate(&z, Z_FINISH);
-  const uint64_t produced = z.total_out;
+  z.next_out = out_begin;
+  int status = Z_OK;
+  while (status == Z_OK) {
+    refill(z, in.data() + in.size(), out_begin + out.size());
+    status = inflate(&z, Z_NO_FLUSH);  // Z_BUF_ERROR: input used up or output full before the end
+  }
+  const uint64_t produced = static_cast<uint64_t>(z.next_out - out_begin);
   inflateEnd(&z);
   if (status != Z_STREAM_END || produced != size)
     fail(where, "corrupt deflate data (zlib status " + std::to_string(status) + ", " + std::to_string(produced) +
@@ -150,20 +167,25 @@ std::vector<uint8_t> deflate_raw(const std::vector<uint8_t>& in) {
   z_stream z{};
   if (deflateInit2(&z, Z_DEFAULT_COMPRESSION, Z_DEFLATED, -MAX_WBITS, 8, Z_DEFAULT_STRATEGY) != Z_OK)
     throw std::runtime_error("zlib deflateInit2 failed");
-  std::vector<uint8_t> out(deflateBound(&z, static_cast<uLong>(in.size())));
+  std::vector<uint8_t> out;
+  std::vector<uint8_t> piece(size_t{1} << 20);
+  const uint8_t* const in_end = in.data() + in.size();
   z.next_in = const_cast<Bytef*>(in.data());
-  z.avail_in = static_cast<uInt>(in.size());
-  z.next_out = out.data();
-  z.avail_out = static_cast<uInt>(out.size());
-  const int status = deflate(&z, Z_FINISH);
-  out.resize(z.total_out);
+  int status = Z_OK;
+  while (status == Z_OK) {
+    if (z.avail_in == 0) z.avail_in = static_cast<uInt>(std::min<uint64_t>(kZlibPiece, in_end - z.next_in));
+    z.next_out = piece.data();
+    z.avail_out = static_cast<uInt>(piece.size());
+    status = deflate(&z, z.next_in + z.avail_in == in_end ? Z_FINISH : Z_NO_FLUSH);
+    out.insert(out.end(), piece.data(), z.next_out);
+  }
   deflateEnd(&z);
-  if (status != Z_STREAM_END) throw std::runtime_error("zlib deflate failed");
+  if (status != Z_STREAM_END) throw std::runtime_error("zlib deflate failed (status " + std::to_string(status) + ")");
   return out;
 }
 
 uint32_t crc32_of(std::span<const uint8_t> data) {
-  return static_cast<uint32_t>(crc32(crc32(0L, Z_NULL, 0), data.data(), static_cast<uInt>(data.size())));
+  return static_cast<uint32_t>(crc32_z(crc32(0L, Z_NULL, 0), data.data(), data.size()));
 }
 
 void put_le(std::vector<uint8_t>& out, uint64_t value, int width) {
@@ -236,4 +258,4 @@ std::vector<uint8_t> serialize_zip(const std::vector<ZipMember>& members, ZipCom
   return out;
 }
 
-}  // namespace up
+}  // namespace up::storage

@@ -13,7 +13,7 @@
 #include <string_view>
 #include <vector>
 
-namespace up {
+namespace up::storage {
 
 struct ZipMember {
   std::string name;
@@ -25,4 +25,4 @@ enum class ZipCompression { kStored, kDeflated };
 std::vector<ZipMember> parse_zip(std::span<const uint8_t> bytes, std::string_view where);
 std::vector<uint8_t> serialize_zip(const std::vector<ZipMember>& members, ZipCompression compression);
 
-}  // namespace up
+}  // namespace up::storage

@@ -4,7 +4,7 @@
 
 #include <stdexcept>
 
-namespace up {
+namespace up::storage {
 
 std::vector<uint8_t> decompress_blosc_chunk(std::span<const uint8_t> chunk, size_t expected_bytes,
                                             size_t expected_typesize, const std::string& where) {
@@ -31,4 +31,4 @@ std::vector<uint8_t> decompress_blosc_chunk(std::span<const uint8_t> chunk, size
   return out;
 }
 
-}  // namespace up
+}  // namespace up::storage

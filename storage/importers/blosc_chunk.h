@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-namespace up {
+namespace up::storage {
 
 std::vector<uint8_t> decompress_blosc_chunk(std::span<const uint8_t> chunk, size_t expected_bytes,
                                             size_t expected_typesize, const std::string& where);
 
-}  // namespace up
+}  // namespace up::storage

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <climits>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 constexpr uint32_t kMaskDelta = 0xA282EAD8u;
@@ -28,4 +28,4 @@ uint32_t masked_crc32c(std::span<const uint8_t> bytes) {
   return ((crc >> 15) | (crc << 17)) + kMaskDelta;
 }
 
-}  // namespace up
+}  // namespace up::storage

@@ -9,9 +9,9 @@
 #include <cstdint>
 #include <span>
 
-namespace up {
+namespace up::storage {
 
 uint32_t crc32c(std::span<const uint8_t> bytes);
 uint32_t masked_crc32c(std::span<const uint8_t> bytes);
 
-}  // namespace up
+}  // namespace up::storage

@@ -5,7 +5,7 @@
 #include <map>
 #include <stdexcept>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 constexpr int64_t kEgoTrackId = 0;  // L5 track ids start at 1
@@ -128,4 +128,4 @@ int64_t read_lyft_zarr(const std::filesystem::path& dir, const std::function<voi
   return n;
 }
 
-}  // namespace up
+}  // namespace up::storage

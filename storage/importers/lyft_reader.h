@@ -16,7 +16,7 @@
 #include <filesystem>
 #include <functional>
 
-namespace up {
+namespace up::storage {
 
 class LyftZarr {
  public:
@@ -36,4 +36,4 @@ class LyftZarr {
 // Reads every scene in order and hands it to `visit`; returns the number of scenes.
 int64_t read_lyft_zarr(const std::filesystem::path& dir, const std::function<void(const RecordedLog&)>& visit);
 
-}  // namespace up
+}  // namespace up::storage

@@ -2,7 +2,7 @@
 
 #include <cstring>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 constexpr size_t kSceneBytes = 96, kFrameBytes = 136, kAgentBytes = 116;
@@ -88,4 +88,4 @@ std::vector<LyftAgent> decode_lyft_agents(std::span<const uint8_t> bytes) {
   });
 }
 
-}  // namespace up
+}  // namespace up::storage

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-namespace up {
+namespace up::storage {
 
 inline constexpr int kLyftLabelCount = 17;
 
@@ -53,4 +53,4 @@ std::vector<LyftScene> decode_lyft_scenes(std::span<const uint8_t> bytes);
 std::vector<LyftFrame> decode_lyft_frames(std::span<const uint8_t> bytes);
 std::vector<LyftAgent> decode_lyft_agents(std::span<const uint8_t> bytes);
 
-}  // namespace up
+}  // namespace up::storage

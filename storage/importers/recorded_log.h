@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace up {
+namespace up::storage {
 
 // Agent classes that matter for pairs (uniplanner.md §1: only vehicles make pairs).
 enum class RecordedAgentType : int { kVehicle = 0, kPedestrian = 1, kCyclist = 2, kOther = 3 };
@@ -33,4 +33,4 @@ struct RecordedLog {
   std::vector<RecordedTrack> tracks;  // each with T states
 };
 
-}  // namespace up
+}  // namespace up::storage

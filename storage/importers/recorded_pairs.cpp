@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 constexpr int kWindowSteps = kHistorySteps + kFutureSteps;  // 100
@@ -106,4 +106,4 @@ void extract_recorded_pairs(const RecordedLog& log, PairSource source, const Pai
   }
 }
 
-}  // namespace up
+}  // namespace up::storage

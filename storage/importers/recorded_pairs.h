@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-namespace up {
+namespace up::storage {
 
 struct PairExtractionOptions {
   int stride = 1;                  // steps between consecutive t0 of one track
@@ -44,4 +44,4 @@ void extract_recorded_pairs(const RecordedLog& log, PairSource source, const Pai
 TrajectoryPair recorded_pair_at(const RecordedLog& log, const RecordedTrack& track, int t0, PairSource source,
                                 double step_tolerance_s);
 
-}  // namespace up
+}  // namespace up::storage

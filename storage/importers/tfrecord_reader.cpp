@@ -1,5 +1,6 @@
 #include "storage/importers/tfrecord_reader.h"
 
+#include "storage/file_bytes.h"
 #include "storage/importers/crc32c.h"
 
 #include <cstdio>
@@ -8,7 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 constexpr uint64_t kHeaderBytes = 12;  // length (8) + masked length CRC (4)
@@ -42,10 +43,10 @@ uint64_t stream_size(std::istream& in) {
 }  // namespace
 
 TfRecordReader::TfRecordReader(const std::filesystem::path& path) : source_(path.string()) {
+  size_ = InputFile(path).size();  // a regular file, its size from the file system
   auto file = std::make_unique<std::ifstream>(path, std::ios::binary);
   if (!*file) throw std::runtime_error(source_ + ": cannot open TFRecord file");
   in_ = std::move(file);
-  size_ = stream_size(*in_);
 }
 
 TfRecordReader::TfRecordReader(std::string bytes, std::string source_name)
@@ -65,7 +66,7 @@ bool TfRecordReader::next(std::vector<uint8_t>& data) {
   const uint64_t left = size_ - start;
   if (left < kHeaderBytes) fail(start, "truncated header (" + std::to_string(left) + " of 12 bytes)");
   uint8_t header[kHeaderBytes];
-  in_->read(reinterpret_cast<char*>(header), kHeaderBytes);
+  if (!in_->read(reinterpret_cast<char*>(header), kHeaderBytes)) fail(start, "read error (the file shrank?)");
   const uint32_t length_crc = masked_crc32c(std::span<const uint8_t>(header, 8));
   if (length_crc != load_u32(header + 8))
     fail(start, "length CRC mismatch (stored " + hex32(load_u32(header + 8)) + ", computed " + hex32(length_crc) + ")");
@@ -85,4 +86,4 @@ bool TfRecordReader::next(std::vector<uint8_t>& data) {
   return true;
 }
 
-}  // namespace up
+}  // namespace up::storage

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-namespace up {
+namespace up::storage {
 
 class TfRecordReader {
  public:
@@ -39,4 +39,4 @@ class TfRecordReader {
   int64_t index_ = -1;
 };
 
-}  // namespace up
+}  // namespace up::storage

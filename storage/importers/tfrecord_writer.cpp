@@ -2,7 +2,7 @@
 
 #include "storage/importers/crc32c.h"
 
-namespace up {
+namespace up::storage {
 namespace {
 
 void append_le(std::string& out, uint64_t value, int bytes) {
@@ -20,4 +20,4 @@ std::string frame_tfrecord(std::span<const uint8_t> data) {
   return out;
 }
 
-}  // namespace up
+}  // namespace up::storage

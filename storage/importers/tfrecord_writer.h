@@ -6,8 +6,8 @@
 #include <span>
 #include <string>
 
-namespace up {
+namespace up::storage {
 
 std::string frame_tfrecord(std::span<const uint8_t> data);  // one framed record
 
-}  // namespace up
+}  // namespace up::storage

@@ -7,7 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 namespace wod = waymo::open_dataset;
@@ -97,4 +97,4 @@ int64_t read_waymo_file(const std::filesystem::path& path, const std::function<v
   return reader.record_index() + 1;
 }
 
-}  // namespace up
+}  // namespace up::storage

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace up {
+namespace up::storage {
 
 struct WaymoScenario {
   RecordedLog log;                     // tracks in file order; the SDC has is_ego set
@@ -31,4 +31,4 @@ WaymoScenario decode_waymo_scenario(std::span<const uint8_t> record, const std::
 // Returns the number of records.
 int64_t read_waymo_file(const std::filesystem::path& path, const std::function<void(const WaymoScenario&)>& visit);
 
-}  // namespace up
+}  // namespace up::storage

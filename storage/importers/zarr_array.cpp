@@ -7,7 +7,7 @@
 
 #include <stdexcept>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 using nlohmann::json;
@@ -143,4 +143,4 @@ std::vector<uint8_t> ZarrArray::read(int64_t begin, int64_t end) {
   return out;
 }
 
-}  // namespace up
+}  // namespace up::storage

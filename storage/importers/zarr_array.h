@@ -14,7 +14,7 @@
 #include <string_view>
 #include <vector>
 
-namespace up {
+namespace up::storage {
 
 struct ZarrField {
   std::string name;
@@ -57,4 +57,4 @@ class ZarrArray {
   std::vector<uint8_t> cached_;  // chunk_records × record_bytes
 };
 
-}  // namespace up
+}  // namespace up::storage

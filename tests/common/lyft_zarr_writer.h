@@ -10,6 +10,7 @@
 // so the 190 agent records span three chunks.
 #pragma once
 
+#include "storage/atomic_file.h"
 #include "storage/file_bytes.h"
 #include "storage/importers/lyft_records.h"
 
@@ -63,7 +64,7 @@ inline void write_zarr_array(const std::filesystem::path& dir, std::span<const Z
   std::filesystem::create_directories(dir);
   const int64_t records = static_cast<int64_t>(packed.size()) / record_bytes;
   const std::string meta = zarray_json(dtype, records, chunk);
-  write_file_atomic(dir / ".zarray", std::span(reinterpret_cast<const uint8_t*>(meta.data()), meta.size()));
+  storage::write_file_atomically(dir / ".zarray", std::span(reinterpret_cast<const uint8_t*>(meta.data()), meta.size()));
   const size_t chunk_bytes = static_cast<size_t>(chunk * record_bytes);
   for (int64_t c = 0; c * chunk < records; ++c) {
     std::vector<uint8_t> raw(chunk_bytes, 0);  // the last chunk is zero-padded to full size
@@ -74,7 +75,7 @@ inline void write_zarr_array(const std::filesystem::path& dir, std::span<const Z
                                      compressed.data(), compressed.size(), "lz4", 0, 1);
     ASSERT_GT(n, 0) << "blosc_compress_ctx failed for " << dir;
     compressed.resize(static_cast<size_t>(n));
-    write_file_atomic(dir / std::to_string(c), compressed);
+    storage::write_file_atomically(dir / std::to_string(c), compressed);
   }
 }
 

@@ -3,6 +3,7 @@
 // naming the file and the record, found when its chunk is read.
 #include "core/world/synthetic_dataset.h"
 #include "phases/heldout_examples.h"
+#include "storage/atomic_file.h"
 #include "storage/file_bytes.h"
 #include "storage/scene_npz.h"
 #include "tests/common/real_datasets.h"
@@ -68,7 +69,7 @@ TEST(HeldoutExamples, ADamagedShardRecordNamesTheFileAndTheRecordWhenItsChunkIsR
   const auto found = std::search(bytes.begin(), bytes.end(), first, first + record_bytes);
   ASSERT_NE(found, bytes.end());
   found[40] ^= 0x20;  // a byte of record 1
-  write_file_atomic(fixture.shard, bytes);
+  storage::write_file_atomically(fixture.shard, bytes);
 
   const HeldoutExamples examples = HeldoutExamples::from_shard(fixture.shard);
   EXPECT_NO_THROW(examples.records(std::vector<int64_t>{0, 2}));  // records 0 and 2 are intact

@@ -10,7 +10,7 @@
 #include <random>
 #include <vector>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 uint32_t zlib_crc(const uint8_t* data, size_t bytes) {
@@ -47,4 +47,4 @@ TEST(Crc32, ChainedUpdatesEqualOneCall) {
 }
 
 }  // namespace
-}  // namespace up
+}  // namespace up::storage

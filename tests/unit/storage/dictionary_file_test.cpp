@@ -11,7 +11,7 @@
 
 #include <unistd.h>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 TrajectoryDictionary small_dictionary() {
@@ -68,4 +68,4 @@ TEST(DictionaryFile, BadFilesGiveClearErrors) {
 }
 
 }  // namespace
-}  // namespace up
+}  // namespace up::storage

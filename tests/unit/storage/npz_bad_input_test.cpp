@@ -14,7 +14,7 @@
 #include <cstring>
 #include <functional>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 void expect_error(const std::function<void()>& f, const std::vector<std::string>& parts) {
@@ -128,4 +128,4 @@ TEST(ShardBadInput, MagicVersionSchemaTruncation) {
 }
 
 }  // namespace
-}  // namespace up
+}  // namespace up::storage

@@ -1,5 +1,6 @@
 // .npz / .npy against numpy itself, both directions: numpy reads what we write (stored and
 // deflated) and we read what numpy writes (np.savez, np.savez_compressed, format v2, every dtype).
+#include "storage/atomic_file.h"
 #include "storage/file_bytes.h"
 #include "storage/npz.h"
 #include "storage/pair_npz.h"
@@ -8,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 // The formula npz_roundtrip.py also uses: value[i] = (i % 97) * 0.25 - 7.
@@ -42,8 +43,8 @@ TEST(NpzNumpy, NumpyReadsWhatWeWrite) {
     pairs[i].source = sources[i];
   }
   write_pairs_npz(dir / "cpp_pairs.npz", pairs, ZipCompression::kDeflated);
-  write_file_atomic(dir / "cpp_vector.npy", serialize_npy(npy_from_tensor(pattern({7}))));
-  write_file_atomic(dir / "cpp_scalar.npy", serialize_npy(npy_from_tensor(pattern({}))));
+  write_file_atomically(dir / "cpp_vector.npy", serialize_npy(npy_from_tensor(pattern({7}))));
+  write_file_atomically(dir / "cpp_scalar.npy", serialize_npy(npy_from_tensor(pattern({}))));
   EXPECT_EQ(testing::run_reference_script("npz_roundtrip.py", "check " + dir.string()), 0);
 }
 
@@ -97,4 +98,4 @@ TEST(NpzNumpy, ReadBackIsBitIdenticalAndDeterministic) {
 }
 
 }  // namespace
-}  // namespace up
+}  // namespace up::storage

@@ -11,7 +11,7 @@
 #include <limits>
 #include <vector>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 std::filesystem::path corrupt_shard(const std::filesystem::path& dir) {
@@ -85,4 +85,4 @@ TEST(ShardChecksum, ValidateRecordNamesTheBadValue) {
 }
 
 }  // namespace
-}  // namespace up
+}  // namespace up::storage

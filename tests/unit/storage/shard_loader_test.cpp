@@ -1,6 +1,7 @@
 // Shards and the loader: exact round trip, rank subsets that partition the data, seed+epoch
 // shuffling, prefetching to the end, and bad records skipped and counted (or reported).
 #include "core/world/synthetic_dataset.h"
+#include "storage/atomic_file.h"
 #include "storage/file_bytes.h"
 #include "storage/shard_loader.h"
 #include "tests/common/scratch_dir.h"
@@ -11,7 +12,7 @@
 #include <cstring>
 #include <set>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 std::vector<TrajectoryPair> numbered_pairs(int n) {
@@ -135,7 +136,7 @@ TEST(ShardLoader, BadRecordsAreReportedOrSkippedAndCounted) {
   const size_t offset = static_cast<size_t>(reinterpret_cast<const uint8_t*>(probe.record(9).data()) - bytes.data());
   const float nan = std::nanf("");
   std::memcpy(bytes.data() + offset + 4, &nan, sizeof nan);
-  write_file_atomic(path, bytes);
+  write_file_atomically(path, bytes);
 
   LoaderConfig c;
   c.batch_size = 4;
@@ -158,4 +159,4 @@ TEST(ShardLoader, BadRecordsAreReportedOrSkippedAndCounted) {
 }
 
 }  // namespace
-}  // namespace up
+}  // namespace up::storage

@@ -3,6 +3,7 @@
 // test writes itself with a known answer, and bad input on that written zarr (missing .zarray,
 // wrong dtype or shape, bad or missing chunks, out-of-range intervals): clear errors naming the
 // file and the record or field, never a crash. Only the real-file tests skip without ../shared.
+#include "storage/atomic_file.h"
 #include "storage/file_bytes.h"
 #include "storage/importers/lyft_reader.h"
 #include "storage/importers/recorded_pairs.h"
@@ -18,7 +19,7 @@
 #include <cstring>
 #include <set>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 namespace fs = std::filesystem;
@@ -34,7 +35,7 @@ fs::path written_zarr() {
 }
 
 void write_text(const fs::path& path, const std::string& text) {
-  write_file_atomic(path, std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
+  write_file_atomically(path, std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
 }
 
 nlohmann::json read_json(const fs::path& path) {
@@ -218,22 +219,22 @@ TEST(LyftBadInput, BadOrMissingBloscChunksNameTheChunkFile) {
   ASSERT_GT(good.size(), 400u) << "the damage below needs a chunk of some size";
 
   std::vector<uint8_t> cut(good.begin(), good.end() - 100);
-  write_file_atomic(chunk, cut);
+  write_file_atomically(chunk, cut);
   expect_error_naming([&] { LyftZarr(dir).recorded_scene(0); }, {"agents/1", "blosc chunk", "compressed bytes"});
 
   std::vector<uint8_t> wrong_size = good;
   wrong_size[4] ^= 0x10;  // nbytes
-  write_file_atomic(chunk, wrong_size);
+  write_file_atomically(chunk, wrong_size);
   expect_error_naming([&] { LyftZarr(dir).recorded_scene(0); }, {"agents/1", "uncompressed size"});
 
-  write_file_atomic(chunk, std::vector<uint8_t>(good.begin(), good.begin() + 9));
+  write_file_atomically(chunk, std::vector<uint8_t>(good.begin(), good.begin() + 9));
   expect_error_naming([&] { LyftZarr(dir).recorded_scene(0); }, {"agents/1", "truncated header"});
 
   // Damaged compressed payloads: an error or (blosc has no checksum) wrong values, never a crash.
   for (size_t at = 200; at < good.size(); at += good.size() / 7) {
     std::vector<uint8_t> damaged = good;
     damaged[at] ^= 0x5A;
-    write_file_atomic(chunk, damaged);
+    write_file_atomically(chunk, damaged);
     try {
       LyftZarr(dir).recorded_scene(0);
     } catch (const std::exception& e) {
@@ -257,11 +258,11 @@ TEST(LyftBadInput, FrameIntervalOutsideTheAgentsNamesTheRecord) {
   const int n = blosc_compress_ctx(5, 1, 136, raw.size(), raw.data(), repacked.data(), repacked.size(), "lz4", 0, 1);
   ASSERT_GT(n, 0);
   repacked.resize(static_cast<size_t>(n));
-  write_file_atomic(chunk, repacked);
+  write_file_atomically(chunk, repacked);
   expect_error_naming([&] { LyftZarr(dir).recorded_scene(0); },
                       {"frames: record 5", "agent_index_interval [",
                        "outside agents (" + std::to_string(testing::kStraightDriveAgentRecords) + " records)"});
 }
 
 }  // namespace
-}  // namespace up
+}  // namespace up::storage

@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 constexpr double kSpeed = 8.0, kYawRate = 0.3, kHeading0 = 2.9;  // heading wraps past π
@@ -119,4 +119,4 @@ TEST(RecordedPairs, ExtractionIsDeterministic) {
 }
 
 }  // namespace
-}  // namespace up
+}  // namespace up::storage

@@ -16,7 +16,7 @@
 #include <cstring>
 #include <fstream>
 
-namespace up {
+namespace up::storage {
 namespace {
 
 using testing::expect_error_naming;
@@ -219,4 +219,4 @@ TEST(WaymoRealFile, HeaderBytesAndSingleRecordFraming) {
 }
 
 }  // namespace
-}  // namespace up
+}  // namespace up::storage
