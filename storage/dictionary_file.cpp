@@ -62,7 +62,7 @@ Tensor load_tensor(Archive& ar) {
 }
 
 constexpr FrameFormat kDictionaryFrame{
-    .magic = "UPDICT\r\n", .version = kDictionaryFormatVersion, .reserved_word = false, .kind = "dictionary file"};
+    .magic = "UPDICT\r\n", .version = kDictionaryFormatVersion, .reserved_word = false, .kind = "dictionary"};
 static_assert(kDictionaryFrame.header_bytes() == 52);
 
 std::string payload_of(const TrajectoryDictionary& d) {

@@ -40,9 +40,9 @@ void put_at(std::vector<uint8_t>& record, size_t offset, const T& value) {
 }
 
 // .zarray text for a 1-D structured array of `records` records, `chunk` per chunk.
-inline std::string zarray_json(std::span<const ZarrField> dtype, int64_t records, int64_t chunk) {
+inline std::string zarray_json(std::span<const storage::ZarrField> dtype, int64_t records, int64_t chunk) {
   nlohmann::json fields = nlohmann::json::array();
-  for (const ZarrField& f : dtype) {
+  for (const storage::ZarrField& f : dtype) {
     nlohmann::json field = {f.name, f.typestr};
     if (!f.shape.empty()) field.push_back(f.shape);
     fields.push_back(field);
@@ -59,7 +59,7 @@ inline std::string zarray_json(std::span<const ZarrField> dtype, int64_t records
 }
 
 // Writes DIR/.zarray and the blosc chunks of `packed` (records × record_bytes bytes).
-inline void write_zarr_array(const std::filesystem::path& dir, std::span<const ZarrField> dtype,
+inline void write_zarr_array(const std::filesystem::path& dir, std::span<const storage::ZarrField> dtype,
                              const std::vector<uint8_t>& packed, int64_t record_bytes, int64_t chunk) {
   std::filesystem::create_directories(dir);
   const int64_t records = static_cast<int64_t>(packed.size()) / record_bytes;
@@ -113,7 +113,7 @@ inline void pack_agent(std::vector<uint8_t>& out, double x, double y, float yaw,
   const double centroid[2] = {x, y};
   const float extent[3] = {label == 14 ? 0.5f : 4.5f, label == 14 ? 0.5f : 1.9f, 1.7f};
   const float velocity[2] = {vx, vy};
-  float labels[kLyftLabelCount] = {};
+  float labels[storage::kLyftLabelCount] = {};
   labels[label] = 1.0f;
   put_at(r, 0, centroid);
   put_at(r, 16, extent);
@@ -144,9 +144,9 @@ inline void write_straight_drive_zarr(const std::filesystem::path& dir) {
     }
     pack_frame(frames, start_ns + 100'000'000LL * k, begin, agent_count, ego_x, ego_y);
   }
-  write_zarr_array(dir / "scenes", lyft_scene_dtype(), scenes, 96, kStraightDriveFrameChunk);
-  write_zarr_array(dir / "frames", lyft_frame_dtype(), frames, 136, kStraightDriveFrameChunk);
-  write_zarr_array(dir / "agents", lyft_agent_dtype(), agents, 116, kStraightDriveAgentChunk);
+  write_zarr_array(dir / "scenes", storage::lyft_scene_dtype(), scenes, 96, kStraightDriveFrameChunk);
+  write_zarr_array(dir / "frames", storage::lyft_frame_dtype(), frames, 136, kStraightDriveFrameChunk);
+  write_zarr_array(dir / "agents", storage::lyft_agent_dtype(), agents, 116, kStraightDriveAgentChunk);
 }
 
 }  // namespace up::testing

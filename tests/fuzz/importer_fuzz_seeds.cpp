@@ -38,7 +38,7 @@ std::string waymo_seed() {
   for (int j = 0; j < 100; ++j) s.add_timestamps_seconds(0.1 * j);
   s.add_tracks_to_predict()->set_track_index(1);
   const std::string data = s.SerializeAsString();
-  return up::frame_tfrecord(std::span(reinterpret_cast<const uint8_t*>(data.data()), data.size()));
+  return up::storage::frame_tfrecord(std::span(reinterpret_cast<const uint8_t*>(data.data()), data.size()));
 }
 
 std::string lyft_chunk_seed() {

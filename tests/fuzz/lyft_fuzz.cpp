@@ -18,14 +18,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   constexpr size_t kAgentBytes = 116, kMaxBytes = size_t{4} << 20;
   try {
     if (data[0] == 0) {
-      up::parse_zarr_metadata(std::string_view(reinterpret_cast<const char*>(rest.data()), rest.size()),
-                              up::lyft_agent_dtype(), "fuzz/.zarray");
+      up::storage::parse_zarr_metadata(std::string_view(reinterpret_cast<const char*>(rest.data()), rest.size()),
+                              up::storage::lyft_agent_dtype(), "fuzz/.zarray");
     } else if (rest.size() >= 16) {
       uint32_t claimed;
       std::memcpy(&claimed, rest.data() + 4, 4);
       const size_t expected = std::min<size_t>(claimed, kMaxBytes) / kAgentBytes * kAgentBytes;
-      const std::vector<uint8_t> raw = up::decompress_blosc_chunk(rest, expected, kAgentBytes, "fuzz/0");
-      up::decode_lyft_agents(raw);
+      const std::vector<uint8_t> raw = up::storage::decompress_blosc_chunk(rest, expected, kAgentBytes, "fuzz/0");
+      up::storage::decode_lyft_agents(raw);
     }
   } catch (const std::exception&) {
   }

@@ -9,11 +9,11 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
-    const up::NpzArchive archive = up::parse_npz({data, size}, "fuzz.npz");
-    try { (void)up::scene_from_npz(archive); } catch (const std::exception&) {}
-    try { (void)up::pairs_from_npz(archive); } catch (const std::exception&) {}
+    const up::storage::NpzArchive archive = up::storage::parse_npz({data, size}, "fuzz.npz");
+    try { (void)up::storage::scene_from_npz(archive); } catch (const std::exception&) {}
+    try { (void)up::storage::pairs_from_npz(archive); } catch (const std::exception&) {}
   } catch (const std::exception&) {
   }
-  try { (void)up::parse_npy({data, size}, "fuzz.npy"); } catch (const std::exception&) {}
+  try { (void)up::storage::parse_npy({data, size}, "fuzz.npy"); } catch (const std::exception&) {}
   return 0;
 }

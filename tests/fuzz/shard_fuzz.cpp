@@ -11,11 +11,11 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::vector<uint8_t> aligned(data, data + size);  // the reader expects float-aligned storage
   try {
-    const up::ShardReader reader(aligned, "fuzz.shard");
+    const up::storage::ShardReader reader(aligned, "fuzz.shard");
     for (int64_t i = 0; i < reader.size() && i < 64; ++i) {
       try {
         reader.validate_record(i);
-        if (reader.kind() == up::ShardKind::kPair) (void)up::record_to_pair(reader.record(i));
+        if (reader.kind() == up::storage::ShardKind::kPair) (void)up::storage::record_to_pair(reader.record(i));
       } catch (const std::exception&) {}
     }
   } catch (const std::exception&) {

@@ -11,13 +11,13 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
-    up::TfRecordReader reader(std::string(reinterpret_cast<const char*>(data), size), "fuzz.tfrecord");
+    up::storage::TfRecordReader reader(std::string(reinterpret_cast<const char*>(data), size), "fuzz.tfrecord");
     std::vector<uint8_t> record;
     std::vector<up::TrajectoryPair> pairs;
-    up::PairCounts counts;
+    up::storage::PairCounts counts;
     while (reader.next(record)) {
-      const up::WaymoScenario s = up::decode_waymo_scenario(record, "fuzz.tfrecord");
-      up::extract_recorded_pairs(s.log, up::PairSource::kWaymo, {}, pairs, counts);
+      const up::storage::WaymoScenario s = up::storage::decode_waymo_scenario(record, "fuzz.tfrecord");
+      up::storage::extract_recorded_pairs(s.log, up::PairSource::kWaymo, {}, pairs, counts);
     }
   } catch (const std::exception&) {
   }

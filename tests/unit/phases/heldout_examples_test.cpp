@@ -27,11 +27,11 @@ struct HeldoutFixture {
 
 HeldoutFixture write_heldout(const fs::path& dir) {
   HeldoutFixture fixture{{}, dir / "scenes-heldout.shard"};
-  ShardWriter writer(fixture.shard, ShardKind::kScene, /*records_per_block=*/1);
+  storage::ShardWriter writer(fixture.shard, storage::ShardKind::kScene, /*records_per_block=*/1);
   for (uint64_t i = 0; i < 3; ++i) {
     const Scene scene = world::generate_scene(world::DatasetStyle::kNuplan, 7, i);
     fixture.files.push_back(dir / ("scene_" + std::to_string(i) + ".npz"));
-    write_scene_npz(fixture.files.back(), scene);
+    storage::write_scene_npz(fixture.files.back(), scene);
     writer.append(scene);
   }
   writer.finish();
@@ -45,15 +45,15 @@ TEST(HeldoutExamples, ShardAndNpzFilesGiveTheSameRecordsInTheOrderAsked) {
   ASSERT_EQ(from_shard.size(), 3);
   ASSERT_EQ(from_files.size(), 3);
   const std::vector<int64_t> chunk = {2, 0};
-  const RecordBatch a = from_shard.records(chunk);
-  const RecordBatch b = from_files.records(chunk);
-  ASSERT_EQ(a.records.shape(), (Shape{2, shard_record_floats(ShardKind::kScene)}));
+  const storage::RecordBatch a = from_shard.records(chunk);
+  const storage::RecordBatch b = from_files.records(chunk);
+  ASSERT_EQ(a.records.shape(), (Shape{2, storage::shard_record_floats(storage::ShardKind::kScene)}));
   ASSERT_EQ(a.records.shape(), b.records.shape());
   EXPECT_EQ(a.indices, chunk);
   EXPECT_EQ(std::memcmp(a.records.data(), b.records.data(), static_cast<size_t>(a.records.numel()) * sizeof(float)), 0);
 
   // Row 0 is scene 2, row 1 scene 0: the records differ, and each is its own scene's.
-  const RecordBatch only_zero = from_shard.records(std::vector<int64_t>{0});
+  const storage::RecordBatch only_zero = from_shard.records(std::vector<int64_t>{0});
   const int64_t floats = a.records.dim(1);
   EXPECT_EQ(std::memcmp(a.records.data() + floats, only_zero.records.data(), static_cast<size_t>(floats) * sizeof(float)), 0);
   EXPECT_NE(std::memcmp(a.records.data(), only_zero.records.data(), static_cast<size_t>(floats) * sizeof(float)), 0);
@@ -61,10 +61,10 @@ TEST(HeldoutExamples, ShardAndNpzFilesGiveTheSameRecordsInTheOrderAsked) {
 
 TEST(HeldoutExamples, ADamagedShardRecordNamesTheFileAndTheRecordWhenItsChunkIsRead) {
   const HeldoutFixture fixture = write_heldout(testing::scratch_dir());
-  std::vector<uint8_t> bytes = read_file_bytes(fixture.shard);
-  const size_t record_bytes = static_cast<size_t>(shard_record_floats(ShardKind::kScene)) * sizeof(float);
+  std::vector<uint8_t> bytes = storage::read_file_bytes(fixture.shard);
+  const size_t record_bytes = static_cast<size_t>(storage::shard_record_floats(storage::ShardKind::kScene)) * sizeof(float);
   // Where the records start: the intact record 1, found in the file (the header gives it too).
-  const RecordBatch intact = HeldoutExamples::from_shard(fixture.shard).records(std::vector<int64_t>{1});
+  const storage::RecordBatch intact = HeldoutExamples::from_shard(fixture.shard).records(std::vector<int64_t>{1});
   const auto* first = reinterpret_cast<const uint8_t*>(intact.records.data());
   const auto found = std::search(bytes.begin(), bytes.end(), first, first + record_bytes);
   ASSERT_NE(found, bytes.end());

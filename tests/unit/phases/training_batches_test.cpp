@@ -46,7 +46,7 @@ class RecordingModel : public PhaseModel {
   ParameterStore& store() override { return store_; }
   int64_t heldout_size() const override { return 0; }
   std::vector<std::string> train_shards() const override { return {shard_}; }
-  double train_records(const RecordBatch& batch, uint64_t) override {
+  double train_records(const storage::RecordBatch& batch, uint64_t) override {
     batches.push_back(batch.indices);
     records.push_back(batch.records.values());
     return 0.0;
@@ -78,17 +78,17 @@ TEST(TrainingBatches, RanksGetEqualDisjointBatchesOfExactlyThePackedScenes) {
   ASSERT_EQ(scenes.size(), 12u);
   std::set<int64_t> seen;
   for (int rank = 0; rank < 2; ++rank) {
-    RecordingModel model(training_shard(config, ShardKind::kScene));
+    RecordingModel model(training_shard(config, storage::ShardKind::kScene));
     const auto batches = stream(model, 4, rank, 2, 0);
     ASSERT_EQ(batches.size(), 3u) << "12 scenes, 2 ranks, 2 per rank and step";
-    const int64_t floats = shard_record_floats(ShardKind::kScene);
+    const int64_t floats = storage::shard_record_floats(storage::ShardKind::kScene);
     std::vector<float> expected(static_cast<size_t>(floats));
     for (size_t step = 0; step < batches.size(); ++step) {
       ASSERT_EQ(batches[step].size(), 2u);
       for (size_t row = 0; row < 2; ++row) {
         const int64_t index = batches[step][row];
         EXPECT_TRUE(seen.insert(index).second) << "record " << index << " given twice";
-        scene_to_record(scenes[static_cast<size_t>(index)], expected);
+        storage::scene_to_record(scenes[static_cast<size_t>(index)], expected);
         EXPECT_TRUE(std::equal(expected.begin(), expected.end(), model.records[step].begin() + row * floats))
             << "rank " << rank << " step " << step << ": record " << index << " differs from its .npz scene";
       }
@@ -101,7 +101,7 @@ TEST(TrainingBatches, RanksGetEqualDisjointBatchesOfExactlyThePackedScenes) {
 // together are the one-process step k batch.
 TEST(TrainingBatches, TwoRanksTogetherTrainOnTheOneProcessGlobalBatch) {
   const RunConfig config = prepared_data("global_batch");
-  RecordingModel model(training_shard(config, ShardKind::kScene));
+  RecordingModel model(training_shard(config, storage::ShardKind::kScene));
   const auto one = stream(model, 4, 0, 1, 2);
   const auto rank0 = stream(model, 4, 0, 2, 2);
   const auto rank1 = stream(model, 4, 1, 2, 2);
@@ -120,7 +120,7 @@ TEST(TrainingBatches, TwoRanksTogetherTrainOnTheOneProcessGlobalBatch) {
 
 TEST(TrainingBatches, EpochsReshuffleAndAResumePositionContinuesTheSameBatches) {
   const RunConfig config = prepared_data("resume");
-  RecordingModel model(training_shard(config, ShardKind::kScene));
+  RecordingModel model(training_shard(config, storage::ShardKind::kScene));
   const auto epoch1 = stream(model, 2, 0, 1, 1);
   const std::vector<std::vector<float>> records1 = model.records;
   ASSERT_EQ(epoch1.size(), 6u);
@@ -134,11 +134,11 @@ TEST(TrainingBatches, EpochsReshuffleAndAResumePositionContinuesTheSameBatches) 
 TEST(TrainingBatches, PairShardHoldsThePairFilesInOrder) {
   const RunConfig config = prepared_data("pairs");
   const std::vector<TrajectoryPair> pairs = read_pairs(config, "train");
-  const ShardReader shard(training_shard(config, ShardKind::kPair));
+  const storage::ShardReader shard(training_shard(config, storage::ShardKind::kPair));
   ASSERT_EQ(shard.size(), static_cast<int64_t>(pairs.size()));
   std::vector<float> expected(static_cast<size_t>(shard.record_floats()));
   for (int64_t i = 0; i < shard.size(); ++i) {
-    pair_to_record(pairs[static_cast<size_t>(i)], expected);
+    storage::pair_to_record(pairs[static_cast<size_t>(i)], expected);
     const std::span<const float> record = shard.record(i);
     EXPECT_TRUE(std::equal(expected.begin(), expected.end(), record.begin())) << "pair " << i;
   }
@@ -146,7 +146,7 @@ TEST(TrainingBatches, PairShardHoldsThePairFilesInOrder) {
 
 TEST(TrainingBatches, ShardsArePackedOnceAndRepackedWhenTheNpzFilesChange) {
   const RunConfig config = prepared_data("repack");
-  const fs::path shard = training_shard(config, ShardKind::kScene);
+  const fs::path shard = training_shard(config, storage::ShardKind::kScene);
   const auto packed_at = fs::last_write_time(shard);
   pack_data_shards(config);
   EXPECT_EQ(fs::last_write_time(shard), packed_at) << "unchanged .npz files are not packed again";
@@ -155,7 +155,7 @@ TEST(TrainingBatches, ShardsArePackedOnceAndRepackedWhenTheNpzFilesChange) {
     if (first.empty() || entry.path() < first) first = entry.path();
   fs::remove(first);
   pack_data_shards(config);
-  EXPECT_EQ(ShardReader(shard).size(), 11);
+  EXPECT_EQ(storage::ShardReader(shard).size(), 11);
 }
 
 TEST(TrainingBatches, ErrorsNameTheDirectoryAndTheBatchSize) {
@@ -168,7 +168,7 @@ TEST(TrainingBatches, ErrorsNameTheDirectoryAndTheBatchSize) {
     EXPECT_NE(std::string(e.what()).find("scenes/train: no .npz files"), std::string::npos) << e.what();
   }
   const RunConfig prepared = prepared_data("batch_size");
-  RecordingModel model(training_shard(prepared, ShardKind::kScene));
+  RecordingModel model(training_shard(prepared, storage::ShardKind::kScene));
   EXPECT_THROW(TrainingBatches(model, 3, 0, 0, 2), std::invalid_argument);   // 3 over 2 ranks
   EXPECT_THROW(TrainingBatches(model, 14, 0, 0, 2), std::invalid_argument);  // more than 12 scenes
 }

@@ -19,15 +19,15 @@ using world::DatasetStyle;
 
 TEST(SyntheticWorld, SameSeedSameBytesOtherSeedOtherBytes) {
   for (int i = 0; i < 3; ++i) {
-    const auto a = serialize_npz(scene_to_npz(world::generate_scene(DatasetStyle::kNuplan, 7, i)), ZipCompression::kDeflated);
-    const auto b = serialize_npz(scene_to_npz(world::generate_scene(DatasetStyle::kNuplan, 7, i)), ZipCompression::kDeflated);
-    const auto c = serialize_npz(scene_to_npz(world::generate_scene(DatasetStyle::kNuplan, 8, i)), ZipCompression::kDeflated);
+    const auto a = storage::serialize_npz(storage::scene_to_npz(world::generate_scene(DatasetStyle::kNuplan, 7, i)), storage::ZipCompression::kDeflated);
+    const auto b = storage::serialize_npz(storage::scene_to_npz(world::generate_scene(DatasetStyle::kNuplan, 7, i)), storage::ZipCompression::kDeflated);
+    const auto c = storage::serialize_npz(storage::scene_to_npz(world::generate_scene(DatasetStyle::kNuplan, 8, i)), storage::ZipCompression::kDeflated);
     EXPECT_EQ(a, b) << "scene " << i;
     EXPECT_NE(a, c) << "scene " << i;
   }
   const auto p1 = world::generate_pairs(DatasetStyle::kLyft, 3, 5), p2 = world::generate_pairs(DatasetStyle::kLyft, 3, 5);
   ASSERT_FALSE(p1.empty());
-  EXPECT_EQ(serialize_npz(pairs_to_npz(p1), ZipCompression::kStored), serialize_npz(pairs_to_npz(p2), ZipCompression::kStored));
+  EXPECT_EQ(storage::serialize_npz(storage::pairs_to_npz(p1), storage::ZipCompression::kStored), storage::serialize_npz(storage::pairs_to_npz(p2), storage::ZipCompression::kStored));
 }
 
 TEST(FeatureBuilder, SceneFollowsGameFormerConventions) {
