@@ -3,6 +3,7 @@
 #include "dist/agreed_step.h"
 #include "phases/run_directory.h"
 #include "storage/atomic_file.h"
+#include "storage/file_bytes.h"
 #include "storage/sha256.h"
 
 #include <spdlog/spdlog.h>
@@ -10,7 +11,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -24,11 +24,6 @@ std::vector<std::string> stage_keys(std::string_view stage) {
   if (stage == "dictionary") return {"seed", "data", "dictionary"};
   if (stage == "hftdn") return {"seed", "data", "retrieval", "hftdn"};
   throw std::invalid_argument("unknown stage '" + std::string(stage) + "'");
-}
-
-std::string read_text_file(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
 const ParameterInfo* find_info(const ParameterStore& store, std::string_view name) {
@@ -183,7 +178,8 @@ class Pipeline {
     int done_flag = 0;
     dist::run_on_root_agreed(comm_, "reading the dictionary fingerprint", [&] {
       done_flag = std::filesystem::exists(run_dir_.dictionary()) &&
-                  read_text_file(run_dir_.dictionary_fingerprint()) == fingerprint;
+                  std::filesystem::exists(run_dir_.dictionary_fingerprint()) &&
+                  storage::read_file_text(run_dir_.dictionary_fingerprint()) == fingerprint;
     });
     comm_.broadcast(std::span(&done_flag, 1));
     const bool done = done_flag != 0;

@@ -10,6 +10,7 @@
 // so the 190 agent records span three chunks.
 #pragma once
 
+#include "storage/atomic_file.h"
 #include "storage/file_bytes.h"
 #include "storage/importers/lyft_records.h"
 
@@ -39,9 +40,9 @@ void put_at(std::vector<uint8_t>& record, size_t offset, const T& value) {
 }
 
 // .zarray text for a 1-D structured array of `records` records, `chunk` per chunk.
-inline std::string zarray_json(std::span<const ZarrField> dtype, int64_t records, int64_t chunk) {
+inline std::string zarray_json(std::span<const storage::ZarrField> dtype, int64_t records, int64_t chunk) {
   nlohmann::json fields = nlohmann::json::array();
-  for (const ZarrField& f : dtype) {
+  for (const storage::ZarrField& f : dtype) {
     nlohmann::json field = {f.name, f.typestr};
     if (!f.shape.empty()) field.push_back(f.shape);
     fields.push_back(field);
@@ -58,12 +59,12 @@ inline std::string zarray_json(std::span<const ZarrField> dtype, int64_t records
 }
 
 // Writes DIR/.zarray and the blosc chunks of `packed` (records × record_bytes bytes).
-inline void write_zarr_array(const std::filesystem::path& dir, std::span<const ZarrField> dtype,
+inline void write_zarr_array(const std::filesystem::path& dir, std::span<const storage::ZarrField> dtype,
                              const std::vector<uint8_t>& packed, int64_t record_bytes, int64_t chunk) {
   std::filesystem::create_directories(dir);
   const int64_t records = static_cast<int64_t>(packed.size()) / record_bytes;
   const std::string meta = zarray_json(dtype, records, chunk);
-  write_file_atomic(dir / ".zarray", std::span(reinterpret_cast<const uint8_t*>(meta.data()), meta.size()));
+  storage::write_file_atomically(dir / ".zarray", std::span(reinterpret_cast<const uint8_t*>(meta.data()), meta.size()));
   const size_t chunk_bytes = static_cast<size_t>(chunk * record_bytes);
   for (int64_t c = 0; c * chunk < records; ++c) {
     std::vector<uint8_t> raw(chunk_bytes, 0);  // the last chunk is zero-padded to full size
@@ -74,7 +75,7 @@ inline void write_zarr_array(const std::filesystem::path& dir, std::span<const Z
                                      compressed.data(), compressed.size(), "lz4", 0, 1);
     ASSERT_GT(n, 0) << "blosc_compress_ctx failed for " << dir;
     compressed.resize(static_cast<size_t>(n));
-    write_file_atomic(dir / std::to_string(c), compressed);
+    storage::write_file_atomically(dir / std::to_string(c), compressed);
   }
 }
 
@@ -112,7 +113,7 @@ inline void pack_agent(std::vector<uint8_t>& out, double x, double y, float yaw,
   const double centroid[2] = {x, y};
   const float extent[3] = {label == 14 ? 0.5f : 4.5f, label == 14 ? 0.5f : 1.9f, 1.7f};
   const float velocity[2] = {vx, vy};
-  float labels[kLyftLabelCount] = {};
+  float labels[storage::kLyftLabelCount] = {};
   labels[label] = 1.0f;
   put_at(r, 0, centroid);
   put_at(r, 16, extent);
@@ -143,9 +144,9 @@ inline void write_straight_drive_zarr(const std::filesystem::path& dir) {
     }
     pack_frame(frames, start_ns + 100'000'000LL * k, begin, agent_count, ego_x, ego_y);
   }
-  write_zarr_array(dir / "scenes", lyft_scene_dtype(), scenes, 96, kStraightDriveFrameChunk);
-  write_zarr_array(dir / "frames", lyft_frame_dtype(), frames, 136, kStraightDriveFrameChunk);
-  write_zarr_array(dir / "agents", lyft_agent_dtype(), agents, 116, kStraightDriveAgentChunk);
+  write_zarr_array(dir / "scenes", storage::lyft_scene_dtype(), scenes, 96, kStraightDriveFrameChunk);
+  write_zarr_array(dir / "frames", storage::lyft_frame_dtype(), frames, 136, kStraightDriveFrameChunk);
+  write_zarr_array(dir / "agents", storage::lyft_agent_dtype(), agents, 116, kStraightDriveAgentChunk);
 }
 
 }  // namespace up::testing
