@@ -1,5 +1,7 @@
 #include "core/data/motion_type.h"
 
+#include "core/geometry/angle.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -22,10 +24,6 @@ std::string_view motion_type_name(MotionType type) {
 }
 
 namespace {
-
-// Successive headings almost always differ by less than pi, where std::remainder returns its
-// argument unchanged; skipping the call there gives the same bits at a fraction of the cost.
-double wrap(double a) { return std::abs(a) <= M_PI ? a : std::remainder(a, 2.0 * M_PI); }
 
 // values[i] = sqrt(values[i]), i < m, several at a time: the compiler does not vectorise std::sqrt
 // itself (it keeps the errno path for negative arguments). IEEE square roots are correctly
@@ -69,7 +67,7 @@ void step_terms(const float* poses, size_t stride, size_t first, size_t m, doubl
   if (rare)
     for (size_t k = 0; k < m; ++k) {
       if (!std::isfinite(distance[k])) distance[k] = std::hypot(dx[k], dy[k]);
-      heading[k] = wrap(heading[k]);
+      heading[k] = wrap_angle(heading[k]);
     }
   for (size_t k = 0; k < m; ++k) speed[k] = distance[k] / dt;
 }

@@ -1,16 +1,10 @@
 #include "core/model/open_loop_metrics.h"
 
+#include "core/geometry/angle.h"
+
 #include <cmath>
-#include <numbers>
 
 namespace up::model {
-
-double wrap_angle(double angle) {
-  const double two_pi = 2.0 * std::numbers::pi;
-  double wrapped = std::fmod(angle + std::numbers::pi, two_pi);  // (−2π, 2π)
-  if (wrapped <= 0.0) wrapped += two_pi;                         // (0, 2π]
-  return wrapped - std::numbers::pi;                             // (−π, π]
-}
 
 OpenLoopMetrics open_loop_metrics(const Tensor& plan, const Tensor& ego_future,
                                   const Tensor& best_mode_mu, const Tensor& neighbors_future) {

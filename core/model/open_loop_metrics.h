@@ -30,7 +30,4 @@ struct OpenLoopMetrics {
 OpenLoopMetrics open_loop_metrics(const Tensor& plan, const Tensor& ego_future,
                                   const Tensor& best_mode_mu, const Tensor& neighbors_future);
 
-// ψ wrapped to (−π, π], exactly (atan2 of sin and cos would round at the ±π seam).
-double wrap_angle(double angle);
-
 }  // namespace up::model

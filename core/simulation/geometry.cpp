@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numbers>
 #include <stdexcept>
 
 namespace up::sim {
@@ -11,13 +10,6 @@ namespace up::sim {
 double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
 double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
 double norm(Vec2 a) { return std::sqrt(a.x * a.x + a.y * a.y); }
-
-double wrap_angle(double angle) {
-  constexpr double two_pi = 2.0 * std::numbers::pi;
-  double wrapped = std::fmod(angle + std::numbers::pi, two_pi);
-  if (wrapped < 0.0) wrapped += two_pi;
-  return wrapped - std::numbers::pi;
-}
 
 std::array<Vec2, 4> OrientedBox::corners() const {
   const Vec2 forward{std::cos(center.heading), std::sin(center.heading)};

@@ -20,8 +20,6 @@ double dot(Vec2 a, Vec2 b);
 double cross(Vec2 a, Vec2 b);
 double norm(Vec2 a);
 
-double wrap_angle(double angle);  // into [-pi, pi)
-
 struct Pose {
   double x = 0.0;
   double y = 0.0;

@@ -1,5 +1,7 @@
 #include "core/world/agent_track.h"
 
+#include "core/geometry/angle.h"
+
 #include <algorithm>
 #include <stdexcept>
 

@@ -1,5 +1,7 @@
 #include "core/world/feature_builder.h"
 
+#include "core/geometry/angle.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -25,7 +27,7 @@ struct LocalFrame {
     return {c * d.x() + s * d.y(), -s * d.x() + c * d.y()};
   }
   Vec2 vector(double x, double y) const { return {c * x + s * y, -s * x + c * y}; }
-  double angle(double h) const { return world::wrap_angle(h - heading); }
+  double angle(double h) const { return wrap_angle(h - heading); }
 };
 
 Vec2 rear_axle(const AgentState& s, double offset) {
@@ -56,7 +58,7 @@ void write_polyline(const std::vector<Vec2>& world_pts, const LocalFrame& frame,
     float* row = dst + j * features;
     row[0] = static_cast<float>(pts[static_cast<size_t>(j)].x());
     row[1] = static_cast<float>(pts[static_cast<size_t>(j)].y());
-    row[2] = static_cast<float>(world::wrap_angle(std::atan2(d.y(), d.x())));
+    row[2] = static_cast<float>(wrap_angle(std::atan2(d.y(), d.x())));
   }
 }
 

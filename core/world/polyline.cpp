@@ -7,13 +7,6 @@
 
 namespace up::world {
 
-double wrap_angle(double angle) {
-  if (angle >= -M_PI && angle < M_PI) return angle;  // already wrapped: the common case, no fmod
-  angle = std::fmod(angle + M_PI, 2.0 * M_PI);
-  if (angle < 0) angle += 2.0 * M_PI;
-  return angle - M_PI;
-}
-
 Polyline::Polyline(std::vector<Vec2> points) : points_(std::move(points)) {
   if (points_.size() < 2) throw std::invalid_argument("Polyline: needs at least 2 points");
   arc_.resize(points_.size());

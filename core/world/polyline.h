@@ -10,8 +10,6 @@ namespace up::world {
 
 using Vec2 = Eigen::Vector2d;
 
-double wrap_angle(double angle);  // to [-π, π)
-
 class Polyline {
  public:
   Polyline() = default;

@@ -1,5 +1,7 @@
 #include "core/world/road_builder.h"
 
+#include "core/geometry/angle.h"
+
 #include <algorithm>
 #include <cmath>
 

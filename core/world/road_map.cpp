@@ -1,5 +1,7 @@
 #include "core/world/road_map.h"
 
+#include "core/geometry/angle.h"
+
 #include <cmath>
 #include <limits>
 

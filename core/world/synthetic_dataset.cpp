@@ -1,5 +1,6 @@
 #include "core/world/synthetic_dataset.h"
 
+#include "core/geometry/angle.h"
 #include "core/world/feature_builder.h"
 #include "core/data/motion_type.h"
 

@@ -1,5 +1,7 @@
 #include "core/world/traffic_simulation.h"
 
+#include "core/geometry/angle.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>

@@ -1,5 +1,6 @@
 #include "storage/importers/recorded_pairs.h"
 
+#include "core/geometry/angle.h"
 #include "core/world/polyline.h"
 
 #include <cmath>
@@ -29,7 +30,7 @@ double yaw_rate(const RecordedLog& log, const RecordedTrack& track, int k, bool 
   const int a = backward ? k - 1 : k, b = a + 1;
   const auto& s = track.states;
   const double dt = log.timestamps_s[static_cast<size_t>(b)] - log.timestamps_s[static_cast<size_t>(a)];
-  return world::wrap_angle(s[static_cast<size_t>(b)].heading - s[static_cast<size_t>(a)].heading) / dt;
+  return wrap_angle(s[static_cast<size_t>(b)].heading - s[static_cast<size_t>(a)].heading) / dt;
 }
 
 }  // namespace
@@ -59,7 +60,7 @@ TrajectoryPair recorded_pair_at(const RecordedLog& log, const RecordedTrack& tra
   auto local = [&](const RecordedState& a, float* row) {
     row[0] = static_cast<float>(c * (a.x - o.x) + s * (a.y - o.y));
     row[1] = static_cast<float>(-s * (a.x - o.x) + c * (a.y - o.y));
-    row[2] = static_cast<float>(world::wrap_angle(a.heading - o.heading));
+    row[2] = static_cast<float>(wrap_angle(a.heading - o.heading));
   };
   TrajectoryPair p;
   p.source = source;

@@ -1,5 +1,7 @@
 #include "core/simulation/agents/kinematic_bicycle.h"
 
+#include "core/geometry/angle.h"
+
 #include <algorithm>
 #include <cmath>
 

@@ -1,5 +1,7 @@
 #include "core/simulation/agents/lqr_tracker.h"
 
+#include "core/geometry/angle.h"
+
 #include <Eigen/Dense>
 
 #include <algorithm>

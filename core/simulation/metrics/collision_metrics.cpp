@@ -1,5 +1,6 @@
 #include "core/simulation/metrics/collision_metrics.h"
 
+#include "core/geometry/angle.h"
 #include "core/simulation/metrics/ego_area.h"
 
 #include <algorithm>

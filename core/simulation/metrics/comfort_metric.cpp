@@ -1,5 +1,6 @@
 #include "core/simulation/metrics/comfort_metric.h"
 
+#include "core/geometry/angle.h"
 #include "core/simulation/metrics/savitzky_golay.h"
 
 #include <cmath>

@@ -1,5 +1,7 @@
 #include "core/simulation/planners/learned_planner.h"
 
+#include "core/geometry/angle.h"
+
 #include <cmath>
 
 namespace up::sim {

@@ -1,5 +1,7 @@
 #include "core/simulation/planners/planner_observation.h"
 
+#include "core/geometry/angle.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>

@@ -1,5 +1,7 @@
 #include "core/simulation/scenario/road_map.h"
 
+#include "core/geometry/angle.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>

@@ -1,5 +1,7 @@
 #include "core/simulation/scenario/trajectory.h"
 
+#include "core/geometry/angle.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>

@@ -2,6 +2,7 @@
 // S2D masks only in phase II and reports its share, HFTDN's zero-initialised injection leaves the
 // phase-II network bit-identical, parameters round-trip through safetensors, and the paper sizes
 // give GameFormer-Planner's parameter count. Inputs are the committed parity golden's tiny batch.
+#include "core/geometry/angle.h"
 #include "core/model/uniplanner_model.h"
 #include "storage/safetensors.h"
 #include "tests/common/scratch_dir.h"
@@ -242,7 +243,7 @@ TEST(UniPlannerConfig, InconsistentSizesAreRejectedByName) {
 TEST(OpenLoopMetrics, ExactHeadingWrapAndValidNeighbours) {
   EXPECT_NEAR(wrap_angle(3.5 * M_PI), -0.5 * M_PI, 1e-12);
   EXPECT_NEAR(wrap_angle(-3.5 * M_PI), 0.5 * M_PI, 1e-12);
-  EXPECT_NEAR(wrap_angle(-M_PI), M_PI, 1e-12);  // (−π, π]
+  EXPECT_EQ(wrap_angle(-M_PI), -M_PI);  // [−π, π): core/geometry/angle.h
   // fmod(Δ + π, 2π) − π would give −2π + 0.1 for Δ = −2π + 0.1 ... the exact wrap gives 0.1.
   EXPECT_NEAR(std::abs(wrap_angle(-2 * M_PI + 0.1)), 0.1, 1e-12);
   Tensor plan({1, 2, 3}, std::vector<float>{1, 0, 0, 2, 0, 3.0f});

@@ -1,5 +1,6 @@
 // Each nuPlan closed-loop metric on a hand-built scene with a known answer: a straight two-lane
 // world road along +x (lane 0 centred on y = 0, lane 1 on y = 3.5, both 3.5 m wide, limit 15 m/s).
+#include "core/geometry/angle.h"
 #include "core/simulation/metrics/closed_loop_score.h"
 #include "core/simulation/metrics/collision_metrics.h"
 #include "core/simulation/metrics/comfort_metric.h"
