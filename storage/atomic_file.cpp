@@ -25,7 +25,11 @@ constexpr size_t kBufferBytes = size_t{1} << 20;  // writes smaller than this ar
 std::filesystem::path temporary_name(const std::filesystem::path& path) {
   static std::atomic<uint64_t> counter{0};
   std::filesystem::path temporary = path;
-  temporary += "." + std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1)) + ".tmp";
+  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict, GCC bug 105329) on "." + to_string(...).
+  std::string suffix = std::to_string(::getpid());
+  suffix.append("-").append(std::to_string(counter.fetch_add(1))).append(".tmp");
+  temporary += ".";
+  temporary += suffix;
   return temporary;
 }
 

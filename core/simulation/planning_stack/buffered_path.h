@@ -6,7 +6,7 @@
 // the cap contains the capsule's half disc there, so the union is exactly the square-capped buffer.
 #pragma once
 
-#include "core/simulation/geometry.h"
+#include "core/simulation/scenario/geometry.h"
 
 #include <cstddef>
 #include <vector>

@@ -3,7 +3,7 @@
 // chord length s, then sampled every 0.1 m with heading and signed curvature. Global frame.
 #pragma once
 
-#include "core/simulation/geometry.h"
+#include "core/simulation/scenario/geometry.h"
 
 #include <optional>
 #include <vector>

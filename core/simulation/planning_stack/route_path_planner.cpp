@@ -1,5 +1,6 @@
 #include "core/simulation/planning_stack/route_path_planner.h"
 
+#include "core/geometry/angle.h"
 #include "core/simulation/planning_stack/lattice_paths.h"
 
 #include <algorithm>

@@ -6,7 +6,7 @@
 // polygons cover the whole junction). The world map itself stays available for the feature builder.
 #pragma once
 
-#include "core/simulation/geometry.h"
+#include "core/simulation/scenario/geometry.h"
 #include "core/world/road_map.h"
 
 #include <optional>

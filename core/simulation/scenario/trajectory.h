@@ -3,7 +3,7 @@
 // and curvature itself, so that is all a plan carries.
 #pragma once
 
-#include "core/simulation/geometry.h"
+#include "core/simulation/scenario/geometry.h"
 
 #include <string>
 #include <vector>

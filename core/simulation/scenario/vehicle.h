@@ -1,7 +1,7 @@
 // The ego vehicle (nuPlan's Pacifica, baselines.md §3.5) and its dynamic state at the rear axle.
 #pragma once
 
-#include "core/simulation/geometry.h"
+#include "core/simulation/scenario/geometry.h"
 
 namespace up::sim {
 

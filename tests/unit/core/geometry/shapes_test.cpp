@@ -1,7 +1,7 @@
 // The closed-loop simulator's plane shapes with known answers: vector arithmetic, box corners, the
 // separating-axis box test, segment against box, point in polygon, convex hull and the
 // point-to-segment distance.
-#include "core/simulation/geometry.h"
+#include "core/simulation/scenario/geometry.h"
 
 #include <gtest/gtest.h>
 

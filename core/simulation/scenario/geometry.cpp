@@ -1,4 +1,4 @@
-#include "core/simulation/geometry.h"
+#include "core/simulation/scenario/geometry.h"
 
 #include <algorithm>
 #include <cmath>
