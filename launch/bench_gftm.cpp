@@ -1,8 +1,10 @@
-// `uniplanner bench gftm`: the GFTM pre-training step (LSTM + GRU over 20 steps, max over time,
-// fusion, head, L_Plan, backward, AdamW) on random data, timed after warm-up steps.
-// --threads T splits each batch over T threads (core/model/gftm_pretraining.h); each runs Eigen on one
-// core. Prints the configuration, seconds per step, GFLOP/s (core/model/gftm_pretraining.h's count) and
-// samples_per_s= last. tests/bench/gftm_vs_torch.sh runs it beside the same step in PyTorch.
+// `uniplanner bench gftm`: the GFTM pre-training step that `train`'s phase I runs
+// (GftmPretrainingModel::forward_backward of core/model/gftm_pretraining.h: LSTM + GRU over 20
+// steps, max over time, fusion, head, L_Plan, backward; then dist::DataParallel's gradient sync and
+// AdamW, as phases/phase_runner.cpp's step) on random data, one thread per rank as in training,
+// timed after warm-up steps. Prints the configuration, seconds per step, GFLOP/s
+// (gftm_step_flops) and samples_per_s= last. tests/bench/gftm_vs_torch.sh runs it beside the same
+// step in PyTorch.
 //
 // Under mpirun it is data-parallel (dist/data_parallel.h): every rank trains on its own --batch
 // samples, the gradients are all-reduced in buckets overlapped with backward, and samples_per_s
@@ -16,8 +18,8 @@
 // (sync = DataParallel::finish_gradients, the whole sync a step waits for, scaling included;
 // step = the wall time of the step, so step - the parts is begin_step, end_step and the barrier;
 // reducer_cpu = the CPU time the reduction thread used in the step, taken from the compute cores).
-#include "core/optim/adamw.h"
 #include "core/model/gftm_pretraining.h"
+#include "core/optim/adamw.h"
 #include "dist/data_parallel.h"
 #include "dist/sync_benchmark.h"
 #include "launch/bench_registry.h"
@@ -27,7 +29,6 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -39,7 +40,6 @@ struct GftmBenchOptions {
   int64_t hidden = 256;
   int64_t steps = 5;
   int64_t warmup = 1;
-  int threads = 1;
   double bucket_mb = 1.0;   // gradient bucket size
   bool no_overlap = false;  // start every bucket after backward (the no-overlap baseline)
   std::string engine = "thread";  // dist/bucket_reducer.h: thread | nonblocking
@@ -107,15 +107,10 @@ void print_sync_figures(const dist::Communicator& comm, ParameterStore& store, c
 
 int run_gftm_bench(const GftmBenchOptions& o) {
   dist::Communicator comm;
-  // Threads' shards report gradient_ready before their merge, which a bucket all-reduce would
-  // race with (core/model/gftm_pretraining.h): data-parallel runs use one thread per rank.
-  if (comm.size() > 1 && o.threads > 1)
-    throw std::invalid_argument("bench gftm: --threads > 1 cannot be combined with mpirun; "
-                                "start one rank per core instead");
   const GftmConfig config{.hidden = o.hidden};
   ParameterStore store;
   Rng rng(42);
-  ThreadedGftmPretraining model(store, config, rng, o.threads);  // one batch shard per thread
+  GftmPretrainingModel model(store, config, rng);
   AdamW adamw(store, {.lr = 2e-3f});
   Rng data_rng(43, static_cast<uint64_t>(comm.rank()));  // every rank its own samples
   const Tensor history = random_normal({o.batch, 20, config.history_features}, data_rng, 1.0f);
@@ -140,7 +135,7 @@ int run_gftm_bench(const GftmBenchOptions& o) {
     }
     const Clock::time_point step_start = Clock::now();
     dp.begin_step(step);
-    loss = model.forward_backward(history, future, step);
+    loss = model.forward_backward(history, future);
     parts.forward += model.last_step_times().forward_seconds;
     parts.backward += model.last_step_times().backward_seconds;
     if (o.split_wait) {
@@ -166,9 +161,9 @@ int run_gftm_bench(const GftmBenchOptions& o) {
   if (comm.size() > 1) print_sync_figures(comm, store, o, sync_seconds, imbalance_seconds, elapsed);
   if (!comm.is_root()) return 0;
   const double flops = gftm_step_flops(config, o.batch, 20);
-  std::printf("bench=gftm batch=%lld hidden=%lld steps=%lld threads=%d parameters=%lld simd=%s\n",
+  std::printf("bench=gftm batch=%lld hidden=%lld steps=%lld parameters=%lld simd=%s\n",
               static_cast<long long>(o.batch), static_cast<long long>(o.hidden), static_cast<long long>(o.steps),
-              model.threads(), static_cast<long long>(store.numel()), Eigen::SimdInstructionSetsInUse());
+              static_cast<long long>(store.numel()), Eigen::SimdInstructionSetsInUse());
   std::printf("world_size=%d global_batch=%.0f\n", comm.size(), global_batch);
   std::printf("last_loss=%.6f\n", static_cast<double>(loss));
   std::printf("seconds_per_step=%.6f\n", seconds);
@@ -185,7 +180,6 @@ BenchRegistrar registrar("gftm", "GFTM pre-training step: LSTM+GRU, fusion, head
                            app.add_option("--hidden", o->hidden, "d, the GFTM width")->check(CLI::PositiveNumber);
                            app.add_option("--steps", o->steps, "timed steps")->check(CLI::PositiveNumber);
                            app.add_option("--warmup", o->warmup, "untimed steps first")->check(CLI::NonNegativeNumber);
-                           app.add_option("--threads", o->threads, "threads, each running one shard of the batch")->check(CLI::PositiveNumber);
                            app.add_option("--bucket-mb", o->bucket_mb, "data-parallel gradient bucket size (MiB)")
                                ->check(CLI::PositiveNumber);
                            app.add_flag("--no-overlap", o->no_overlap, "all-reduce only after backward (baseline)");

@@ -1,16 +1,11 @@
 #include "phases/ablation.h"
 
-#include "core/model/uniplanner_model.h"
 #include "phases/closed_loop_learned_planner.h"
 #include "phases/coordinator.h"
-#include "phases/phase_runner.h"
 #include "phases/run_directory.h"
-#include "phases/uniplanner_pipeline.h"
-#include "storage/checkpoint.h"
 
 #include <spdlog/spdlog.h>
 
-#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <span>
@@ -40,8 +35,6 @@ MainNetwork main_network(const RunConfig& base, const std::string& name, bool gf
   return network;
 }
 
-// gftm_s2d before gftm: its GFTM checkpoint also holds the S2D parameters, so it restores into the
-// network without S2D (restoring takes the parameters a network has), not the other way round.
 std::vector<MainNetwork> main_networks(const RunConfig& base) {
   return {main_network(base, "baseline", false, false), main_network(base, "gftm_s2d", true, true),
           main_network(base, "gftm", true, false), main_network(base, "s2d", false, true)};
@@ -53,31 +46,6 @@ void copy_into(const std::string& from, const std::string& to) {
   spdlog::info("[ablation] {} shared from {}", to, from);
 }
 
-// The GFTM pre-training checkpoint `from` as the GFTM phase of `to_config`'s network holds it: the
-// parameters phase I trained (GFTM and its head) from `from`, every parameter it keeps frozen at
-// `to_config`'s fresh initialisation (a network with S2D initialises the later modules from a
-// different random stream, and the coordinator checks that frozen parameters are untouched).
-void write_shared_gftm(const std::string& from, const RunConfig& to_config, const std::string& to) {
-  storage::CheckpointState state = storage::read_checkpoint(from);
-  model::UniPlannerModel network(network_config(to_config), to_config.seed);
-  network.set_phase(model::Phase::kGftmPretrain);
-  std::vector<storage::CheckpointTensor> parameters = snapshot_parameters(network.parameters());
-  for (storage::CheckpointTensor& tensor : parameters) {
-    if (tensor.frozen) continue;
-    const auto trained = std::find_if(state.parameters.begin(), state.parameters.end(),
-                                      [&](const storage::CheckpointTensor& t) { return t.name == tensor.name; });
-    if (trained == state.parameters.end() || trained->frozen || trained->shape != tensor.shape)
-      throw std::runtime_error(from + ": no trained parameter '" + tensor.name + "' of the shape the GFTM phase of " +
-                               to_config.run_dir + " trains");
-    tensor.values = trained->values;
-  }
-  state.parameters = std::move(parameters);
-  state.optimizer_tensors.clear();  // the moments were those of the other network; a final checkpoint is never resumed
-  std::filesystem::create_directories(std::filesystem::path(to).parent_path());
-  storage::write_checkpoint(to, state);
-  spdlog::info("[ablation] {}: the GFTM pre-training of {}", to, from);
-}
-
 // Copies into `next`'s run directory the GFTM pre-training and the dictionary that an earlier run
 // already made with the same stage fingerprint, so that the coordinator skips those stages.
 void share_finished_stages(std::span<const MainNetwork> earlier, const MainNetwork& next) {
@@ -87,7 +55,7 @@ void share_finished_stages(std::span<const MainNetwork> earlier, const MainNetwo
     if (next.config.ablation.gftm && done.config.ablation.gftm &&
         stage_fingerprint(done.config, "gftm") == stage_fingerprint(next.config, "gftm") &&
         std::filesystem::exists(from.final_checkpoint("gftm")))
-      write_shared_gftm(from.final_checkpoint("gftm"), next.config, to.final_checkpoint("gftm"));
+      copy_into(from.final_checkpoint("gftm"), to.final_checkpoint("gftm"));
     if (stage_fingerprint(done.config, "dictionary") == stage_fingerprint(next.config, "dictionary") &&
         std::filesystem::exists(from.dictionary_fingerprint())) {
       copy_into(from.dictionary(), to.dictionary());

@@ -12,8 +12,8 @@
 //   RUN_DIR/s2d             S2D-masked prior of an untrained GFTM 4 / 6
 // The GFTM pre-training and the dictionary are made once: a stage's result already made by an
 // earlier run with the same fingerprint is put into the next run directory, where the
-// coordinator then skips that stage (the dictionary is copied; the GFTM checkpoint takes the
-// trained GFTM, the frozen rest is the next network's own initialisation).
+// coordinator then skips that stage (both are copied: the GFTM checkpoint holds the GFTM and its
+// head only, the same for every main network).
 // Choice: our network has no S2D without a prior to mask, so "S2D without GFTM" (rows 4, 6) masks
 // the prior of a GFTM that was never pre-trained (gftm.epochs=0: a frozen random history encoder).
 #pragma once

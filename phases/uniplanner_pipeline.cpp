@@ -3,6 +3,7 @@
 #include "core/dictionary/dictionary_retrieval.h"
 #include "core/dictionary/trajectory_dictionary.h"
 #include "core/model/gftm_history.h"
+#include "core/model/gftm_pretraining.h"
 #include "core/model/uniplanner_model.h"
 #include "core/data/pair_batch.h"
 #include "phases/dictionary_build.h"
@@ -27,12 +28,11 @@ MetricSums empty_metric_sums(size_t figures) {
           std::vector<double>(figures, 0.0)};
 }
 
-void add_metrics(MetricSums& sums, const model::StepResult& result, int64_t count) {
+void add_metrics(MetricSums& sums, double loss, const model::OpenLoopMetrics& metrics, int64_t count) {
   const double n = static_cast<double>(count);
-  const double neighbors = static_cast<double>(result.metrics.valid_neighbors);
-  const double values[] = {result.loss, result.metrics.planner_ade, result.metrics.planner_fde,
-                           result.metrics.planner_ahe, result.metrics.planner_fhe,
-                           result.metrics.predictor_ade, result.metrics.predictor_fde};
+  const double neighbors = static_cast<double>(metrics.valid_neighbors);
+  const double values[] = {loss, metrics.planner_ade, metrics.planner_fde, metrics.planner_ahe,
+                           metrics.planner_fhe, metrics.predictor_ade, metrics.predictor_fde};
   const double weights[] = {n, n, n, n, n, neighbors, neighbors};
   for (size_t i = 0; i < sums.sums.size(); ++i) {
     sums.sums[i] += values[i] * weights[i];
@@ -41,21 +41,19 @@ void add_metrics(MetricSums& sums, const model::StepResult& result, int64_t coun
   sums.count += count;
 }
 
-// Phase I: GFTM pre-training on the auxiliary pairs, streamed from their training shard.
+// Phase I: GFTM pre-training on the auxiliary pairs, streamed from their training shard. The store
+// holds the GFTM and its head only, initialised as the whole network initialises them.
 class GftmPhaseModel : public PhaseModel {
  public:
   GftmPhaseModel(const RunConfig& config, std::string train_shard, HeldoutExamples heldout)
-      : model_(network_config(config), config.seed), train_shard_(std::move(train_shard)),
-        heldout_(std::move(heldout)) {
-    model_.set_phase(model::Phase::kGftmPretrain);
-  }
-  ParameterStore& store() override { return model_.parameters(); }
+      : model_(make_model(store_, config)), train_shard_(std::move(train_shard)), heldout_(std::move(heldout)) {}
+  ParameterStore& store() override { return store_; }
   int64_t heldout_size() const override { return heldout_.size(); }
   std::vector<std::string> train_shards() const override { return {train_shard_}; }
 
   double train_records(const RecordBatch& records, uint64_t) override {
     const PairBatch batch = pair_batch_from_records(records);
-    return model_.gftm_pretrain_step(batch.history, batch.future);
+    return model_.forward_backward(batch.history, batch.future);
   }
 
   // L_Plan and the planner figures of the pre-training head's predicted futures on held-out pairs.
@@ -64,13 +62,20 @@ class GftmPhaseModel : public PhaseModel {
     for (size_t begin = 0; begin < indices.size(); begin += kEvaluationChunk) {
       const auto chunk = indices.subspan(begin, std::min<size_t>(kEvaluationChunk, indices.size() - begin));
       const PairBatch batch = pair_batch_from_records(heldout_.records(chunk));
-      add_metrics(sums, model_.gftm_pretrain_evaluate(batch.history, batch.future), static_cast<int64_t>(chunk.size()));
+      const GftmEvaluation evaluation = model_.evaluate(batch.history, batch.future);
+      add_metrics(sums, evaluation.loss, evaluation.metrics, static_cast<int64_t>(chunk.size()));
     }
     return sums;
   }
 
  private:
-  model::UniPlannerModel model_;
+  static GftmPretrainingModel make_model(ParameterStore& store, const RunConfig& config) {
+    Rng rng(config.seed);
+    return GftmPretrainingModel(store, model::gftm_config(network_config(config)), rng);
+  }
+
+  ParameterStore store_;
+  GftmPretrainingModel model_;
   std::string train_shard_;
   HeldoutExamples heldout_;
 };
@@ -113,7 +118,8 @@ class PlannerPhaseModel : public PhaseModel {
         no_candidates = Tensor({static_cast<int64_t>(chunk.size()), network.candidates, network.future, 3});
         candidates = &no_candidates;
       }
-      add_metrics(sums, model_.evaluate({&batch, candidates}), static_cast<int64_t>(chunk.size()));
+      const model::StepResult result = model_.evaluate({&batch, candidates});
+      add_metrics(sums, result.loss, result.metrics, static_cast<int64_t>(chunk.size()));
     }
     return sums;
   }

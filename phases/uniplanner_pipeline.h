@@ -7,7 +7,8 @@
 // (phases/dictionary_build_shards.h), so no split is ever read into memory whole.
 //
 //   phase  examples              train_records                       held-out metrics
-//   gftm   auxiliary pairs       L_Plan of the GFTM pre-training     loss (L_Plan)
+//   gftm   auxiliary pairs       L_Plan of the GFTM pre-training     loss (L_Plan), ADE, FDE, AHE, FHE
+//                                (its own store: GFTM and head only)
 //   main   primary scenes        L_Main (GFTM frozen, S2D mask on)   loss, ADE, FDE, AHE, FHE
 //   hftdn  primary scenes + the  L_Plan (all but HFTDN frozen)       loss, ADE, FDE, AHE, FHE
 //          dictionary's top-K

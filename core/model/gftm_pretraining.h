@@ -1,13 +1,17 @@
-// One GFTM pre-training model (phase I): the GFTM, its head, their caches, and the step
-// forward → L_Plan → backward that the phase-I trainer and `uniplanner bench gftm` both run.
-// The caches live here and are reused, so a step allocates only its small per-call tensors.
+// GFTM pre-training (phase I): the GFTM, its head, their caches, and the one step
+// forward → L_Plan → backward that the phase-I trainer (phases/uniplanner_pipeline.cpp) runs and
+// `uniplanner bench gftm` times. The caches live here and are reused, so a step allocates only
+// its small per-call tensors.
+//
+// The store holds gftm.* and gftm_head.* only (the phase trains both). Parameters are declared
+// GFTM first, head second, from `rng`: the order UniPlannerModel declares them in, so the same
+// seed gives both networks the same initial GFTM.
 #pragma once
 
 #include <cstdint>
-#include <memory>
-#include <vector>
 
 #include "core/model/gftm.h"
+#include "core/model/open_loop_metrics.h"
 
 namespace up {
 
@@ -17,19 +21,31 @@ struct GftmStepTimes {
   double backward_seconds = 0.0;  // head and GFTM backward: writes the gradients
 };
 
+// L_Plan and the planner figures of the head's predicted future (no predictor figures).
+struct GftmEvaluation {
+  float loss = 0.0f;
+  model::OpenLoopMetrics metrics;
+};
+
 class GftmPretrainingModel {
  public:
-  GftmPretrainingModel(ParameterStore& store, GftmConfig config, Rng& rng);
+  GftmPretrainingModel(ParameterStore& store, const GftmConfig& config, Rng& rng);
 
-  // history (B, T, 5), future (B, 80, 3): forward, L_Plan, backward (gradients accumulate into
-  // the store; the caller zeroes them). Returns the loss; a non-finite loss throws naming `step`
-  // before any gradient is written.
-  float forward_backward(const Tensor& history, const Tensor& future, int64_t step);
-  // The predicted future (B, 80, 3) without caching (evaluation).
+  // history (B, T, 5), future (B, 80, 3) -> L_Plan; caches what backward needs.
+  float forward(const Tensor& history, const Tensor& future);
+  // Backward of the last forward with dL/dL_Plan = dloss: gradients ACCUMULATE into the store
+  // (the caller zeroes them).
+  void backward(float dloss);
+  // The training step: forward, then backward with dloss = 1. Returns L_Plan; a non-finite loss is
+  // returned as it is (its gradients are non-finite too) for the data-parallel step to skip or stop on.
+  float forward_backward(const Tensor& history, const Tensor& future);
+
+  // The predicted future (B, 80, 3), and L_Plan with the planner ADE, FDE, AHE, FHE against
+  // `future`: no caches, no gradients.
   Tensor predict(const Tensor& history) const;
+  GftmEvaluation evaluate(const Tensor& history, const Tensor& future) const;
 
   const Gftm& gftm() const { return gftm_; }
-  const GftmHead& head() const { return head_; }
   const GftmStepTimes& last_step_times() const { return times_; }
 
  private:
@@ -39,29 +55,6 @@ class GftmPretrainingModel {
   GftmHeadCache head_cache_;
   PlanLossCache loss_cache_;
   GftmStepTimes times_;
-};
-
-// The same step on `threads` threads: the batch is split into contiguous shards, each run by its
-// own replica (a private parameter store whose values are copied from `store` at every step), and
-// the shard gradients are summed into `store` weighted by shard size, so the result equals the
-// one-model step up to float rounding (L_Plan is a mean over samples). Frozen flags follow
-// `store`. With threads = 1 it runs the one model directly. With more, store's gradient_ready
-// callbacks fire during shard 0's backward, before the merge: data-parallel runs over MPI use one
-// thread per rank instead.
-class ThreadedGftmPretraining {
- public:
-  ThreadedGftmPretraining(ParameterStore& store, GftmConfig config, Rng& rng, int threads);
-  ~ThreadedGftmPretraining();
-  float forward_backward(const Tensor& history, const Tensor& future, int64_t step);
-  int threads() const { return static_cast<int>(replicas_.size()) + 1; }
-  // Shard 0's parts of the last step (with threads > 1 the merge is in neither).
-  const GftmStepTimes& last_step_times() const { return model_.last_step_times(); }
-
- private:
-  struct Replica;
-  ParameterStore& store_;
-  GftmPretrainingModel model_;                      // shard 0, on store_ itself
-  std::vector<std::unique_ptr<Replica>> replicas_;  // shards 1..threads-1
 };
 
 // GEMM floating-point operations of one pre-training step (forward + backward, no input

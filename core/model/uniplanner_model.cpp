@@ -9,7 +9,6 @@ namespace up::model {
 
 std::string_view phase_name(Phase phase) {
   switch (phase) {
-    case Phase::kGftmPretrain: return "gftm";
     case Phase::kMain: return "main";
     case Phase::kHftdn: return "hftdn";
     case Phase::kInference: return "inference";
@@ -18,18 +17,21 @@ std::string_view phase_name(Phase phase) {
 }
 
 Phase phase_from_name(std::string_view name) {
-  for (Phase p : {Phase::kGftmPretrain, Phase::kMain, Phase::kHftdn, Phase::kInference})
+  for (Phase p : {Phase::kMain, Phase::kHftdn, Phase::kInference})
     if (phase_name(p) == name) return p;
-  throw std::invalid_argument("unknown phase '" + std::string(name) + "' (known: gftm, main, hftdn, inference)");
+  throw std::invalid_argument("unknown phase '" + std::string(name) + "' (known: main, hftdn, inference)");
+}
+
+GftmConfig gftm_config(const UniPlannerConfig& config) {
+  return {.hidden = config.d, .future_steps = config.future};
 }
 
 UniPlannerModel::UniPlannerModel(const UniPlannerConfig& config, uint64_t seed) : config_(config) {
   config_.validate();
   Rng rng(seed);
-  const GftmConfig gftm_config{.hidden = config.d, .future_steps = config.future};
   if (config.use_gftm) {
-    gftm_ = std::make_unique<Gftm>(store_, gftm_config, rng);
-    gftm_head_ = std::make_unique<GftmHead>(store_, gftm_config, rng);
+    gftm_ = std::make_unique<Gftm>(store_, gftm_config(config), rng);
+    gftm_head_ = std::make_unique<GftmHead>(store_, gftm_config(config), rng);
     if (config.use_s2d) s2d_ = std::make_unique<S2d>(store_, "s2d", config.d, config.s2d_threshold, rng);
   }
   encoder_ = std::make_unique<SceneEncoder>(store_, "encoder", config_, rng);
@@ -43,10 +45,6 @@ void UniPlannerModel::set_phase(Phase phase) {
   phase_ = phase;
   store_.set_frozen("", true);
   switch (phase) {
-    case Phase::kGftmPretrain:
-      store_.set_frozen("gftm", false);
-      store_.set_frozen("gftm_head", false);
-      break;
     case Phase::kMain:
       for (const char* module : {"s2d", "encoder", "decoder", "planner"}) store_.set_frozen(module, false);
       break;
@@ -109,7 +107,7 @@ StepResult UniPlannerModel::losses(const ModelInputs& inputs, Phase phase, Model
 StepResult UniPlannerModel::train_step(const ModelInputs& inputs, const DropoutStep& step) {
   if (phase_ != Phase::kMain && phase_ != Phase::kHftdn)
     throw std::logic_error("UniPlannerModel::train_step: phase " + std::string(phase_name(phase_)) +
-                           " trains on scenes only in main or hftdn (use gftm_pretrain_step for phase I)");
+                           " trains on scenes only in main or hftdn (phase I trains a GftmPretrainingModel)");
   ModelCache cache;
   StepResult result = losses(inputs, phase_, forward(inputs, phase_, step, &cache), &cache);
   backward(cache);
@@ -132,29 +130,6 @@ void UniPlannerModel::backward(ModelCache& cache) {
 
 StepResult UniPlannerModel::evaluate(const ModelInputs& inputs) {
   return losses(inputs, Phase::kInference, forward(inputs, Phase::kInference, DropoutStep{}, nullptr), nullptr);
-}
-
-float UniPlannerModel::gftm_pretrain_step(const Tensor& history, const Tensor& future) {
-  if (!gftm_) throw std::logic_error("UniPlannerModel: gftm_pretrain_step with use_gftm off");
-  GftmCache gftm_cache;
-  GftmHeadCache head_cache;
-  PlanLossCache loss_cache;
-  const Tensor prior = gftm_->forward(history, &gftm_cache);
-  const Tensor predicted = gftm_head_->forward(prior, &head_cache);
-  const float loss = plan_loss_forward(predicted, future, &loss_cache);
-  gftm_->backward(gftm_head_->backward(plan_loss_backward(1.0f, loss_cache), head_cache), gftm_cache);
-  return loss;
-}
-
-StepResult UniPlannerModel::gftm_pretrain_evaluate(const Tensor& history, const Tensor& future) const {
-  if (!gftm_) throw std::logic_error("UniPlannerModel: gftm_pretrain_evaluate with use_gftm off");
-  const Tensor predicted = gftm_head_->forward(gftm_->forward(history, nullptr), nullptr);  // (B, F, 3)
-  const int64_t B = predicted.dim(0), F = predicted.dim(1);
-  StepResult result;
-  result.loss = result.loss_plan = plan_loss_forward(predicted, future, nullptr);
-  // No neighbours: (B, 0, F, 2) and (B, 0, F, 3) leave the predictor figures at zero.
-  result.metrics = open_loop_metrics(predicted, future, Tensor({B, 0, F, 2}), Tensor({B, 0, F, 3}));
-  return result;
 }
 
 }  // namespace up::model

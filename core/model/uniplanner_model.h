@@ -1,10 +1,11 @@
 // The UniPlanner network (uniplanner.md): GFTM prior -> S2D -> GameFormer encoder (with the prior
 // token) -> level-k decoder -> NeuralPlanner head, plus HFTDN's guide in phase III and inference.
-// This is the API the phase trainers call: build from a config, pick a phase (which freezes what
-// the phase does not train), then forward + loss + backward per batch, or evaluate.
+// This is the API the phase trainers of phases II and III call: build from a config, pick a phase
+// (which freezes what the phase does not train), then forward + loss + backward per batch, or
+// evaluate. Phase I trains the GFTM alone (core/model/gftm_pretraining.h, L_Plan of paper eq. 2 on
+// pairs), from the same seed to the same initial values; its result is handed to this network.
 //
 //   phase            trains                              S2D mask   HFTDN   loss
-//   kGftmPretrain    gftm.*, gftm_head.*                 -          -       L_Plan (paper eq. 2) on pairs
 //   kMain            encoder, decoder, planner, s2d      on         off     L_Main = L_Plan + L_Pred
 //   kHftdn           hftdn.*                             off        on      L_Plan
 //   kInference       nothing                             off        on      (reported: L_Plan, L_Pred)
@@ -31,8 +32,8 @@
 
 namespace up::model {
 
-enum class Phase { kGftmPretrain, kMain, kHftdn, kInference };
-std::string_view phase_name(Phase phase);  // "gftm", "main", "hftdn", "inference"
+enum class Phase { kMain, kHftdn, kInference };
+std::string_view phase_name(Phase phase);  // "main", "hftdn", "inference"
 Phase phase_from_name(std::string_view name);  // throws naming the unknown phase
 
 struct ModelInputs {
@@ -67,6 +68,9 @@ struct ModelCache {
   PlannerLossCache planner_loss;
 };
 
+// The network's GFTM, which phase I pre-trains.
+GftmConfig gftm_config(const UniPlannerConfig& config);
+
 class UniPlannerModel {
  public:
   UniPlannerModel(const UniPlannerConfig& config, uint64_t seed);
@@ -86,12 +90,6 @@ class UniPlannerModel {
   // The forward pass alone, in `phase`'s configuration; cache may be null.
   ModelOutputs forward(const ModelInputs& inputs, Phase phase, const DropoutStep& step, ModelCache* cache) const;
 
-  // Phase I on trajectory pairs: history (B, T, 5), future (B, F, 3) -> L_Plan, with backward.
-  float gftm_pretrain_step(const Tensor& history, const Tensor& future);
-  // Phase I evaluation, no caches and no gradients: L_Plan of the pre-training head's predicted
-  // future and its planner ADE, FDE, AHE, FHE against `future` (no predictor figures).
-  StepResult gftm_pretrain_evaluate(const Tensor& history, const Tensor& future) const;
-
   int64_t parameter_count() const { return store_.numel(); }
   const Gftm& gftm() const { return *gftm_; }
 
@@ -103,6 +101,8 @@ class UniPlannerModel {
   ParameterStore store_;
   Phase phase_ = Phase::kInference;
   std::unique_ptr<Gftm> gftm_;
+  // Phase I's head (core/model/gftm_pretraining.h), never run here: its parameters, handed over
+  // from phase I and frozen, stay in the network's checkpoints.
   std::unique_ptr<GftmHead> gftm_head_;
   std::unique_ptr<S2d> s2d_;
   std::unique_ptr<SceneEncoder> encoder_;

@@ -1,18 +1,18 @@
 #!/usr/bin/env bash
-# GFTM pre-training step, native vs PyTorch, same sizes and threads, run side by side:
-#   tests/bench/gftm_vs_torch.sh [--batch B] [--hidden D] [--steps N] [--threads T]
+# GFTM pre-training step, native (the step `train`'s phase I runs) vs PyTorch, same sizes, one
+# thread each (as a training rank), run side by side:
+#   tests/bench/gftm_vs_torch.sh [--batch B] [--hidden D] [--steps N] [--rounds R]
 # The two run alternately, --rounds times (default 2); the best samples/s of each side counts, so
 # a noisy neighbour hurts both alike. Prints every run's figures, then
 # speedup_vs_torch=<best native samples/s ÷ best torch samples/s> last.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-batch=1000 hidden=256 steps=5 threads=1 rounds=2
+batch=1000 hidden=256 steps=5 rounds=2
 while [ $# -gt 0 ]; do
   case "$1" in
     --batch) batch=$2; shift 2 ;;
     --hidden) hidden=$2; shift 2 ;;
     --steps) steps=$2; shift 2 ;;
-    --threads) threads=$2; shift 2 ;;
     --rounds) rounds=$2; shift 2 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
@@ -20,15 +20,15 @@ done
 bin=${UNIPLANNER_BIN:-build/uniplanner}
 
 run_native() {
-  "$bin" bench gftm --batch "$batch" --hidden "$hidden" --steps "$steps" --threads "$threads"
+  "$bin" bench gftm --batch "$batch" --hidden "$hidden" --steps "$steps"
 }
 
 run_torch() {
-  OMP_NUM_THREADS=$threads MKL_NUM_THREADS=$threads OPENBLAS_NUM_THREADS=$threads /usr/bin/python3 - "$batch" "$hidden" "$steps" "$threads" <<'PY'
+  OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 /usr/bin/python3 - "$batch" "$hidden" "$steps" <<'PY'
 import sys, time
 import torch
-batch, hidden, steps, threads = (int(v) for v in sys.argv[1:5])
-torch.set_num_threads(threads)
+batch, hidden, steps = (int(v) for v in sys.argv[1:4])
+torch.set_num_threads(1)
 torch.manual_seed(0)
 
 class Gftm(torch.nn.Module):  # uniplanner.md §3, as core/model/gftm.h
@@ -73,7 +73,7 @@ PY
 value() { echo "$1" | sed -n "s/^$2=//p" | tail -1; }
 best() { python3 -c "import sys; print(max(float(v) for v in sys.argv[1:]))" "$@"; }
 native_sps=() torch_sps=() native_gflops=() torch_gflops=()
-echo "torch $(/usr/bin/python3 -c 'import torch; print(torch.__version__)'), batch=$batch hidden=$hidden steps=$steps threads=$threads rounds=$rounds"
+echo "torch $(/usr/bin/python3 -c 'import torch; print(torch.__version__)'), batch=$batch hidden=$hidden steps=$steps threads=1 rounds=$rounds"
 for round in $(seq "$rounds"); do
   echo "== round $round: native ($bin bench gftm)"
   out=$(run_native); echo "$out"

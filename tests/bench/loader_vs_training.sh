@@ -30,13 +30,13 @@ report() {  # name loader_output training_output
 echo "machine: $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg) (shared with other jobs)"
 scene_loader=$("$bin" loader-bench "$work/scenes" --batch 32 --epochs 3)
 if has_bench main; then
-  report "scenes (batch 32)" "$scene_loader" "$("$bin" bench main --batch 32 --steps 3 --threads 1)"
+  report "scenes (batch 32)" "$scene_loader" "$("$bin" bench main --batch 32 --steps 3)"
 else
   echo "scenes: loader $(echo "$scene_loader" | value samples_per_s) samples/s; bench main not in this build"
 fi
 pair_loader=$("$bin" loader-bench "$work/pairs" --batch 1000 --epochs 3)
 if has_bench gftm; then
-  report "pairs (batch 1000)" "$pair_loader" "$("$bin" bench gftm --batch 1000 --steps 3 --threads 1)"
+  report "pairs (batch 1000)" "$pair_loader" "$("$bin" bench gftm --batch 1000 --steps 3)"
 else
   echo "pairs: loader $(echo "$pair_loader" | value samples_per_s) samples/s; bench gftm not in this build"
 fi

@@ -40,7 +40,7 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 [[ -x $BIN ]] || { echo "build $BIN first: cmake --build build --target uniplanner"; exit 1; }
 
 mpi_args=(-np 2 --bind-to "${BIND:-none}" --mca mpi_yield_when_idle 1)
-step_args=(bench gftm --batch "$BATCH" --hidden "$HIDDEN" --steps "$STEPS" --warmup "$WARMUP" --threads 1
+step_args=(bench gftm --batch "$BATCH" --hidden "$HIDDEN" --steps "$STEPS" --warmup "$WARMUP"
            --bucket-mb "${BUCKET_MB:-1}")
 bench_args=("${step_args[@]}" --sync-rounds "${SYNC_ROUNDS:-60}")
 field() { sed -n "s/^$1=//p" <<<"$2" | tail -1; }

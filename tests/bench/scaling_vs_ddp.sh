@@ -21,7 +21,7 @@ ROUNDS=${ROUNDS:-3}
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
 [[ -x $BIN ]] || { echo "build $BIN first: cmake --build build --target uniplanner"; exit 1; }
 
-ours_args=(bench gftm --batch "$BATCH" --hidden "$HIDDEN" --steps "$STEPS" --warmup "$WARMUP" --threads 1 --sync-rounds 1)
+ours_args=(bench gftm --batch "$BATCH" --hidden "$HIDDEN" --steps "$STEPS" --warmup "$WARMUP" --sync-rounds 1)
 ddp_args=(--batch "$BATCH" --hidden "$HIDDEN" --steps "$STEPS" --warmup "$WARMUP")
 samples() { sed -n 's/^samples_per_s=//p' <<<"$1" | tail -1; }
 median() { python3 -c 'import sys,statistics; print(round(statistics.median(float(x) for x in sys.argv[1:]), 1))' "$@"; }

@@ -4,7 +4,7 @@
 set -euo pipefail
 bin=${UNIPLANNER_BIN:?}
 "$bin" bench --help | grep -q "gftm"
-out=$("$bin" bench gftm --batch 4 --hidden 8 --steps 2 --threads 1)
+out=$("$bin" bench gftm --batch 4 --hidden 8 --steps 2)
 echo "$out"
 echo "$out" | grep -Eq '^gflops=[0-9.]+$'
 echo "$out" | tail -1 | grep -Eq '^samples_per_s=[0-9]+(\.[0-9]+)?$'

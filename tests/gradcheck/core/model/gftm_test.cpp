@@ -1,6 +1,6 @@
 // Gradient checks of SmoothL1, L_Plan, max over steps and the whole GFTM pre-training model
 // (GFTM + head + L_Plan), plus the frozen-GFTM contract: no backward work at all.
-#include "core/model/gftm.h"
+#include "core/model/gftm_pretraining.h"
 
 #include <gtest/gtest.h>
 
@@ -55,23 +55,12 @@ TEST(MaxOverStepsGradcheck, RoutesToTheMaximum) {
   EXPECT_TRUE(testing::check_gradients(c));
 }
 
+// The phase-I trainer's own model (core/model/gftm_pretraining.h): its forward and backward are
+// the two halves of the step that training runs.
 struct PretrainingModel {
   ParameterStore store;
   Rng rng{11};
-  GftmConfig config{.hidden = 4, .future_steps = 6};
-  Gftm gftm{store, config, rng};
-  GftmHead head{store, config, rng};
-  GftmCache gftm_cache;
-  GftmHeadCache head_cache;
-  PlanLossCache loss_cache;
-
-  float loss(const Tensor& history, const Tensor& future) {
-    const Tensor predicted = head.forward(gftm.forward(history, &gftm_cache), &head_cache);
-    return plan_loss_forward(predicted, future, &loss_cache);
-  }
-  void backward(float dloss) {
-    gftm.backward(head.backward(plan_loss_backward(dloss, loss_cache), head_cache), gftm_cache);
-  }
+  GftmPretrainingModel model{store, {.hidden = 4, .future_steps = 6}, rng};
 };
 
 TEST(GftmGradcheck, PretrainingStepEveryParameter) {
@@ -81,10 +70,10 @@ TEST(GftmGradcheck, PretrainingStepEveryParameter) {
   testing::GradcheckCase c{.name = "GFTM + head + L_Plan",
                            .inputs = {&history},
                            .store = &m.store,
-                           .forward = [&] { return scalar(m.loss(history, future)); },
+                           .forward = [&] { return scalar(m.model.forward(history, future)); },
                            .backward =
                                [&](const Tensor& dy) {
-                                 m.backward(dy[0]);
+                                 m.model.backward(dy[0]);
                                  return std::vector<Tensor>{Tensor()};  // the history is data
                                }};
   EXPECT_TRUE(testing::check_gradients(c));
@@ -98,10 +87,9 @@ TEST(GftmFrozen, DoesNoBackwardWork) {
       [&](int id) { gftm_ready += name_is_under(m.store.info(id).name, "gftm"); });
   const Tensor history = testing::random_tensor({3, 7, 5}, 7);
   const Tensor future = testing::random_tensor({3, 6, 3}, 8);
-  m.loss(history, future);
-  m.backward(1.0f);
-  EXPECT_EQ(m.gftm.lstm().backward_time_steps(), 0);
-  EXPECT_EQ(m.gftm.gru().backward_time_steps(), 0);
+  m.model.forward_backward(history, future);
+  EXPECT_EQ(m.model.gftm().lstm().backward_time_steps(), 0);
+  EXPECT_EQ(m.model.gftm().gru().backward_time_steps(), 0);
   EXPECT_EQ(gftm_ready, 0);
   for (const ParameterInfo& info : m.store.infos()) {
     const float magnitude = m.store.find(info.name).grad_vector().cwiseAbs().sum();
@@ -112,16 +100,15 @@ TEST(GftmFrozen, DoesNoBackwardWork) {
   }
   // Unfrozen, the same step back-propagates all 7 steps through both branches.
   m.store.set_frozen("gftm", false);
-  m.loss(history, future);
-  m.backward(1.0f);
-  EXPECT_EQ(m.gftm.lstm().backward_time_steps(), 7);
-  EXPECT_EQ(m.gftm.gru().backward_time_steps(), 7);
+  m.model.forward_backward(history, future);
+  EXPECT_EQ(m.model.gftm().lstm().backward_time_steps(), 7);
+  EXPECT_EQ(m.model.gftm().gru().backward_time_steps(), 7);
 }
 
 TEST(GftmShapes, BadHistoryNamesTheModule) {
   PretrainingModel m;
   try {
-    m.gftm.forward(Tensor({2, 20, 3}), nullptr);
+    m.model.gftm().forward(Tensor({2, 20, 3}), nullptr);
     FAIL() << "expected a shape error";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("gftm"), std::string::npos) << e.what();

@@ -12,12 +12,16 @@
 // alone. The largest (main phase, ~8e-5) is the interaction level's score.2.weight, whose gradient
 // is a sum of terms that cancel (softmax-CE logit gradients sum to zero); PyTorch's own float32
 // run is 7.7e-5 off the same float64 answer there.
-// Parameters a phase does not train must come out with exactly zero gradient.
+// Parameters a phase does not train must come out with exactly zero gradient. Phase I runs the
+// trainer's own step: the GFTM and its head alone (core/model/gftm_pretraining.h), loaded from the
+// golden's network parameters.
+#include "core/model/gftm_pretraining.h"
 #include "core/model/uniplanner_model.h"
 #include "storage/safetensors.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -102,6 +106,10 @@ void expect_gradients(const ParameterStore& store, const storage::TensorMap& gol
     }
   }
   EXPECT_GT(trained, 0);
+  const auto golden_gradients = std::count_if(golden.begin(), golden.end(), [](const auto& entry) {
+    return entry.first.starts_with("grad.");
+  });
+  EXPECT_EQ(trained, golden_gradients) << "torch computed gradients of parameters the store does not have";
 }
 
 class UniPlannerParity : public ::testing::TestWithParam<std::string> {};
@@ -111,22 +119,26 @@ TEST_P(UniPlannerParity, ForwardLossesAndEveryGradient) {
   const storage::TensorMap golden = load_golden(phase);
   const storage::TensorMap inputs = with_prefix(golden, "input");
   const storage::TensorMap outputs = with_prefix(golden, "output");
-  UniPlannerModel model(tiny_config(), 1);
-  storage::tensors_to_parameters(with_prefix(golden, "param"), model.parameters(), /*strict=*/true);
-  model.set_phase(phase_from_name(phase));
-  model.parameters().zero_grad();
   worst_error() = 0.0;
   struct PrintWorst {
     std::string phase;
     ~PrintWorst() { std::cout << "parity phase=" << phase << " worst_relative_error=" << worst_error() << "\n"; }
   } print_worst{phase};
-
   if (phase == "gftm") {
-    const float loss = model.gftm_pretrain_step(inputs.at("history"), inputs.at("ego_agent_future"));
+    ParameterStore store;
+    Rng rng(1);
+    GftmPretrainingModel pretraining(store, gftm_config(tiny_config()), rng);
+    storage::tensors_to_parameters(with_prefix(golden, "param"), store, /*strict=*/false);
+    const float loss = pretraining.forward_backward(inputs.at("history"), inputs.at("ego_agent_future"));
     EXPECT_TRUE(matches("loss", scalar(loss), outputs.at("loss")));
-    expect_gradients(model.parameters(), golden);
+    expect_gradients(store, golden);
     return;
   }
+  UniPlannerModel model(tiny_config(), 1);
+  storage::tensors_to_parameters(with_prefix(golden, "param"), model.parameters(), /*strict=*/true);
+  model.set_phase(phase_from_name(phase));
+  model.parameters().zero_grad();
+
   const SceneBatch scene = scene_from(inputs);
   const StepResult r = model.train_step({&scene, &inputs.at("candidates")}, DropoutStep{});
   EXPECT_TRUE(matches("plan", r.outputs.plan, outputs.at("plan")));

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "core/optim/adamw.h"
-#include "core/model/gftm.h"
+#include "core/model/gftm_pretraining.h"
 #include "core/optim/gradient_clipping.h"
 #include "core/nn/gru.h"
 #include "core/optim/lr_schedule.h"
@@ -121,24 +121,19 @@ void check_clip(const fs::path& dir) {
                         kOutputTolerance));
 }
 
+// The phase-I trainer's step (core/model/gftm_pretraining.h) on the golden's weights and batch.
 void check_gftm(const fs::path& dir) {
   const Golden golden = load_case(dir, "gftm");
   ParameterStore store;
   Rng rng(0);
-  const GftmConfig config{.hidden = golden.metadata_int("hidden")};
-  const Gftm gftm(store, config, rng);
-  const GftmHead head(store, config, rng);
+  GftmPretrainingModel model(store, {.hidden = golden.metadata_int("hidden")}, rng);
   golden.load_parameters(store, "");
-  GftmCache gftm_cache;
-  GftmHeadCache head_cache;
-  PlanLossCache loss_cache;
-  const Tensor prior = gftm.forward(golden.input("history"), &gftm_cache);
-  const Tensor predicted = head.forward(prior, &head_cache);
-  const float loss = plan_loss_forward(predicted, golden.input("future"), &loss_cache);
-  EXPECT_TRUE(compare("prior", prior, golden.output("prior"), kOutputTolerance));
-  EXPECT_TRUE(compare("predicted", predicted, golden.output("predicted"), kOutputTolerance));
+  EXPECT_TRUE(compare("prior", model.gftm().forward(golden.input("history"), nullptr), golden.output("prior"),
+                      kOutputTolerance));
+  EXPECT_TRUE(compare("predicted", model.predict(golden.input("history")), golden.output("predicted"),
+                      kOutputTolerance));
+  const float loss = model.forward_backward(golden.input("history"), golden.input("future"));
   EXPECT_TRUE(compare("loss", scalar(loss), golden.output("loss"), kOutputTolerance));
-  gftm.backward(head.backward(plan_loss_backward(1.0f, loss_cache), head_cache), gftm_cache);
   EXPECT_TRUE(compare_parameter_grads(store, "", golden));
 }
 

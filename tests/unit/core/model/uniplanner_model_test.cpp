@@ -55,32 +55,7 @@ TEST(UniPlannerModel, FrozenGftmDoesNoBackwardWorkInPhaseTwo) {
   EXPECT_EQ(gradient_norm_under(model.parameters(), "gftm_head"), 0.0);
   EXPECT_GT(gradient_norm_under(model.parameters(), "encoder"), 0.0);
   EXPECT_GT(gradient_norm_under(model.parameters(), "s2d"), 0.0);
-
-  // The counter does count: phase I back-propagates every history step through both branches.
-  model.set_phase(Phase::kGftmPretrain);
-  const Tensor history({2, 20, 5}, 0.1f);
-  model.gftm_pretrain_step(history, batch.scene.ego_agent_future);
-  EXPECT_EQ(model.gftm().lstm().backward_time_steps(), 20);
-  EXPECT_EQ(model.gftm().gru().backward_time_steps(), 20);
-}
-
-// Phase I's evaluation (no caches, no gradients) sees the same L_Plan as its training step, and
-// reports planner figures of the head's prediction with no predictor figures.
-TEST(UniPlannerModel, GftmPretrainEvaluationMatchesTheTrainingStep) {
-  const GoldenBatch batch = golden_batch();
-  UniPlannerModel model(tiny_config(), 3);
-  model.set_phase(Phase::kGftmPretrain);
-  Tensor history({2, 20, 5});
-  for (int64_t i = 0; i < history.numel(); ++i) history[i] = 0.01f * static_cast<float>(i % 37) - 0.1f;
-  const StepResult evaluated = model.gftm_pretrain_evaluate(history, batch.scene.ego_agent_future);
-  EXPECT_EQ(gradient_norm_under(model.parameters(), "gftm"), 0.0);
-  const float trained = model.gftm_pretrain_step(history, batch.scene.ego_agent_future);
-  EXPECT_EQ(evaluated.loss, trained);
-  EXPECT_EQ(evaluated.metrics.samples, 2);
-  EXPECT_EQ(evaluated.metrics.valid_neighbors, 0);
-  EXPECT_GT(evaluated.metrics.planner_ade, 0.0);
-  EXPECT_GT(evaluated.metrics.planner_fde, 0.0);
-  EXPECT_GE(evaluated.metrics.planner_ahe, 0.0);
+  // (That the counters do count, in phase I's step: tests/gradcheck/core/model/gftm_test.cpp.)
 }
 
 TEST(UniPlannerModel, S2dMasksOnlyInPhaseTwoAndReportsItsShare) {
@@ -177,7 +152,7 @@ TEST(UniPlannerModel, HftdnNeedsCandidates) {
   UniPlannerModel model(tiny_config(), 1);
   model.set_phase(Phase::kHftdn);
   EXPECT_THROW(model.train_step({&batch.scene, nullptr}, DropoutStep{}), std::invalid_argument);
-  model.set_phase(Phase::kGftmPretrain);
+  model.set_phase(Phase::kInference);
   EXPECT_THROW(model.train_step({&batch.scene, &batch.candidates}, DropoutStep{}), std::logic_error);
 }
 
