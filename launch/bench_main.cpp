@@ -72,7 +72,7 @@ int run_main_bench(const MainBenchOptions& o) {
   mallopt(M_TRIM_THRESHOLD, -1);
   const model::UniPlannerConfig config = model::config_preset(o.config);
   model::UniPlannerModel net(config, 42);
-  net.set_phase(model::Phase::kMain);
+  net.set_mode(model::Mode::kMain);
   AdamW optimizer(net.parameters(), AdamWConfig{});
   Rng rng(7);
   const SceneBatch scene = random_scene(config, o.batch, rng);

@@ -53,10 +53,10 @@ void share_finished_stages(std::span<const MainNetwork> earlier, const MainNetwo
   for (const MainNetwork& done : earlier) {
     const RunDirectory from(done.config.run_dir);
     if (next.config.ablation.gftm && done.config.ablation.gftm &&
-        stage_fingerprint(done.config, "gftm") == stage_fingerprint(next.config, "gftm") &&
-        std::filesystem::exists(from.final_checkpoint("gftm")))
-      copy_into(from.final_checkpoint("gftm"), to.final_checkpoint("gftm"));
-    if (stage_fingerprint(done.config, "dictionary") == stage_fingerprint(next.config, "dictionary") &&
+        stage_fingerprint(done.config, Stage::kGftm) == stage_fingerprint(next.config, Stage::kGftm) &&
+        std::filesystem::exists(from.final_checkpoint(Phase::kGftm)))
+      copy_into(from.final_checkpoint(Phase::kGftm), to.final_checkpoint(Phase::kGftm));
+    if (stage_fingerprint(done.config, Stage::kDictionary) == stage_fingerprint(next.config, Stage::kDictionary) &&
         std::filesystem::exists(from.dictionary_fingerprint())) {
       copy_into(from.dictionary(), to.dictionary());
       copy_into(from.dictionary_fingerprint(), to.dictionary_fingerprint());
@@ -110,7 +110,7 @@ AblationResult run_ablation(const RunConfig& base, const SplitOptions& split, Pi
   for (int s = 0; s < 2; ++s) result.scenarios[s] = static_cast<int>(splits[s].size());
   for (const AblationSwitches& row : paper_ablation_rows()) {
     const RunDirectory run_dir(network_of(networks, row).config.run_dir);
-    AblationRowResult scores{row, row.hftdn ? run_dir.run_final_checkpoint() : run_dir.final_checkpoint("main")};
+    AblationRowResult scores{row, row.hftdn ? run_dir.run_final_checkpoint() : run_dir.final_checkpoint(Phase::kMain)};
     const LoadedLearnedPlanner planner(scores.checkpoint);
     for (int s = 0; s < 2; ++s) {
       scores.nr_cls[s] = overall_score(planner, splits[s], sim::AgentMode::non_reactive, comm);

@@ -31,10 +31,11 @@ RunConfig stored_config(const storage::CheckpointState& state, const CheckpointE
 }
 
 Phase planner_phase(const storage::CheckpointState& state, const std::string& path) {
-  if (state.phase == "main") return Phase::main;
-  if (state.phase == "hftdn") return Phase::hftdn;
-  throw std::invalid_argument(path + ": a '" + state.phase +
-                              "' checkpoint has no planner to evaluate (give a main or hftdn checkpoint, or final.ckpt)");
+  const Phase phase = phase_from_name(state.phase, path);
+  if (phase == Phase::kGftm)
+    throw std::invalid_argument(path + ": a '" + state.phase +
+                                "' checkpoint has no planner to evaluate (give a main or hftdn checkpoint, or final.ckpt)");
+  return phase;
 }
 
 std::string scene_directory(const CheckpointEvaluationRequest& request, const RunConfig& config) {

@@ -46,15 +46,15 @@ LoadedLearnedPlanner::LoadedLearnedPlanner(const std::string& checkpoint_path, c
   if (!std::filesystem::is_regular_file(checkpoint_path))
     throw std::runtime_error(checkpoint_path + ": no such checkpoint file (--checkpoint)");
   const storage::CheckpointState state = storage::read_checkpoint(checkpoint_path);
-  phase_ = state.phase;
-  if (phase_ != "main" && phase_ != "hftdn")
-    throw std::runtime_error(checkpoint_path + ": a '" + phase_ +
+  const Phase phase = phase_from_name(state.phase, checkpoint_path);
+  if (phase == Phase::kGftm)
+    throw std::runtime_error(checkpoint_path + ": a '" + state.phase +
                              "' checkpoint holds no planner; pass a main or hftdn checkpoint (or RUN_DIR/final.ckpt)");
   config_ = run_config_from_text(state.config_text, checkpoint_path);
   model::UniPlannerConfig network = network_config(config_);
-  network.use_hftdn = network.use_hftdn && phase_ == "hftdn";
+  network.use_hftdn = network.use_hftdn && phase == Phase::kHftdn;
   model_ = std::make_unique<model::UniPlannerModel>(network, config_.seed);
-  model_->set_phase(model::Phase::kInference);
+  model_->set_mode(model::Mode::kInference);
   restore_parameters(model_->parameters(), state.parameters, checkpoint_path, false);
   if (!network.use_hftdn) return;
   const std::string path = dictionary_path.empty() ? dictionary_next_to(checkpoint_path) : dictionary_path;

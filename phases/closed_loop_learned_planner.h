@@ -25,13 +25,11 @@ class LoadedLearnedPlanner {
   explicit LoadedLearnedPlanner(const std::string& checkpoint_path, const std::string& dictionary_path = "");
 
   const RunConfig& run_config() const { return config_; }
-  const std::string& phase() const { return phase_; }
   const model::UniPlannerModel& model() const { return *model_; }
   std::unique_ptr<sim::Planner> make_planner() const;
 
  private:
   RunConfig config_;
-  std::string phase_;
   std::unique_ptr<model::UniPlannerModel> model_;
   std::unique_ptr<DictionaryRetriever> retriever_;
 };

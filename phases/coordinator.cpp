@@ -17,12 +17,14 @@ namespace up::phases {
 namespace {
 
 // The configuration keys each stage's own result depends on (besides the stages below it).
-std::vector<std::string> stage_keys(std::string_view stage) {
-  if (stage == "gftm") return {"seed", "data", "model", "gftm"};
-  if (stage == "main") return {"seed", "data", "model", "ablation.gftm", "ablation.s2d", "s2d", "main"};
-  if (stage == "dictionary") return {"seed", "data", "dictionary"};
-  if (stage == "hftdn") return {"seed", "data", "retrieval", "hftdn"};
-  throw std::invalid_argument("unknown stage '" + std::string(stage) + "'");
+std::vector<std::string> stage_keys(Stage stage) {
+  switch (stage) {
+    case Stage::kGftm: return {"seed", "data", "model", "gftm"};
+    case Stage::kMain: return {"seed", "data", "model", "ablation.gftm", "ablation.s2d", "s2d", "main"};
+    case Stage::kDictionary: return {"seed", "data", "dictionary"};
+    case Stage::kHftdn: return {"seed", "data", "retrieval", "hftdn"};
+  }
+  throw std::logic_error("stage_keys: not a stage");
 }
 
 std::string read_text_file(const std::string& path) {
@@ -132,20 +134,20 @@ class Pipeline {
     comm_.barrier();
 
     if (config_.ablation.gftm) {
-      if (!train(Phase::gftm, {})) return report_;
+      if (!train(Phase::kGftm, {})) return report_;
     } else {
-      report_.phases.push_back({"gftm", "off (ablation)", {}});
+      report_.phases.push_back({std::string(stage_name(Stage::kGftm)), "off (ablation)", {}});
     }
     std::vector<std::string> upstream;
-    if (config_.ablation.gftm) upstream.push_back(run_dir_.final_checkpoint("gftm"));
-    if (!train(Phase::main, upstream)) return report_;
+    if (config_.ablation.gftm) upstream.push_back(run_dir_.final_checkpoint(Phase::kGftm));
+    if (!train(Phase::kMain, upstream)) return report_;
     if (config_.ablation.hftdn) {
       build_dictionary();
-      upstream.push_back(run_dir_.final_checkpoint("main"));
-      if (!train(Phase::hftdn, upstream)) return report_;
+      upstream.push_back(run_dir_.final_checkpoint(Phase::kMain));
+      if (!train(Phase::kHftdn, upstream)) return report_;
     } else {
-      report_.phases.push_back({"dictionary", "off (ablation)", {}});
-      report_.phases.push_back({"hftdn", "off (ablation)", {}});
+      report_.phases.push_back({std::string(stage_name(Stage::kDictionary)), "off (ablation)", {}});
+      report_.phases.push_back({std::string(stage_name(Stage::kHftdn)), "off (ablation)", {}});
     }
     finish();
     return report_;
@@ -159,8 +161,8 @@ class Pipeline {
     const std::vector<HandedParameter> handed = hand_over(upstream, model->store(), name);
     const std::vector<storage::CheckpointTensor> frozen_before = frozen_snapshot(model->store());
     PhaseRunSettings settings{phase,
-                              name == "gftm" ? config_.gftm : name == "main" ? config_.main : config_.hftdn,
-                              stage_fingerprint(config_, name),
+                              schedule_of(config_, phase),
+                              stage_fingerprint(config_, stage_of(phase)),
                               config_text_,
                               config_.seed,
                               config_.checkpoint,
@@ -169,17 +171,17 @@ class Pipeline {
     if (comm_.is_root()) spdlog::info("[{}] phase starts: {} parameters, {} trainable", name, model->store().numel(),
                                       model->store().trainable_numel());
     const PhaseResult result = run_phase(*model, settings, run_dir_, comm_);
-    if (result.outcome == PhaseOutcome::stopped) return false;
+    if (result.outcome == PhaseOutcome::kStopped) return false;
     verify_handed_over(handed, model->store(), name);
     verify_frozen_unchanged(frozen_before, model->store(), name);
-    report_.phases.push_back({name, result.outcome == PhaseOutcome::skipped ? "skipped (done)" : "trained",
+    report_.phases.push_back({name, result.outcome == PhaseOutcome::kSkipped ? "skipped (done)" : "trained",
                               result.metrics});
     report_.final_checkpoint = result.final_checkpoint;
     return true;
   }
 
   void build_dictionary() {
-    const std::string fingerprint = stage_fingerprint(config_, "dictionary");
+    const std::string fingerprint = stage_fingerprint(config_, Stage::kDictionary);
     // Rank 0's view decides, so that every rank takes the same (collective) branch.
     int done_flag = comm_.is_root() && std::filesystem::exists(run_dir_.dictionary()) &&
                     read_text_file(run_dir_.dictionary_fingerprint()) == fingerprint;
@@ -193,7 +195,7 @@ class Pipeline {
       spdlog::info("[dictionary] already built with this configuration: skipped");
     }
     comm_.barrier();
-    report_.phases.push_back({"dictionary", done ? "skipped (done)" : "built", {}});
+    report_.phases.push_back({std::string(stage_name(Stage::kDictionary)), done ? "skipped (done)" : "built", {}});
   }
 
   void finish() {
@@ -226,11 +228,12 @@ std::string format_metric(const std::vector<storage::NamedValue>& metrics, std::
 
 }  // namespace
 
-std::string stage_fingerprint(const RunConfig& config, std::string_view stage) {
-  std::string text = "stage=" + std::string(stage) + "\n" + canonical_config_text(config, stage_keys(stage));
-  if (stage == "main" && config.ablation.gftm) text += "gftm=" + stage_fingerprint(config, "gftm") + "\n";
-  if (stage == "hftdn")
-    text += "main=" + stage_fingerprint(config, "main") + "\ndictionary=" + stage_fingerprint(config, "dictionary") + "\n";
+std::string stage_fingerprint(const RunConfig& config, Stage stage) {
+  std::string text = "stage=" + std::string(stage_name(stage)) + "\n" + canonical_config_text(config, stage_keys(stage));
+  if (stage == Stage::kMain && config.ablation.gftm) text += "gftm=" + stage_fingerprint(config, Stage::kGftm) + "\n";
+  if (stage == Stage::kHftdn)
+    text += "main=" + stage_fingerprint(config, Stage::kMain) +
+            "\ndictionary=" + stage_fingerprint(config, Stage::kDictionary) + "\n";
   return storage::sha256_hex(text);
 }
 

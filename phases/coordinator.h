@@ -34,8 +34,8 @@ struct RunReport {
   std::string final_checkpoint;
 };
 
-// The fingerprint of each stage ("gftm", "main", "dictionary", "hftdn") for this configuration.
-std::string stage_fingerprint(const RunConfig& config, std::string_view stage);
+// The fingerprint of each stage for this configuration.
+std::string stage_fingerprint(const RunConfig& config, Stage stage);
 
 RunReport run_pipeline(const RunConfig& config, PipelineSteps& steps, const dist::Communicator& comm);
 

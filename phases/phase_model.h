@@ -1,6 +1,6 @@
-// What the coordinator trains in a phase, and the pipeline steps it sequences, as interfaces:
-// the real ones (phases/gftm_phase.h, phases/planner_phases.h, ...) wrap core/ models and data;
-// tests plug in small models with known behaviour.
+// The phases and stages of the pipeline, what the coordinator trains in a phase, and the pipeline
+// steps it sequences, as interfaces: the real ones (phases/uniplanner_pipeline.cpp) wrap core/
+// models and data; tests plug in small models with known behaviour.
 //
 // Gradient contract for train_batch: the model zeroes nothing; it ACCUMULATES into its store's
 // gradient block the gradient of the MEAN loss over the examples it was given, and returns that
@@ -18,13 +18,27 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace up::phases {
 
-enum class Phase { gftm, main, hftdn };
+// The three training phases, in pipeline order. A phase's value seeds its batch order and step
+// seeds (phases/phase_runner.cpp), so the values are fixed.
+enum class Phase { kGftm = 0, kMain = 1, kHftdn = 2 };
 
-std::string_view phase_name(Phase phase);  // "gftm", "main", "hftdn"
+// "gftm", "main", "hftdn": the name in checkpoints (CheckpointState::phase) and run directories.
+std::string_view phase_name(Phase phase);
+// The phase a checkpoint names; throws std::runtime_error "<where>: unknown phase 'x' (...)".
+Phase phase_from_name(std::string_view name, std::string_view where);
+// The phase's optimiser schedule: config.gftm, config.main or config.hftdn.
+const PhaseSchedule& schedule_of(const RunConfig& config, Phase phase);
+
+// What has a fingerprint of its own (phases/coordinator.h): the phases and the dictionary build
+// between phases II and III.
+enum class Stage { kGftm, kMain, kDictionary, kHftdn };
+Stage stage_of(Phase phase);
+std::string_view stage_name(Stage stage);  // "gftm", "main", "dictionary", "hftdn"
 
 // Open-loop metrics accumulate as sums over examples and are averaged after an all-reduce.
 struct MetricSums {

@@ -120,7 +120,7 @@ class PhaseLoop {
 
   void resume_if_possible() {
     std::string path;
-    auto state = newest_good_checkpoint(run_dir_.step_checkpoints(name_), settings_.fingerprint, &path);
+    auto state = newest_good_checkpoint(run_dir_.step_checkpoints(settings_.phase), settings_.fingerprint, &path);
     if (state) restore_loop(*state, path, model_.store(), adam_, loop_, comm_.size());
     data_parallel_.broadcast_parameters();  // every rank continues from rank 0's parameters
     if (state && comm_.is_root())
@@ -160,15 +160,15 @@ class PhaseLoop {
     PhaseResult result;
     result.metrics = {{"final_loss", loop_.last_epoch_loss}, {"skipped_steps", static_cast<double>(loop_.skipped)}};
     for (const storage::NamedValue& metric : evaluate_heldout(model_, comm_)) result.metrics.push_back(metric);
-    result.final_checkpoint = run_dir_.final_checkpoint(name_);
+    result.final_checkpoint = run_dir_.final_checkpoint(settings_.phase);
     if (comm_.is_root()) {
       storage::write_checkpoint(result.final_checkpoint,
                                 make_checkpoint(settings_, model_.store(), adam_, loop_, schedule_.lr_at(loop_.epoch),
                                                 comm_.size(), true, result.metrics));
       nlohmann::json line{{"event", "evaluation"}, {"phase", name_}, {"step", loop_.step}};
       for (const storage::NamedValue& metric : result.metrics) line[metric.name] = metric.value;
-      append_metrics_line(run_dir_.metrics(name_), line);
-      run_dir_.prune_step_checkpoints(name_, 0);  // the final one supersedes them
+      append_metrics_line(run_dir_.metrics(settings_.phase), line);
+      run_dir_.prune_step_checkpoints(settings_.phase, 0);  // the final one supersedes them
     }
     comm_.barrier();
     return result;
@@ -210,9 +210,9 @@ class PhaseLoop {
 
   void write_step_checkpoint(float lr) {
     if (comm_.is_root()) {
-      storage::write_checkpoint(run_dir_.step_checkpoint(name_, loop_.step),
+      storage::write_checkpoint(run_dir_.step_checkpoint(settings_.phase, loop_.step),
                                 make_checkpoint(settings_, model_.store(), adam_, loop_, lr, comm_.size(), false, {}));
-      run_dir_.prune_step_checkpoints(name_, settings_.checkpoint.keep_last);
+      run_dir_.prune_step_checkpoints(settings_.phase, settings_.checkpoint.keep_last);
     }
     comm_.barrier();
   }
@@ -226,7 +226,7 @@ class PhaseLoop {
     if (comm_.is_root()) {
       spdlog::info("[{}] epoch {}/{} done: train loss {:.5f}, lr {:.3g}", name_, loop_.epoch, settings_.schedule.epochs,
                    loop_.last_epoch_loss, lr);
-      append_metrics_line(run_dir_.metrics(name_), {{"event", "epoch"}, {"phase", name_}, {"epoch", loop_.epoch},
+      append_metrics_line(run_dir_.metrics(settings_.phase), {{"event", "epoch"}, {"phase", name_}, {"epoch", loop_.epoch},
                                                     {"step", loop_.step}, {"train_loss", loop_.last_epoch_loss},
                                                     {"lr", lr}, {"world_size", comm_.size()},
                                                     {"skipped_steps", loop_.skipped}});
@@ -260,15 +260,6 @@ class PhaseLoop {
 };
 
 }  // namespace
-
-std::string_view phase_name(Phase phase) {
-  switch (phase) {
-    case Phase::gftm: return "gftm";
-    case Phase::main: return "main";
-    case Phase::hftdn: return "hftdn";
-  }
-  return "unknown";
-}
 
 std::vector<storage::CheckpointTensor> snapshot_parameters(const ParameterStore& store) {
   std::vector<storage::CheckpointTensor> tensors;
@@ -328,7 +319,7 @@ double metric_value(const std::vector<storage::NamedValue>& metrics, std::string
 PhaseResult run_phase(PhaseModel& model, const PhaseRunSettings& settings, const RunDirectory& run_dir,
                       const dist::Communicator& comm) {
   const std::string_view name = phase_name(settings.phase);
-  std::string final_path = run_dir.final_checkpoint(name);
+  std::string final_path = run_dir.final_checkpoint(settings.phase);
   std::optional<storage::CheckpointState> done;
   if (std::filesystem::exists(final_path)) done = newest_good_checkpoint({final_path}, settings.fingerprint);
   if (done) {
@@ -336,14 +327,14 @@ PhaseResult run_phase(PhaseModel& model, const PhaseRunSettings& settings, const
       spdlog::info("[{}] (its result was trained on {} ranks)", name, done->world_size);
     restore_parameters(model.store(), done->parameters, final_path, true);
     if (comm.is_root()) spdlog::info("[{}] already done with this configuration: skipped ({})", name, final_path);
-    PhaseResult result{PhaseOutcome::skipped, {}, final_path};
+    PhaseResult result{PhaseOutcome::kSkipped, {}, final_path};
     for (const storage::NamedValue& metric : done->metrics)
       if (metric.name == "final_loss" || metric.name.starts_with("heldout_")) result.metrics.push_back(metric);
     return result;
   }
   PhaseLoop loop(model, settings, run_dir, comm);
   loop.resume_if_possible();
-  if (!loop.train()) return {PhaseOutcome::stopped, {}, ""};
+  if (!loop.train()) return {PhaseOutcome::kStopped, {}, ""};
   return loop.finish();
 }
 

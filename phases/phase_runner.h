@@ -28,7 +28,7 @@
 namespace up::phases {
 
 struct PhaseRunSettings {
-  Phase phase = Phase::gftm;
+  Phase phase = Phase::kGftm;
   PhaseSchedule schedule;
   std::string fingerprint;     // SHA-256 of what the phase's result depends on
   std::string config_text;     // canonical configuration of the run
@@ -38,10 +38,10 @@ struct PhaseRunSettings {
   dist::DataParallelConfig data_parallel;
 };
 
-enum class PhaseOutcome { completed, skipped, stopped };
+enum class PhaseOutcome { kCompleted, kSkipped, kStopped };
 
 struct PhaseResult {
-  PhaseOutcome outcome = PhaseOutcome::completed;
+  PhaseOutcome outcome = PhaseOutcome::kCompleted;
   std::vector<storage::NamedValue> metrics;  // final train loss and held-out metrics
   std::string final_checkpoint;              // the phase's final checkpoint (empty when stopped)
 };

@@ -20,23 +20,23 @@ void RunDirectory::create() const {
   if (stale > 0) spdlog::info("removed {} unfinished temporary file(s) from an interrupted write in {}", stale, root_);
 }
 
-std::string RunDirectory::step_checkpoint(std::string_view phase, int64_t step) const {
+std::string RunDirectory::step_checkpoint(Phase phase, int64_t step) const {
   char number[32];
   std::snprintf(number, sizeof(number), "%09lld", static_cast<long long>(step));
-  return root_ + "/checkpoints/" + std::string(phase) + "-step-" + number + ".ckpt";
+  return root_ + "/checkpoints/" + std::string(phase_name(phase)) + "-step-" + number + ".ckpt";
 }
 
-std::string RunDirectory::final_checkpoint(std::string_view phase) const {
-  return root_ + "/checkpoints/" + std::string(phase) + "-final.ckpt";
+std::string RunDirectory::final_checkpoint(Phase phase) const {
+  return root_ + "/checkpoints/" + std::string(phase_name(phase)) + "-final.ckpt";
 }
 
-std::string RunDirectory::metrics(std::string_view phase) const {
-  return root_ + "/metrics/" + std::string(phase) + ".jsonl";
+std::string RunDirectory::metrics(Phase phase) const {
+  return root_ + "/metrics/" + std::string(phase_name(phase)) + ".jsonl";
 }
 
-std::vector<std::string> RunDirectory::step_checkpoints(std::string_view phase) const {
+std::vector<std::string> RunDirectory::step_checkpoints(Phase phase) const {
   std::vector<std::string> paths;
-  const std::string prefix = std::string(phase) + "-step-";
+  const std::string prefix = std::string(phase_name(phase)) + "-step-";
   if (!fs::is_directory(root_ + "/checkpoints")) return paths;
   for (const auto& entry : fs::directory_iterator(root_ + "/checkpoints")) {
     const std::string name = entry.path().filename().string();
@@ -46,7 +46,7 @@ std::vector<std::string> RunDirectory::step_checkpoints(std::string_view phase) 
   return paths;
 }
 
-void RunDirectory::prune_step_checkpoints(std::string_view phase, int64_t keep) const {
+void RunDirectory::prune_step_checkpoints(Phase phase, int64_t keep) const {
   const std::vector<std::string> paths = step_checkpoints(phase);
   for (size_t i = static_cast<size_t>(std::max<int64_t>(keep, 0)); i < paths.size(); ++i) fs::remove(paths[i]);
 }

@@ -9,6 +9,7 @@
 //   RUN_DIR/results.md                        the results table
 #pragma once
 
+#include "phases/phase_model.h"
 #include "storage/checkpoint.h"
 
 #include <cstdint>
@@ -25,19 +26,19 @@ class RunDirectory {
   const std::string& root() const { return root_; }
   void create() const;  // makes root, checkpoints/ and metrics/; removes stale *.tmp files
 
-  std::string step_checkpoint(std::string_view phase, int64_t step) const;
-  std::string final_checkpoint(std::string_view phase) const;
+  std::string step_checkpoint(Phase phase, int64_t step) const;
+  std::string final_checkpoint(Phase phase) const;
   std::string run_final_checkpoint() const { return root_ + "/final.ckpt"; }
   std::string dictionary() const { return root_ + "/dictionary.bin"; }
   std::string dictionary_fingerprint() const { return root_ + "/dictionary.fingerprint"; }
-  std::string metrics(std::string_view phase) const;
+  std::string metrics(Phase phase) const;
   std::string results() const { return root_ + "/results.md"; }
   std::string config_text() const { return root_ + "/config.txt"; }
 
   // The phase's periodic checkpoints, highest step first.
-  std::vector<std::string> step_checkpoints(std::string_view phase) const;
+  std::vector<std::string> step_checkpoints(Phase phase) const;
   // Deletes all but the newest `keep` periodic checkpoints of the phase.
-  void prune_step_checkpoints(std::string_view phase, int64_t keep) const;
+  void prune_step_checkpoints(Phase phase, int64_t keep) const;
 
  private:
   std::string root_;

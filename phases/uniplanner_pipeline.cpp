@@ -80,6 +80,16 @@ class GftmPhaseModel : public PhaseModel {
   HeldoutExamples heldout_;
 };
 
+// The network's mode in a planner phase: the one mapping from pipeline phases to model modes.
+model::Mode training_mode(Phase phase) {
+  switch (phase) {
+    case Phase::kMain: return model::Mode::kMain;
+    case Phase::kHftdn: return model::Mode::kHftdn;
+    case Phase::kGftm: break;
+  }
+  throw std::logic_error("phase gftm trains a GftmPretrainingModel, not the planner network");
+}
+
 // Phases II and III on the primary scenes, streamed from their training shard (none for a
 // network built only for evaluation). Phase III retrieves each batch's candidates.
 class PlannerPhaseModel : public PhaseModel {
@@ -88,8 +98,8 @@ class PlannerPhaseModel : public PhaseModel {
                     const std::string& dictionary_path)
       : phase_(phase), config_(config), model_(network_config(config), config.seed),
         train_shard_(std::move(train_shard)), heldout_(std::move(heldout)) {
-    model_.set_phase(phase == Phase::main ? model::Phase::kMain : model::Phase::kHftdn);
-    if (phase == Phase::hftdn) retriever_.emplace(read_dictionary_file(dictionary_path));
+    model_.set_mode(training_mode(phase));
+    if (phase == Phase::kHftdn) retriever_.emplace(read_dictionary_file(dictionary_path));
   }
   ParameterStore& store() override { return model_.parameters(); }
   int64_t heldout_size() const override { return heldout_.size(); }
@@ -99,7 +109,7 @@ class PlannerPhaseModel : public PhaseModel {
 
   double train_records(const RecordBatch& records, uint64_t step_seed) override {
     const SceneBatch batch = scene_batch_from_records(records);
-    const Tensor* candidates = phase_ == Phase::hftdn ? &retrieve(batch) : nullptr;
+    const Tensor* candidates = phase_ == Phase::kHftdn ? &retrieve(batch) : nullptr;
     const DropoutStep dropout{.seed = step_seed, .step = 0, .training = true};
     return model_.train_step({&batch, candidates}, dropout).loss;
   }
@@ -112,7 +122,7 @@ class PlannerPhaseModel : public PhaseModel {
       const SceneBatch batch = scene_batch_from_records(heldout_.records(chunk));
       Tensor no_candidates;  // zeros when the network has HFTDN but phase III has not run yet
       const Tensor* candidates = nullptr;
-      if (network.use_hftdn && phase_ == Phase::hftdn) {
+      if (network.use_hftdn && phase_ == Phase::kHftdn) {
         candidates = &retrieve(batch);
       } else if (network.use_hftdn) {
         no_candidates = Tensor({static_cast<int64_t>(chunk.size()), network.candidates, network.future, 3});
@@ -166,7 +176,7 @@ model::UniPlannerConfig network_config(const RunConfig& config) {
 
 std::unique_ptr<PhaseModel> make_evaluation_model(Phase phase, const RunConfig& config, HeldoutExamples heldout,
                                                   const std::string& dictionary_path) {
-  if (phase == Phase::gftm) throw std::invalid_argument("a GFTM pre-training network has no planner to evaluate on scenes");
+  if (phase == Phase::kGftm) throw std::invalid_argument("a GFTM pre-training network has no planner to evaluate on scenes");
   return std::make_unique<PlannerPhaseModel>(phase, config, std::string{}, std::move(heldout), dictionary_path);
 }
 
@@ -178,7 +188,7 @@ void UniPlannerPipeline::prepare_data(const RunConfig& config, bool is_root) {
 
 std::unique_ptr<PhaseModel> UniPlannerPipeline::make_model(Phase phase, const RunConfig& config,
                                                            const std::string& dictionary_path) {
-  if (phase == Phase::gftm)
+  if (phase == Phase::kGftm)
     return std::make_unique<GftmPhaseModel>(config, training_shard(config, ShardKind::kPair),
                                             HeldoutExamples::from_shard(split_shard(config, ShardKind::kPair, "heldout")));
   return std::make_unique<PlannerPhaseModel>(

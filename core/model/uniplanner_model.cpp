@@ -7,19 +7,13 @@
 
 namespace up::model {
 
-std::string_view phase_name(Phase phase) {
-  switch (phase) {
-    case Phase::kMain: return "main";
-    case Phase::kHftdn: return "hftdn";
-    case Phase::kInference: return "inference";
+std::string_view mode_name(Mode mode) {
+  switch (mode) {
+    case Mode::kMain: return "main";
+    case Mode::kHftdn: return "hftdn";
+    case Mode::kInference: return "inference";
   }
   return "unknown";
-}
-
-Phase phase_from_name(std::string_view name) {
-  for (Phase p : {Phase::kMain, Phase::kHftdn, Phase::kInference})
-    if (phase_name(p) == name) return p;
-  throw std::invalid_argument("unknown phase '" + std::string(name) + "' (known: main, hftdn, inference)");
 }
 
 GftmConfig gftm_config(const UniPlannerConfig& config) {
@@ -38,25 +32,25 @@ UniPlannerModel::UniPlannerModel(const UniPlannerConfig& config, uint64_t seed) 
   decoder_ = std::make_unique<PredictionDecoder>(store_, "decoder", config_, rng);
   planner_ = std::make_unique<NeuralPlanner>(store_, "planner", config_, rng);
   if (config.use_hftdn) hftdn_ = std::make_unique<HftdnGuide>(store_, "hftdn", config_, rng);
-  set_phase(Phase::kInference);
+  set_mode(Mode::kInference);
 }
 
-void UniPlannerModel::set_phase(Phase phase) {
-  phase_ = phase;
+void UniPlannerModel::set_mode(Mode mode) {
+  mode_ = mode;
   store_.set_frozen("", true);
-  switch (phase) {
-    case Phase::kMain:
+  switch (mode) {
+    case Mode::kMain:
       for (const char* module : {"s2d", "encoder", "decoder", "planner"}) store_.set_frozen(module, false);
       break;
-    case Phase::kHftdn:
+    case Mode::kHftdn:
       store_.set_frozen("hftdn", false);
       break;
-    case Phase::kInference:
+    case Mode::kInference:
       break;
   }
 }
 
-ModelOutputs UniPlannerModel::forward(const ModelInputs& inputs, Phase phase, const DropoutStep& step,
+ModelOutputs UniPlannerModel::forward(const ModelInputs& inputs, Mode mode, const DropoutStep& step,
                                       ModelCache* cache) const {
   if (inputs.scene == nullptr) throw std::invalid_argument("UniPlannerModel::forward: no scene batch");
   const SceneBatch& scene = *inputs.scene;
@@ -64,7 +58,7 @@ ModelOutputs UniPlannerModel::forward(const ModelInputs& inputs, Phase phase, co
   Tensor prior;
   if (config_.use_gftm) {
     prior = gftm_->forward(gftm_history_from_ego_past(scene.ego_agent_past), nullptr);  // frozen: no cache
-    if (s2d_ && phase == Phase::kMain) prior = s2d_->forward(prior, cache ? &cache->s2d : nullptr, &out.s2d_mask);
+    if (s2d_ && mode == Mode::kMain) prior = s2d_->forward(prior, cache ? &cache->s2d : nullptr, &out.s2d_mask);
   }
   SceneEncoding encoded = encoder_->forward({&scene.ego_agent_past, &scene.neighbor_agents_past, &scene.lanes,
                                              &scene.crosswalks},
@@ -72,10 +66,10 @@ ModelOutputs UniPlannerModel::forward(const ModelInputs& inputs, Phase phase, co
   DecoderOutput decoded = decoder_->forward(encoded.encoding, encoded.mask, encoded.current_states, step,
                                             cache ? &cache->decoder : nullptr);
   Tensor guide;
-  const bool use_hftdn = hftdn_ && (phase == Phase::kHftdn || phase == Phase::kInference);
+  const bool use_hftdn = hftdn_ && (mode == Mode::kHftdn || mode == Mode::kInference);
   if (use_hftdn) {
     if (inputs.candidates == nullptr)
-      throw std::invalid_argument("UniPlannerModel: phase " + std::string(phase_name(phase)) +
+      throw std::invalid_argument("UniPlannerModel: mode " + std::string(mode_name(mode)) +
                                   " runs HFTDN and needs the retrieved candidates (B, K, F, 3)");
     guide = hftdn_->forward(*inputs.candidates, decoded.env_encoding, step, cache ? &cache->hftdn : nullptr);
   }
@@ -86,7 +80,7 @@ ModelOutputs UniPlannerModel::forward(const ModelInputs& inputs, Phase phase, co
   return out;
 }
 
-StepResult UniPlannerModel::losses(const ModelInputs& inputs, Phase phase, ModelOutputs outputs,
+StepResult UniPlannerModel::losses(const ModelInputs& inputs, Mode mode, ModelOutputs outputs,
                                    ModelCache* cache) const {
   const SceneBatch& scene = *inputs.scene;
   const Tensor neighbors_future = slice(scene.neighbor_agents_future, 1, 0, config_.predicted_neighbors);
@@ -96,7 +90,7 @@ StepResult UniPlannerModel::losses(const ModelInputs& inputs, Phase phase, Model
                                                             cache ? &cache->prediction_loss : nullptr);
   r.loss_gmm = prediction.gmm_nll;
   r.loss_score = prediction.score_ce;
-  r.loss = phase == Phase::kMain ? r.loss_plan + r.loss_gmm + r.loss_score : r.loss_plan;
+  r.loss = mode == Mode::kMain ? r.loss_plan + r.loss_gmm + r.loss_score : r.loss_plan;
   if (!outputs.s2d_mask.empty()) r.s2d_masked_share = masked_share(outputs.s2d_mask);
   const Tensor predicted = slice(prediction.best_mode_mu, 1, 1, config_.predicted_neighbors + 1);
   r.metrics = open_loop_metrics(outputs.plan, scene.ego_agent_future, predicted, neighbors_future);
@@ -105,18 +99,18 @@ StepResult UniPlannerModel::losses(const ModelInputs& inputs, Phase phase, Model
 }
 
 StepResult UniPlannerModel::train_step(const ModelInputs& inputs, const DropoutStep& step) {
-  if (phase_ != Phase::kMain && phase_ != Phase::kHftdn)
-    throw std::logic_error("UniPlannerModel::train_step: phase " + std::string(phase_name(phase_)) +
+  if (mode_ != Mode::kMain && mode_ != Mode::kHftdn)
+    throw std::logic_error("UniPlannerModel::train_step: mode " + std::string(mode_name(mode_)) +
                            " trains on scenes only in main or hftdn (phase I trains a GftmPretrainingModel)");
   ModelCache cache;
-  StepResult result = losses(inputs, phase_, forward(inputs, phase_, step, &cache), &cache);
+  StepResult result = losses(inputs, mode_, forward(inputs, mode_, step, &cache), &cache);
   backward(cache);
   return result;
 }
 
 void UniPlannerModel::backward(ModelCache& cache) {
   Tensor dplan = planner_loss_backward(1.0f, cache.planner_loss);
-  if (phase_ == Phase::kHftdn) {
+  if (mode_ == Mode::kHftdn) {
     NeuralPlannerGrads g = planner_->backward(dplan, cache.planner, false, true);
     hftdn_->backward(g.guide, cache.hftdn);
     return;
@@ -129,7 +123,7 @@ void UniPlannerModel::backward(ModelCache& cache) {
 }
 
 StepResult UniPlannerModel::evaluate(const ModelInputs& inputs) {
-  return losses(inputs, Phase::kInference, forward(inputs, Phase::kInference, DropoutStep{}, nullptr), nullptr);
+  return losses(inputs, Mode::kInference, forward(inputs, Mode::kInference, DropoutStep{}, nullptr), nullptr);
 }
 
 }  // namespace up::model

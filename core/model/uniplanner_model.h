@@ -1,11 +1,11 @@
 // The UniPlanner network (uniplanner.md): GFTM prior -> S2D -> GameFormer encoder (with the prior
 // token) -> level-k decoder -> NeuralPlanner head, plus HFTDN's guide in phase III and inference.
-// This is the API the phase trainers of phases II and III call: build from a config, pick a phase
+// This is the API the phase trainers of phases II and III call: build from a config, pick a mode
 // (which freezes what the phase does not train), then forward + loss + backward per batch, or
 // evaluate. Phase I trains the GFTM alone (core/model/gftm_pretraining.h, L_Plan of paper eq. 2 on
 // pairs), from the same seed to the same initial values; its result is handed to this network.
 //
-//   phase            trains                              S2D mask   HFTDN   loss
+//   mode             trains                              S2D mask   HFTDN   loss
 //   kMain            encoder, decoder, planner, s2d      on         off     L_Main = L_Plan + L_Pred
 //   kHftdn           hftdn.*                             off        on      L_Plan
 //   kInference       nothing                             off        on      (reported: L_Plan, L_Pred)
@@ -32,9 +32,10 @@
 
 namespace up::model {
 
-enum class Phase { kMain, kHftdn, kInference };
-std::string_view phase_name(Phase phase);  // "main", "hftdn", "inference"
-Phase phase_from_name(std::string_view name);  // throws naming the unknown phase
+// What the network runs as: phase II (kMain), phase III (kHftdn) or a trained planner (kInference).
+// The pipeline's phases map onto it in phases/uniplanner_pipeline.cpp.
+enum class Mode { kMain, kHftdn, kInference };
+std::string_view mode_name(Mode mode);  // "main", "hftdn", "inference"
 
 struct ModelInputs {
   const SceneBatch* scene = nullptr;
@@ -48,7 +49,7 @@ struct ModelOutputs {
 };
 
 struct StepResult {
-  float loss = 0.0f;         // the phase's objective
+  float loss = 0.0f;         // the mode's objective
   float loss_plan = 0.0f;    // L_Plan
   float loss_gmm = 0.0f;     // L_Pred's NLL part, summed over levels
   float loss_score = 0.0f;   // L_Pred's score CE part
@@ -79,27 +80,26 @@ class UniPlannerModel {
   ParameterStore& parameters() { return store_; }
   const ParameterStore& parameters() const { return store_; }
 
-  // Freezes every parameter the phase does not train (table above) and remembers the phase.
-  void set_phase(Phase phase);
-  Phase phase() const { return phase_; }
+  // Freezes every parameter the mode does not train (table above) and remembers the mode.
+  void set_mode(Mode mode);
 
   // Phase II / III: forward, loss, backward (accumulating gradients) for one batch.
   StepResult train_step(const ModelInputs& inputs, const DropoutStep& step);
   // Inference-mode forward (no dropout, mask off, HFTDN when enabled), losses and open-loop metrics.
   StepResult evaluate(const ModelInputs& inputs);
-  // The forward pass alone, in `phase`'s configuration; cache may be null.
-  ModelOutputs forward(const ModelInputs& inputs, Phase phase, const DropoutStep& step, ModelCache* cache) const;
+  // The forward pass alone, in `mode`'s configuration; cache may be null.
+  ModelOutputs forward(const ModelInputs& inputs, Mode mode, const DropoutStep& step, ModelCache* cache) const;
 
   int64_t parameter_count() const { return store_.numel(); }
   const Gftm& gftm() const { return *gftm_; }
 
  private:
-  StepResult losses(const ModelInputs& inputs, Phase phase, ModelOutputs outputs, ModelCache* cache) const;
-  void backward(ModelCache& cache);  // of the phase's loss, dL/dL = 1
+  StepResult losses(const ModelInputs& inputs, Mode mode, ModelOutputs outputs, ModelCache* cache) const;
+  void backward(ModelCache& cache);  // of the mode's loss, dL/dL = 1
 
   UniPlannerConfig config_;
   ParameterStore store_;
-  Phase phase_ = Phase::kInference;
+  Mode mode_ = Mode::kInference;
   std::unique_ptr<Gftm> gftm_;
   // Phase I's head (core/model/gftm_pretraining.h), never run here: its parameters, handed over
   // from phase I and frozen, stay in the network's checkpoints.

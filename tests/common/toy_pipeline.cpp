@@ -39,14 +39,14 @@ class ToyModel : public phases::PhaseModel {
       return ref;
     };
     w_ = declare("gftm.w", {kHidden, kInputs}, 0.5f);
-    if (phase == phases::Phase::gftm) {
+    if (phase == phases::Phase::kGftm) {
       a_ = declare("gftm_head.a", {kHidden}, 0.5f);
     } else {
       b_ = declare("main.b", {kHidden}, 0.5f);
       c_ = declare("main.c", {kInputs}, 0.5f);
       store_.set_frozen("gftm", true);
     }
-    if (phase == phases::Phase::hftdn) {
+    if (phase == phases::Phase::kHftdn) {
       d_ = declare("hftdn.d", {kInputs}, 0.0f);
       store_.set_frozen("main", true);
     }
@@ -90,7 +90,7 @@ class ToyModel : public phases::PhaseModel {
       for (int j = 0; j < kInputs; ++j) h[i] += w_.value()[i * kInputs + j] * e.x[j];
     }
     float y = 0;
-    const ParamRef& head = phase_ == phases::Phase::gftm ? a_ : b_;
+    const ParamRef& head = phase_ == phases::Phase::kGftm ? a_ : b_;
     for (int i = 0; i < kHidden; ++i) y += head.value()[i] * h[i];
     for (const ParamRef* linear : {&c_, &d_})
       if (linear->valid())
@@ -100,7 +100,7 @@ class ToyModel : public phases::PhaseModel {
 
   // dy = dL/dŷ of this example; accumulates into every trainable parameter.
   void backward(const Example& e, const float* h, float dy) {
-    const ParamRef& head = phase_ == phases::Phase::gftm ? a_ : b_;
+    const ParamRef& head = phase_ == phases::Phase::kGftm ? a_ : b_;
     if (head.requires_grad())
       for (int i = 0; i < kHidden; ++i) head.grad()[i] += dy * h[i];
     if (w_.requires_grad())
@@ -123,7 +123,7 @@ class ToyModel : public phases::PhaseModel {
 
 std::unique_ptr<phases::PhaseModel> ToyPipeline::make_model(phases::Phase phase, const phases::RunConfig& config,
                                                             const std::string& dictionary_path) {
-  if (phase == phases::Phase::hftdn && !std::filesystem::exists(dictionary_path))
+  if (phase == phases::Phase::kHftdn && !std::filesystem::exists(dictionary_path))
     throw std::runtime_error("toy HFTDN: no dictionary at " + dictionary_path);
   return std::make_unique<ToyModel>(phase, config, options_, train_calls);
 }

@@ -25,7 +25,7 @@ PlannedTrajectory LearnedPlanner::plan(const PlannerInput& input) {
                                       &retrieval_);
   const model::ModelInputs inputs{&batch, hftdn ? &retrieval_.futures : nullptr};
   const model::ModelOutputs outputs =
-      network_.model->forward(inputs, model::Phase::kInference, DropoutStep{.training = false}, nullptr);
+      network_.model->forward(inputs, model::Mode::kInference, DropoutStep{.training = false}, nullptr);
   return plan_in_world_frame(outputs.plan, input.now().ego.rear_axle);
 }
 

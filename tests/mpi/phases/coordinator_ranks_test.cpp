@@ -93,7 +93,7 @@ TEST(CoordinatorRanks, ACheckpointFromAnotherWorldSizeIsRefused) {
   ASSERT_FALSE(run_pipeline(config, stopping, world).finished);
   clear_stop_request();
   if (world.is_root()) {  // pretend the run was written by 3 ranks
-    for (const std::string& path : RunDirectory(config.run_dir).step_checkpoints("gftm")) {
+    for (const std::string& path : RunDirectory(config.run_dir).step_checkpoints(Phase::kGftm)) {
       storage::CheckpointState state = storage::read_checkpoint(path);
       state.world_size = 3;
       storage::write_checkpoint(path, state);

@@ -93,8 +93,8 @@ TEST(Config, DataParallelKeysAreInNoPhaseFingerprintButInTheCheckpointedText) {
   EXPECT_NE(canonical_config_text(config).find("dist.non_finite=stop\n"), std::string::npos);
   EXPECT_EQ(run_config_from_canonical_text(canonical_config_text(config), "test").dist.bucket_bytes, 4096);
   const RunConfig defaults = load_run_config("", {});
-  for (const char* stage : {"gftm", "main", "dictionary", "hftdn"})
-    EXPECT_EQ(stage_fingerprint(config, stage), stage_fingerprint(defaults, stage)) << stage;
+  for (Stage stage : {Stage::kGftm, Stage::kMain, Stage::kDictionary, Stage::kHftdn})
+    EXPECT_EQ(stage_fingerprint(config, stage), stage_fingerprint(defaults, stage)) << stage_name(stage);
 }
 
 TEST(Config, CanonicalTextRoundTripsThroughOverrides) {

@@ -74,7 +74,7 @@ TEST(Coordinator, RunsThePhasesInOrderAndWritesTheResults) {
   EXPECT_TRUE(std::isfinite(metric_value(report.phases[3].metrics, "heldout_ade")));
   EXPECT_NE(results_table(report).find("| hftdn | trained |"), std::string::npos) << results_table(report);
   // The final checkpoints replace the periodic ones.
-  EXPECT_TRUE(RunDirectory(config.run_dir).step_checkpoints("main").empty());
+  EXPECT_TRUE(RunDirectory(config.run_dir).step_checkpoints(Phase::kMain).empty());
 }
 
 TEST(Coordinator, TrainingLowersTheLoss) {
@@ -137,7 +137,7 @@ TEST(Coordinator, FallsBackPastACorruptCheckpoint) {
   clear_stop_request();
   ASSERT_FALSE(run(config, {.stop_after_calls = 11}).finished);  // stopped inside gftm, step 11
   clear_stop_request();
-  const std::vector<std::string> saved = RunDirectory(config.run_dir).step_checkpoints("gftm");
+  const std::vector<std::string> saved = RunDirectory(config.run_dir).step_checkpoints(Phase::kGftm);
   ASSERT_GE(saved.size(), 2u);
   std::filesystem::resize_file(saved.front(), std::filesystem::file_size(saved.front()) / 2);
   ASSERT_TRUE(run(config).finished);

@@ -136,7 +136,7 @@ TEST_P(UniPlannerParity, ForwardLossesAndEveryGradient) {
   }
   UniPlannerModel model(tiny_config(), 1);
   storage::tensors_to_parameters(with_prefix(golden, "param"), model.parameters(), /*strict=*/true);
-  model.set_phase(phase_from_name(phase));
+  model.set_mode(phase == "main" ? Mode::kMain : Mode::kHftdn);
   model.parameters().zero_grad();
 
   const SceneBatch scene = scene_from(inputs);

@@ -47,7 +47,7 @@ double gradient_norm_under(const ParameterStore& store, const std::string& prefi
 TEST(UniPlannerModel, FrozenGftmDoesNoBackwardWorkInPhaseTwo) {
   const GoldenBatch batch = golden_batch();
   UniPlannerModel model(tiny_config(), 3);
-  model.set_phase(Phase::kMain);
+  model.set_mode(Mode::kMain);
   model.train_step({&batch.scene, nullptr}, DropoutStep{});
   EXPECT_EQ(model.gftm().lstm().backward_time_steps(), 0);
   EXPECT_EQ(model.gftm().gru().backward_time_steps(), 0);
@@ -61,7 +61,7 @@ TEST(UniPlannerModel, FrozenGftmDoesNoBackwardWorkInPhaseTwo) {
 TEST(UniPlannerModel, S2dMasksOnlyInPhaseTwoAndReportsItsShare) {
   const GoldenBatch batch = golden_batch();
   UniPlannerModel model(tiny_config(), 3);
-  model.set_phase(Phase::kMain);
+  model.set_mode(Mode::kMain);
   const StepResult main = model.train_step({&batch.scene, nullptr}, DropoutStep{});
   ASSERT_EQ(main.outputs.s2d_mask.shape(), (Shape{2, 8}));
   double kept = 0.0;
@@ -78,14 +78,14 @@ TEST(UniPlannerModel, S2dMasksOnlyInPhaseTwoAndReportsItsShare) {
   UniPlannerModel unmasked(keep_all, 3);
   const ModelInputs inputs{&batch.scene, &batch.candidates};
   const DropoutStep no_dropout;
-  EXPECT_EQ(masked_share(unmasked.forward(inputs, Phase::kMain, no_dropout, nullptr).s2d_mask), 0.0f);
-  EXPECT_GT(max_difference(model.forward(inputs, Phase::kMain, no_dropout, nullptr).plan,
-                           unmasked.forward(inputs, Phase::kMain, no_dropout, nullptr).plan), 1e-3);
-  const ModelOutputs phase3 = model.forward(inputs, Phase::kHftdn, no_dropout, nullptr);
+  EXPECT_EQ(masked_share(unmasked.forward(inputs, Mode::kMain, no_dropout, nullptr).s2d_mask), 0.0f);
+  EXPECT_GT(max_difference(model.forward(inputs, Mode::kMain, no_dropout, nullptr).plan,
+                           unmasked.forward(inputs, Mode::kMain, no_dropout, nullptr).plan), 1e-3);
+  const ModelOutputs phase3 = model.forward(inputs, Mode::kHftdn, no_dropout, nullptr);
   EXPECT_TRUE(phase3.s2d_mask.empty());
-  EXPECT_LT(max_difference(phase3.plan, unmasked.forward(inputs, Phase::kHftdn, no_dropout, nullptr).plan), 1e-5);
-  EXPECT_LT(max_difference(model.forward(inputs, Phase::kInference, no_dropout, nullptr).plan,
-                           unmasked.forward(inputs, Phase::kInference, no_dropout, nullptr).plan), 1e-5);
+  EXPECT_LT(max_difference(phase3.plan, unmasked.forward(inputs, Mode::kHftdn, no_dropout, nullptr).plan), 1e-5);
+  EXPECT_LT(max_difference(model.forward(inputs, Mode::kInference, no_dropout, nullptr).plan,
+                           unmasked.forward(inputs, Mode::kInference, no_dropout, nullptr).plan), 1e-5);
   EXPECT_TRUE(model.evaluate(inputs).outputs.s2d_mask.empty());
   EXPECT_EQ(model.evaluate(inputs).s2d_masked_share, 0.0f);
 }
@@ -96,12 +96,12 @@ TEST(UniPlannerModel, InferenceForwardWithoutCachesEqualsTheTrainingForwardBitFo
   const GoldenBatch batch = golden_batch();
   UniPlannerModel model(tiny_config(), 3);
   const ModelInputs inputs{&batch.scene, &batch.candidates};
-  for (Phase phase : {Phase::kMain, Phase::kHftdn, Phase::kInference}) {
+  for (Mode mode : {Mode::kMain, Mode::kHftdn, Mode::kInference}) {
     ModelCache cache;
-    const ModelOutputs cached = model.forward(inputs, phase, DropoutStep{}, &cache);
-    const ModelOutputs uncached = model.forward(inputs, phase, DropoutStep{}, nullptr);
-    EXPECT_EQ(cached.plan.values(), uncached.plan.values()) << phase_name(phase);
-    EXPECT_EQ(cached.s2d_mask.values(), uncached.s2d_mask.values()) << phase_name(phase);
+    const ModelOutputs cached = model.forward(inputs, mode, DropoutStep{}, &cache);
+    const ModelOutputs uncached = model.forward(inputs, mode, DropoutStep{}, nullptr);
+    EXPECT_EQ(cached.plan.values(), uncached.plan.values()) << mode_name(mode);
+    EXPECT_EQ(cached.s2d_mask.values(), uncached.s2d_mask.values()) << mode_name(mode);
     ASSERT_EQ(cached.levels.size(), uncached.levels.size());
     for (size_t k = 0; k < cached.levels.size(); ++k) {
       EXPECT_EQ(cached.levels[k].trajectory.values(), uncached.levels[k].trajectory.values()) << k;
@@ -132,9 +132,9 @@ TEST(UniPlannerModel, ZeroInitialisedHftdnLeavesPhaseTwoOutputsBitIdentical) {
     std::memcpy(&bits, &guide.data()[i], sizeof(bits));
     ASSERT_EQ(bits, 0u) << "guide element " << i << " is not +0.0";
   }
-  const ModelOutputs before = phase3.forward({&batch.scene, nullptr}, Phase::kMain, DropoutStep{}, nullptr);
-  phase3.set_phase(Phase::kHftdn);
-  const ModelOutputs after = phase3.forward({&batch.scene, &batch.candidates}, Phase::kHftdn, DropoutStep{}, nullptr);
+  const ModelOutputs before = phase3.forward({&batch.scene, nullptr}, Mode::kMain, DropoutStep{}, nullptr);
+  phase3.set_mode(Mode::kHftdn);
+  const ModelOutputs after = phase3.forward({&batch.scene, &batch.candidates}, Mode::kHftdn, DropoutStep{}, nullptr);
   EXPECT_LT(max_difference(before.plan, after.plan), 1e-5);
   for (size_t k = 0; k < before.levels.size(); ++k)
     EXPECT_LT(max_difference(before.levels[k].trajectory, after.levels[k].trajectory), 1e-5);
@@ -150,9 +150,9 @@ TEST(UniPlannerModel, ZeroInitialisedHftdnLeavesPhaseTwoOutputsBitIdentical) {
 TEST(UniPlannerModel, HftdnNeedsCandidates) {
   const GoldenBatch batch = golden_batch();
   UniPlannerModel model(tiny_config(), 1);
-  model.set_phase(Phase::kHftdn);
+  model.set_mode(Mode::kHftdn);
   EXPECT_THROW(model.train_step({&batch.scene, nullptr}, DropoutStep{}), std::invalid_argument);
-  model.set_phase(Phase::kInference);
+  model.set_mode(Mode::kInference);
   EXPECT_THROW(model.train_step({&batch.scene, &batch.candidates}, DropoutStep{}), std::logic_error);
 }
 

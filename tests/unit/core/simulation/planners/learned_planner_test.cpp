@@ -49,7 +49,7 @@ model::UniPlannerConfig narrow_network(bool hftdn) {
 
 TEST(LearnedPlanner, DrivesAScenarioToAFiniteScoreTheSameOnEveryRun) {
   model::UniPlannerModel network(narrow_network(false), 5);
-  network.set_phase(model::Phase::kInference);
+  network.set_mode(model::Mode::kInference);
   const Scenario scenario = make_scenario("following_lane_with_lead", 8);
   double scores[2];
   for (double& score : scores) {
@@ -75,7 +75,7 @@ TEST(LearnedPlanner, DrivesAScenarioToAFiniteScoreTheSameOnEveryRun) {
 // the log, while a planner that ignores agents (log replay) plans the same in both modes.
 TEST(LearnedPlanner, ReactiveAgentsReachItsObservationAndChangeItsPlans) {
   model::UniPlannerModel network(narrow_network(false), 5);
-  network.set_phase(model::Phase::kInference);
+  network.set_mode(model::Mode::kInference);
   const Scenario scenario = make_scenario("near_multiple_vehicles", 4);
   const auto plans = [&](Planner& planner, AgentMode agents) {
     SimulationConfig config;
