@@ -47,7 +47,7 @@ StepOutcome DataParallel::finish_gradients(float local_loss) {
       return outcome;
     }
     outcome.reason = describe_non_finite(agreement, step_);
-    if (config_.on_non_finite == NonFinitePolicy::stop)
+    if (config_.on_non_finite == NonFinitePolicy::kStop)
       throw NonFiniteStepError(outcome.reason + " stopping (policy: stop)");
   } catch (const LateGradientError& e) {  // agreed by every rank, like a non-finite step
     outcome.reason = "step " + std::to_string(step_) + ": " + e.what() + ";";

@@ -23,6 +23,7 @@
 #include "core/tensor/parameter_store.h"
 #include "dist/communicator.h"
 #include "dist/gradient_sync.h"
+#include "dist/non_finite_policy.h"
 #include "dist/parameter_agreement.h"
 #include "dist/watchdog.h"
 
@@ -33,11 +34,9 @@
 
 namespace up::dist {
 
-enum class NonFinitePolicy { skip_step, stop };
-
 struct DataParallelConfig {
   GradientSyncConfig sync;
-  NonFinitePolicy on_non_finite = NonFinitePolicy::skip_step;
+  NonFinitePolicy on_non_finite = NonFinitePolicy::kSkipStep;
   int64_t checksum_every_steps = 100;  // 0: never (check_parameters() can still be called)
   double step_timeout_seconds = 0.0;   // 0: no watchdog
 };

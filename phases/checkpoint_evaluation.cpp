@@ -20,12 +20,7 @@ constexpr std::pair<const char*, const char*> kColumns[] = {
 
 RunConfig stored_config(const storage::CheckpointState& state, const CheckpointEvaluationRequest& request) {
   RunConfig config = run_config_from_canonical_text(state.config_text, request.checkpoint);
-  for (const std::string& override_text : request.overrides) {
-    const size_t equals = override_text.find('=');
-    if (equals == std::string::npos)
-      throw std::invalid_argument("command line: '" + override_text + "' is not key=value");
-    set_config_value(config, override_text.substr(0, equals), override_text.substr(equals + 1), "command line");
-  }
+  for (const std::string& assignment : request.overrides) apply_override(config, assignment);
   validate_config(config);
   return config;
 }
@@ -64,7 +59,7 @@ CheckpointEvaluation evaluate_checkpoint(const CheckpointEvaluationRequest& requ
       make_evaluation_model(phase, config,
                             HeldoutExamples::from_scene_files(scene_files(evaluation.scene_directory, comm.rank(), comm.size())),
                             dictionary);
-  restore_parameters(model->store(), state.parameters, request.checkpoint, false);
+  storage::restore_parameters(model->store(), state.parameters, request.checkpoint, false);
   std::vector<int64_t> mine(static_cast<size_t>(model->heldout_size()));
   for (size_t i = 0; i < mine.size(); ++i) mine[i] = static_cast<int64_t>(i);
   evaluation.metrics = reduce_metric_sums(model->evaluate(mine), comm);

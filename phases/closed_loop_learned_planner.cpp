@@ -1,46 +1,14 @@
 #include "phases/closed_loop_learned_planner.h"
 
 #include "phases/phase_runner.h"
+#include "phases/run_directory.h"
 #include "phases/uniplanner_pipeline.h"
 #include "storage/checkpoint.h"
 #include "storage/dictionary_file.h"
 
 #include <filesystem>
-#include <sstream>
 
 namespace up::phases {
-namespace {
-
-// RUN_DIR/dictionary.bin of the run holding `checkpoint_path`.
-std::string dictionary_next_to(const std::string& checkpoint_path) {
-  std::filesystem::path dir = std::filesystem::path(checkpoint_path).parent_path();
-  if (dir.filename() == "checkpoints") dir = dir.parent_path();
-  return (dir / "dictionary.bin").string();
-}
-
-}  // namespace
-
-RunConfig run_config_from_text(const std::string& text, const std::string& source) {
-  RunConfig config;
-  std::istringstream lines(text);
-  std::string line;
-  int number = 0;
-  while (std::getline(lines, line)) {
-    ++number;
-    if (line.empty()) continue;
-    const size_t equals = line.find('=');
-    if (equals == std::string::npos || equals == 0)
-      throw std::runtime_error(source + ": stored configuration line " + std::to_string(number) + " is not key=value: '" +
-                               line + "'");
-    try {
-      set_config_value(config, line.substr(0, equals), line.substr(equals + 1), "stored configuration");
-    } catch (const std::invalid_argument& e) {
-      throw std::runtime_error(source + ": " + e.what());
-    }
-  }
-  validate_config(config);
-  return config;
-}
 
 LoadedLearnedPlanner::LoadedLearnedPlanner(const std::string& checkpoint_path, const std::string& dictionary_path) {
   if (!std::filesystem::is_regular_file(checkpoint_path))
@@ -50,14 +18,18 @@ LoadedLearnedPlanner::LoadedLearnedPlanner(const std::string& checkpoint_path, c
   if (phase == Phase::kGftm)
     throw std::runtime_error(checkpoint_path + ": a '" + state.phase +
                              "' checkpoint holds no planner; pass a main or hftdn checkpoint (or RUN_DIR/final.ckpt)");
-  config_ = run_config_from_text(state.config_text, checkpoint_path);
+  try {
+    config_ = run_config_from_canonical_text(state.config_text, checkpoint_path);
+  } catch (const std::invalid_argument& e) {  // the stored text is the file's content: bad input
+    throw std::runtime_error(e.what());
+  }
   model::UniPlannerConfig network = network_config(config_);
   network.use_hftdn = network.use_hftdn && phase == Phase::kHftdn;
   model_ = std::make_unique<model::UniPlannerModel>(network, config_.seed);
   model_->set_mode(model::Mode::kInference);
-  restore_parameters(model_->parameters(), state.parameters, checkpoint_path, false);
+  storage::restore_parameters(model_->parameters(), state.parameters, checkpoint_path, false);
   if (!network.use_hftdn) return;
-  const std::string path = dictionary_path.empty() ? dictionary_next_to(checkpoint_path) : dictionary_path;
+  const std::string path = dictionary_path.empty() ? RunDirectory::dictionary_next_to(checkpoint_path) : dictionary_path;
   if (!std::filesystem::is_regular_file(path))
     throw std::runtime_error(checkpoint_path + ": the network has HFTDN but its dictionary " + path +
                              " does not exist (pass --dictionary)");

@@ -34,7 +34,4 @@ class LoadedLearnedPlanner {
   std::unique_ptr<DictionaryRetriever> retriever_;
 };
 
-// The run configuration stored in a checkpoint's canonical text ("key=value" lines).
-RunConfig run_config_from_text(const std::string& text, const std::string& source);
-
 }  // namespace up::phases

@@ -49,14 +49,6 @@ void apply_node(RunConfig& config, const YAML::Node& node, const std::string& pr
 
 }  // namespace
 
-void apply_override(RunConfig& config, const std::string& assignment) {
-  const size_t equals = assignment.find('=');
-  const std::string where = "override '" + assignment + "'";
-  if (equals == std::string::npos || equals == 0)
-    throw std::invalid_argument(where + ": expected key=value");
-  set_config_value(config, assignment.substr(0, equals), assignment.substr(equals + 1), where);
-}
-
 RunConfig load_run_config(const std::string& path, const std::vector<std::string>& overrides) {
   RunConfig config;
   if (!path.empty()) {

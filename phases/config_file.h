@@ -16,7 +16,4 @@ namespace up::phases {
 // path may be empty (defaults only). Throws std::invalid_argument on any bad input.
 RunConfig load_run_config(const std::string& path, const std::vector<std::string>& overrides);
 
-// Applies one "key=value" override.
-void apply_override(RunConfig& config, const std::string& assignment);
-
 }  // namespace up::phases

@@ -27,21 +27,21 @@ std::vector<std::string> stage_keys(Stage stage) {
   throw std::logic_error("stage_keys: not a stage");
 }
 
-std::string read_text_file(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 const ParameterInfo* find_info(const ParameterStore& store, std::string_view name) {
   for (const ParameterInfo& info : store.infos())
     if (info.name == name) return &info;
   return nullptr;
 }
 
+std::string read_text_file(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
 // The parameters of `store` that are frozen, as they are now: what must come out unchanged.
 std::vector<storage::CheckpointTensor> frozen_snapshot(const ParameterStore& store) {
   std::vector<storage::CheckpointTensor> frozen;
-  for (storage::CheckpointTensor& tensor : snapshot_parameters(store))
+  for (storage::CheckpointTensor& tensor : storage::snapshot_parameters(store))
     if (tensor.frozen) frozen.push_back(std::move(tensor));
   return frozen;
 }
@@ -71,7 +71,7 @@ std::vector<HandedParameter> hand_over(const std::vector<std::string>& paths, Pa
     const storage::CheckpointState upstream = storage::read_checkpoint(path);
     for (const storage::CheckpointTensor& tensor : upstream.parameters) {
       const ParameterInfo* info = find_info(store, tensor.name);
-      if (!info || !info->frozen) continue;  // e.g. the GFTM pre-training head, dropped after phase I
+      if (!info || !info->frozen) continue;  // e.g. HFTDN, which phase III trains afresh
       if (info->shape != tensor.shape)
         throw std::runtime_error(path + ": parameter '" + info->name + "' has shape " + shape_string(tensor.shape) +
                                  ", phase " + std::string(phase) + " expects " + shape_string(info->shape));
@@ -86,7 +86,7 @@ std::vector<HandedParameter> hand_over(const std::vector<std::string>& paths, Pa
         throw std::runtime_error(path + ": frozen parameter '" + tensor.name + "' is not bit-identical to " +
                                  earlier->source + ", which produced it");
       }
-      std::copy(tensor.values.begin(), tensor.values.end(), store.value(static_cast<int>(info - store.infos().data())));
+      std::copy(tensor.values.begin(), tensor.values.end(), store.values().begin() + info->offset);
     }
   }
   if (!paths.empty() && handed.empty())
@@ -110,7 +110,7 @@ dist::DataParallelConfig data_parallel_config(const DistributedConfig& config) {
   dist::DataParallelConfig data_parallel;
   data_parallel.sync.bucket_bytes = config.bucket_bytes;
   data_parallel.sync.overlap = config.overlap;
-  data_parallel.on_non_finite = config.non_finite == "stop" ? dist::NonFinitePolicy::stop : dist::NonFinitePolicy::skip_step;
+  data_parallel.on_non_finite = config.non_finite;
   data_parallel.step_timeout_seconds = config.step_timeout_seconds;
   data_parallel.checksum_every_steps = config.checksum_every_steps;
   return data_parallel;

@@ -55,7 +55,7 @@ storage::CheckpointState make_checkpoint(const PhaseRunSettings& settings, const
   s.sampler_position = loop.position;
   s.world_size = world_size;
   s.rng_states = {{"step_seeds", loop.step_seeds.state()}};
-  s.parameters = snapshot_parameters(store);
+  s.parameters = storage::snapshot_parameters(store);
   s.optimizer_step = adam.steps_taken();
   s.optimizer_tensors = {moment_tensor("exp_avg", adam.exp_avg()), moment_tensor("exp_avg_sq", adam.exp_avg_sq())};
   s.lr_schedule_epoch = loop.epoch;
@@ -73,7 +73,7 @@ void restore_loop(const storage::CheckpointState& s, const std::string& path, Pa
   if (s.world_size != world_size)
     throw std::runtime_error(path + ": written by " + std::to_string(s.world_size) + " ranks, this run has " +
                              std::to_string(world_size) + " (exact resume needs the same number of ranks)");
-  restore_parameters(store, s.parameters, path, true);
+  storage::restore_parameters(store, s.parameters, path, true);
   if (s.optimizer_tensors.size() != 2 || s.optimizer_tensors[0].values.size() != adam.exp_avg().size() ||
       s.optimizer_tensors[1].values.size() != adam.exp_avg_sq().size())
     throw std::runtime_error(path + ": optimizer moments do not match the model's " + std::to_string(store.numel()) +
@@ -261,34 +261,6 @@ class PhaseLoop {
 
 }  // namespace
 
-std::vector<storage::CheckpointTensor> snapshot_parameters(const ParameterStore& store) {
-  std::vector<storage::CheckpointTensor> tensors;
-  for (const ParameterInfo& info : store.infos()) {
-    const float* begin = store.values().data() + info.offset;
-    tensors.push_back({info.name, info.shape, info.frozen, std::vector<float>(begin, begin + info.numel)});
-  }
-  return tensors;
-}
-
-void restore_parameters(ParameterStore& store, const std::vector<storage::CheckpointTensor>& parameters,
-                        const std::string& source, bool check_frozen) {
-  std::unordered_map<std::string_view, const storage::CheckpointTensor*> by_name;
-  for (const storage::CheckpointTensor& tensor : parameters) by_name[tensor.name] = &tensor;
-  for (const ParameterInfo& info : store.infos()) {
-    const auto found = by_name.find(info.name);
-    if (found == by_name.end()) throw std::runtime_error(source + ": parameter '" + info.name + "' is missing");
-    const storage::CheckpointTensor& tensor = *found->second;
-    if (tensor.shape != info.shape)
-      throw std::runtime_error(source + ": parameter '" + info.name + "' has shape " + shape_string(tensor.shape) +
-                               ", the model expects " + shape_string(info.shape));
-    if (check_frozen && tensor.frozen != info.frozen)
-      throw std::runtime_error(source + ": parameter '" + info.name + "' is stored " +
-                               (tensor.frozen ? "frozen" : "trainable") + " but is " +
-                               (info.frozen ? "frozen" : "trainable") + " in this phase");
-    std::copy(tensor.values.begin(), tensor.values.end(), store.values().begin() + info.offset);
-  }
-}
-
 std::vector<storage::NamedValue> evaluate_heldout(PhaseModel& model, const dist::Communicator& comm) {
   std::vector<int64_t> indices;
   for (int64_t i = comm.rank(); i < model.heldout_size(); i += comm.size()) indices.push_back(i);
@@ -325,7 +297,7 @@ PhaseResult run_phase(PhaseModel& model, const PhaseRunSettings& settings, const
   if (done) {
     if (done->world_size != comm.size() && comm.is_root())
       spdlog::info("[{}] (its result was trained on {} ranks)", name, done->world_size);
-    restore_parameters(model.store(), done->parameters, final_path, true);
+    storage::restore_parameters(model.store(), done->parameters, final_path, true);
     if (comm.is_root()) spdlog::info("[{}] already done with this configuration: skipped ({})", name, final_path);
     PhaseResult result{PhaseOutcome::kSkipped, {}, final_path};
     for (const storage::NamedValue& metric : done->metrics)

@@ -21,6 +21,7 @@
 #include "phases/run_config.h"
 #include "phases/run_directory.h"
 #include "storage/checkpoint.h"
+#include "storage/parameter_snapshot.h"
 
 #include <string>
 #include <vector>
@@ -50,15 +51,6 @@ struct PhaseResult {
 // starting parameters (fresh initialisation plus what earlier phases handed over).
 PhaseResult run_phase(PhaseModel& model, const PhaseRunSettings& settings, const RunDirectory& run_dir,
                       const dist::Communicator& comm);
-
-// Copies a checkpoint's parameters into `store` by name. Every store parameter must be present
-// with the same shape; with check_frozen the stored frozen flag must equal the store's.
-// Throws std::runtime_error naming `source` and the parameter.
-void restore_parameters(ParameterStore& store, const std::vector<storage::CheckpointTensor>& parameters,
-                        const std::string& source, bool check_frozen);
-
-// The store's parameters as checkpoint tensors (names, shapes, frozen flags, values).
-std::vector<storage::CheckpointTensor> snapshot_parameters(const ParameterStore& store);
 
 // Held-out metrics over ranks: rank r evaluates examples r, r + W, ...; the sums and their
 // denominators are all-reduced, so every rank returns the same "heldout_<name>" means (and

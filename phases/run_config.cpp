@@ -207,11 +207,13 @@ std::vector<ConfigField> build_fields() {
   f.push_back({"dist.non_finite", "a non-finite loss or gradient on any rank: skip (the step) or stop",
                [](RunConfig& c, std::string_view t) {
                  const std::string policy(trim(t));
-                 if (policy != "skip" && policy != "stop")
-                   throw std::invalid_argument("expected skip or stop, got '" + policy + "'");
-                 c.dist.non_finite = policy;
+                 if (policy == "skip") c.dist.non_finite = dist::NonFinitePolicy::kSkipStep;
+                 else if (policy == "stop") c.dist.non_finite = dist::NonFinitePolicy::kStop;
+                 else throw std::invalid_argument("expected skip or stop, got '" + policy + "'");
                },
-               [](const RunConfig& c) { return c.dist.non_finite; }});
+               [](const RunConfig& c) {
+                 return std::string(c.dist.non_finite == dist::NonFinitePolicy::kStop ? "stop" : "skip");
+               }});
   f.push_back(real_field("dist.step_timeout_seconds", "watchdog: abort the job when a step takes longer (0 = off)",
                          [](auto& c) -> auto& { return c.dist.step_timeout_seconds; }, 0.0, 1e7));
   f.push_back(int_field("dist.checksum_every_steps", "steps between cross-rank parameter checksums (0 = off)",
@@ -292,17 +294,21 @@ void validate_config(const RunConfig& config) {
         fail(std::string(name) + ".lr_milestones", "must be strictly increasing");
 }
 
+void apply_override(RunConfig& config, std::string_view assignment, std::string_view where) {
+  const std::string context = std::string(where) + " '" + std::string(assignment) + "'";
+  const size_t equals = assignment.find('=');
+  if (equals == std::string_view::npos || equals == 0) throw std::invalid_argument(context + ": expected key=value");
+  set_config_value(config, assignment.substr(0, equals), assignment.substr(equals + 1), context);
+}
+
 RunConfig run_config_from_canonical_text(std::string_view text, std::string_view where) {
   RunConfig config;
-  while (!text.empty()) {
+  for (int number = 1; !text.empty(); ++number) {
     const size_t end = text.find('\n');
     const std::string_view line = trim(text.substr(0, end));
     text.remove_prefix(end == std::string_view::npos ? text.size() : end + 1);
-    if (line.empty()) continue;
-    const size_t equals = line.find('=');
-    if (equals == std::string_view::npos)
-      throw std::invalid_argument(std::string(where) + ": configuration line '" + std::string(line) + "' is not key=value");
-    set_config_value(config, line.substr(0, equals), line.substr(equals + 1), where);
+    if (!line.empty())
+      apply_override(config, line, std::string(where) + ": configuration line " + std::to_string(number));
   }
   validate_config(config);
   return config;

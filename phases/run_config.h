@@ -2,11 +2,13 @@
 // directory depend on, as one plain struct, plus the table of its dotted keys.
 //
 // The key table (config_fields()) is the single description of the configuration: the YAML
-// loader and the key=value overrides (launch/config.h) set fields through it, the canonical text
+// loader and the key=value overrides (phases/config_file.h) set fields through it, the canonical text
 // (canonical_config_text) that is hashed into checkpoints is printed through it, and each phase's
 // fingerprint is the canonical text of the keys that phase's result depends on. This file knows
 // no YAML and opens no file.
 #pragma once
+
+#include "dist/non_finite_policy.h"
 
 #include <cstdint>
 #include <functional>
@@ -77,7 +79,7 @@ struct CheckpointConfig {
 struct DistributedConfig {
   int64_t bucket_bytes = int64_t{1} << 20;  // gradient all-reduce bucket size
   bool overlap = true;                      // start buckets during backward (false: all at the end)
-  std::string non_finite = "skip";          // a non-finite loss/gradient on any rank: skip | stop
+  dist::NonFinitePolicy non_finite = dist::NonFinitePolicy::kSkipStep;  // a non-finite loss/gradient: skip | stop
   double step_timeout_seconds = 1800.0;     // watchdog: MPI_Abort when a step takes longer (0 = off)
   int64_t checksum_every_steps = 100;       // cross-rank parameter checksum period (0 = phase ends only)
 };
@@ -128,8 +130,13 @@ void set_config_value(RunConfig& config, std::string_view key, std::string_view 
 // Cross-field checks (e.g. modes >= 1, milestones increasing); throws naming the key.
 void validate_config(const RunConfig& config);
 
+// Applies one "key=value" assignment: the one parser of a command-line override or a line of the
+// canonical text. Throws std::invalid_argument "<where> '<assignment>': expected key=value" or
+// "<where> '<assignment>': key 'x': <what was wrong>" (unknown keys get the closest known key).
+void apply_override(RunConfig& config, std::string_view assignment, std::string_view where = "override");
+
 // The configuration stored as canonical text (a checkpoint's config_text): every "key=value" line
-// is set on the defaults; errors name `where` and the line's key.
+// is applied to the defaults; errors name `where` and the line's number and text.
 RunConfig run_config_from_canonical_text(std::string_view text, std::string_view where);
 
 // "key=value\n" for every key in table order: the text that is hashed and stored in checkpoints.

@@ -30,6 +30,12 @@ std::string RunDirectory::final_checkpoint(Phase phase) const {
   return root_ + "/checkpoints/" + std::string(phase_name(phase)) + "-final.ckpt";
 }
 
+std::string RunDirectory::dictionary_next_to(const std::string& checkpoint) {
+  fs::path dir = fs::path(checkpoint).parent_path();
+  if (dir.filename() == "checkpoints") dir = dir.parent_path();
+  return RunDirectory(dir.string()).dictionary();
+}
+
 std::string RunDirectory::metrics(Phase phase) const {
   return root_ + "/metrics/" + std::string(phase_name(phase)) + ".jsonl";
 }

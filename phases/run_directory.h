@@ -30,6 +30,8 @@ class RunDirectory {
   std::string final_checkpoint(Phase phase) const;
   std::string run_final_checkpoint() const { return root_ + "/final.ckpt"; }
   std::string dictionary() const { return root_ + "/dictionary.bin"; }
+  // The dictionary of the run holding `checkpoint` (RUN_DIR/final.ckpt or RUN_DIR/checkpoints/*.ckpt).
+  static std::string dictionary_next_to(const std::string& checkpoint);
   std::string dictionary_fingerprint() const { return root_ + "/dictionary.fingerprint"; }
   std::string metrics(Phase phase) const;
   std::string results() const { return root_ + "/results.md"; }

@@ -1,5 +1,7 @@
 #include "storage/safetensors.h"
 
+#include "storage/parameter_snapshot.h"
+
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
@@ -127,23 +129,15 @@ SafetensorsFile read_safetensors(const std::filesystem::path& path) {
 
 TensorMap parameters_to_tensors(const ParameterStore& store) {
   TensorMap tensors;
-  for (const ParameterInfo& info : store.infos()) {
-    const float* begin = store.values().data() + info.offset;
-    tensors.emplace(info.name, Tensor(info.shape, std::vector<float>(begin, begin + info.numel)));
-  }
+  for (CheckpointTensor& tensor : snapshot_parameters(store))
+    tensors.emplace(tensor.name, Tensor(tensor.shape, std::move(tensor.values)));
   return tensors;
 }
 
 void tensors_to_parameters(const TensorMap& tensors, ParameterStore& store, bool strict) {
-  for (const ParameterInfo& info : store.infos()) {
-    auto it = tensors.find(info.name);
-    if (it == tensors.end()) throw std::runtime_error("parameter '" + info.name + "' is missing");
-    if (it->second.shape() != info.shape)
-      throw std::runtime_error("parameter '" + info.name + "' has shape " +
-                               shape_string(it->second.shape()) + ", the model expects " +
-                               shape_string(info.shape));
-    std::copy(it->second.data(), it->second.data() + info.numel, store.values().data() + info.offset);
-  }
+  std::vector<CheckpointTensor> parameters;
+  for (const auto& [name, tensor] : tensors) parameters.push_back({name, tensor.shape(), false, tensor.values()});
+  restore_parameters(store, parameters, "tensors", /*check_frozen=*/false);
   if (!strict) return;
   for (const auto& [name, tensor] : tensors) {
     try {

@@ -155,7 +155,7 @@ TEST(DataParallel, NanLossOnOneRankSkipsTheStepOnBoth) {
 TEST(DataParallel, NanGradientOnOneRankStopsBothUnderStopPolicy) {
   const Communicator& world = test_world();
   DataParallelConfig config = many_buckets();
-  config.on_non_finite = NonFinitePolicy::stop;
+  config.on_non_finite = NonFinitePolicy::kStop;
   Replica replica(world, kInitSeed, config);
   replica.dp.broadcast_parameters();
   replica.dp.begin_step(0);

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -89,7 +90,7 @@ TEST(Config, BadValuesSayWhatWasExpected) {
 TEST(Config, DataParallelKeysAreInNoPhaseFingerprintButInTheCheckpointedText) {
   const RunConfig config = load_run_config("", {"dist.bucket_bytes=4096", "dist.non_finite=stop"});
   EXPECT_EQ(config.dist.bucket_bytes, 4096);
-  EXPECT_EQ(config.dist.non_finite, "stop");
+  EXPECT_EQ(config.dist.non_finite, dist::NonFinitePolicy::kStop);
   EXPECT_NE(canonical_config_text(config).find("dist.non_finite=stop\n"), std::string::npos);
   EXPECT_EQ(run_config_from_canonical_text(canonical_config_text(config), "test").dist.bucket_bytes, 4096);
   const RunConfig defaults = load_run_config("", {});
@@ -109,6 +110,20 @@ TEST(Config, CanonicalTextRoundTripsThroughOverrides) {
   EXPECT_EQ(canonical_config_text(copy), text);
   EXPECT_EQ(canonical_config_text(config, {"main"}).find("gftm."), std::string::npos);
   EXPECT_NE(canonical_config_text(config, {"main"}).find("main.lr=0.000123\n"), std::string::npos);
+}
+
+// One parser reads overrides and the canonical text; a bad stored line names its source and line.
+TEST(Config, CanonicalTextErrorsNameTheSourceAndLine) {
+  const std::string text = canonical_config_text(RunConfig{}) + "main.lr=fast\n";
+  const int line = static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+  try {
+    run_config_from_canonical_text(text, "runs/x/final.ckpt");
+    FAIL() << "expected a bad value error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "runs/x/final.ckpt: configuration line " + std::to_string(line) +
+                                         " 'main.lr=fast': key 'main.lr': expected a finite number, got 'fast'");
+  }
+  EXPECT_THROW(run_config_from_canonical_text("seed\n", "x"), std::invalid_argument);
 }
 
 }  // namespace
