@@ -4,7 +4,7 @@
 #   tests/<label>/.../<name>_test.cpp  -> one gtest executable, every TEST registered with the label;
 #                                     under tests/mpi/ the whole executable runs under mpirun -np 2.
 #   tests/<label>/.../<name>_test.sh   -> a bash script test; it gets UNIPLANNER_BIN, UNIPLANNER_SOURCE_DIR
-#                                     and UNIPLANNER_BUILD_DIR in its environment.
+#                                     and UNIPLANNER_BUILD_DIR in its environment; exit 77 reports it skipped.
 include(GoogleTest)
 
 file(GLOB TESTING_SOURCES CONFIGURE_DEPENDS common/*.cpp)
@@ -23,6 +23,12 @@ foreach(label unit gradcheck parity mpi slow)
     set(target ${label}_${name})
     add_executable(${target} ${source})
     target_link_libraries(${target} PRIVATE uniplanner_testing GTest::gtest_main)
+    # launch/ is compiled into the executable, not a library: tests/<label>/launch/X_test.cpp
+    # builds launch/X.cpp itself, when there is one.
+    string(REGEX REPLACE "_test$" "" tested ${name})
+    if(source MATCHES "/launch/[^/]*_test.cpp$" AND EXISTS ${CMAKE_SOURCE_DIR}/launch/${tested}.cpp)
+      target_sources(${target} PRIVATE ${CMAKE_SOURCE_DIR}/launch/${tested}.cpp)
+    endif()
     if(label STREQUAL "mpi")
       add_test(NAME ${target} COMMAND ${MPIEXEC_EXECUTABLE} ${MPIRUN_FLAGS} $<TARGET_FILE:${target}>)
       set_tests_properties(${target} PROPERTIES LABELS mpi TIMEOUT 300 ENVIRONMENT "${SCRIPT_ENV}")
@@ -35,7 +41,7 @@ foreach(label unit gradcheck parity mpi slow)
   foreach(script ${test_scripts})
     get_filename_component(name ${script} NAME_WE)
     add_test(NAME ${label}_${name} COMMAND bash ${script})
-    set_tests_properties(${label}_${name} PROPERTIES LABELS ${label} TIMEOUT 900
+    set_tests_properties(${label}_${name} PROPERTIES LABELS ${label} TIMEOUT 900 SKIP_RETURN_CODE 77
                          ENVIRONMENT "${SCRIPT_ENV}")
   endforeach()
 endforeach()
