@@ -33,18 +33,13 @@ class LoadedLearnedPlanner {
   explicit LoadedLearnedPlanner(const std::string& checkpoint_path, const std::string& dictionary_path = "");
 
   const RunConfig& run_config() const { return config_; }
-  const std::string& phase() const { return phase_; }
   const model::UniPlannerModel& model() const { return *model_; }
   std::unique_ptr<sim::Planner> make_planner(LearnedPlannerKind kind) const;
 
  private:
   RunConfig config_;
-  std::string phase_;
   std::unique_ptr<model::UniPlannerModel> model_;
   std::unique_ptr<DictionaryRetriever> retriever_;
 };
-
-// The run configuration stored in a checkpoint's canonical text ("key=value" lines).
-RunConfig run_config_from_text(const std::string& text, const std::string& source);
 
 }  // namespace up::phases

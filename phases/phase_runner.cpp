@@ -56,7 +56,7 @@ storage::CheckpointState make_checkpoint(const PhaseRunSettings& settings, const
   s.sampler_position = loop.position;
   s.world_size = world_size;
   s.rng_states = {{"step_seeds", loop.step_seeds.state()}};
-  s.parameters = snapshot_parameters(store);
+  s.parameters = storage::snapshot_parameters(store);
   s.optimizer_step = adam.steps_taken();
   s.optimizer_tensors = {moment_tensor("exp_avg", adam.exp_avg()), moment_tensor("exp_avg_sq", adam.exp_avg_sq())};
   s.lr_schedule_epoch = loop.epoch;
@@ -74,7 +74,7 @@ void restore_loop(const storage::CheckpointState& s, const std::string& path, Pa
   if (s.world_size != world_size)
     throw std::runtime_error(path + ": written by " + std::to_string(s.world_size) + " ranks, this run has " +
                              std::to_string(world_size) + " (exact resume needs the same number of ranks)");
-  restore_parameters(store, s.parameters, path, true);
+  storage::restore_parameters(store, s.parameters, path, true);
   if (s.optimizer_tensors.size() != 2 || s.optimizer_tensors[0].values.size() != adam.exp_avg().size() ||
       s.optimizer_tensors[1].values.size() != adam.exp_avg_sq().size())
     throw std::runtime_error(path + ": optimizer moments do not match the model's " + std::to_string(store.numel()) +
@@ -120,7 +120,7 @@ class PhaseLoop {
 
   void resume_if_possible() {
     std::string path;
-    auto state = newest_good_checkpoint(run_dir_.step_checkpoints(name_), settings_.fingerprint, &path);
+    auto state = newest_good_checkpoint(run_dir_.step_checkpoints(settings_.phase), settings_.fingerprint, &path);
     if (state) restore_loop(*state, path, model_.store(), adam_, loop_, comm_.size());
     data_parallel_.broadcast_parameters();  // every rank continues from rank 0's parameters
     if (state && comm_.is_root())
@@ -160,15 +160,15 @@ class PhaseLoop {
     PhaseResult result;
     result.metrics = {{"final_loss", loop_.last_epoch_loss}, {"skipped_steps", static_cast<double>(loop_.skipped)}};
     for (const storage::NamedValue& metric : evaluate_heldout(model_, comm_)) result.metrics.push_back(metric);
-    result.final_checkpoint = run_dir_.final_checkpoint(name_);
+    result.final_checkpoint = run_dir_.final_checkpoint(settings_.phase);
     dist::run_on_root_agreed(comm_, "writing the final checkpoint", [&] {
       storage::write_checkpoint(result.final_checkpoint,
                                 make_checkpoint(settings_, model_.store(), adam_, loop_, schedule_.lr_at(loop_.epoch),
                                                 comm_.size(), true, result.metrics));
       nlohmann::json line{{"event", "evaluation"}, {"phase", name_}, {"step", loop_.step}};
       for (const storage::NamedValue& metric : result.metrics) line[metric.name] = metric.value;
-      append_metrics_line(run_dir_.metrics(name_), line);
-      run_dir_.prune_step_checkpoints(name_, 0);  // the final one supersedes them
+      append_metrics_line(run_dir_.metrics(settings_.phase), line);
+      run_dir_.prune_step_checkpoints(settings_.phase, 0);  // the final one supersedes them
     });
     return result;
   }
@@ -209,9 +209,9 @@ class PhaseLoop {
 
   void write_step_checkpoint(float lr) {
     dist::run_on_root_agreed(comm_, "writing a step checkpoint", [&] {
-      storage::write_checkpoint(run_dir_.step_checkpoint(name_, loop_.step),
+      storage::write_checkpoint(run_dir_.step_checkpoint(settings_.phase, loop_.step),
                                 make_checkpoint(settings_, model_.store(), adam_, loop_, lr, comm_.size(), false, {}));
-      run_dir_.prune_step_checkpoints(name_, settings_.checkpoint.keep_last);
+      run_dir_.prune_step_checkpoints(settings_.phase, settings_.checkpoint.keep_last);
     });
   }
 
@@ -224,7 +224,7 @@ class PhaseLoop {
     dist::run_on_root_agreed(comm_, "writing the epoch's metrics", [&] {
       spdlog::info("[{}] epoch {}/{} done: train loss {:.5f}, lr {:.3g}", name_, loop_.epoch, settings_.schedule.epochs,
                    loop_.last_epoch_loss, lr);
-      append_metrics_line(run_dir_.metrics(name_), {{"event", "epoch"}, {"phase", name_}, {"epoch", loop_.epoch},
+      append_metrics_line(run_dir_.metrics(settings_.phase), {{"event", "epoch"}, {"phase", name_}, {"epoch", loop_.epoch},
                                                     {"step", loop_.step}, {"train_loss", loop_.last_epoch_loss},
                                                     {"lr", lr}, {"world_size", comm_.size()},
                                                     {"skipped_steps", loop_.skipped}});
@@ -259,43 +259,6 @@ class PhaseLoop {
 
 }  // namespace
 
-std::string_view phase_name(Phase phase) {
-  switch (phase) {
-    case Phase::gftm: return "gftm";
-    case Phase::main: return "main";
-    case Phase::hftdn: return "hftdn";
-  }
-  return "unknown";
-}
-
-std::vector<storage::CheckpointTensor> snapshot_parameters(const ParameterStore& store) {
-  std::vector<storage::CheckpointTensor> tensors;
-  for (const ParameterInfo& info : store.infos()) {
-    const float* begin = store.values().data() + info.offset;
-    tensors.push_back({info.name, info.shape, info.frozen, std::vector<float>(begin, begin + info.numel)});
-  }
-  return tensors;
-}
-
-void restore_parameters(ParameterStore& store, const std::vector<storage::CheckpointTensor>& parameters,
-                        const std::string& source, bool check_frozen) {
-  std::unordered_map<std::string_view, const storage::CheckpointTensor*> by_name;
-  for (const storage::CheckpointTensor& tensor : parameters) by_name[tensor.name] = &tensor;
-  for (const ParameterInfo& info : store.infos()) {
-    const auto found = by_name.find(info.name);
-    if (found == by_name.end()) throw std::runtime_error(source + ": parameter '" + info.name + "' is missing");
-    const storage::CheckpointTensor& tensor = *found->second;
-    if (tensor.shape != info.shape)
-      throw std::runtime_error(source + ": parameter '" + info.name + "' has shape " + shape_string(tensor.shape) +
-                               ", the model expects " + shape_string(info.shape));
-    if (check_frozen && tensor.frozen != info.frozen)
-      throw std::runtime_error(source + ": parameter '" + info.name + "' is stored " +
-                               (tensor.frozen ? "frozen" : "trainable") + " but is " +
-                               (info.frozen ? "frozen" : "trainable") + " in this phase");
-    std::copy(tensor.values.begin(), tensor.values.end(), store.values().begin() + info.offset);
-  }
-}
-
 std::vector<storage::NamedValue> evaluate_heldout(PhaseModel& model, const dist::Communicator& comm) {
   std::vector<int64_t> indices;
   for (int64_t i = comm.rank(); i < model.heldout_size(); i += comm.size()) indices.push_back(i);
@@ -326,22 +289,22 @@ double metric_value(const std::vector<storage::NamedValue>& metrics, std::string
 PhaseResult run_phase(PhaseModel& model, const PhaseRunSettings& settings, const RunDirectory& run_dir,
                       const dist::Communicator& comm) {
   const std::string_view name = phase_name(settings.phase);
-  std::string final_path = run_dir.final_checkpoint(name);
+  std::string final_path = run_dir.final_checkpoint(settings.phase);
   std::optional<storage::CheckpointState> done;
   if (std::filesystem::exists(final_path)) done = newest_good_checkpoint({final_path}, settings.fingerprint);
   if (done) {
     if (done->world_size != comm.size() && comm.is_root())
       spdlog::info("[{}] (its result was trained on {} ranks)", name, done->world_size);
-    restore_parameters(model.store(), done->parameters, final_path, true);
+    storage::restore_parameters(model.store(), done->parameters, final_path, true);
     if (comm.is_root()) spdlog::info("[{}] already done with this configuration: skipped ({})", name, final_path);
-    PhaseResult result{PhaseOutcome::skipped, {}, final_path};
+    PhaseResult result{PhaseOutcome::kSkipped, {}, final_path};
     for (const storage::NamedValue& metric : done->metrics)
       if (metric.name == "final_loss" || metric.name.starts_with("heldout_")) result.metrics.push_back(metric);
     return result;
   }
   PhaseLoop loop(model, settings, run_dir, comm);
   loop.resume_if_possible();
-  if (!loop.train()) return {PhaseOutcome::stopped, {}, ""};
+  if (!loop.train()) return {PhaseOutcome::kStopped, {}, ""};
   return loop.finish();
 }
 

@@ -21,6 +21,7 @@
 #include "phases/run_config.h"
 #include "phases/run_directory.h"
 #include "storage/checkpoint.h"
+#include "storage/parameter_snapshot.h"
 
 #include <string>
 #include <vector>
@@ -28,7 +29,7 @@
 namespace up::phases {
 
 struct PhaseRunSettings {
-  Phase phase = Phase::gftm;
+  Phase phase = Phase::kGftm;
   PhaseSchedule schedule;
   std::string fingerprint;     // SHA-256 of what the phase's result depends on
   std::string config_text;     // canonical configuration of the run
@@ -38,10 +39,10 @@ struct PhaseRunSettings {
   dist::DataParallelConfig data_parallel;
 };
 
-enum class PhaseOutcome { completed, skipped, stopped };
+enum class PhaseOutcome { kCompleted, kSkipped, kStopped };
 
 struct PhaseResult {
-  PhaseOutcome outcome = PhaseOutcome::completed;
+  PhaseOutcome outcome = PhaseOutcome::kCompleted;
   std::vector<storage::NamedValue> metrics;  // final train loss and held-out metrics
   std::string final_checkpoint;              // the phase's final checkpoint (empty when stopped)
 };
@@ -50,15 +51,6 @@ struct PhaseResult {
 // starting parameters (fresh initialisation plus what earlier phases handed over).
 PhaseResult run_phase(PhaseModel& model, const PhaseRunSettings& settings, const RunDirectory& run_dir,
                       const dist::Communicator& comm);
-
-// Copies a checkpoint's parameters into `store` by name. Every store parameter must be present
-// with the same shape; with check_frozen the stored frozen flag must equal the store's.
-// Throws std::runtime_error naming `source` and the parameter.
-void restore_parameters(ParameterStore& store, const std::vector<storage::CheckpointTensor>& parameters,
-                        const std::string& source, bool check_frozen);
-
-// The store's parameters as checkpoint tensors (names, shapes, frozen flags, values).
-std::vector<storage::CheckpointTensor> snapshot_parameters(const ParameterStore& store);
 
 // Held-out metrics over ranks: rank r evaluates examples r, r + W, ...; the sums and their
 // denominators are all-reduced, so every rank returns the same "heldout_<name>" means (and

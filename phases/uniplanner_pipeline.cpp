@@ -3,6 +3,7 @@
 #include "core/dictionary/dictionary_retrieval.h"
 #include "core/dictionary/trajectory_dictionary.h"
 #include "core/model/gftm_history.h"
+#include "core/model/gftm_pretraining.h"
 #include "core/model/uniplanner_model.h"
 #include "core/data/pair_batch.h"
 #include "dist/agreed_step.h"
@@ -28,12 +29,11 @@ MetricSums empty_metric_sums(size_t figures) {
           std::vector<double>(figures, 0.0)};
 }
 
-void add_metrics(MetricSums& sums, const model::StepResult& result, int64_t count) {
+void add_metrics(MetricSums& sums, double loss, const model::OpenLoopMetrics& metrics, int64_t count) {
   const double n = static_cast<double>(count);
-  const double neighbors = static_cast<double>(result.metrics.valid_neighbors);
-  const double values[] = {result.loss, result.metrics.planner_ade, result.metrics.planner_fde,
-                           result.metrics.planner_ahe, result.metrics.planner_fhe,
-                           result.metrics.predictor_ade, result.metrics.predictor_fde};
+  const double neighbors = static_cast<double>(metrics.valid_neighbors);
+  const double values[] = {loss, metrics.planner_ade, metrics.planner_fde, metrics.planner_ahe,
+                           metrics.planner_fhe, metrics.predictor_ade, metrics.predictor_fde};
   const double weights[] = {n, n, n, n, n, neighbors, neighbors};
   for (size_t i = 0; i < sums.sums.size(); ++i) {
     sums.sums[i] += values[i] * weights[i];
@@ -42,21 +42,19 @@ void add_metrics(MetricSums& sums, const model::StepResult& result, int64_t coun
   sums.count += count;
 }
 
-// Phase I: GFTM pre-training on the auxiliary pairs, streamed from their training shard.
+// Phase I: GFTM pre-training on the auxiliary pairs, streamed from their training shard. The store
+// holds the GFTM and its head only, initialised as the whole network initialises them.
 class GftmPhaseModel : public PhaseModel {
  public:
   GftmPhaseModel(const RunConfig& config, std::string train_shard, HeldoutExamples heldout)
-      : model_(network_config(config), config.seed), train_shard_(std::move(train_shard)),
-        heldout_(std::move(heldout)) {
-    model_.set_phase(model::Phase::kGftmPretrain);
-  }
-  ParameterStore& store() override { return model_.parameters(); }
+      : model_(make_model(store_, config)), train_shard_(std::move(train_shard)), heldout_(std::move(heldout)) {}
+  ParameterStore& store() override { return store_; }
   int64_t heldout_size() const override { return heldout_.size(); }
   std::vector<std::string> train_shards() const override { return {train_shard_}; }
 
   double train_records(const storage::RecordBatch& records, uint64_t) override {
     const PairBatch batch = storage::pair_batch_from_records(records);
-    return model_.gftm_pretrain_step(batch.history, batch.future);
+    return model_.forward_backward(batch.history, batch.future);
   }
 
   // L_Plan and the planner figures of the pre-training head's predicted futures on held-out pairs.
@@ -65,16 +63,33 @@ class GftmPhaseModel : public PhaseModel {
     for (size_t begin = 0; begin < indices.size(); begin += kEvaluationChunk) {
       const auto chunk = indices.subspan(begin, std::min<size_t>(kEvaluationChunk, indices.size() - begin));
       const PairBatch batch = storage::pair_batch_from_records(heldout_.records(chunk));
-      add_metrics(sums, model_.gftm_pretrain_evaluate(batch.history, batch.future), static_cast<int64_t>(chunk.size()));
+      const GftmEvaluation evaluation = model_.evaluate(batch.history, batch.future);
+      add_metrics(sums, evaluation.loss, evaluation.metrics, static_cast<int64_t>(chunk.size()));
     }
     return sums;
   }
 
  private:
-  model::UniPlannerModel model_;
+  static GftmPretrainingModel make_model(ParameterStore& store, const RunConfig& config) {
+    Rng rng(config.seed);
+    return GftmPretrainingModel(store, model::gftm_config(network_config(config)), rng);
+  }
+
+  ParameterStore store_;
+  GftmPretrainingModel model_;
   std::string train_shard_;
   HeldoutExamples heldout_;
 };
+
+// The network's mode in a planner phase: the one mapping from pipeline phases to model modes.
+model::Mode training_mode(Phase phase) {
+  switch (phase) {
+    case Phase::kMain: return model::Mode::kMain;
+    case Phase::kHftdn: return model::Mode::kHftdn;
+    case Phase::kGftm: break;
+  }
+  throw std::logic_error("phase gftm trains a GftmPretrainingModel, not the planner network");
+}
 
 // Phases II and III on the primary scenes, streamed from their training shard (none for a
 // network built only for evaluation). Phase III retrieves each batch's candidates.
@@ -84,8 +99,8 @@ class PlannerPhaseModel : public PhaseModel {
                     const std::string& dictionary_path)
       : phase_(phase), config_(config), model_(network_config(config), config.seed),
         train_shard_(std::move(train_shard)), heldout_(std::move(heldout)) {
-    model_.set_phase(phase == Phase::main ? model::Phase::kMain : model::Phase::kHftdn);
-    if (phase == Phase::hftdn) retriever_.emplace(storage::read_dictionary_file(dictionary_path));
+    model_.set_mode(training_mode(phase));
+    if (phase == Phase::kHftdn) retriever_.emplace(storage::read_dictionary_file(dictionary_path));
   }
   ParameterStore& store() override { return model_.parameters(); }
   int64_t heldout_size() const override { return heldout_.size(); }
@@ -95,7 +110,7 @@ class PlannerPhaseModel : public PhaseModel {
 
   double train_records(const storage::RecordBatch& records, uint64_t step_seed) override {
     const SceneBatch batch = storage::scene_batch_from_records(records);
-    const Tensor* candidates = phase_ == Phase::hftdn ? &retrieve(batch) : nullptr;
+    const Tensor* candidates = phase_ == Phase::kHftdn ? &retrieve(batch) : nullptr;
     const DropoutStep dropout{.seed = step_seed, .step = 0, .training = true};
     return model_.train_step({&batch, candidates}, dropout).loss;
   }
@@ -108,13 +123,14 @@ class PlannerPhaseModel : public PhaseModel {
       const SceneBatch batch = storage::scene_batch_from_records(heldout_.records(chunk));
       Tensor no_candidates;  // zeros when the network has HFTDN but phase III has not run yet
       const Tensor* candidates = nullptr;
-      if (network.use_hftdn && phase_ == Phase::hftdn) {
+      if (network.use_hftdn && phase_ == Phase::kHftdn) {
         candidates = &retrieve(batch);
       } else if (network.use_hftdn) {
         no_candidates = Tensor({static_cast<int64_t>(chunk.size()), network.candidates, network.future, 3});
         candidates = &no_candidates;
       }
-      add_metrics(sums, model_.evaluate({&batch, candidates}), static_cast<int64_t>(chunk.size()));
+      const model::StepResult result = model_.evaluate({&batch, candidates});
+      add_metrics(sums, result.loss, result.metrics, static_cast<int64_t>(chunk.size()));
     }
     return sums;
   }
@@ -161,7 +177,7 @@ model::UniPlannerConfig network_config(const RunConfig& config) {
 
 std::unique_ptr<PhaseModel> make_evaluation_model(Phase phase, const RunConfig& config, HeldoutExamples heldout,
                                                   const std::string& dictionary_path) {
-  if (phase == Phase::gftm) throw std::invalid_argument("a GFTM pre-training network has no planner to evaluate on scenes");
+  if (phase == Phase::kGftm) throw std::invalid_argument("a GFTM pre-training network has no planner to evaluate on scenes");
   return std::make_unique<PlannerPhaseModel>(phase, config, std::string{}, std::move(heldout), dictionary_path);
 }
 
@@ -173,7 +189,7 @@ void UniPlannerPipeline::prepare_data(const RunConfig& config, bool is_root) {
 
 std::unique_ptr<PhaseModel> UniPlannerPipeline::make_model(Phase phase, const RunConfig& config,
                                                            const std::string& dictionary_path) {
-  if (phase == Phase::gftm)
+  if (phase == Phase::kGftm)
     return std::make_unique<GftmPhaseModel>(config, training_shard(config, storage::ShardKind::kPair),
                                             HeldoutExamples::from_shard(split_shard(config, storage::ShardKind::kPair, "heldout")));
   return std::make_unique<PlannerPhaseModel>(

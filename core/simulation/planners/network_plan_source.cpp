@@ -24,7 +24,7 @@ SourcePlan NetworkPlanSource::plan(const PlannerInput& input) {
     network_.retriever->retrieve_into(model::gftm_history_from_ego_past(batch.ego_agent_past), network_.retrieval,
                                       &retrieval_);
   const model::ModelInputs inputs{&batch, hftdn ? &retrieval_.futures : nullptr};
-  out.outputs = network_.model->forward(inputs, model::Phase::kInference, DropoutStep{.training = false}, nullptr);
+  out.outputs = network_.model->forward(inputs, model::Mode::kInference, DropoutStep{.training = false}, nullptr);
   return out;
 }
 
