@@ -37,7 +37,7 @@ pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)
 pkg_check_modules(ISAL REQUIRED IMPORTED_TARGET libisal)  # fast CRC-32 of pair/scene shards
 
 # ---------------------------------------------------------------------------------------------
-# One library per room (architecture.md). Sources are globbed so that a new file needs no
+# One library per room (docs/architecture.md). Sources are globbed so that a new file needs no
 # edit here; CONFIGURE_DEPENDS re-globs on every build.
 # ---------------------------------------------------------------------------------------------
 # A room with no sources yet is an INTERFACE library, so the link graph stays the same.

@@ -3,7 +3,7 @@
 // held-out scenes evaluated in inference mode. Under mpirun every rank reads and evaluates its
 // own share of the scene files (file p goes to rank p % W) and the sums are all-reduced.
 //
-// Figures (gameformer.md §4): planner ADE, FDE (m), AHE, FHE (rad) as means over scenes, the
+// Figures (ref/gameformer.md §4): planner ADE, FDE (m), AHE, FHE (rad) as means over scenes, the
 // predictor's minADE, minFDE (m) as means over valid neighbours, and the loss of the phase.
 #pragma once
 

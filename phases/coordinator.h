@@ -1,4 +1,4 @@
-// The coordinator: the paper's pipeline (uniplanner.md §8) from data to a trained planner.
+// The coordinator: the paper's pipeline (ref/uniplanner.md §8) from data to a trained planner.
 //
 //   data (generated when absent) → I GFTM pre-training → II main network (GFTM frozen, S2D on)
 //   → dictionary → III HFTDN (everything else frozen, mask off) → RUN_DIR/final.ckpt + results

@@ -1,4 +1,4 @@
-// The distributed dictionary build (uniplanner.md §6; `uniplanner build-dict`).
+// The distributed dictionary build (ref/uniplanner.md §6; `uniplanner build-dict`).
 //
 // Pair shards (*.shard) take the path of phases/dictionary_build_shards.h: each rank maps them,
 // reads only its record range, and only (bin key, pair index) records travel. For pair .npz

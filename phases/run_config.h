@@ -18,7 +18,7 @@
 
 namespace up::phases {
 
-// One training phase's optimiser schedule (uniplanner.md §3, §5, §7).
+// One training phase's optimiser schedule (ref/uniplanner.md §3, §5, §7).
 struct PhaseSchedule {
   int64_t epochs = 1;
   int64_t batch_size = 32;       // global batch: split evenly over the ranks

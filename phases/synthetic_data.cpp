@@ -111,7 +111,7 @@ void prepare_synthetic_data(const RunConfig& config) {
   }
   if (!config.data.generate_when_absent)
     throw std::runtime_error(config.data.dir + ": no scenes/train and pairs/train .npz files, and "
-                             "data.generate_when_absent is false (prepare the data as datasets.md describes)");
+                             "data.generate_when_absent is false (make them with `uniplanner gen-data`, `import` or `gen-closed-loop-data`: docs/data.md)");
   spdlog::info("generating synthetic data in {}: {} + {} scenes, {} + {} pairs", config.data.dir,
                config.data.train_scenes, config.data.heldout_scenes, config.data.pairs, config.data.heldout_pairs);
   fs::remove_all(root / "scenes");

@@ -1,4 +1,4 @@
-// The paper's four motion types (Fig. 1, Fig. 2, Table 1; uniplanner.md §2) of a trajectory given
+// The paper's four motion types (Fig. 1, Fig. 2, Table 1; ref/uniplanner.md §2) of a trajectory given
 // as (x, y, ψ) poses at a fixed step. Both a history and a future are classified from their poses
 // alone, so the two are judged the same way:
 //   speed v_k = |p_k − p_{k−1}| / dt, yaw rate ω_k = wrap(ψ_k − ψ_{k−1}) / dt, curvature ω_k / max(v_k, 0.1)

@@ -1,4 +1,4 @@
-// One primary-dataset sample in GameFormer-Planner's preprocessed form (gameformer.md §1.2), and a
+// One primary-dataset sample in GameFormer-Planner's preprocessed form (ref/gameformer.md §1.2), and a
 // batch of them as stacked tensors.
 //
 // Every coordinate is in the ego frame at t0: origin at the ego rear axle, x forward, y left,

@@ -1,4 +1,4 @@
-// One auxiliary training pair (uniplanner.md §1): an agent's track cut at t0, in that agent's
+// One auxiliary training pair (ref/uniplanner.md §1): an agent's track cut at t0, in that agent's
 // frame at t0 (x forward, y left, ψ counter-clockwise relative to the heading at t0), at 10 Hz.
 //
 //   history (20, 5)  rows t0-19 .. t0 (t0 included), columns (x, y, ψ, v, ω); v in m/s, ω in rad/s

@@ -1,4 +1,4 @@
-// History-based retrieval from the trajectory dictionary (paper eq. for S; uniplanner.md §7).
+// History-based retrieval from the trajectory dictionary (paper eq. for S; ref/uniplanner.md §7).
 //
 // For query history h_q and entry i:
 //   S_i = α · (1 + cos(z_q, z_i)) / 2 − (1 − α) · ||h_q − h_i|| / max_j ||h_q − h_j||

@@ -1,4 +1,4 @@
-// Motion features of a (20, 5) history (uniplanner.md §6, paper Algorithm 1 "Feature Extraction").
+// Motion features of a (20, 5) history (ref/uniplanner.md §6, paper Algorithm 1 "Feature Extraction").
 //
 //   F = [ā, v̄, κ̄, ω̄, ᾱ]   mean acceleration (m/s²), speed (m/s), curvature (1/m),
 //                          yaw rate (rad/s), angular acceleration (rad/s²)

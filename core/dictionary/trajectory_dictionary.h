@@ -1,4 +1,4 @@
-// The history-future trajectory dictionary (paper Algorithm 1; uniplanner.md §6), built in memory.
+// The history-future trajectory dictionary (paper Algorithm 1; ref/uniplanner.md §6), built in memory.
 //
 //   1. every pair gets its motion features F (motion_features.h) and bin key floor(F ⊘ r) (binning.h);
 //   2. pairs are ordered by (bin key, pair index): the pair index is the pair's position in the

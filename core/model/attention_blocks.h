@@ -1,4 +1,4 @@
-// GameFormer's attention blocks (GameFormer/predictor_modules.py, gameformer.md §2.1), post-norm.
+// GameFormer's attention blocks (GameFormer/predictor_modules.py, ref/gameformer.md §2.1), post-norm.
 //
 //   FeedForward      Linear(d, F) - GELU - Dropout - Linear(F, d) - Dropout   (<prefix>.0, <prefix>.3)
 //   SelfTransformer  h = norm_1(MHA(x, x, x) + x);        y = norm_2(ffn(h) + h)

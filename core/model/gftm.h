@@ -1,4 +1,4 @@
-// The Gradient-Free Trajectory Mapper (uniplanner.md §3), its pre-training head and L_Plan.
+// The Gradient-Free Trajectory Mapper (ref/uniplanner.md §3), its pre-training head and L_Plan.
 //
 //   history (B, 20, 5) ─┬─ LSTM(5→d) (B, 20, d) ─ max over time (B, d) ─┐
 //                       └─ GRU(5→d)  (B, 20, d) ─ max over time (B, d) ─┴─ concat (B, 2d)

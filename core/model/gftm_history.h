@@ -1,4 +1,4 @@
-// The GFTM input of a nuPlan scene (uniplanner.md §1): the (H-1, 5) history [x, y, ψ, v, ω] from
+// The GFTM input of a nuPlan scene (ref/uniplanner.md §1): the (H-1, 5) history [x, y, ψ, v, ω] from
 // ego_agent_past rows 1..H-1, v = hypot(vx, vy), ω = wrap(ψ_t − ψ_{t−1}) / 0.1 s.
 //
 //   ego_past (B, H, 7) -> history (B, H-1, 5)

@@ -1,5 +1,5 @@
 // GameFormer's per-level imitation loss (GameFormer/train_utils.py imitation_loss, reference
-// gameformer.md §3.1): the Gaussian NLL of each agent's best mode plus the score cross-entropy.
+// ref/gameformer.md §3.1): the Gaussian NLL of each agent's best mode plus the score cross-entropy.
 //
 // Dimensions: B batch, N agents, M modes, T future steps, C ≥ 2 ground-truth columns (x, y, ...).
 //   gmm    (B, N, M, T, 4)  [mu_x, mu_y, log_sigma_x, log_sigma_y], already masked by the caller

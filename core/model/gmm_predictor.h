@@ -1,4 +1,4 @@
-// GameFormer's GMMPredictor (gameformer.md §2.1): per (agent, mode) content -> a Gaussian
+// GameFormer's GMMPredictor (ref/gameformer.md §2.1): per (agent, mode) content -> a Gaussian
 // trajectory and a mode logit.
 //
 //   x (R..., d) -> trajectory (R..., F·4) [mu_x, mu_y, log_sigma_x, log_sigma_y per step]

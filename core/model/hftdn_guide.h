@@ -1,4 +1,4 @@
-// HFTDN's guide module (uniplanner.md §7): retrieved futures -> a planning guide for the planner.
+// HFTDN's guide module (ref/uniplanner.md §7): retrieved futures -> a planning guide for the planner.
 //
 //   candidates (B, K, F, 3) the K retrieved dictionary futures, in score order (data)
 //   env_encoding (B, M, d) the ego's mode contents (frozen main network: no gradient)

@@ -1,4 +1,4 @@
-// GameFormer's differentiable kinematic roll-out (NeuralPlanner.dynamics_layer, gameformer.md §2.4):
+// GameFormer's differentiable kinematic roll-out (NeuralPlanner.dynamics_layer, ref/gameformer.md §2.4):
 // controls (acceleration, curvature) per step -> ego poses, dt = 0.1 s.
 //
 //   controls       (B, F, 2)  [a, c] raw network outputs

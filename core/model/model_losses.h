@@ -1,4 +1,4 @@
-// The main network's loss terms (gameformer.md §3, uniplanner.md §5, §7).
+// The main network's loss terms (ref/gameformer.md §3, ref/uniplanner.md §5, §7).
 //
 //   L_Pred = Σ_levels [ GMM NLL of each agent's best mode + score CE (label smoothing 0.2) ]
 //            on the levels' trajectories with invalid neighbour steps zeroed (mu and log σ, quirk 4)

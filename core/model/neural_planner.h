@@ -1,7 +1,7 @@
-// GameFormer's NeuralPlanner head (gameformer.md §2.4) with HFTDN's injection point.
+// GameFormer's NeuralPlanner head (ref/gameformer.md §2.4) with HFTDN's injection point.
 //
 //   env_encoding (B, M, d) the ego's mode contents; route_lanes (B, R, P, 3); initial_state (B, 5);
-//   guide (B, 2d) or empty (HFTDN's zero-initialised injection, uniplanner.md §7)
+//   guide (B, 2d) or empty (HFTDN's zero-initialised injection, ref/uniplanner.md §7)
 //   route tokens  = VectorMapEncoder(route_lanes), mask[:, 0] forced valid        (B, R·P/S, d)
 //   route_encoding = CrossTransformer(env_encoding, route tokens)                 (B, M, d)
 //   pooled  = max over modes of [env_encoding; route_encoding] (+ guide)          (B, 2d)

@@ -1,4 +1,4 @@
-// Open-loop metrics of one batch (gameformer.md §4, with an exact angle wrap instead of fmod).
+// Open-loop metrics of one batch (ref/gameformer.md §4, with an exact angle wrap instead of fmod).
 //
 //   plan              (B, F, 3)     the planner head's ego plan [x, y, ψ]
 //   ego_future        (B, F, 3)     ground truth

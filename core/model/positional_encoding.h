@@ -1,4 +1,4 @@
-// GameFormer's sinusoidal positional encoding over a polyline's point index (gameformer.md §2.1):
+// GameFormer's sinusoidal positional encoding over a polyline's point index (ref/gameformer.md §2.1):
 //   pe[p, 2i] = sin(p / 10000^(2i/d)),  pe[p, 2i+1] = cos(p / 10000^(2i/d))
 // A fixed buffer (no parameters, not in the state_dict), added to every polyline's point features.
 #pragma once

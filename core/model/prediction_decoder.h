@@ -1,4 +1,4 @@
-// GameFormer's level-k decoder (gameformer.md §2.3): level 0 plus `decoder_levels` interaction levels.
+// GameFormer's level-k decoder (ref/gameformer.md §2.3): level 0 plus `decoder_levels` interaction levels.
 //
 // Dimensions: B batch, N = 1 + predicted neighbours, M modes, F future steps, S encoder tokens, d width.
 //   encoding (B, S, d), mask (B, S), current_states (B, A, 5)

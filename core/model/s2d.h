@@ -1,4 +1,4 @@
-// Sparse-to-Dense (S2D, uniplanner.md §4): a learned binary mask over the GFTM prior, phase II only.
+// Sparse-to-Dense (S2D, ref/uniplanner.md §4): a learned binary mask over the GFTM prior, phase II only.
 //
 //   prior  (B, d)  F_GFTM, from the frozen GFTM (no gradient flows into it)
 //   F_a = F + θ;  p = σ(gate(F_a));  m = [p > ε];  out = F ⊙ m_st,  m_st = m + p − stop_grad(p)

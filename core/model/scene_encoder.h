@@ -1,4 +1,4 @@
-// GameFormer's scene encoder with UniPlanner's prior token (gameformer.md §2.2, uniplanner.md §4).
+// GameFormer's scene encoder with UniPlanner's prior token (ref/gameformer.md §2.2, ref/uniplanner.md §4).
 //
 // Dimensions: B batch, A = 1 + neighbours actors, H history frames, S tokens, d width.
 //   ego_agent_past (B, H, 7), neighbor_agents_past (B, A-1, H, 11), lanes (B, El, Pl, 7),

@@ -1,4 +1,4 @@
-// Every size and switch of the UniPlanner network (uniplanner.md §3-8, gameformer.md §2), with the
+// Every size and switch of the UniPlanner network (ref/uniplanner.md §3-8, ref/gameformer.md §2), with the
 // paper's numbers as the "paper" preset and a tiny preset for tests. The PyTorch reference
 // (tests/reference/uniplanner_reference.py, PAPER / TINY) carries the same two presets.
 //

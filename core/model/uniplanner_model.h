@@ -1,4 +1,4 @@
-// The UniPlanner network (uniplanner.md): GFTM prior -> S2D -> GameFormer encoder (with the prior
+// The UniPlanner network (ref/uniplanner.md): GFTM prior -> S2D -> GameFormer encoder (with the prior
 // token) -> level-k decoder -> NeuralPlanner head, plus HFTDN's guide in phase III and inference.
 // This is the API the phase trainers of phases II and III call: build from a config, pick a mode
 // (which freezes what the phase does not train), then forward + loss + backward per batch, or

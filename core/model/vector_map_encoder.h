@@ -1,4 +1,4 @@
-// GameFormer's VectorMapEncoder (gameformer.md §2.1): polylines -> map tokens and their mask.
+// GameFormer's VectorMapEncoder (ref/gameformer.md §2.1): polylines -> map tokens and their mask.
 //
 //   polylines (B, E, P, D) -> tokens (B, E·P/S, d), mask (B, E·P/S) true = ignore
 //   point_net = Linear(D, d/4) - ReLU - Linear(d/4, d/2) - ReLU - Linear(d/2, d)   per point

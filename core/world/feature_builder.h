@@ -1,8 +1,8 @@
 // THE feature builder: agents and map around an ego at t0 → the GameFormer Scene (core/data/scene.h).
 // The synthetic world, dataset importers and the closed-loop simulator all call this one function,
-// so a planner sees in simulation exactly what it saw in training (architecture.md).
+// so a planner sees in simulation exactly what it saw in training (docs/architecture.md).
 //
-// Follows GameFormer-Planner's preprocessing (gameformer.md §1.2): the frame is the ego rear axle
+// Follows GameFormer-Planner's preprocessing (ref/gameformer.md §1.2): the frame is the ego rear axle
 // at t0 (x forward); ego velocity/acceleration stay in the ego's per-frame body frame; neighbours
 // are the 20 agents present at t0 closest to the ego, past frames before an agent appeared are
 // filled with its nearest later state, missing future frames are zero; lanes (40 × 50), crosswalks

@@ -75,7 +75,7 @@ void apply_offset_and_noise(WorldLog& log, const StyleProfile& p, Rng& rng) {
 
 bool is_turn(MotionType type) { return type == MotionType::kLeftTurn || type == MotionType::kRightTurn; }
 
-// Whether the pair's history is a turn (uniplanner.md §2 thresholds; Fig. 1 counts histories).
+// Whether the pair's history is a turn (ref/uniplanner.md §2 thresholds; Fig. 1 counts histories).
 bool turns(const TrajectoryPair& pair) { return is_turn(classify_motion(pair.history, kHistoryFeatures, kStepSeconds)); }
 
 }  // namespace

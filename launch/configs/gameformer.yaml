@@ -1,4 +1,4 @@
-# gameformer: GameFormer-Planner as published (gameformer.md §0, §3.3: MCZhi/GameFormer-Planner
+# gameformer: GameFormer-Planner as published (ref/gameformer.md §0, §3.3: MCZhi/GameFormer-Planner
 # train_predictor.py and Planner/planner.py): encoder 3 x 256, 8 heads, FFN 1024, dropout 0.1,
 # 6 modes, 2 interaction levels on top of level 0, without UniPlanner's GFTM, S2D and HFTDN; AdamW
 # lr 1e-4, batch 32, 20 epochs, MultiStepLR [10, 12, 14, 16, 18] x 0.5, gradient norm clip 5.
@@ -9,7 +9,7 @@
 #     ablation.gftm=true ablation.s2d=true ablation.hftdn=true
 # Then `simulate --planner uniplanner --checkpoint RUN_DIR/final.ckpt` drives either with the
 # planning stack (the level-2 predictions feed the occupancy). Needs prepared data in data.dir
-# (datasets.md), as paper.yaml; for the synthetic closed-loop world use
+# (ref/datasets.md), as paper.yaml; for the synthetic closed-loop world use
 # `gen-closed-loop-data --output DIR` and data.dir=DIR.
 run_dir: runs/gameformer
 seed: 3407                  # train_predictor.py's seed (our streams differ, so not its numbers)

@@ -1,6 +1,6 @@
-# paper: the sizes and schedules of the UniPlanner paper (uniplanner.md §3-§7): GameFormer encoder
+# paper: the sizes and schedules of the UniPlanner paper (ref/uniplanner.md §3-§7): GameFormer encoder
 # 3 x 256 with 8 heads, batch 1000 / 196 / 512, lr 2e-3 / 2e-4 / 1e-4, 50 epochs per phase.
-# Needs the real datasets prepared into data.dir (datasets.md); on a cluster see cluster/README.md.
+# Needs the real datasets prepared into data.dir (ref/datasets.md); on a cluster see cluster/README.md.
 run_dir: runs/paper
 seed: 7
 data:

@@ -1,4 +1,4 @@
-// Decompresses one blosc1 chunk (datasets.md §3.4) with Debian's c-blosc, after checking its
+// Decompresses one blosc1 chunk (ref/datasets.md §3.4) with Debian's c-blosc, after checking its
 // 16-byte header against what the caller expects: the compressed size on disk, the uncompressed
 // size (records per chunk × record bytes) and the typesize (the record size in L5 zarrs).
 // Errors name the chunk: "<zarr>/agents/1: blosc chunk: uncompressed size 100 (expected 2320000)".

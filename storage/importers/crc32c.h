@@ -1,4 +1,4 @@
-// CRC-32C (Castagnoli) and TFRecord's checksum mask (datasets.md §2.1). The CRC is Intel ISA-L's
+// CRC-32C (Castagnoli) and TFRecord's checksum mask (ref/datasets.md §2.1). The CRC is Intel ISA-L's
 // crc32_iscsi (SSE4.2 crc32 instructions / folding chosen at run time; zlib's crc32 is the other
 // polynomial), the library that also computes the shards' CRC-32 (storage/crc32.h).
 //   crc32c: reflected polynomial 0x82F63B78, initial value and final xor 0xFFFFFFFF;

@@ -1,4 +1,4 @@
-// A Lyft Level 5 prediction dataset zarr (datasets.md §3): DIR/{scenes,frames,agents}/ zarr v2
+// A Lyft Level 5 prediction dataset zarr (ref/datasets.md §3): DIR/{scenes,frames,agents}/ zarr v2
 // arrays of the packed records in lyft_records.h. A scene becomes one RecordedLog:
 //   - time: frame timestamps (ns) relative to the scene's first frame, about 10 Hz;
 //   - ego (first track, id 0, a vehicle): ego_translation, yaw = atan2(R[1][0], R[0][0]), velocity

@@ -1,4 +1,4 @@
-// The packed little-endian records of a Lyft Level 5 zarr (datasets.md §3.2; offsets checked on
+// The packed little-endian records of a Lyft Level 5 zarr (ref/datasets.md §3.2; offsets checked on
 // the real file). Records are misaligned (96, 136, 116 bytes), so fields are copied out with memcpy.
 //   scene (96 B)   frame_index_interval i8[2] @0, host U16 @16, start_time i8 @80, end_time i8 @88
 //   frame (136 B)  timestamp i8 @0 (ns), agent_index_interval i8[2] @8,

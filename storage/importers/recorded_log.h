@@ -10,7 +10,7 @@
 
 namespace up::storage {
 
-// Agent classes that matter for pairs (uniplanner.md §1: only vehicles make pairs).
+// Agent classes that matter for pairs (ref/uniplanner.md §1: only vehicles make pairs).
 enum class RecordedAgentType : int { kVehicle = 0, kPedestrian = 1, kCyclist = 2, kOther = 3 };
 
 struct RecordedState {

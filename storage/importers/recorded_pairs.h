@@ -1,4 +1,4 @@
-// Trajectory pairs from recorded tracks (uniplanner.md §1): every vehicle track (the ego
+// Trajectory pairs from recorded tracks (ref/uniplanner.md §1): every vehicle track (the ego
 // included) cut at every t0 = 19, 19 + stride, ... with t0 + 80 inside the log. A window needs
 // all 100 steps (t0-19 .. t0+80) valid and on the 10 Hz grid (each step 0.1 s ± tolerance, since
 // real steps are 0.10002 s in Waymo and 99.3–100.3 ms in Lyft); other windows are skipped and

@@ -1,4 +1,4 @@
-// Reads TFRecord files record by record (datasets.md §2.1; no file header, records concatenated):
+// Reads TFRecord files record by record (ref/datasets.md §2.1; no file header, records concatenated):
 //   offset 0       uint64 LE  length L
 //   offset 8       uint32 LE  masked CRC-32C of the 8 length bytes
 //   offset 12      L bytes    data

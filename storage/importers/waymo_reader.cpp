@@ -21,7 +21,7 @@ RecordedAgentType agent_type_of(wod::Track::ObjectType type) {
   }
 }
 
-// Invalid states often carry only center_z (datasets.md §2.6): absent fields read as 0 and only
+// Invalid states often carry only center_z (ref/datasets.md §2.6): absent fields read as 0 and only
 // `valid` is trusted. A valid state must have finite pose and velocity.
 RecordedState state_of(const wod::ObjectState& s, const std::string& where) {
   RecordedState r;

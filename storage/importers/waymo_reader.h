@@ -1,5 +1,5 @@
 // Waymo Open Motion Dataset `scenario/` files: TFRecord files whose records are serialized
-// waymo.open_dataset.Scenario protos (datasets.md §2). Decoding uses protoc-generated code for
+// waymo.open_dataset.Scenario protos (ref/datasets.md §2). Decoding uses protoc-generated code for
 // the subset in waymo_scenario.proto; the result is a RecordedLog (every track, 91 steps in the
 // training split at 10 Hz) plus the scenario's own indexes.
 #pragma once

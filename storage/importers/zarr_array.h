@@ -1,4 +1,4 @@
-// A zarr v2 one-dimensional structured array in a directory store (datasets.md §3.1): DIR/.zarray
+// A zarr v2 one-dimensional structured array in a directory store (ref/datasets.md §3.1): DIR/.zarray
 // (JSON metadata) and chunk files DIR/0, DIR/1, ...; chunk k holds records [k·C, (k+1)·C), every
 // chunk (the last included) stored at full size C, compressed with blosc or not at all.
 //

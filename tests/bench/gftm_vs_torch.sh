@@ -31,7 +31,7 @@ batch, hidden, steps = (int(v) for v in sys.argv[1:4])
 torch.set_num_threads(1)
 torch.manual_seed(0)
 
-class Gftm(torch.nn.Module):  # uniplanner.md §3, as core/model/gftm.h
+class Gftm(torch.nn.Module):  # ref/uniplanner.md §3, as core/model/gftm.h
     def __init__(self, d):
         super().__init__()
         self.lstm = torch.nn.LSTM(5, d, batch_first=True)

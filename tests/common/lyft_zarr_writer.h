@@ -1,5 +1,5 @@
 // A small Lyft Level 5 zarr written by the test itself, in the layout the real files have
-// (datasets.md §3): DIR/{scenes,frames,agents}/ zarr v2 arrays of the packed records of
+// (ref/datasets.md §3): DIR/{scenes,frames,agents}/ zarr v2 arrays of the packed records of
 // storage/importers/lyft_records.h, blosc-LZ4 chunks with byte shuffle, the last chunk padded to
 // full size. Bad-input tests damage a copy of this instead of the real file, so they run on every
 // machine; the real file (../shared/datasets) still checks that this layout is the real one.

@@ -1,4 +1,4 @@
-// The small real dataset files of ../shared/datasets (datasets.md §5), outside the project: found
+// The small real dataset files of ../shared/datasets (ref/datasets.md §5), outside the project: found
 // through UNIPLANNER_DATASETS_DIR or next to the source tree. Tests GTEST_SKIP, saying where they
 // looked, when a file is absent (a user's clone has no ../shared).
 #pragma once

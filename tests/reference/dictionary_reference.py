@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""numpy + scikit-learn reference for the trajectory dictionary (paper Algorithm 1, uniplanner.md §6).
+"""numpy + scikit-learn reference for the trajectory dictionary (paper Algorithm 1, ref/uniplanner.md §6).
 
   dictionary_reference.py generate --pairs N --files F --seed S --out DIR
       writes DIR/pairs_000.npz ... : synthetic Waymo-style + Lyft-style pairs in the pair .npz format

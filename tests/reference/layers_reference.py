@@ -240,7 +240,7 @@ def tensor_ops_case():
 
 
 def imitation_loss(gmm, scores, ground_truth):
-    """GameFormer/train_utils.py imitation_loss (gameformer.md §3.1)."""
+    """GameFormer/train_utils.py imitation_loss (ref/gameformer.md §3.1)."""
     batch, agents = gmm.shape[0], gmm.shape[1]
     distance = torch.norm(gmm[..., :2] - ground_truth[:, :, None, :, :2], dim=-1)
     best_mode = torch.argmin(distance.mean(-1), dim=-1)

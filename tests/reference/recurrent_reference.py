@@ -87,7 +87,7 @@ def clip_golden():
 
 
 class Gftm(torch.nn.Module):
-    """uniplanner.md §3: LSTM + GRU over the history, max over time, concat, Linear + ReLU."""
+    """ref/uniplanner.md §3: LSTM + GRU over the history, max over time, concat, Linear + ReLU."""
 
     def __init__(self, d):
         super().__init__()

@@ -7,7 +7,7 @@ Run with Debian's interpreter (python3-numpy, python3-scipy):
 It writes one safetensors file per case into DIR; the committed copies live in
 tests/reference/golden/speed_refinement/.
 
-The residuals are written here again from gameformer_planner_loop.md §4 in numpy (the seven terms,
+The residuals are written here again from ref/gameformer_planner_loop.md §4 in numpy (the seven terms,
 their weights and time indices, the masks held constant in the Jacobian), and two solvers run on
 them, both in float64 on float32-rounded inputs:
   * the same Gauss-Newton loop as GF's Theseus 0.1.3 run (step 0.3, 20 iterations, relative

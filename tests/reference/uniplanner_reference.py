@@ -3,7 +3,7 @@
 
 Built only from torch.nn modules (nn.LSTM, nn.GRU, nn.MultiheadAttention, nn.TransformerEncoder,
 ...), with the module tree of MCZhi/GameFormer-Planner so that state_dict names match the C++ model
-(core/model/) one to one. Spec: ../shared/reference/gameformer.md §2-4, uniplanner.md §3-8.
+(core/model/) one to one. Spec: ../shared/reference/gameformer.md §2-4, ref/uniplanner.md §3-8.
 
 Two uses:
   golden  python3 uniplanner_reference.py golden --phase {gftm,main,hftdn} --out FILE
@@ -171,7 +171,7 @@ class FutureEncoder(nn.Module):
 
 
 # ------------------------------------------------------------------------------------------------
-# GFTM and S2D (uniplanner.md §3-4)
+# GFTM and S2D (ref/uniplanner.md §3-4)
 # ------------------------------------------------------------------------------------------------
 class GFTM(nn.Module):
     def __init__(self, cfg):
@@ -203,7 +203,7 @@ class S2D(nn.Module):
 
 
 def gftm_history(ego_past):
-    """(B, H, 7) ego past -> (B, H-1, 5) [x, y, ψ, v, ω] from rows 1..H-1 (uniplanner.md §1)."""
+    """(B, H, 7) ego past -> (B, H-1, 5) [x, y, ψ, v, ω] from rows 1..H-1 (ref/uniplanner.md §1)."""
     rows = ego_past[:, 1:]
     v = torch.hypot(rows[..., 3], rows[..., 4])
     dpsi = ego_past[:, 1:, 2] - ego_past[:, :-1, 2]
@@ -416,7 +416,7 @@ class UniPlanner(nn.Module):
 
 
 # ------------------------------------------------------------------------------------------------
-# Losses (GameFormer/train_utils.py; uniplanner.md §3, §5, §7) and open-loop metrics (§4)
+# Losses (GameFormer/train_utils.py; ref/uniplanner.md §3, §5, §7) and open-loop metrics (§4)
 # ------------------------------------------------------------------------------------------------
 def imitation_loss(gmm, scores, gt):
     """gmm (B,N,M,F,4), scores (B,N,M), gt (B,N,F,3) -> gmm NLL, score CE, best_mode_mu (B,N,F,2)."""

@@ -1,4 +1,4 @@
-// nuPlan's reactive agents (gameformer.md §6.4): every vehicle that has a lane path in the log is
+// nuPlan's reactive agents (ref/gameformer.md §6.4): every vehicle that has a lane path in the log is
 // driven by IDM along it from its t0 state; its lead is the nearest of the ego, the other agents
 // and red-light stop lines in its corridor. Pedestrians, static objects and vehicles without a
 // lane path are log-replayed.

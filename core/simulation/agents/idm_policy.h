@@ -1,4 +1,4 @@
-// The Intelligent Driver Model (gameformer.md §6.4, baselines.md §1.4/§2.3):
+// The Intelligent Driver Model (ref/gameformer.md §6.4, ref/baselines.md §1.4/§2.3):
 //   s* = s0 + v T + v (v - v_lead) / (2 sqrt(a b)),  s = max(gap, s0),
 //   dv/dt = a [1 - (v / v0)^delta - (s* / s)^2], clipped to [-b, a].
 // Used by the reactive agents (nuPlan's parameters), the IDM planner and PDM-Closed.

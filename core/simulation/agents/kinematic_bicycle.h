@@ -1,4 +1,4 @@
-// nuPlan's KinematicBicycleModel (baselines.md §3.4): first-order lags on acceleration and
+// nuPlan's KinematicBicycleModel (ref/baselines.md §3.4): first-order lags on acceleration and
 // steering angle, then a forward-Euler step of the rear-axle bicycle.
 #pragma once
 

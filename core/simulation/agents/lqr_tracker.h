@@ -1,4 +1,4 @@
-// nuPlan's LQRTracker (baselines.md §3.4; nuplan-devkit controller/tracker/lqr.py): from the plan's
+// nuPlan's LQRTracker (ref/baselines.md §3.4; nuplan-devkit controller/tracker/lqr.py): from the plan's
 // poses it fits a speed and curvature profile by regularised least squares, then computes a
 // longitudinal acceleration (one-step LQR towards the speed 1 s ahead) and a steering rate
 // (lateral LQR composed over the 10-step horizon on [lateral error, heading error, steering]).

@@ -1,4 +1,4 @@
-// nuPlan's closed-loop score (gameformer.md §6.1): per scenario, the product of the four
+// nuPlan's closed-loop score (ref/gameformer.md §6.1): per scenario, the product of the four
 // multiplier metrics times the weighted mean (5 progress, 5 TTC, 4 speed limit, 2 comfort) / 16;
 // per type the mean; overall the mean over all scenarios. Scores here are in [0, 1]; tables show x100.
 #pragma once

@@ -1,4 +1,4 @@
-// nuPlan's no_ego_at_fault_collisions and time_to_collision_within_bound (gameformer.md §6.2-6.3;
+// nuPlan's no_ego_at_fault_collisions and time_to_collision_within_bound (ref/gameformer.md §6.2-6.3;
 // nuplan-devkit metrics/evaluation_metrics/common/no_ego_at_fault_collisions.py,
 // time_to_collision_within_bound.py, metrics/utils/collision_utils.py).
 #pragma once

@@ -1,4 +1,4 @@
-// nuPlan's ego_is_comfortable (gameformer.md §6.3): six signals from the ego's centre, filtered as
+// nuPlan's ego_is_comfortable (ref/gameformer.md §6.3): six signals from the ego's centre, filtered as
 // nuplan-devkit metrics/utils/state_extractors.py does, must stay strictly within bounds at every
 // frame. In the bicycle model the rear axle has acceleration (a, 0) in the body frame; the devkit
 // shifts it to the centre with a_center = (a - d * w^2, d * alpha), d = rear axle to centre.

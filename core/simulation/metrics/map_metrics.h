@@ -1,4 +1,4 @@
-// nuPlan's map-based closed-loop metrics (gameformer.md §6.2-6.3): drivable_area_compliance,
+// nuPlan's map-based closed-loop metrics (ref/gameformer.md §6.2-6.3): drivable_area_compliance,
 // driving_direction_compliance, ego_progress_along_expert_route, ego_is_making_progress and
 // speed_limit_compliance. Each takes the simulated frames (frames[0] = t0).
 #pragma once

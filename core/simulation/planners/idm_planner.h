@@ -1,4 +1,4 @@
-// nuPlan's IDMPlanner (baselines.md §2): along the route centreline, IDM speed (delta 4, a 1.0,
+// nuPlan's IDMPlanner (ref/baselines.md §2): along the route centreline, IDM speed (delta 4, a 1.0,
 // b 3.0, s0 1, T 1.5) against the current boxes within 40 m (no prediction) and red lights;
 // 16 steps of 0.5 s; target speed max(first lane's limit, current speed), set on the first call.
 #pragma once

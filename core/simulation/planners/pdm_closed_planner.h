@@ -1,4 +1,4 @@
-// PDM-Closed (baselines.md §1): 3 paths (route centreline, -1 m, +1 m) x 5 IDM speed policies
+// PDM-Closed (ref/baselines.md §1): 3 paths (route centreline, -1 m, +1 m) x 5 IDM speed policies
 // (0.2..1.0 of the lane limit; delta 10, a 1.5, b 3.0) rolled out 4 s against constant-velocity
 // forecasts, each simulated through the LQR tracker and bicycle, scored with the same closed-loop
 // metrics (M x (5 progress + 5 TTC + 2 comfort) / 12), the best one extended to 8 s and returned;

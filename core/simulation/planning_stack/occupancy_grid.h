@@ -1,4 +1,4 @@
-// The occupancy grid of GameFormer-Planner's planning stack (gameformer_planner_loop.md §3): where,
+// The occupancy grid of GameFormer-Planner's planning stack (ref/gameformer_planner_loop.md §3): where,
 // along the reference path and when, the network's own forecasts of its neighbours stand, on a
 // 1 m × 0.1 s grid. It is what the speed refinement's safety term keeps the ego's front bumper out of.
 //

@@ -1,4 +1,4 @@
-// Points onto the reference path (gameformer_planner_loop.md §0 "Path (Frenet-like)", §3.1, §4 step 4):
+// Points onto the reference path (ref/gameformer_planner_loop.md §0 "Path (Frenet-like)", §3.1, §4 step 4):
 // the nearest of the path's 1200 samples, as GF's brute-force scipy cdist + argmin finds it, with
 // the FIRST minimum winning a tie; arc length s = 0.1 · index and the lateral offset
 // l = ±(distance to that sample), positive to the left of the sample's heading.

@@ -1,4 +1,4 @@
-// Steps 4-7 of GameFormer-Planner's planning stack (gameformer_planner_loop.md §1, GF
+// Steps 4-7 of GameFormer-Planner's planning stack (ref/gameformer_planner_loop.md §1, GF
 // Planner/planner_utils.py `TrajectoryPlanner.plan`): the network's plan is moved onto the
 // reference path and its speed along the path is re-optimised against the network's own forecasts
 // of its neighbours.

@@ -1,4 +1,4 @@
-// The cost of GameFormer-Planner's speed refinement (gameformer_planner_loop.md §4; GF
+// The cost of GameFormer-Planner's speed refinement (ref/gameformer_planner_loop.md §4; GF
 // Planner/refinement.py with Theseus 0.1.3's weighting): seven residual terms over the 80 speeds
 // ds_k along the fixed path, E = ½ Σ (w·r)², and their piecewise-linear Jacobians.
 //

@@ -1,4 +1,4 @@
-// GameFormer-Planner's speed refinement solver (gameformer_planner_loop.md §4 "Solver"; GF
+// GameFormer-Planner's speed refinement solver (ref/gameformer_planner_loop.md §4 "Solver"; GF
 // Planner/refinement.py run through Theseus 0.1.3's GaussNewton + CholeskyDenseSolver):
 // Gauss–Newton on refinement_cost.h's E over the 80 speeds, with no damping and no line search.
 //

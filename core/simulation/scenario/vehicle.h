@@ -1,4 +1,4 @@
-// The ego vehicle (nuPlan's Pacifica, baselines.md §3.5) and its dynamic state at the rear axle.
+// The ego vehicle (nuPlan's Pacifica, ref/baselines.md §3.5) and its dynamic state at the rear axle.
 #pragma once
 
 #include "core/simulation/scenario/geometry.h"

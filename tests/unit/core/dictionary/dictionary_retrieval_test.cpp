@@ -1,4 +1,4 @@
-// Retrieval (uniplanner.md §7) against a brute-force double-precision evaluation of the same
+// Retrieval (ref/uniplanner.md §7) against a brute-force double-precision evaluation of the same
 // score, one query and one entry at a time (small, world-sized and one-group dictionaries, K
 // below and above a group of 32); tie-breaking; the (B, K, 80, 3) candidate tensor.
 #include "core/dictionary/dictionary_retrieval.h"

@@ -1,4 +1,4 @@
-// Motion features, clipping and binning on a hand-worked history (uniplanner.md §6).
+// Motion features, clipping and binning on a hand-worked history (ref/uniplanner.md §6).
 #include "core/dictionary/binning.h"
 #include "core/dictionary/motion_features.h"
 

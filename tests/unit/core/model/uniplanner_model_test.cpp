@@ -1,4 +1,4 @@
-// The UniPlanner model's phase contracts (uniplanner.md §3-8): frozen GFTM does no backward work,
+// The UniPlanner model's phase contracts (ref/uniplanner.md §3-8): frozen GFTM does no backward work,
 // S2D masks only in phase II and reports its share, HFTDN's zero-initialised injection leaves the
 // phase-II network bit-identical, parameters round-trip through safetensors, and the paper sizes
 // give GameFormer-Planner's parameter count. Inputs are the committed parity golden's tiny batch.
@@ -191,7 +191,7 @@ TEST(UniPlannerModel, BadInputShapesNameTheTensor) {
 }
 
 TEST(UniPlannerConfig, PaperSizesGiveGameFormerPlannersParameterCount) {
-  // GameFormer-Planner at 3 encoder layers and 2 interaction levels: 9,962,979 (gameformer.md §2.7).
+  // GameFormer-Planner at 3 encoder layers and 2 interaction levels: 9,962,979 (ref/gameformer.md §2.7).
   UniPlannerConfig gameformer = paper_config();
   gameformer.use_gftm = gameformer.use_s2d = gameformer.use_hftdn = false;
   gameformer.decoder_levels = 2;

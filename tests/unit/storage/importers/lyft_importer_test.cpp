@@ -1,5 +1,5 @@
 // Lyft Level 5 importer: zarr v2 metadata and blosc chunks, the packed record layouts against the
-// decoded facts of the real test scene (datasets.md §5.2), the RecordedLog it becomes, a zarr the
+// decoded facts of the real test scene (ref/datasets.md §5.2), the RecordedLog it becomes, a zarr the
 // test writes itself with a known answer, and bad input on that written zarr (missing .zarray,
 // wrong dtype or shape, bad or missing chunks, out-of-range intervals): clear errors naming the
 // file and the record or field, never a crash. Only the real-file tests skip without ../shared.

@@ -1,5 +1,5 @@
 // Waymo Open Motion importer: CRC-32C and TFRecord framing, Scenario decoding against the decoded
-// facts of the real test file (datasets.md §5.1), and bad input (truncation, both CRCs, a bad
+// facts of the real test file (ref/datasets.md §5.1), and bad input (truncation, both CRCs, a bad
 // protobuf, inconsistent fields): clear errors naming file, record and offset or field.
 #include "storage/importers/crc32c.h"
 #include "storage/importers/recorded_pairs.h"
