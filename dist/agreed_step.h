@@ -27,7 +27,7 @@ void run_agreed(const Communicator& comm, const char* what, Step step) {
   } catch (const std::exception& e) {
     error = e.what();
   }
-  const int32_t failed_rank = comm.allreduce<int32_t>(error.empty() ? comm.size() : comm.rank(), ReduceOp::min);
+  const int32_t failed_rank = comm.allreduce<int32_t>(error.empty() ? comm.size() : comm.rank(), ReduceOp::kMin);
   if (failed_rank == comm.size()) return;
   if (!error.empty()) throw std::runtime_error(error);
   throw std::runtime_error(std::string(what) + " failed on rank " + std::to_string(failed_rank));

@@ -20,7 +20,7 @@
 
 namespace up::dist {
 
-enum class ReductionEngine { reduction_thread, nonblocking };
+enum class ReductionEngine { kReductionThread, kNonblocking };
 
 class BucketReducer {
  public:

@@ -39,9 +39,9 @@ bool mpi_is_running() {
 
 MPI_Op mpi_op(ReduceOp op) {
   switch (op) {
-    case ReduceOp::sum: return MPI_SUM;
-    case ReduceOp::min: return MPI_MIN;
-    case ReduceOp::max: return MPI_MAX;
+    case ReduceOp::kSum: return MPI_SUM;
+    case ReduceOp::kMin: return MPI_MIN;
+    case ReduceOp::kMax: return MPI_MAX;
   }
   throw std::invalid_argument("mpi_op: unknown ReduceOp");
 }
@@ -130,7 +130,7 @@ void Request::wait() {
 // Communicator: life cycle
 // ---------------------------------------------------------------------------------------------
 Communicator::Communicator(Mode mode) : uncaught_at_construction_(std::uncaught_exceptions()) {
-  if (mode == Mode::single_process || (mode == Mode::automatic && !started_by_mpi_launcher())) {
+  if (mode == Mode::kSingleProcess || (mode == Mode::kAutomatic && !started_by_mpi_launcher())) {
     thread_multiple_ = true;  // nothing to protect: no MPI calls are ever made
     return;
   }

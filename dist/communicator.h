@@ -36,7 +36,7 @@
 
 namespace up::dist {
 
-enum class ReduceOp { sum, min, max };
+enum class ReduceOp { kSum, kMin, kMax };
 
 // What travels: one of the numeric types MPI reduces, or a record of `bytes` bytes.
 struct ElementType {
@@ -86,11 +86,11 @@ class Request {
 
 class Communicator {
  public:
-  enum class Mode { automatic, force_mpi, single_process };
+  enum class Mode { kAutomatic, kForceMpi, kSingleProcess };
 
   // automatic: MPI when started by a launcher (mpirun), else single-process.
   // force_mpi: always initialise MPI (a singleton MPI world when started without mpirun).
-  explicit Communicator(Mode mode = Mode::automatic);
+  explicit Communicator(Mode mode = Mode::kAutomatic);
   ~Communicator();
   Communicator(const Communicator&) = delete;
   Communicator& operator=(const Communicator&) = delete;

@@ -72,7 +72,7 @@ void DataParallel::check_parameters() { check_parameters_agree(comm_, store_, st
 
 double DataParallel::mean_over_ranks(double local_sum, double local_count) const {
   std::array<double, 2> totals = {local_sum, local_count};
-  comm_.allreduce(std::span<double>(totals), ReduceOp::sum);
+  comm_.allreduce(std::span<double>(totals), ReduceOp::kSum);
   return totals[1] > 0.0 ? totals[0] / totals[1] : 0.0;
 }
 

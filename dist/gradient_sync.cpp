@@ -54,8 +54,8 @@ void GradientSync::rebuild_plan() {
   for (int id = 0; id < store_.count(); ++id) frozen_at_plan_[static_cast<size_t>(id)] = store_.is_frozen(id);
   // Every rank must hold the same plan, or the bucket all-reduces would pair mismatched buffers.
   const uint64_t mine = layout_fingerprint(plan_);
-  const uint64_t low = comm_.allreduce(mine, ReduceOp::min);
-  const uint64_t high = comm_.allreduce(mine, ReduceOp::max);
+  const uint64_t low = comm_.allreduce(mine, ReduceOp::kMin);
+  const uint64_t high = comm_.allreduce(mine, ReduceOp::kMax);
   if (low != high)
     throw std::runtime_error(
         "GradientSync: ranks disagree on the gradient bucket layout (rank " +

@@ -52,7 +52,7 @@ namespace up::dist {
 struct GradientSyncConfig {
   int64_t bucket_bytes = int64_t{1} << 20;  // 1 MiB: the first-bucket size of PyTorch DDP
   bool overlap = true;  // false: start every bucket in finish() (the no-overlap baseline)
-  ReductionEngine engine = ReductionEngine::reduction_thread;
+  ReductionEngine engine = ReductionEngine::kReductionThread;
   std::chrono::microseconds progress_interval{100};  // nonblocking engine: 0 = hooks only
   float scale = 0.0f;  // applied to each rank's gradient before the SUM; <= 0: 1 / world size
 };

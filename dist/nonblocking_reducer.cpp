@@ -6,7 +6,7 @@ NonblockingReducer::NonblockingReducer(const Communicator& comm, std::chrono::mi
     : channel_(comm.duplicate()), progress_(*channel_, progress_interval) {}
 
 void NonblockingReducer::start(std::span<float> gradients) {
-  requests_.push_back(channel_->iallreduce(gradients, ReduceOp::sum));
+  requests_.push_back(channel_->iallreduce(gradients, ReduceOp::kSum));
   progress_.set_active(true);
 }
 

@@ -53,7 +53,7 @@ bool ThreadReducer::reduce_next() {
   }
   const bool on_reduction_thread = std::this_thread::get_id() == thread_.get_id();
   wait_until_every_rank_arrives(/*nap=*/on_reduction_thread);
-  channel_->allreduce(gradients, ReduceOp::sum);
+  channel_->allreduce(gradients, ReduceOp::kSum);
   if (on_reduction_thread) thread_cpu_seconds_ = this_thread_cpu_seconds();
   {
     std::lock_guard<std::mutex> lock(mutex_);

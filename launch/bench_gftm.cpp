@@ -58,8 +58,8 @@ dist::DataParallelConfig data_parallel_config(const GftmBenchOptions& o) {
   dist::DataParallelConfig config;
   config.sync = {.bucket_bytes = static_cast<int64_t>(o.bucket_mb * 1024.0 * 1024.0),
                  .overlap = !o.no_overlap,
-                 .engine = o.engine == "nonblocking" ? dist::ReductionEngine::nonblocking
-                                                     : dist::ReductionEngine::reduction_thread,
+                 .engine = o.engine == "nonblocking" ? dist::ReductionEngine::kNonblocking
+                                                     : dist::ReductionEngine::kReductionThread,
                  .progress_interval = std::chrono::microseconds(o.progress_us)};
   return config;
 }
@@ -89,7 +89,7 @@ void print_step_parts(const dist::Communicator& comm, const StepParts& mine, int
 void print_sync_figures(const dist::Communicator& comm, ParameterStore& store, const GftmBenchOptions& o,
                         double sync_seconds, double imbalance_seconds, double step_seconds) {
   const auto mean_fraction = [&](double seconds) {
-    return comm.allreduce(seconds / step_seconds, dist::ReduceOp::sum) / comm.size();
+    return comm.allreduce(seconds / step_seconds, dist::ReduceOp::kSum) / comm.size();
   };
   const double exposed = mean_fraction(sync_seconds);
   const double imbalance = mean_fraction(imbalance_seconds);
@@ -155,7 +155,7 @@ int run_gftm_bench(const GftmBenchOptions& o) {
     parts.step += seconds_since(step_start);
   }
   const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-  const double seconds = comm.allreduce(elapsed, dist::ReduceOp::max) / static_cast<double>(o.steps);
+  const double seconds = comm.allreduce(elapsed, dist::ReduceOp::kMax) / static_cast<double>(o.steps);
   const double global_batch = static_cast<double>(o.batch * comm.size());
   print_step_parts(comm, parts, o.steps);
   if (comm.size() > 1) print_sync_figures(comm, store, o, sync_seconds, imbalance_seconds, elapsed);

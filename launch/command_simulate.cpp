@@ -51,7 +51,7 @@ int run_simulate(const SimulateArgs& args) {
   const phases::ClosedLoopResult result =
       phases::run_closed_loop(split, make_planner, config, comm, render_dir);
   dist::run_on_root_agreed(comm, "writing the scores", [&] {
-    const std::string column = config.agents == sim::AgentMode::reactive ? "R-CLS" : "NR-CLS";
+    const std::string column = config.agents == sim::AgentMode::kReactive ? "R-CLS" : "NR-CLS";
     const sim::ScoreTable table = sim::aggregate_scores(result.metrics);
     const std::string markdown = phases::score_table_markdown(table, column);
     const double speed = result.simulated_seconds / result.wall_seconds / result.ranks;

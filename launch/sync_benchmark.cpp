@@ -42,7 +42,7 @@ SyncBandwidth measure_sync_bandwidth(const dist::Communicator& comm, ParameterSt
     std::fill(raw.begin(), raw.end(), 1.0f);
     comm.barrier();
     start = Clock::now();
-    comm.allreduce(std::span<float>(raw), dist::ReduceOp::sum);
+    comm.allreduce(std::span<float>(raw), dist::ReduceOp::kSum);
     if (round >= 0) raw_times.push_back(seconds_since(start));
   }
   SyncBandwidth result;

@@ -117,10 +117,10 @@ AblationResult run_ablation(const RunConfig& base, const SplitOptions& split, Pi
     const LoadedLearnedPlanner planner(scores.checkpoint);
     for (int s = 0; s < 2; ++s) {
       using enum sim::AgentMode;
-      scores.nr_cls[s] = overall_score(planner, LearnedPlannerKind::kStack, splits[s], non_reactive, comm);
-      scores.r_cls[s] = overall_score(planner, LearnedPlannerKind::kStack, splits[s], reactive, comm);
-      scores.raw_nr_cls[s] = overall_score(planner, LearnedPlannerKind::kRaw, splits[s], non_reactive, comm);
-      scores.raw_r_cls[s] = overall_score(planner, LearnedPlannerKind::kRaw, splits[s], reactive, comm);
+      scores.nr_cls[s] = overall_score(planner, LearnedPlannerKind::kStack, splits[s], kNonReactive, comm);
+      scores.r_cls[s] = overall_score(planner, LearnedPlannerKind::kStack, splits[s], kReactive, comm);
+      scores.raw_nr_cls[s] = overall_score(planner, LearnedPlannerKind::kRaw, splits[s], kNonReactive, comm);
+      scores.raw_r_cls[s] = overall_score(planner, LearnedPlannerKind::kRaw, splits[s], kReactive, comm);
     }
     if (comm.is_root())
       spdlog::info("[ablation] HFTDN {} GFTM {} S2D {}: NR-CLS {:.2f} / {:.2f}, R-CLS {:.2f} / {:.2f}; raw NR-CLS "

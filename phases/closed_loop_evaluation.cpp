@@ -160,7 +160,7 @@ ClosedLoopResult run_closed_loop(const std::vector<ScenarioSpec>& split, const P
     pack(local[i], local[i].error.empty() ? 0.0 : 1.0, packed.data() + i * kPacked);
     simulated += scenario.simulation_steps * scenario.dt;
   }
-  comm.allreduce(std::span<double>(packed), dist::ReduceOp::sum);
+  comm.allreduce(std::span<double>(packed), dist::ReduceOp::kSum);
   ClosedLoopResult result;
   result.ranks = comm.size();
   for (size_t i = 0; i < split.size(); ++i) {
@@ -169,9 +169,9 @@ ClosedLoopResult run_closed_loop(const std::vector<ScenarioSpec>& split, const P
     m.type = split[i].type;
     result.metrics.push_back(std::move(m));
   }
-  result.simulated_seconds = comm.allreduce(simulated, dist::ReduceOp::sum);
+  result.simulated_seconds = comm.allreduce(simulated, dist::ReduceOp::kSum);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  result.wall_seconds = comm.allreduce(wall, dist::ReduceOp::max);
+  result.wall_seconds = comm.allreduce(wall, dist::ReduceOp::kMax);
   return result;
 }
 

@@ -41,7 +41,7 @@ std::vector<BinnedPair> load_share(const dist::Communicator& comm, const Diction
       counts[f] = static_cast<int64_t>(mine.back().size());
     }
   });
-  comm.allreduce(std::span<int64_t>(counts), dist::ReduceOp::sum);
+  comm.allreduce(std::span<int64_t>(counts), dist::ReduceOp::kSum);
   std::vector<int64_t> offsets(files + 1, 0);  // (F + 1) first pair index of each file
   std::partial_sum(counts.begin(), counts.end(), offsets.begin() + 1);
   *total_pairs = offsets.back();
@@ -72,7 +72,7 @@ void exchange_bins(const dist::Communicator& comm, std::vector<BinnedPair>& pair
   pairs.shrink_to_fit();
   int64_t largest = 0;
   for (const auto& out : outgoing) largest = std::max<int64_t>(largest, static_cast<int64_t>(out.size()));
-  const int64_t rounds = (comm.allreduce(largest, dist::ReduceOp::max) + kExchangeRecordsPerRound - 1) / kExchangeRecordsPerRound;
+  const int64_t rounds = (comm.allreduce(largest, dist::ReduceOp::kMax) + kExchangeRecordsPerRound - 1) / kExchangeRecordsPerRound;
   std::vector<int> send_counts(ranks);
   std::vector<BinnedPair> send, receive;
   for (int64_t round = 0; round < rounds; ++round) {
@@ -118,7 +118,7 @@ std::optional<TrajectoryDictionary> build_dictionary_across_ranks(const dist::Co
   SourceMotionStatistics share_motion;
   add_input_motion(share_motion, pairs, config.motion);
   std::vector<int64_t> motion_counts = flatten_motion_counts(share_motion);
-  comm.allreduce(std::span<int64_t>(motion_counts), dist::ReduceOp::sum);
+  comm.allreduce(std::span<int64_t>(motion_counts), dist::ReduceOp::kSum);
   clock.lap(local.bin);
   exchange_bins(comm, pairs);
   local.pairs_clustered = static_cast<int64_t>(pairs.size());
@@ -126,7 +126,7 @@ std::optional<TrajectoryDictionary> build_dictionary_across_ranks(const dist::Co
   int64_t bins = 0;
   std::vector<BinnedPair> kept = cluster_bins(pairs, config, &bins);
   std::vector<BinnedPair>().swap(pairs);
-  bins = comm.allreduce(bins, dist::ReduceOp::sum);
+  bins = comm.allreduce(bins, dist::ReduceOp::kSum);
   clock.lap(local.cluster);
   const std::vector<BinnedPair> all = comm.gatherv(std::span<const BinnedPair>(kept), /*root=*/0);
   std::optional<TrajectoryDictionary> dictionary;

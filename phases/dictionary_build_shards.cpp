@@ -201,7 +201,7 @@ std::optional<TrajectoryDictionary> build_dictionary_from_shards(const dist::Com
   run_agreed(comm, "binning pairs", [&] { binned = bin_range(*shards, begin, end, config, &share_motion); });
   local.pairs_loaded = end - begin;
   std::vector<int64_t> motion_counts = flatten_motion_counts(share_motion);
-  comm.allreduce(std::span<int64_t>(motion_counts), dist::ReduceOp::sum);
+  comm.allreduce(std::span<int64_t>(motion_counts), dist::ReduceOp::kSum);
   shards->mark_all_blocks_verified();  // run_agreed: every rank's share passed
   clock.lap(local.bin);
 
@@ -220,7 +220,7 @@ std::optional<TrajectoryDictionary> build_dictionary_from_shards(const dist::Com
   int64_t bins = 0;
   std::vector<BinnedIndex> kept;
   for (int64_t position : cluster_sorted_bins(mine, read, config, &bins)) kept.push_back(mine[position]);
-  bins = comm.allreduce(bins, dist::ReduceOp::sum);
+  bins = comm.allreduce(bins, dist::ReduceOp::kSum);
   clock.lap(local.cluster);
 
   const std::vector<BinnedIndex> all_kept = comm.gatherv(std::span<const BinnedIndex>(kept), /*root=*/0);

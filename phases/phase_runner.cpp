@@ -196,7 +196,7 @@ class PhaseLoop {
   }
 
   bool stop_agreed() const {
-    const int32_t any = comm_.allreduce<int32_t>(stop_requested() ? 1 : 0, dist::ReduceOp::max);
+    const int32_t any = comm_.allreduce<int32_t>(stop_requested() ? 1 : 0, dist::ReduceOp::kMax);
     return any != 0;
   }
 
@@ -272,7 +272,7 @@ std::vector<storage::NamedValue> reduce_metric_sums(const MetricSums& sums, cons
   for (size_t i = 0; i < n; ++i)
     reduced.push_back(sums.weights.empty() ? static_cast<double>(sums.count) : sums.weights[i]);
   reduced.push_back(static_cast<double>(sums.count));
-  comm.allreduce(std::span<double>(reduced), dist::ReduceOp::sum);
+  comm.allreduce(std::span<double>(reduced), dist::ReduceOp::kSum);
   std::vector<storage::NamedValue> metrics;
   for (size_t i = 0; i < n; ++i)
     metrics.push_back({"heldout_" + sums.names[i], reduced[n + i] > 0 ? reduced[i] / reduced[n + i] : std::nan("")});

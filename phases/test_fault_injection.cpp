@@ -32,10 +32,10 @@ TestFaultInjection TestFaultInjection::from_environment() {
   std::stringstream stream(value);
   for (std::string part; std::getline(stream, part, ':');) parts.push_back(part);
   if (parts.size() != 4) malformed(value);
-  if (parts[0] == "nan_loss") fault.kind_ = Kind::nan_loss;
-  else if (parts[0] == "stall") fault.kind_ = Kind::stall;
-  else if (parts[0] == "kill") fault.kind_ = Kind::kill;
-  else if (parts[0] == "error") fault.kind_ = Kind::error;
+  if (parts[0] == "nan_loss") fault.kind_ = Kind::kNanLoss;
+  else if (parts[0] == "stall") fault.kind_ = Kind::kStall;
+  else if (parts[0] == "kill") fault.kind_ = Kind::kKill;
+  else if (parts[0] == "error") fault.kind_ = Kind::kError;
   else malformed(value);
   fault.phase_ = parts[1];
   try {
@@ -48,16 +48,16 @@ TestFaultInjection TestFaultInjection::from_environment() {
 }
 
 double TestFaultInjection::apply(std::string_view phase, int rank, int64_t step, double loss) const {
-  if (kind_ == Kind::none || phase != phase_ || rank != rank_ || step != step_) return loss;
+  if (kind_ == Kind::kNone || phase != phase_ || rank != rank_ || step != step_) return loss;
   spdlog::warn("{}: injecting a fault in phase {} step {}", kVariable, phase, step);
   switch (kind_) {
-    case Kind::nan_loss: return std::numeric_limits<double>::quiet_NaN();
-    case Kind::stall: std::this_thread::sleep_for(std::chrono::hours(1)); break;
-    case Kind::kill: std::raise(SIGKILL); break;
-    case Kind::error:
+    case Kind::kNanLoss: return std::numeric_limits<double>::quiet_NaN();
+    case Kind::kStall: std::this_thread::sleep_for(std::chrono::hours(1)); break;
+    case Kind::kKill: std::raise(SIGKILL); break;
+    case Kind::kError:
       throw std::runtime_error(std::string(kVariable) + ": an error on rank " + std::to_string(rank) + " in phase " +
                                std::string(phase) + " step " + std::to_string(step));
-    case Kind::none: break;
+    case Kind::kNone: break;
   }
   return loss;
 }

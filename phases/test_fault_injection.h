@@ -26,8 +26,8 @@ class TestFaultInjection {
   double apply(std::string_view phase, int rank, int64_t step, double loss) const;
 
  private:
-  enum class Kind { none, nan_loss, stall, kill, error };
-  Kind kind_ = Kind::none;
+  enum class Kind { kNone, kNanLoss, kStall, kKill, kError };
+  Kind kind_ = Kind::kNone;
   std::string phase_;
   int rank_ = -1;
   int64_t step_ = -1;

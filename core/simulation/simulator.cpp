@@ -7,12 +7,12 @@
 namespace up::sim {
 
 AgentMode parse_agent_mode(const std::string& text) {
-  if (text == "non-reactive") return AgentMode::non_reactive;
-  if (text == "reactive") return AgentMode::reactive;
+  if (text == "non-reactive") return AgentMode::kNonReactive;
+  if (text == "reactive") return AgentMode::kReactive;
   throw std::invalid_argument("--agents must be non-reactive or reactive, got '" + text + "'");
 }
 
-const char* agent_mode_name(AgentMode mode) { return mode == AgentMode::reactive ? "reactive" : "non-reactive"; }
+const char* agent_mode_name(AgentMode mode) { return mode == AgentMode::kReactive ? "reactive" : "non-reactive"; }
 
 namespace {
 
@@ -43,7 +43,7 @@ SimulationLog simulate_scenario(const Scenario& scenario, Planner& planner, cons
     history.push_back(logged_frame(scenario, f));
 
   std::optional<IdmAgents> idm_agents;
-  if (config.agents == AgentMode::reactive) idm_agents.emplace(scenario, history.back().ego);
+  if (config.agents == AgentMode::kReactive) idm_agents.emplace(scenario, history.back().ego);
 
   SimulationLog log;
   log.scenario = scenario.name;

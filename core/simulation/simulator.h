@@ -11,12 +11,12 @@
 
 namespace up::sim {
 
-enum class AgentMode { non_reactive, reactive };
+enum class AgentMode { kNonReactive, kReactive };
 AgentMode parse_agent_mode(const std::string& text);  // "non-reactive" | "reactive"
 const char* agent_mode_name(AgentMode mode);
 
 struct SimulationConfig {
-  AgentMode agents = AgentMode::non_reactive;
+  AgentMode agents = AgentMode::kNonReactive;
   double min_plan_duration = 8.0;  // s a plan must cover
   bool keep_plans = false;         // store every plan in the log (for --render)
   VehicleParameters vehicle{};

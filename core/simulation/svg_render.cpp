@@ -74,7 +74,7 @@ std::string render_svg(const Scenario& scenario, const std::vector<RenderedRun>&
       if (agent.states[static_cast<size_t>(f)].present) trail.push_back(agent.states[static_cast<size_t>(f)].box.center.position());
     if (trail.size() > 1) polyline(svg, view, trail, "stroke:#1f77b4;stroke-width:1;opacity:0.5");
     const AgentState& t0 = agent.states[static_cast<size_t>(scenario.start_frame())];
-    if (t0.present) polygon(svg, view, corners(t0.box), agent.type == AgentType::pedestrian ? "fill:#ff7f0e" : "fill:#1f77b4");
+    if (t0.present) polygon(svg, view, corners(t0.box), agent.type == AgentType::kPedestrian ? "fill:#ff7f0e" : "fill:#1f77b4");
   }
   int legend_y = 20;
   for (const RenderedRun& run : runs) {

@@ -9,7 +9,7 @@ namespace up::sim {
 
 ObservedAgent IdmAgents::Driven::observed() const {
   const Pose p = lane_path.path().pose_at(s);
-  return {track, AgentType::vehicle, {p, length, width}, {velocity * std::cos(p.heading), velocity * std::sin(p.heading)}};
+  return {track, AgentType::kVehicle, {p, length, width}, {velocity * std::cos(p.heading), velocity * std::sin(p.heading)}};
 }
 
 IdmAgents::IdmAgents(const Scenario& scenario, const EgoState& ego_at_start, const IdmAgentsConfig& config)
@@ -18,7 +18,7 @@ IdmAgents::IdmAgents(const Scenario& scenario, const EgoState& ego_at_start, con
     const AgentTrack& track = scenario.agents[i];
     const AgentState& now = track.states[static_cast<size_t>(frame_)];
     const bool near = norm(now.box.center.position() - ego_at_start.rear_axle.position()) <= config.radius;
-    if (track.type != AgentType::vehicle || track.lane_path.empty() || !now.present || !near) {
+    if (track.type != AgentType::kVehicle || track.lane_path.empty() || !now.present || !near) {
       replayed_.push_back(static_cast<int>(i));
       continue;
     }
@@ -58,7 +58,7 @@ void IdmAgents::step(const EgoState& ego, const VehicleParameters& vehicle, int 
     // Red lights: a stop line at the start of each red lane on the path.
     for (size_t k = 0; lights && k < d.lane_path.lanes().size(); ++k) {
       const Lane& lane = scenario_.map.lane(d.lane_path.lanes()[k]);
-      if (lane.traffic_light >= 0 && (*lights)[static_cast<size_t>(lane.traffic_light)] == TrafficLight::red)
+      if (lane.traffic_light >= 0 && (*lights)[static_cast<size_t>(lane.traffic_light)] == TrafficLight::kRed)
         relevant.push_back({stop_line_box(d.lane_path.path(), d.lane_path.lane_start(k), lane.width), {}, -2});
     }
     const Corridor corridor{&d.lane_path.path(), d.s + 0.5 * d.length, 0.5 * d.width, 60.0};

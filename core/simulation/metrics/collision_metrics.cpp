@@ -13,11 +13,11 @@ namespace up::sim {
 
 const char* collision_type_name(CollisionType type) {
   switch (type) {
-    case CollisionType::stopped_ego: return "stopped_ego";
-    case CollisionType::stopped_track: return "stopped_track";
-    case CollisionType::active_front: return "active_front";
-    case CollisionType::active_rear: return "active_rear";
-    case CollisionType::active_lateral: return "active_lateral";
+    case CollisionType::kStoppedEgo: return "stopped_ego";
+    case CollisionType::kStoppedTrack: return "stopped_track";
+    case CollisionType::kActiveFront: return "active_front";
+    case CollisionType::kActiveRear: return "active_rear";
+    case CollisionType::kActiveLateral: return "active_lateral";
   }
   return "unknown";
 }
@@ -32,13 +32,13 @@ double bearing(Vec2 from, double heading, Vec2 to) {
 
 CollisionType classify(const SimulationFrame& frame, const ObservedAgent& track, const OrientedBox& ego,
                        const CollisionConfig& config) {
-  if (std::abs(frame.ego.velocity) <= config.stopped_speed) return CollisionType::stopped_ego;
-  if (track.type == AgentType::static_object || track.speed() <= config.stopped_speed) return CollisionType::stopped_track;
+  if (std::abs(frame.ego.velocity) <= config.stopped_speed) return CollisionType::kStoppedEgo;
+  if (track.type == AgentType::kStaticObject || track.speed() <= config.stopped_speed) return CollisionType::kStoppedTrack;
   if (bearing(frame.ego.rear_axle.position(), frame.ego.rear_axle.heading, track.box.center.position()) > config.behind_angle)
-    return CollisionType::active_rear;
+    return CollisionType::kActiveRear;
   const auto corners = ego.corners();  // front-left, front-right, ...
-  if (segment_intersects_box(corners[0], corners[1], track.box)) return CollisionType::active_front;
-  return CollisionType::active_lateral;
+  if (segment_intersects_box(corners[0], corners[1], track.box)) return CollisionType::kActiveFront;
+  return CollisionType::kActiveLateral;
 }
 
 }  // namespace
@@ -54,8 +54,8 @@ std::vector<Collision> find_collisions(const SimulationLog& log, const RoadMap& 
       if (collided.count(track.id) || !boxes_intersect(ego, track.box)) continue;
       collided.insert(track.id);
       Collision c{static_cast<int>(k), track.id, track.type, classify(frame, track, ego, config), false};
-      if (c.type == CollisionType::stopped_track || c.type == CollisionType::active_front) c.at_fault = true;
-      if (c.type == CollisionType::active_lateral) {
+      if (c.type == CollisionType::kStoppedTrack || c.type == CollisionType::kActiveFront) c.at_fault = true;
+      if (c.type == CollisionType::kActiveLateral) {
         const EgoArea area = classify_ego_area(ego, map);
         c.at_fault = area.in_multiple_lanes || area.non_drivable;
       }
@@ -69,8 +69,8 @@ double at_fault_collision_score(const std::vector<Collision>& collisions) {
   int vehicles = 0, vulnerable = 0, objects = 0;
   for (const Collision& c : collisions) {
     if (!c.at_fault) continue;
-    if (c.agent_type == AgentType::vehicle) ++vehicles;
-    else if (c.agent_type == AgentType::static_object) ++objects;
+    if (c.agent_type == AgentType::kVehicle) ++vehicles;
+    else if (c.agent_type == AgentType::kStaticObject) ++objects;
     else ++vulnerable;
   }
   const auto term = [](int count, int threshold) { return std::max(0.0, 1.0 - count / (threshold + 1.0)); };

@@ -11,14 +11,14 @@
 
 namespace up::sim {
 
-enum class CollisionType { stopped_ego, stopped_track, active_front, active_rear, active_lateral };
+enum class CollisionType { kStoppedEgo, kStoppedTrack, kActiveFront, kActiveRear, kActiveLateral };
 const char* collision_type_name(CollisionType type);
 
 struct Collision {
   int frame = 0;         // index into SimulationLog::frames
   int track = 0;
-  AgentType agent_type = AgentType::vehicle;
-  CollisionType type = CollisionType::active_front;
+  AgentType agent_type = AgentType::kVehicle;
+  CollisionType type = CollisionType::kActiveFront;
   bool at_fault = false;
 };
 

@@ -11,8 +11,8 @@ namespace {
 
 world::AgentType world_type(AgentType type) {
   switch (type) {
-    case AgentType::pedestrian: return world::AgentType::kPedestrian;
-    case AgentType::bicycle: return world::AgentType::kBicycle;
+    case AgentType::kPedestrian: return world::AgentType::kPedestrian;
+    case AgentType::kBicycle: return world::AgentType::kBicycle;
     default: return world::AgentType::kVehicle;  // the builder has no static class; nuPlan encodes vehicle/ped/bicycle only
   }
 }

@@ -14,8 +14,8 @@ void add_red_light_stop_lines(const RoadMap& map, const LanePath& route, const s
   for (size_t k = 0; k < route.lanes().size(); ++k) {
     const Lane& lane = map.lane(route.lanes()[k]);
     if (lane.traffic_light >= 0 && static_cast<size_t>(lane.traffic_light) < lights.size() &&
-        lights[static_cast<size_t>(lane.traffic_light)] == TrafficLight::red)
-      obstacles.push_back({stop_line_box(route.path(), route.lane_start(k), lane.width), {}, -1000 - lane.id, AgentType::static_object});
+        lights[static_cast<size_t>(lane.traffic_light)] == TrafficLight::kRed)
+      obstacles.push_back({stop_line_box(route.path(), route.lane_start(k), lane.width), {}, -1000 - lane.id, AgentType::kStaticObject});
   }
 }
 

@@ -76,9 +76,9 @@ PathObstacles RoutePathPlanner::obstacles(const SimulationFrame& now) const {
   const OrientedBox ego = ego_box(now.ego.rear_axle, vehicle_);
   PathObstacles out;
   for (const ObservedAgent& agent : now.agents) {
-    if (agent.type == AgentType::pedestrian || agent.type == AgentType::bicycle) continue;
+    if (agent.type == AgentType::kPedestrian || agent.type == AgentType::kBicycle) continue;
     if (box_distance(ego, agent.box) > kObstacleRadius) continue;
-    const bool moving = agent.type == AgentType::vehicle && agent.speed() >= kStaticSpeed;
+    const bool moving = agent.type == AgentType::kVehicle && agent.speed() >= kStaticSpeed;
     (moving ? out.moving_vehicles : out.static_boxes).push_back(agent.box);
   }
   return out;
@@ -167,7 +167,7 @@ void RoutePathPlanner::fill_reference(const std::vector<PathSample>& samples, co
     for (int id : block) {
       const RouteLane& lane = route_.lane(id);
       if (lane.traffic_light < 0 || lane.traffic_light >= static_cast<int>(now.lights.size())) continue;
-      if (now.lights[static_cast<size_t>(lane.traffic_light)] != TrafficLight::red) continue;
+      if (now.lights[static_cast<size_t>(lane.traffic_light)] != TrafficLight::kRed) continue;
       if (lane.baseline.size() < kMinRedLightPoints) continue;
       mark_red_light(lane.baseline, origin, n, reference);
     }

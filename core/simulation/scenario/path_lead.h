@@ -13,7 +13,7 @@ struct PathObstacle {
   OrientedBox box;
   Vec2 velocity;   // zero for static obstacles and red lights
   int id = 0;      // the track id; negative for red-light stop lines
-  AgentType type = AgentType::vehicle;
+  AgentType type = AgentType::kVehicle;
 };
 
 struct Lead {

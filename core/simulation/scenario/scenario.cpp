@@ -6,10 +6,10 @@ namespace up::sim {
 
 const char* agent_type_name(AgentType type) {
   switch (type) {
-    case AgentType::vehicle: return "vehicle";
-    case AgentType::pedestrian: return "pedestrian";
-    case AgentType::bicycle: return "bicycle";
-    case AgentType::static_object: return "static_object";
+    case AgentType::kVehicle: return "vehicle";
+    case AgentType::kPedestrian: return "pedestrian";
+    case AgentType::kBicycle: return "bicycle";
+    case AgentType::kStaticObject: return "static_object";
   }
   return "unknown";
 }

@@ -12,7 +12,7 @@
 
 namespace up::sim {
 
-enum class AgentType { vehicle, pedestrian, bicycle, static_object };
+enum class AgentType { kVehicle, kPedestrian, kBicycle, kStaticObject };
 const char* agent_type_name(AgentType type);
 
 struct AgentState {
@@ -23,12 +23,12 @@ struct AgentState {
 
 struct AgentTrack {
   int id = 0;
-  AgentType type = AgentType::vehicle;
+  AgentType type = AgentType::kVehicle;
   std::vector<AgentState> states;  // (num_frames,) one per log frame
   std::vector<int> lane_path;      // lanes the agent follows in the log (IDM agents drive along them)
 };
 
-enum class TrafficLight { green, yellow, red };  // agents and planners stop at red (nuPlan's IDM)
+enum class TrafficLight { kGreen, kYellow, kRed };  // agents and planners stop at red (nuPlan's IDM)
 
 struct Scenario {
   std::string name;                 // unique, e.g. "stopping_with_lead_0007"

@@ -12,7 +12,7 @@ namespace up::sim {
 
 struct ObservedAgent {
   int id = 0;
-  AgentType type = AgentType::vehicle;
+  AgentType type = AgentType::kVehicle;
   OrientedBox box;
   Vec2 velocity;
   double speed() const { return norm(velocity); }

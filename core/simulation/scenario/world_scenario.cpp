@@ -8,12 +8,12 @@ namespace {
 
 AgentType agent_type(const world::AgentTrack& track) {
   switch (track.type) {
-    case world::AgentType::kPedestrian: return AgentType::pedestrian;
-    case world::AgentType::kBicycle: return AgentType::bicycle;
+    case world::AgentType::kPedestrian: return AgentType::kPedestrian;
+    case world::AgentType::kBicycle: return AgentType::kBicycle;
     case world::AgentType::kVehicle: break;
   }
   const bool parked = std::all_of(track.lanes.begin(), track.lanes.end(), [](int lane) { return lane < 0; });
-  return parked ? AgentType::static_object : AgentType::vehicle;
+  return parked ? AgentType::kStaticObject : AgentType::kVehicle;
 }
 
 AgentState agent_state(const world::AgentState& s, const world::AgentTrack& track) {
@@ -34,12 +34,12 @@ EgoState expert_state(const world::AgentState& s, const VehicleParameters& vehic
 
 TrafficLight traffic_light(world::LightState state) {
   switch (state) {
-    case world::LightState::kRed: return TrafficLight::red;
-    case world::LightState::kYellow: return TrafficLight::yellow;
+    case world::LightState::kRed: return TrafficLight::kRed;
+    case world::LightState::kYellow: return TrafficLight::kYellow;
     case world::LightState::kGreen:
     case world::LightState::kUnknown: break;
   }
-  return TrafficLight::green;
+  return TrafficLight::kGreen;
 }
 
 }  // namespace
@@ -64,7 +64,7 @@ Scenario scenario_from_world(const world::FoundScenario& found, const std::strin
     if (&track == &ego) continue;
     AgentTrack agent{track.id, agent_type(track), {}, {}};
     for (const world::AgentState& s : track.states) agent.states.push_back(agent_state(s, track));
-    if (agent.type == AgentType::vehicle) agent.lane_path = world::lane_chain(log.map, track, scenario.start_frame());
+    if (agent.type == AgentType::kVehicle) agent.lane_path = world::lane_chain(log.map, track, scenario.start_frame());
     scenario.agents.push_back(std::move(agent));
   }
   if (!log.map.signals.empty())

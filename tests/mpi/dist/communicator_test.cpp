@@ -29,9 +29,9 @@ TEST(Communicator, AllreduceSumMinMaxOnOddSizes) {
       sum[i] = static_cast<float>(r + 1) * static_cast<float>(i % 97);
       low[i] = high[i] = static_cast<float>(r * 10 + static_cast<int>(i % 5));
     }
-    world.allreduce(std::span<float>(sum), ReduceOp::sum);
-    world.allreduce(std::span<float>(low), ReduceOp::min);
-    world.allreduce(std::span<float>(high), ReduceOp::max);
+    world.allreduce(std::span<float>(sum), ReduceOp::kSum);
+    world.allreduce(std::span<float>(low), ReduceOp::kMin);
+    world.allreduce(std::span<float>(high), ReduceOp::kMax);
     const float ranks_sum = static_cast<float>(n * (n + 1) / 2);  // sum of (r + 1)
     for (size_t i = 0; i < count; ++i) {
       ASSERT_EQ(sum[i], ranks_sum * static_cast<float>(i % 97)) << "count " << count << " i " << i;
@@ -39,16 +39,16 @@ TEST(Communicator, AllreduceSumMinMaxOnOddSizes) {
       ASSERT_EQ(high[i], static_cast<float>((n - 1) * 10 + static_cast<int>(i % 5)));
     }
   }
-  EXPECT_EQ(world.allreduce(int64_t{r}, ReduceOp::sum), int64_t{n} * (n - 1) / 2);
-  EXPECT_EQ(world.allreduce(uint64_t{1} << r, ReduceOp::max), uint64_t{1} << (n - 1));
+  EXPECT_EQ(world.allreduce(int64_t{r}, ReduceOp::kSum), int64_t{n} * (n - 1) / 2);
+  EXPECT_EQ(world.allreduce(uint64_t{1} << r, ReduceOp::kMax), uint64_t{1} << (n - 1));
 }
 
 TEST(Communicator, NonBlockingAllreduceMatchesBlocking) {
   const Communicator& world = test_world();
   std::vector<float> a(12345), b(12345);
   for (size_t i = 0; i < a.size(); ++i) a[i] = b[i] = static_cast<float>(world.rank()) + 0.5f * i;
-  Request pending = world.iallreduce(std::span<float>(a), ReduceOp::sum);
-  world.allreduce(std::span<float>(b), ReduceOp::sum);  // overlapping collectives, issued in order
+  Request pending = world.iallreduce(std::span<float>(a), ReduceOp::kSum);
+  world.allreduce(std::span<float>(b), ReduceOp::kSum);  // overlapping collectives, issued in order
   pending.wait();
   EXPECT_TRUE(pending.done());
   EXPECT_EQ(a, b);

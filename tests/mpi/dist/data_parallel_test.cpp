@@ -93,11 +93,11 @@ void expect_two_ranks_equal_one_process(ReductionEngine engine) {
 }
 
 TEST(DataParallel, TwoRanksEqualOneProcessOnTheGlobalBatchAfter20Steps) {
-  expect_two_ranks_equal_one_process(ReductionEngine::reduction_thread);
+  expect_two_ranks_equal_one_process(ReductionEngine::kReductionThread);
 }
 
 TEST(DataParallel, TwoRanksEqualOneProcessWithTheNonblockingEngine) {
-  expect_two_ranks_equal_one_process(ReductionEngine::nonblocking);
+  expect_two_ranks_equal_one_process(ReductionEngine::kNonblocking);
 }
 
 TEST(DataParallel, DeliberateDivergenceIsDetectedOnEveryRank) {

@@ -61,7 +61,7 @@ void expect_sum_over_ranks(const ParameterStore& store, int world, float scale) 
 TEST(GradientSync, SumOfOddSizesInManyBucketsLeavesFrozenAlone) {
   const Communicator& world = test_world();
   for (int64_t bucket_bytes : {int64_t{4}, int64_t{100}, int64_t{5000}, int64_t{1} << 20}) {
-   for (ReductionEngine engine : {ReductionEngine::reduction_thread, ReductionEngine::nonblocking}) {
+   for (ReductionEngine engine : {ReductionEngine::kReductionThread, ReductionEngine::kNonblocking}) {
     ParameterStore store = odd_store();
     GradientSync sync(world, store, {.bucket_bytes = bucket_bytes, .engine = engine, .scale = 1.0f});
     for (int step = 0; step < 3; ++step) {
@@ -132,11 +132,11 @@ void expect_reductions_complete_during_backward(ReductionEngine engine, const ch
 }
 
 TEST(GradientSync, ReductionThreadCompletesBucketsDuringBackward) {
-  expect_reductions_complete_during_backward(ReductionEngine::reduction_thread, "reduction thread");
+  expect_reductions_complete_during_backward(ReductionEngine::kReductionThread, "reduction thread");
 }
 
 TEST(GradientSync, NonblockingEngineCompletesBucketsDuringBackward) {
-  expect_reductions_complete_during_backward(ReductionEngine::nonblocking, "nonblocking");
+  expect_reductions_complete_during_backward(ReductionEngine::kNonblocking, "nonblocking");
 }
 
 // Rank 1's backward stalls for 300 ms while rank 0's reduction thread holds its first bucket. That thread must wait for rank 1 without spinning inside MPI (the core is the training

@@ -11,12 +11,12 @@ namespace {
 TEST(ClosedLoopRanks, TwoRanksMatchOneProcess) {
   const dist::Communicator world;
   ASSERT_EQ(world.size(), 2) << "run under mpirun -np 2";
-  const dist::Communicator alone(dist::Communicator::Mode::single_process);
+  const dist::Communicator alone(dist::Communicator::Mode::kSingleProcess);
   const SplitOptions options{"synth-random", 1, 1, 5, {}, {}};
   const auto split = build_split(options, world);
   const PlannerFactory idm = [] { return sim::make_rule_based_planner("idm"); };
   sim::SimulationConfig reactive;
-  reactive.agents = sim::AgentMode::reactive;
+  reactive.agents = sim::AgentMode::kReactive;
   const ClosedLoopResult spread = run_closed_loop(split, idm, reactive, world);
   const ClosedLoopResult local = run_closed_loop(split, idm, reactive, alone);
   ASSERT_EQ(spread.metrics.size(), local.metrics.size());

@@ -67,7 +67,7 @@ TEST(CoordinatorRanks, TwoRanksTrainLikeOneProcessOnTheSameGlobalBatch) {
   testing::ToyPipeline pipeline({});
   ASSERT_TRUE(run_pipeline(two_ranks, pipeline, world).finished);
   if (!world.is_root()) return;
-  const dist::Communicator alone(dist::Communicator::Mode::single_process);
+  const dist::Communicator alone(dist::Communicator::Mode::kSingleProcess);
   RunConfig one_process = two_ranks;
   one_process.run_dir = "/tmp/uniplanner_coordinator_ranks_test_one_process";
   std::filesystem::remove_all(one_process.run_dir);

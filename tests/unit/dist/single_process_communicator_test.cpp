@@ -18,9 +18,9 @@ TEST(SingleProcessCommunicator, IsAWorldOfOneWithIdentityCollectives) {
   EXPECT_EQ(world.rank(), 0);
   EXPECT_EQ(world.size(), 1);
   std::vector<float> data = {1.5f, -2.0f, 3.0f};
-  world.allreduce(std::span<float>(data), ReduceOp::sum);
+  world.allreduce(std::span<float>(data), ReduceOp::kSum);
   EXPECT_EQ(data, (std::vector<float>{1.5f, -2.0f, 3.0f}));
-  Request pending = world.iallreduce(std::span<float>(data), ReduceOp::max);
+  Request pending = world.iallreduce(std::span<float>(data), ReduceOp::kMax);
   EXPECT_TRUE(pending.test());
   world.broadcast(std::span<float>(data), 0);
   EXPECT_EQ(data[1], -2.0f);

@@ -38,7 +38,7 @@ RunConfig toy_config(const std::string& name) {
 }
 
 const dist::Communicator& single_process() {
-  static dist::Communicator comm(dist::Communicator::Mode::single_process);
+  static dist::Communicator comm(dist::Communicator::Mode::kSingleProcess);
   return comm;
 }
 

@@ -91,7 +91,7 @@ Scenario free_road_scenario() {
   EgoState parked;
   parked.rear_axle = rear_axle_pose({-186.0, -5.25, 0.0}, kVehicle);
   scenario.expert.assign(static_cast<size_t>(frames), parked);
-  AgentTrack agent{1, AgentType::vehicle, {}, {0}};
+  AgentTrack agent{1, AgentType::kVehicle, {}, {0}};
   for (int f = 0; f < frames; ++f)
     agent.states.push_back({{{-216.0 + 8.0 * scenario.dt * f, -1.75, 0.0}, 4.8, 2.0}, {8.0, 0.0}, true});
   scenario.agents.push_back(std::move(agent));
@@ -143,7 +143,7 @@ TEST(IdmAgents, KeepTheIdmGapBehindASlowerEgo) {
 
 TEST(ClosedLoop, LogReplayScoresCloseToOneHundredNonReactive) {
   const phases::SplitOptions split{"synth-random", 1, 1, 11, {}, {}};
-  const dist::Communicator comm(dist::Communicator::Mode::single_process);
+  const dist::Communicator comm(dist::Communicator::Mode::kSingleProcess);
   const auto result = phases::run_closed_loop(phases::build_split(split, comm),
                                               [] { return make_rule_based_planner("log_replay"); }, {}, comm);
   const ScoreTable table = aggregate_scores(result.metrics);
@@ -155,7 +155,7 @@ TEST(ClosedLoop, LogReplayScoresCloseToOneHundredNonReactive) {
 TEST(ClosedLoop, SameSeedSameScores) {
   const Scenario a = make_scenario("near_multiple_vehicles", 42), b = make_scenario("near_multiple_vehicles", 42);
   SimulationConfig reactive;
-  reactive.agents = AgentMode::reactive;
+  reactive.agents = AgentMode::kReactive;
   auto planner = make_rule_based_planner("pdm_closed");
   const ScenarioMetrics first = evaluate_closed_loop(simulate_scenario(a, *planner, reactive), a, kVehicle);
   const ScenarioMetrics second = evaluate_closed_loop(simulate_scenario(b, *planner, reactive), b, kVehicle);
@@ -167,16 +167,16 @@ TEST(ClosedLoop, SameSeedSameScores) {
 // A planner that goes wrong at a chosen step.
 class BrokenPlanner final : public Planner {
  public:
-  enum class Fault { nan, too_short };
+  enum class Fault { kNan, kTooShort };
   explicit BrokenPlanner(Fault fault) : fault_(fault) {}
   std::string name() const override { return "broken"; }
   void initialize(const Scenario&) override {}
   PlannedTrajectory plan(const PlannerInput& input) override {
     PlannedTrajectory plan;
     const Pose now = input.now().ego.rear_axle;
-    const int poses = fault_ == Fault::too_short ? 30 : 81;
+    const int poses = fault_ == Fault::kTooShort ? 30 : 81;
     for (int k = 0; k < poses; ++k) plan.poses.push_back({now.x + k, now.y, now.heading});
-    if (fault_ == Fault::nan && input.frame >= input.scenario.start_frame() + 5)
+    if (fault_ == Fault::kNan && input.frame >= input.scenario.start_frame() + 5)
       plan.poses[40].y = std::numeric_limits<double>::quiet_NaN();
     return plan;
   }
@@ -187,7 +187,7 @@ class BrokenPlanner final : public Planner {
 
 TEST(ClosedLoop, ABrokenPlannerFailsItsScenarioWithAClearErrorAndTheRunGoesOn) {
   const Scenario scenario = make_scenario("stopping_with_lead", 3);
-  BrokenPlanner nan(BrokenPlanner::Fault::nan);
+  BrokenPlanner nan(BrokenPlanner::Fault::kNan);
   try {
     simulate_scenario(scenario, nan, {});
     FAIL() << "expected a ScenarioError";
@@ -198,9 +198,9 @@ TEST(ClosedLoop, ABrokenPlannerFailsItsScenarioWithAClearErrorAndTheRunGoesOn) {
     EXPECT_NE(message.find("pose 40 is not finite"), std::string::npos) << message;
   }
   const std::vector<phases::ScenarioSpec> split{{"stopping_with_lead", 3}, {"following_lane_with_lead", 4}};
-  const dist::Communicator comm(dist::Communicator::Mode::single_process);
+  const dist::Communicator comm(dist::Communicator::Mode::kSingleProcess);
   const auto result = phases::run_closed_loop(
-      split, [] { return std::make_unique<BrokenPlanner>(BrokenPlanner::Fault::too_short); }, {}, comm);
+      split, [] { return std::make_unique<BrokenPlanner>(BrokenPlanner::Fault::kTooShort); }, {}, comm);
   ASSERT_EQ(result.metrics.size(), 2u);
   for (const ScenarioMetrics& m : result.metrics) {
     EXPECT_EQ(m.score, 0.0);
@@ -230,7 +230,7 @@ TEST(Observation, TheFeatureBuilderSeesTheLeadAheadAndTheRoute) {
     if (s.present && (closest == nullptr || norm(s.box.center.position() - ego.position()) <
                                                 norm(closest->box.center.position() - ego.position()))) {
       closest = &s;
-      closest_is_vehicle = a.type == AgentType::vehicle || a.type == AgentType::static_object;
+      closest_is_vehicle = a.type == AgentType::kVehicle || a.type == AgentType::kStaticObject;
     }
   }
   ASSERT_NE(closest, nullptr);
@@ -262,7 +262,7 @@ TEST(HardSplitCache, TheChosenScenariosAreWrittenOnceAndReadBackAndABadFileIsACl
   SplitOptions options{"synth-hard", 1, 1, 2026, {"stopping_with_lead"}, ""};
   options.cache_dir = (std::filesystem::temp_directory_path() / ("hard_split_cache_" + std::to_string(::getpid()))).string();
   std::filesystem::remove_all(options.cache_dir);
-  const dist::Communicator comm(dist::Communicator::Mode::single_process);
+  const dist::Communicator comm(dist::Communicator::Mode::kSingleProcess);
   const std::vector<ScenarioSpec> chosen = build_split(options, comm);
   ASSERT_EQ(chosen.size(), 1u);
   ASSERT_TRUE(std::filesystem::exists(hard_split_file(options)));

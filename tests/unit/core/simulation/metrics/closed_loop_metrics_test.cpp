@@ -39,7 +39,7 @@ EgoState ego_at(double center_x, double y, double v) {
 }
 
 ObservedAgent car(int id, double center_x, double y, double v) {
-  return {id, AgentType::vehicle, {{center_x, y, 0.0}, 4.5, 2.0}, {v, 0.0}};
+  return {id, AgentType::kVehicle, {{center_x, y, 0.0}, 4.5, 2.0}, {v, 0.0}};
 }
 
 // One-frame log.
@@ -70,7 +70,7 @@ TEST(AtFaultCollisions, EgoRunningIntoAStoppedCarIsAtFault) {
   const SimulationLog log = single_frame(ego_at(0.0, 0.0, 5.0), {car(7, 2.588 + 2.25 - 0.5, 0.0, 0.0)});
   const auto collisions = find_collisions(log, kRoad, kVehicle);
   ASSERT_EQ(collisions.size(), 1u);
-  EXPECT_EQ(collisions[0].type, CollisionType::stopped_track);
+  EXPECT_EQ(collisions[0].type, CollisionType::kStoppedTrack);
   EXPECT_TRUE(collisions[0].at_fault);
   EXPECT_EQ(at_fault_collision_score(collisions), 0.0);
 }
@@ -79,7 +79,7 @@ TEST(AtFaultCollisions, EgoRunningIntoASlowerLeadIsActiveFrontAndAtFault) {
   const SimulationLog log = single_frame(ego_at(0.0, 0.0, 8.0), {car(7, 2.588 + 2.25 - 0.5, 0.0, 3.0)});
   const auto collisions = find_collisions(log, kRoad, kVehicle);
   ASSERT_EQ(collisions.size(), 1u);
-  EXPECT_EQ(collisions[0].type, CollisionType::active_front);
+  EXPECT_EQ(collisions[0].type, CollisionType::kActiveFront);
   EXPECT_TRUE(collisions[0].at_fault);
   EXPECT_EQ(at_fault_collision_score(collisions), 0.0);
 }
@@ -89,13 +89,13 @@ TEST(AtFaultCollisions, BeingRearEndedIsNotAtFault) {
   const SimulationLog log = single_frame(ego_at(0.0, 0.0, 5.0), {car(3, -2.588 - 2.25 + 0.5, 0.0, 9.0)});
   const auto collisions = find_collisions(log, kRoad, kVehicle);
   ASSERT_EQ(collisions.size(), 1u);
-  EXPECT_EQ(collisions[0].type, CollisionType::active_rear);
+  EXPECT_EQ(collisions[0].type, CollisionType::kActiveRear);
   EXPECT_FALSE(collisions[0].at_fault);
   EXPECT_EQ(at_fault_collision_score(collisions), 1.0);
   // Hit from behind while stopped: stopped_ego, not at fault either.
   const auto stopped = find_collisions(single_frame(ego_at(0.0, 0.0, 0.0), {car(3, -4.3, 0.0, 9.0)}), kRoad, kVehicle);
   ASSERT_EQ(stopped.size(), 1u);
-  EXPECT_EQ(stopped[0].type, CollisionType::stopped_ego);
+  EXPECT_EQ(stopped[0].type, CollisionType::kStoppedEgo);
   EXPECT_FALSE(stopped[0].at_fault);
 }
 
@@ -104,17 +104,17 @@ TEST(AtFaultCollisions, LateralContactIsAtFaultOnlyWhileStraddlingLanes) {
   const ObservedAgent side = car(5, 0.0, 0.5 * kVehicle.width + 1.0 - 0.1, 5.0);
   auto in_lane = find_collisions(single_frame(ego_at(0.0, 0.0, 5.0), {side}), kRoad, kVehicle);
   ASSERT_EQ(in_lane.size(), 1u);
-  EXPECT_EQ(in_lane[0].type, CollisionType::active_lateral);
+  EXPECT_EQ(in_lane[0].type, CollisionType::kActiveLateral);
   EXPECT_FALSE(in_lane[0].at_fault);
   // The ego straddling the lane line (centre y = 1.75) with the car in lane 1: at fault.
   auto straddling = find_collisions(single_frame(ego_at(0.0, 1.75, 5.0), {car(5, 0.0, 3.5 + 0.3, 5.0)}), kRoad, kVehicle);
   ASSERT_EQ(straddling.size(), 1u);
-  EXPECT_EQ(straddling[0].type, CollisionType::active_lateral);
+  EXPECT_EQ(straddling[0].type, CollisionType::kActiveLateral);
   EXPECT_TRUE(straddling[0].at_fault);
 }
 
 TEST(AtFaultCollisions, ObjectsCountHalfAndEachTrackOnce) {
-  ObservedAgent cone{9, AgentType::static_object, {{2.588 + 0.2, 0.0, 0.0}, 0.5, 0.5}, {0.0, 0.0}};
+  ObservedAgent cone{9, AgentType::kStaticObject, {{2.588 + 0.2, 0.0, 0.0}, 0.5, 0.5}, {0.0, 0.0}};
   SimulationLog log = single_frame(ego_at(0.0, 0.0, 5.0), {cone});
   log.frames.push_back(log.frames.front());  // still touching next frame: same collision
   const auto collisions = find_collisions(log, kRoad, kVehicle);

@@ -84,8 +84,8 @@ TEST(LearnedPlanner, ReactiveAgentsReachItsObservationAndChangeItsPlans) {
     return simulate_scenario(scenario, planner, config).plans;
   };
   LearnedPlanner learned({&network, nullptr, {}});
-  const std::vector<PlannedTrajectory> log_agents = plans(learned, AgentMode::non_reactive);
-  const std::vector<PlannedTrajectory> idm_agents = plans(learned, AgentMode::reactive);
+  const std::vector<PlannedTrajectory> log_agents = plans(learned, AgentMode::kNonReactive);
+  const std::vector<PlannedTrajectory> idm_agents = plans(learned, AgentMode::kReactive);
   ASSERT_EQ(log_agents.size(), idm_agents.size());
   EXPECT_EQ(log_agents[0].poses[80].x, idm_agents[0].poses[80].x);  // t0: the same logged history
   double largest = 0.0;
@@ -94,7 +94,7 @@ TEST(LearnedPlanner, ReactiveAgentsReachItsObservationAndChangeItsPlans) {
                                     std::abs(log_agents[step].poses[80].y - idm_agents[step].poses[80].y));
   EXPECT_GT(largest, 1e-3);
   auto replay = make_rule_based_planner("log_replay");
-  const std::vector<PlannedTrajectory> a = plans(*replay, AgentMode::non_reactive), b = plans(*replay, AgentMode::reactive);
+  const std::vector<PlannedTrajectory> a = plans(*replay, AgentMode::kNonReactive), b = plans(*replay, AgentMode::kReactive);
   for (size_t step = 0; step < a.size(); ++step) EXPECT_EQ(a[step].poses[80].x, b[step].poses[80].x);
 }
 

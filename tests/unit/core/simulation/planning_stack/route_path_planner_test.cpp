@@ -206,7 +206,7 @@ TwoLanes two_lanes() {
 
 ObservedAgent parked_car(double x, double y, double speed = 0.0) {
   ObservedAgent car;
-  car.type = AgentType::vehicle;
+  car.type = AgentType::kVehicle;
   car.box = {{x, y, 0.0}, 4.5, 1.9};
   car.velocity = {speed, 0.0};
   return car;
@@ -256,7 +256,7 @@ TEST(RoutePathPlanner, ARedLightOccupiesTheSamplesNearItsConnector) {
   const Scenario scenario = scenario_on(std::move(j.map), route);
   const RoutePathPlanner planner(scenario);
   SimulationFrame frame = frame_at({-20.0, 0.0, 0.0}, 8.0);
-  frame.lights = {TrafficLight::red};
+  frame.lights = {TrafficLight::kRed};
   const RoutePath red = planner.plan(frame);
   ASSERT_TRUE(red.reference);
   EXPECT_TRUE(red.stay_in_lane);  // (Q) any light in the input
@@ -271,7 +271,7 @@ TEST(RoutePathPlanner, ARedLightOccupiesTheSamplesNearItsConnector) {
       EXPECT_EQ(at(*red.reference, i, PathColumn::kRedLight), 0.0f) << s;
     }
   }
-  frame.lights = {TrafficLight::yellow};  // only red occupies
+  frame.lights = {TrafficLight::kYellow};  // only red occupies
   const RoutePath yellow = planner.plan(frame);
   ASSERT_TRUE(yellow.reference);
   EXPECT_EQ(yellow.reference->samples.col(static_cast<int>(PathColumn::kRedLight)).sum(), 0.0f);
@@ -282,7 +282,7 @@ TEST(RoutePathPlanner, ARedConnectorShorterThan80PointsIsIgnored) {
   const std::vector<int> route{j.incoming, j.straight_on, j.straight_out};
   const Scenario scenario = scenario_on(std::move(j.map), route);
   SimulationFrame frame = frame_at({-20.0, 0.0, 0.0}, 8.0);
-  frame.lights = {TrafficLight::red};
+  frame.lights = {TrafficLight::kRed};
   const RoutePath path = RoutePathPlanner(scenario).plan(frame);
   ASSERT_TRUE(path.reference);
   EXPECT_EQ(path.reference->samples.col(static_cast<int>(PathColumn::kRedLight)).sum(), 0.0f);
