@@ -17,7 +17,7 @@ struct Request::Pending {
 };
 
 struct Communicator::Mpi {
-  MPI_Comm comm = MPI_COMM_WORLD;           // every collective runs here
+  MPI_Comm comm = MPI_COMM_WORLD;          // every collective runs here
   MPI_Comm progress_comm = MPI_COMM_NULL;  // only probed, never sent on
   bool owns_comm = false;                  // comm is a duplicate we must free
   bool owns_mpi = false;                   // false when MPI was initialised before us: then we do not finalise
@@ -153,7 +153,9 @@ Communicator::Communicator(Mode mode) : uncaught_at_construction_(std::uncaught_
 }
 
 Communicator::Communicator(Duplicate, const Communicator& of)
-    : rank_(of.rank_), size_(of.size_), thread_multiple_(of.thread_multiple_),
+    : rank_(of.rank_),
+      size_(of.size_),
+      thread_multiple_(of.thread_multiple_),
       uncaught_at_construction_(std::uncaught_exceptions()) {
   if (!of.uses_mpi()) return;
   mpi_ = std::make_unique<Mpi>();
@@ -231,8 +233,8 @@ Request Communicator::ibarrier() const {
 Request Communicator::iallreduce(std::span<float> data, ReduceOp op) const {
   if (!uses_mpi() || data.empty()) return Request();
   auto pending = std::make_unique<Request::Pending>();
-  MPI_Iallreduce(MPI_IN_PLACE, data.data(), checked_count(data.size(), "iallreduce"), MPI_FLOAT, mpi_op(op),
-                 mpi_->comm, &pending->request);
+  MPI_Iallreduce(MPI_IN_PLACE, data.data(), checked_count(data.size(), "iallreduce"), MPI_FLOAT, mpi_op(op), mpi_->comm,
+                 &pending->request);
   return Request(std::move(pending));
 }
 

@@ -148,8 +148,8 @@ class Communicator {
   template <typename T>
   void alltoall(std::span<const T> send, std::span<T> received) const {
     if (send.size() != received.size() || send.size() % static_cast<size_t>(size_) != 0)
-      throw std::invalid_argument("Communicator::alltoall: send has " + std::to_string(send.size()) +
-                                  " and received " + std::to_string(received.size()) +
+      throw std::invalid_argument("Communicator::alltoall: send has " + std::to_string(send.size()) + " and received " +
+                                  std::to_string(received.size()) +
                                   " elements; both must be equal and a multiple of the world size " +
                                   std::to_string(size_));
     if (!uses_mpi()) return copy_elements(send, received);

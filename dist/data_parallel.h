@@ -47,8 +47,8 @@ class NonFiniteStepError : public std::runtime_error {
 };
 
 struct StepOutcome {
-  bool apply = true;      // false: skip the optimizer update (gradients are zeroed)
-  std::string reason;     // why the step was skipped, naming the ranks; empty when applied
+  bool apply = true;   // false: skip the optimizer update (gradients are zeroed)
+  std::string reason;  // why the step was skipped, naming the ranks; empty when applied
   GradientSyncStats sync;
 };
 

@@ -13,15 +13,12 @@ DistributedSampler::DistributedSampler(DistributedSamplerConfig config) : config
     throw std::invalid_argument("DistributedSampler: rank " + std::to_string(config_.rank) +
                                 " is not in a world of size " + std::to_string(config_.world_size));
   if (config_.dataset_size < 0)
-    throw std::invalid_argument("DistributedSampler: negative dataset_size " +
-                                std::to_string(config_.dataset_size));
+    throw std::invalid_argument("DistributedSampler: negative dataset_size " + std::to_string(config_.dataset_size));
   const int64_t world = config_.world_size;
-  samples_per_rank_ = config_.drop_last ? config_.dataset_size / world
-                                        : (config_.dataset_size + world - 1) / world;
+  samples_per_rank_ = config_.drop_last ? config_.dataset_size / world : (config_.dataset_size + world - 1) / world;
   if (samples_per_rank_ == 0 && config_.dataset_size > 0)
-    throw std::invalid_argument("DistributedSampler: drop_last with " +
-                                std::to_string(config_.dataset_size) + " samples and " +
-                                std::to_string(world) + " ranks leaves every rank empty");
+    throw std::invalid_argument("DistributedSampler: drop_last with " + std::to_string(config_.dataset_size) +
+                                " samples and " + std::to_string(world) + " ranks leaves every rank empty");
 }
 
 int64_t DistributedSampler::steps_per_epoch(int64_t batch) const {

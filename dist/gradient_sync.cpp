@@ -58,9 +58,8 @@ void GradientSync::rebuild_plan() {
   const uint64_t high = comm_.allreduce(mine, ReduceOp::kMax);
   if (low != high)
     throw std::runtime_error(
-        "GradientSync: ranks disagree on the gradient bucket layout (rank " +
-        std::to_string(comm_.rank()) + " has " + std::to_string(plan_.buckets.size()) +
-        " buckets, " + std::to_string(plan_.numel) +
+        "GradientSync: ranks disagree on the gradient bucket layout (rank " + std::to_string(comm_.rank()) + " has " +
+        std::to_string(plan_.buckets.size()) + " buckets, " + std::to_string(plan_.numel) +
         " trainable elements); every rank must declare the same parameters and freeze the same modules");
   state_ = std::vector<BucketState>(plan_.buckets.size());
   expected_arrivals_.assign(static_cast<size_t>(store_.count()), 0);
@@ -96,7 +95,7 @@ void GradientSync::reset_step_state() {
 // During backward
 // ---------------------------------------------------------------------------------------------
 void GradientSync::on_gradient_ready(int id) {
-  if (!in_backward_) return;  // a backward outside a synchronised step (e.g. a gradient check)
+  if (!in_backward_) return;      // a backward outside a synchronised step (e.g. a gradient check)
   if (comm_.size() == 1) return;  // nothing to overlap with
   const int b = plan_.bucket_of.at(static_cast<size_t>(id));
   if (b < 0) return;  // frozen
@@ -149,8 +148,8 @@ SyncAgreement GradientSync::finish(float local_loss) {
   if (comm_.size() == 1) return finish_alone(local_loss, t0);
   stats_.completed_before_finish = reducer_->completed();
   while (next_to_start_ < static_cast<int>(state_.size())) start_bucket(next_to_start_++, /*caller_waits=*/true);
-  start_status_agreement(local_loss);  // every flag is known now
-  reducer_->wait_all();                // the buckets, then the status agreement
+  start_status_agreement(local_loss);                                        // every flag is known now
+  reducer_->wait_all();                                                      // the buckets, then the status agreement
   stats_.reduced_bytes = plan_.numel * static_cast<int64_t>(sizeof(float));  // every bucket
   stats_.helper_cpu_seconds = reducer_->helper_cpu_seconds() - helper_cpu_at_begin_;
 
@@ -163,8 +162,7 @@ SyncAgreement GradientSync::finish(float local_loss) {
   const size_t world = static_cast<size_t>(comm_.size());
   for (size_t r = 0; r < world; ++r) {
     if (status_[n_buckets + r] > 0.0f) agreement.ranks_with_non_finite_loss.push_back(static_cast<int>(r));
-    if (status_[n_buckets + world + r] > 0.0f)
-      agreement.ranks_with_non_finite_gradient.push_back(static_cast<int>(r));
+    if (status_[n_buckets + world + r] > 0.0f) agreement.ranks_with_non_finite_gradient.push_back(static_cast<int>(r));
   }
   stats_.finish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return agreement;
@@ -175,13 +173,12 @@ void GradientSync::throw_late() {
   std::string names;
   for (size_t b = 0; b < state_.size(); ++b) {
     if (status_[b] == 0.0f) continue;
-    for (int id : plan_.buckets[b].parameter_ids)
-      names += (names.empty() ? "'" : ", '") + store_.info(id).name + "'";
+    for (int id : plan_.buckets[b].parameter_ids) names += (names.empty() ? "'" : ", '") + store_.info(id).name + "'";
   }
-  throw LateGradientError(
-      "GradientSync: a gradient was written after its bucket's all-reduce had started (bucket of " +
-      names + "; the step's gradients are unusable, skip it). A layer must call gradient_ready "
-      "once per parameter, after its last accumulation in the step");
+  throw LateGradientError("GradientSync: a gradient was written after its bucket's all-reduce had started (bucket of " +
+                          names +
+                          "; the step's gradients are unusable, skip it). A layer must call gradient_ready "
+                          "once per parameter, after its last accumulation in the step");
 }
 
 // A world of one: no copies and no reduction, only the finiteness checks and the scale.
@@ -189,7 +186,8 @@ SyncAgreement GradientSync::finish_alone(float local_loss, std::chrono::steady_c
   SyncAgreement agreement;
   if (!std::isfinite(local_loss)) agreement.ranks_with_non_finite_loss.push_back(0);
   bool finite = true;
-  for (size_t b = 0; b < plan_.buckets.size(); ++b) finite &= scale_and_check_finite(range(static_cast<int>(b)), scale());
+  for (size_t b = 0; b < plan_.buckets.size(); ++b)
+    finite &= scale_and_check_finite(range(static_cast<int>(b)), scale());
   if (!finite) agreement.ranks_with_non_finite_gradient.push_back(0);
   stats_.finish_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return agreement;

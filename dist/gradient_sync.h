@@ -36,9 +36,9 @@
 #pragma once
 
 #include "core/tensor/parameter_store.h"
+#include "dist/bucket_reducer.h"
 #include "dist/communicator.h"
 #include "dist/gradient_buckets.h"
-#include "dist/bucket_reducer.h"
 
 #include <chrono>
 #include <cstdint>
@@ -51,7 +51,7 @@ namespace up::dist {
 
 struct GradientSyncConfig {
   int64_t bucket_bytes = int64_t{1} << 20;  // 1 MiB: the first-bucket size of PyTorch DDP
-  bool overlap = true;  // false: start every bucket in finish() (the no-overlap baseline)
+  bool overlap = true;                      // false: start every bucket in finish() (the no-overlap baseline)
   ReductionEngine engine = ReductionEngine::kReductionThread;
   std::chrono::microseconds progress_interval{100};  // nonblocking engine: 0 = hooks only
   float scale = 0.0f;  // applied to each rank's gradient before the SUM; <= 0: 1 / world size
@@ -69,7 +69,7 @@ struct GradientSyncStats {
   int started_during_backward = 0;  // buckets whose all-reduce began inside a gradient_ready hook
   int completed_before_finish = 0;  // buckets already reduced when finish() was entered
   int64_t reduced_bytes = 0;
-  double finish_seconds = 0.0;      // time finish() blocked the step: the exposed communication
+  double finish_seconds = 0.0;  // time finish() blocked the step: the exposed communication
   // CPU time the reducer's own thread used from begin_backward() to the end of finish(): what
   // the communication took from the compute cores while backward ran.
   double helper_cpu_seconds = 0.0;

@@ -10,8 +10,7 @@ namespace up::dist {
 
 uint64_t checksum_of(std::span<const float> values) {
   // Four independent lanes of a multiply-xor hash over the float bits, folded at the end.
-  uint64_t lane[4] = {0x9e3779b97f4a7c15ULL, 0xbf58476d1ce4e5b9ULL, 0x94d049bb133111ebULL,
-                      0x2545f4914f6cdd1dULL};
+  uint64_t lane[4] = {0x9e3779b97f4a7c15ULL, 0xbf58476d1ce4e5b9ULL, 0x94d049bb133111ebULL, 0x2545f4914f6cdd1dULL};
   const size_t n = values.size();
   for (size_t i = 0; i < n; ++i) {
     uint32_t bits;
@@ -24,9 +23,7 @@ uint64_t checksum_of(std::span<const float> values) {
   return hash;
 }
 
-void broadcast_parameters(const Communicator& comm, ParameterStore& store) {
-  comm.broadcast(store.values(), 0);
-}
+void broadcast_parameters(const Communicator& comm, ParameterStore& store) { comm.broadcast(store.values(), 0); }
 
 namespace {
 std::vector<uint64_t> gather(const Communicator& comm, uint64_t mine) {
@@ -48,8 +45,7 @@ std::string first_differing_parameter(const Communicator& comm, const ParameterS
   comm.allgather(std::span<const uint64_t>(mine), std::span<uint64_t>(all));
   for (int id = 0; id < count; ++id)
     for (int r = 1; r < comm.size(); ++r)
-      if (all[static_cast<size_t>(r * count + id)] != all[static_cast<size_t>(id)])
-        return store.info(id).name;
+      if (all[static_cast<size_t>(r * count + id)] != all[static_cast<size_t>(id)]) return store.info(id).name;
   return "(none: the blocks differ only in layout)";
 }
 }  // namespace
@@ -62,9 +58,9 @@ void check_parameters_agree(const Communicator& comm, const ParameterStore& stor
       differing_ranks += (differing_ranks.empty() ? "" : ", ") + std::to_string(r);
   if (differing_ranks.empty()) return;
   const std::string parameter = first_differing_parameter(comm, store);
-  throw RanksDivergedError("parameters diverged across ranks at step " + std::to_string(step) +
-                           ": rank(s) " + differing_ranks + " differ from rank 0, first in '" +
-                           parameter + "'; stopping (resume from the last checkpoint)");
+  throw RanksDivergedError("parameters diverged across ranks at step " + std::to_string(step) + ": rank(s) " +
+                           differing_ranks + " differ from rank 0, first in '" + parameter +
+                           "'; stopping (resume from the last checkpoint)");
 }
 
 }  // namespace up::dist

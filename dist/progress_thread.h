@@ -27,8 +27,8 @@ class ProgressThread {
 
   void set_active(bool active);  // cheap when unchanged
   bool running() const { return thread_.joinable(); }
-  long polls() const;            // drive_progress() calls so far (for measurements)
-  double cpu_seconds() const;    // the thread's CPU time after its last poll
+  long polls() const;          // drive_progress() calls so far (for measurements)
+  double cpu_seconds() const;  // the thread's CPU time after its last poll
 
  private:
   void loop();

@@ -11,7 +11,6 @@
 
 namespace up::dist {
 
-void configure_rank_logging(const Communicator& comm,
-                            spdlog::level::level_enum level_on_root = spdlog::level::info);
+void configure_rank_logging(const Communicator& comm, spdlog::level::level_enum level_on_root = spdlog::level::info);
 
 }  // namespace up::dist

@@ -50,16 +50,16 @@ class ThreadReducer final : public BucketReducer {
   void wait_until_every_rank_arrives(bool nap);
 
   std::unique_ptr<Communicator> channel_;  // the duplicate the thread reduces on
-  std::mutex issue_mutex_;  // held while a bucket is taken from the queue and reduced
-  std::mutex mutex_;        // guards the members below
+  std::mutex issue_mutex_;                 // held while a bucket is taken from the queue and reduced
+  std::mutex mutex_;                       // guards the members below
   std::condition_variable work_ready_, work_done_;
   std::deque<std::span<float>> queue_;  // started, not yet taken by the thread
-  int in_flight_ = 0;                    // started and not yet reduced
+  int in_flight_ = 0;                   // started and not yet reduced
   int completed_ = 0;
   bool stopping_ = false;
-  bool caller_draining_ = false;  // set while wait_all() runs: the thread stands by
+  bool caller_draining_ = false;                 // set while wait_all() runs: the thread stands by
   std::atomic<double> thread_cpu_seconds_{0.0};  // the thread's CPU time after its last bucket
-  std::thread thread_;  // last: started once the members above exist
+  std::thread thread_;                           // last: started once the members above exist
 };
 
 }  // namespace up::dist

@@ -6,9 +6,7 @@
 namespace up::dist {
 
 StepWatchdog::StepWatchdog(const Communicator& comm, double timeout_seconds, double grace_fraction)
-    : comm_(comm),
-      timeout_(timeout_seconds),
-      grace_(timeout_seconds * grace_fraction) {
+    : comm_(comm), timeout_(timeout_seconds), grace_(timeout_seconds * grace_fraction) {
   if (timeout_seconds < 0.0 || grace_fraction < 0.0)
     throw std::invalid_argument("StepWatchdog: timeout and grace must not be negative");
   if (enabled()) thread_ = std::thread([this] { watch(); });

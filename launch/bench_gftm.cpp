@@ -25,6 +25,7 @@
 #include "launch/sync_benchmark.h"
 
 #include <Eigen/Core>
+
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -40,8 +41,8 @@ struct GftmBenchOptions {
   int64_t hidden = 256;
   int64_t steps = 5;
   int64_t warmup = 1;
-  double bucket_mb = 1.0;   // gradient bucket size
-  bool no_overlap = false;  // start every bucket after backward (the no-overlap baseline)
+  double bucket_mb = 1.0;         // gradient bucket size
+  bool no_overlap = false;        // start every bucket after backward (the no-overlap baseline)
   std::string engine = "thread";  // dist/bucket_reducer.h: thread | nonblocking
   int64_t progress_us = 100;
   int sync_rounds = 20;     // rounds of the allreduce-efficiency measurement
@@ -72,16 +73,18 @@ struct StepParts {
 
 // One `step_parts` line per rank, printed by rank 0 (means per timed step).
 void print_step_parts(const dist::Communicator& comm, const StepParts& mine, int64_t steps) {
-  const std::array<double, 6> local = {mine.forward, mine.backward,  mine.sync,
-                                       mine.optimizer, mine.step, mine.reducer_cpu};
+  const std::array<double, 6> local = {mine.forward,   mine.backward, mine.sync,
+                                       mine.optimizer, mine.step,     mine.reducer_cpu};
   std::vector<double> all(local.size() * static_cast<size_t>(comm.size()));  // (world, 6)
   comm.allgather(std::span<const double>(local), std::span<double>(all));
   if (!comm.is_root()) return;
   const double n = static_cast<double>(steps);
   for (int r = 0; r < comm.size(); ++r) {
     const double* p = all.data() + static_cast<size_t>(r) * local.size();
-    std::printf("step_parts rank=%d forward=%.6f backward=%.6f sync=%.6f optimizer=%.6f step=%.6f "
-                "reducer_cpu=%.6f\n", r, p[0] / n, p[1] / n, p[2] / n, p[3] / n, p[4] / n, p[5] / n);
+    std::printf(
+        "step_parts rank=%d forward=%.6f backward=%.6f sync=%.6f optimizer=%.6f step=%.6f "
+        "reducer_cpu=%.6f\n",
+        r, p[0] / n, p[1] / n, p[2] / n, p[3] / n, p[4] / n, p[5] / n);
   }
 }
 
@@ -93,8 +96,7 @@ void print_sync_figures(const dist::Communicator& comm, ParameterStore& store, c
   };
   const double exposed = mean_fraction(sync_seconds);
   const double imbalance = mean_fraction(imbalance_seconds);
-  const SyncBandwidth bandwidth =
-      measure_sync_bandwidth(comm, store, data_parallel_config(o).sync, o.sync_rounds);
+  const SyncBandwidth bandwidth = measure_sync_bandwidth(comm, store, data_parallel_config(o).sync, o.sync_rounds);
   if (!comm.is_root()) return;
   std::printf("buckets=%d gradient_bytes=%lld overlap=%d engine=%s\n", bandwidth.buckets,
               static_cast<long long>(bandwidth.bytes), o.no_overlap ? 0 : 1, o.engine.c_str());
@@ -161,9 +163,9 @@ int run_gftm_bench(const GftmBenchOptions& o) {
   if (comm.size() > 1) print_sync_figures(comm, store, o, sync_seconds, imbalance_seconds, elapsed);
   if (!comm.is_root()) return 0;
   const double flops = gftm_step_flops(config, o.batch, 20);
-  std::printf("bench=gftm batch=%lld hidden=%lld steps=%lld parameters=%lld simd=%s\n",
-              static_cast<long long>(o.batch), static_cast<long long>(o.hidden), static_cast<long long>(o.steps),
-              static_cast<long long>(store.numel()), Eigen::SimdInstructionSetsInUse());
+  std::printf("bench=gftm batch=%lld hidden=%lld steps=%lld parameters=%lld simd=%s\n", static_cast<long long>(o.batch),
+              static_cast<long long>(o.hidden), static_cast<long long>(o.steps), static_cast<long long>(store.numel()),
+              Eigen::SimdInstructionSetsInUse());
   std::printf("world_size=%d global_batch=%.0f\n", comm.size(), global_batch);
   std::printf("last_loss=%.6f\n", static_cast<double>(loss));
   std::printf("seconds_per_step=%.6f\n", seconds);
@@ -173,26 +175,26 @@ int run_gftm_bench(const GftmBenchOptions& o) {
   return 0;
 }
 
-BenchRegistrar registrar("gftm", "GFTM pre-training step: LSTM+GRU, fusion, head, L_Plan, backward, AdamW",
-                         [](CLI::App& app) {
-                           auto o = std::make_shared<GftmBenchOptions>();
-                           app.add_option("--batch", o->batch, "samples per step (per rank under mpirun)")->check(CLI::PositiveNumber);
-                           app.add_option("--hidden", o->hidden, "d, the GFTM width")->check(CLI::PositiveNumber);
-                           app.add_option("--steps", o->steps, "timed steps")->check(CLI::PositiveNumber);
-                           app.add_option("--warmup", o->warmup, "untimed steps first")->check(CLI::NonNegativeNumber);
-                           app.add_option("--bucket-mb", o->bucket_mb, "data-parallel gradient bucket size (MiB)")
-                               ->check(CLI::PositiveNumber);
-                           app.add_flag("--no-overlap", o->no_overlap, "all-reduce only after backward (baseline)");
-                           app.add_option("--engine", o->engine, "gradient reduction engine")
-                               ->check(CLI::IsMember({"thread", "nonblocking"}));
-                           app.add_option("--progress-us", o->progress_us, "nonblocking engine: progress-thread interval, 0 = off")
-                               ->check(CLI::NonNegativeNumber);
-                           app.add_flag("--split-wait", o->split_wait,
-                                        "barrier before the sync: report compute imbalance apart from communication");
-                           app.add_option("--sync-rounds", o->sync_rounds, "rounds of the allreduce-efficiency measurement")
-                               ->check(CLI::PositiveNumber);
-                           return CommandRunner([o] { return run_gftm_bench(*o); });
-                         });
+BenchRegistrar registrar(
+    "gftm", "GFTM pre-training step: LSTM+GRU, fusion, head, L_Plan, backward, AdamW", [](CLI::App& app) {
+      auto o = std::make_shared<GftmBenchOptions>();
+      app.add_option("--batch", o->batch, "samples per step (per rank under mpirun)")->check(CLI::PositiveNumber);
+      app.add_option("--hidden", o->hidden, "d, the GFTM width")->check(CLI::PositiveNumber);
+      app.add_option("--steps", o->steps, "timed steps")->check(CLI::PositiveNumber);
+      app.add_option("--warmup", o->warmup, "untimed steps first")->check(CLI::NonNegativeNumber);
+      app.add_option("--bucket-mb", o->bucket_mb, "data-parallel gradient bucket size (MiB)")
+          ->check(CLI::PositiveNumber);
+      app.add_flag("--no-overlap", o->no_overlap, "all-reduce only after backward (baseline)");
+      app.add_option("--engine", o->engine, "gradient reduction engine")
+          ->check(CLI::IsMember({"thread", "nonblocking"}));
+      app.add_option("--progress-us", o->progress_us, "nonblocking engine: progress-thread interval, 0 = off")
+          ->check(CLI::NonNegativeNumber);
+      app.add_flag("--split-wait", o->split_wait,
+                   "barrier before the sync: report compute imbalance apart from communication");
+      app.add_option("--sync-rounds", o->sync_rounds, "rounds of the allreduce-efficiency measurement")
+          ->check(CLI::PositiveNumber);
+      return CommandRunner([o] { return run_gftm_bench(*o); });
+    });
 
 }  // namespace
 }  // namespace up::launch

@@ -7,18 +7,17 @@
 // cpu_samples_per_s= (steadier on a shared machine) and the wall-clock samples_per_s= last.
 // tests/bench/main_vs_torch.sh runs it beside tests/reference/uniplanner_reference.py bench.
 // The preset comes from core/model/uniplanner_config.h (the coordinator's YAML is not read here).
-#include "core/optim/adamw.h"
 #include "core/model/uniplanner_model.h"
+#include "core/optim/adamw.h"
 #include "launch/bench_registry.h"
 
 #include <Eigen/Core>
-
 #include <malloc.h>
 #include <sys/resource.h>
 
 #include <chrono>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <memory>
 #include <string>
 

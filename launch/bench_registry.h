@@ -4,10 +4,10 @@
 // A benchmark prints its figures, and `samples_per_s=<x>` as its last line.
 #pragma once
 
+#include "launch/command_registry.h"
+
 #include <string>
 #include <vector>
-
-#include "launch/command_registry.h"
 
 namespace up::launch {
 

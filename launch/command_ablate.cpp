@@ -2,11 +2,10 @@
 // four main networks and their HFTDN under run_dir (phases/ablation.h), simulates the eight
 // GFTM / S2D / HFTDN rows on synth-random and synth-hard with log-replayed and IDM agents, and
 // prints NR-CLS and R-CLS in the paper's layout; writes OUTPUT/ablation.md and .csv.
-#include "launch/command_registry.h"
-
 #include "dist/agreed_step.h"
 #include "dist/communicator.h"
 #include "dist/rank_logging.h"
+#include "launch/command_registry.h"
 #include "phases/ablation.h"
 #include "phases/config_file.h"
 #include "phases/stop_signal.h"
@@ -52,26 +51,28 @@ int ablate(const AblateOptions& options) {
     const std::string markdown = phases::ablation_markdown(result);
     storage::write_file_atomically(out_dir / "ablation.md", markdown);
     storage::write_file_atomically(out_dir / "ablation.csv", phases::ablation_csv(result));
-    std::cout << "\n" << markdown << "\n(" << comm.size() << " rank(s), " << seconds << " s; wrote "
+    std::cout << "\n"
+              << markdown << "\n(" << comm.size() << " rank(s), " << seconds << " s; wrote "
               << (out_dir / "ablation.md").string() << " and ablation.csv)\n";
   });
   return 0;
 }
 
-CommandRegistrar registrar("ablate", "The paper's GFTM/S2D/HFTDN ablation (Tables 4-5): train, simulate, tabulate",
-                           [](CLI::App& app) {
-  auto options = std::make_shared<AblateOptions>();
-  app.add_option("--config", options->config_path, "YAML configuration (launch/configs/*.yaml)")->required();
-  app.add_option("overrides", options->overrides, "key=value overrides applied after the file");
-  app.add_option("--per-type", options->split.per_type, "scenarios per type in each split")->capture_default_str();
-  app.add_option("--hard-candidates", options->split.hard_candidates_per_type,
-                 "synth-hard: PDM-Closed candidates per type")->capture_default_str();
-  app.add_option("--seed", options->split.seed, "split seed")->capture_default_str();
-  app.add_option("--types", options->split.types, "only these scenario types (comma-separated; default all)")
-      ->delimiter(',');
-  app.add_option("--output", options->output, "directory for ablation.md / .csv (default RUN_DIR/ablation)");
-  return CommandRunner([options] { return ablate(*options); });
-});
+CommandRegistrar registrar(
+    "ablate", "The paper's GFTM/S2D/HFTDN ablation (Tables 4-5): train, simulate, tabulate", [](CLI::App& app) {
+      auto options = std::make_shared<AblateOptions>();
+      app.add_option("--config", options->config_path, "YAML configuration (launch/configs/*.yaml)")->required();
+      app.add_option("overrides", options->overrides, "key=value overrides applied after the file");
+      app.add_option("--per-type", options->split.per_type, "scenarios per type in each split")->capture_default_str();
+      app.add_option("--hard-candidates", options->split.hard_candidates_per_type,
+                     "synth-hard: PDM-Closed candidates per type")
+          ->capture_default_str();
+      app.add_option("--seed", options->split.seed, "split seed")->capture_default_str();
+      app.add_option("--types", options->split.types, "only these scenario types (comma-separated; default all)")
+          ->delimiter(',');
+      app.add_option("--output", options->output, "directory for ablation.md / .csv (default RUN_DIR/ablation)");
+      return CommandRunner([options] { return ablate(*options); });
+    });
 
 }  // namespace
 }  // namespace up::launch

@@ -6,8 +6,8 @@
 #include "core/data/motion_report.h"
 #include "core/data/scene_ego_pair.h"
 #include "launch/command_registry.h"
-#include "storage/data_files.h"
 #include "storage/atomic_file.h"
+#include "storage/data_files.h"
 #include "storage/pair_npz.h"
 #include "storage/scene_npz.h"
 
@@ -50,21 +50,23 @@ int run_analyze(const AnalyzeOptions& o) {
   storage::write_file_atomically(out / "motion_distribution.csv", motion_distribution_csv(datasets));
   storage::write_file_atomically(out / "motion_transitions.csv", motion_transitions_csv(datasets));
   storage::write_file_atomically(out / "motion_distribution.svg", motion_distribution_svg(datasets));
-  for (const MotionStatistics& s : datasets) storage::write_file_atomically(out / ("transitions_" + s.dataset + ".svg"), motion_transition_heatmap_svg(s));
+  for (const MotionStatistics& s : datasets)
+    storage::write_file_atomically(out / ("transitions_" + s.dataset + ".svg"), motion_transition_heatmap_svg(s));
   std::cout << report;
   return 0;
 }
 
-CommandRegistrar registrar("analyze", "Motion-type distribution and transitions per dataset (Markdown, CSV, SVG)", [](CLI::App& app) {
-  auto o = std::make_shared<AnalyzeOptions>();
-  app.add_option("data", o->inputs, "pair or scene .npz files, or directories of them")->required();
-  app.add_option("--out", o->out, "output directory");
-  app.add_option("--stationary-speed", o->thresholds.stationary_speed, "m/s");
-  app.add_option("--turn-heading", o->thresholds.turn_heading, "rad");
-  app.add_option("--turn-yaw-rate", o->thresholds.turn_yaw_rate, "rad/s");
-  app.add_option("--turn-curvature", o->thresholds.turn_curvature, "1/m");
-  return CommandRunner([o] { return run_analyze(*o); });
-});
+CommandRegistrar registrar(
+    "analyze", "Motion-type distribution and transitions per dataset (Markdown, CSV, SVG)", [](CLI::App& app) {
+      auto o = std::make_shared<AnalyzeOptions>();
+      app.add_option("data", o->inputs, "pair or scene .npz files, or directories of them")->required();
+      app.add_option("--out", o->out, "output directory");
+      app.add_option("--stationary-speed", o->thresholds.stationary_speed, "m/s");
+      app.add_option("--turn-heading", o->thresholds.turn_heading, "rad");
+      app.add_option("--turn-yaw-rate", o->thresholds.turn_yaw_rate, "rad/s");
+      app.add_option("--turn-curvature", o->thresholds.turn_curvature, "1/m");
+      return CommandRunner([o] { return run_analyze(*o); });
+    });
 
 }  // namespace
 }  // namespace up::launch

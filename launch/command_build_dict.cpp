@@ -49,21 +49,27 @@ int run_build_dict(const BuildDictOptions& options) {
   return 0;
 }
 
-CommandRegistrar registrar("build-dict", "Build the trajectory dictionary (paper Algorithm 1) from pair files", [](CLI::App& app) {
-  auto options = std::make_shared<BuildDictOptions>();
-  app.add_option("--pairs", options->inputs.pair_files, "Pair shards (*.shard, from pack) or pair .npz files (history, future, source)")->check(CLI::ExistingFile);
-  app.add_option("--synthetic-pairs", options->inputs.synthetic_pairs, "Instead of files: this many synthetic pairs")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--synthetic-seed", options->inputs.synthetic_seed, "Seed of the synthetic pairs");
-  app.add_option("--out", options->out, "Dictionary file to write")->required();
-  app.add_option("--report", options->report, "Write the Table 1 report to REPORT.md and REPORT.csv");
-  app.add_option("--seed", options->config.seed, "k-means++ seed (each bin uses seed and bin key)");
-  app.add_option("--clusters", options->config.kmeans.n_clusters, "k-means clusters per bin")->check(CLI::PositiveNumber);
-  app.add_option("--max-iterations", options->config.kmeans.max_iterations, "Lloyd iteration cap")->check(CLI::PositiveNumber);
-  app.add_option("--tolerance", options->config.kmeans.tolerance, "Lloyd tolerance (relative to the data variance)")
-      ->check(CLI::NonNegativeNumber);
-  return CommandRunner([options] { return run_build_dict(*options); });
-});
+CommandRegistrar registrar(
+    "build-dict", "Build the trajectory dictionary (paper Algorithm 1) from pair files", [](CLI::App& app) {
+      auto options = std::make_shared<BuildDictOptions>();
+      app.add_option("--pairs", options->inputs.pair_files,
+                     "Pair shards (*.shard, from pack) or pair .npz files (history, future, source)")
+          ->check(CLI::ExistingFile);
+      app.add_option("--synthetic-pairs", options->inputs.synthetic_pairs,
+                     "Instead of files: this many synthetic pairs")
+          ->check(CLI::NonNegativeNumber);
+      app.add_option("--synthetic-seed", options->inputs.synthetic_seed, "Seed of the synthetic pairs");
+      app.add_option("--out", options->out, "Dictionary file to write")->required();
+      app.add_option("--report", options->report, "Write the Table 1 report to REPORT.md and REPORT.csv");
+      app.add_option("--seed", options->config.seed, "k-means++ seed (each bin uses seed and bin key)");
+      app.add_option("--clusters", options->config.kmeans.n_clusters, "k-means clusters per bin")
+          ->check(CLI::PositiveNumber);
+      app.add_option("--max-iterations", options->config.kmeans.max_iterations, "Lloyd iteration cap")
+          ->check(CLI::PositiveNumber);
+      app.add_option("--tolerance", options->config.kmeans.tolerance, "Lloyd tolerance (relative to the data variance)")
+          ->check(CLI::NonNegativeNumber);
+      return CommandRunner([options] { return run_build_dict(*options); });
+    });
 
 }  // namespace
 }  // namespace up::launch

@@ -1,7 +1,6 @@
 // `uniplanner checkpoint inspect PATH`: verifies a checkpoint and prints its metadata; the last
 // line is always `params_sha256=<hex>` (the kill-and-resume test compares it between runs).
 #include "launch/command_registry.h"
-
 #include "storage/checkpoint.h"
 
 #include <iostream>
@@ -33,7 +32,8 @@ int inspect(const std::string& path, bool show_config) {
             << " frozen\n";
   for (const storage::RngStateRecord& rng : s.rng_states)
     std::cout << "rng." << rng.name << "=" << rng.state[0] << "," << rng.state[1] << "\n";
-  for (const storage::NamedValue& metric : s.metrics) std::cout << "metric." << metric.name << "=" << metric.value << "\n";
+  for (const storage::NamedValue& metric : s.metrics)
+    std::cout << "metric." << metric.name << "=" << metric.value << "\n";
   if (show_config) std::cout << "--- configuration\n" << s.config_text << "---\n";
   std::cout << "params_sha256=" << storage::parameters_sha256(s.parameters) << "\n";
   return 0;
@@ -41,7 +41,8 @@ int inspect(const std::string& path, bool show_config) {
 
 CommandRegistrar registrar("checkpoint", "Inspect a training checkpoint", [](CLI::App& app) {
   app.require_subcommand(1);
-  CLI::App* sub = app.add_subcommand("inspect", "Verify a checkpoint and print its metadata; last line params_sha256=<hex>");
+  CLI::App* sub =
+      app.add_subcommand("inspect", "Verify a checkpoint and print its metadata; last line params_sha256=<hex>");
   auto path = std::make_shared<std::string>();
   auto show_config = std::make_shared<bool>(false);
   sub->add_option("path", *path, "checkpoint file")->required();

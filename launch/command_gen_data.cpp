@@ -7,8 +7,8 @@
 #include "storage/scene_npz.h"
 
 #include <chrono>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
 
@@ -27,7 +27,8 @@ struct GenDataOptions {
 int write_scenes(const GenDataOptions& o, world::DatasetStyle style, storage::ZipCompression compression) {
   for (int64_t i = 0; i < o.count; ++i) {
     const Scene scene = world::generate_scene(style, o.seed, static_cast<uint64_t>(i));
-    storage::write_scene_npz(std::filesystem::path(o.out) / (scene.map_name + "_" + scene.token + ".npz"), scene, compression);
+    storage::write_scene_npz(std::filesystem::path(o.out) / (scene.map_name + "_" + scene.token + ".npz"), scene,
+                             compression);
   }
   return 0;
 }
@@ -53,30 +54,34 @@ int write_pairs(const GenDataOptions& o, world::DatasetStyle style, storage::Zip
   return 0;
 }
 
-CommandRegistrar registrar("gen-data", "Generate a synthetic dataset (nuplan scenes or waymo/lyft pairs)", [](CLI::App& app) {
-  auto o = std::make_shared<GenDataOptions>();
-  app.add_option("--style", o->style, "nuplan (scenes), waymo or lyft (trajectory pairs)")->check(CLI::IsMember({"nuplan", "waymo", "lyft"}));
-  app.add_option("--count", o->count, "number of scenes (nuplan) or pairs (waymo, lyft)")->check(CLI::PositiveNumber);
-  app.add_option("--seed", o->seed, "dataset seed: same seed, same bytes");
-  app.add_option("--out", o->out, "output directory (created)")->required();
-  app.add_flag("--compressed", o->compressed, "deflate members (np.savez_compressed) instead of storing them");
-  app.add_option("--pairs-per-file", o->pairs_per_file, "pairs per .npz file")->check(CLI::PositiveNumber);
-  return CommandRunner([o] {
-    std::filesystem::create_directories(o->out);
-    const auto style = world::dataset_style_from_name(o->style);
-    const auto compression = o->compressed ? storage::ZipCompression::kDeflated : storage::ZipCompression::kStored;
-    const auto start = std::chrono::steady_clock::now();
-    const std::clock_t cpu_start = std::clock();
-    const int rc = style == world::DatasetStyle::kNuplan ? write_scenes(*o, style, compression) : write_pairs(*o, style, compression);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const double cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
-    // CPU time is the per-core figure on a shared machine; wall time includes waiting for a core.
-    std::cout << "gen-data: " << o->count << (style == world::DatasetStyle::kNuplan ? " scenes" : " pairs") << " (" << o->style
-              << ", seed " << o->seed << ") in " << seconds << " s wall, " << cpu_seconds << " s CPU = "
-              << o->count / cpu_seconds << " per CPU-second -> " << o->out << "\n";
-    return rc;
-  });
-});
+CommandRegistrar registrar(
+    "gen-data", "Generate a synthetic dataset (nuplan scenes or waymo/lyft pairs)", [](CLI::App& app) {
+      auto o = std::make_shared<GenDataOptions>();
+      app.add_option("--style", o->style, "nuplan (scenes), waymo or lyft (trajectory pairs)")
+          ->check(CLI::IsMember({"nuplan", "waymo", "lyft"}));
+      app.add_option("--count", o->count, "number of scenes (nuplan) or pairs (waymo, lyft)")
+          ->check(CLI::PositiveNumber);
+      app.add_option("--seed", o->seed, "dataset seed: same seed, same bytes");
+      app.add_option("--out", o->out, "output directory (created)")->required();
+      app.add_flag("--compressed", o->compressed, "deflate members (np.savez_compressed) instead of storing them");
+      app.add_option("--pairs-per-file", o->pairs_per_file, "pairs per .npz file")->check(CLI::PositiveNumber);
+      return CommandRunner([o] {
+        std::filesystem::create_directories(o->out);
+        const auto style = world::dataset_style_from_name(o->style);
+        const auto compression = o->compressed ? storage::ZipCompression::kDeflated : storage::ZipCompression::kStored;
+        const auto start = std::chrono::steady_clock::now();
+        const std::clock_t cpu_start = std::clock();
+        const int rc = style == world::DatasetStyle::kNuplan ? write_scenes(*o, style, compression)
+                                                             : write_pairs(*o, style, compression);
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+        // CPU time is the per-core figure on a shared machine; wall time includes waiting for a core.
+        std::cout << "gen-data: " << o->count << (style == world::DatasetStyle::kNuplan ? " scenes" : " pairs") << " ("
+                  << o->style << ", seed " << o->seed << ") in " << seconds << " s wall, " << cpu_seconds
+                  << " s CPU = " << o->count / cpu_seconds << " per CPU-second -> " << o->out << "\n";
+        return rc;
+      });
+    });
 
 }  // namespace
 }  // namespace up::launch

@@ -27,7 +27,8 @@ struct ImportOptions {
 class PairSink {
  public:
   explicit PairSink(const ImportOptions& o) : o_(o) {
-    if (std::filesystem::path(o.out).extension() == ".shard") shard_ = std::make_unique<storage::ShardWriter>(o.out, storage::ShardKind::kPair);
+    if (std::filesystem::path(o.out).extension() == ".shard")
+      shard_ = std::make_unique<storage::ShardWriter>(o.out, storage::ShardKind::kPair);
   }
   void take(std::vector<TrajectoryPair>& pairs) {
     if (!shard_) return;
@@ -36,7 +37,8 @@ class PairSink {
   }
   void finish(const std::vector<TrajectoryPair>& pairs) {
     if (shard_) return shard_->finish();
-    storage::write_pairs_npz(o_.out, pairs, o_.compressed ? storage::ZipCompression::kDeflated : storage::ZipCompression::kStored);
+    storage::write_pairs_npz(o_.out, pairs,
+                             o_.compressed ? storage::ZipCompression::kDeflated : storage::ZipCompression::kStored);
   }
 
  private:
@@ -57,8 +59,7 @@ int run_import(const ImportOptions& o) {
   for (const std::string& input : o.inputs) {
     if (source == PairSource::kWaymo)
       records += storage::read_waymo_file(input, [&](const storage::WaymoScenario& s) { add_log(s.log); });
-    else
-      records += storage::read_lyft_zarr(input, add_log);
+    else records += storage::read_lyft_zarr(input, add_log);
   }
   sink.finish(pairs);
   std::cout << "import " << o.format << ": " << o.inputs.size() << " inputs, " << records
@@ -67,17 +68,21 @@ int run_import(const ImportOptions& o) {
   return 0;
 }
 
-CommandRegistrar registrar("import", "Trajectory pairs from Waymo Open Motion TFRecords or Lyft Level 5 zarrs", [](CLI::App& app) {
-  auto o = std::make_shared<ImportOptions>();
-  app.add_option("--format", o->format, "input dataset format")->required()->check(CLI::IsMember({"waymo", "lyft"}));
-  app.add_option("--in", o->inputs, "Waymo scenario TFRecord files or Lyft .zarr directories")->required();
-  app.add_option("--out", o->out, "pair .npz, or a pair shard if it ends in .shard")->required();
-  app.add_option("--stride", o->extraction.stride, "steps between consecutive t0 of one track")->check(CLI::PositiveNumber);
-  app.add_option("--step-tolerance", o->extraction.step_tolerance_s, "allowed |step - 0.1 s| inside a window, s")
-      ->check(CLI::NonNegativeNumber);
-  app.add_flag("--compressed", o->compressed, "deflate the .npz members");
-  return CommandRunner([o] { return run_import(*o); });
-});
+CommandRegistrar registrar(
+    "import", "Trajectory pairs from Waymo Open Motion TFRecords or Lyft Level 5 zarrs", [](CLI::App& app) {
+      auto o = std::make_shared<ImportOptions>();
+      app.add_option("--format", o->format, "input dataset format")
+          ->required()
+          ->check(CLI::IsMember({"waymo", "lyft"}));
+      app.add_option("--in", o->inputs, "Waymo scenario TFRecord files or Lyft .zarr directories")->required();
+      app.add_option("--out", o->out, "pair .npz, or a pair shard if it ends in .shard")->required();
+      app.add_option("--stride", o->extraction.stride, "steps between consecutive t0 of one track")
+          ->check(CLI::PositiveNumber);
+      app.add_option("--step-tolerance", o->extraction.step_tolerance_s, "allowed |step - 0.1 s| inside a window, s")
+          ->check(CLI::NonNegativeNumber);
+      app.add_flag("--compressed", o->compressed, "deflate the .npz members");
+      return CommandRunner([o] { return run_import(*o); });
+    });
 
 }  // namespace
 }  // namespace up::launch

@@ -30,26 +30,29 @@ int run_loader_bench(const LoaderBenchOptions& o) {
     loader.start_epoch(epoch);
     storage::RecordBatch batch;
     while (loader.next(batch)) {
-      if (loader.kind() == storage::ShardKind::kScene) checksum += storage::scene_batch_from_records(batch).ego_agent_future[0];
+      if (loader.kind() == storage::ShardKind::kScene)
+        checksum += storage::scene_batch_from_records(batch).ego_agent_future[0];
       else checksum += storage::pair_batch_from_records(batch).history[0];
       samples += static_cast<int64_t>(batch.indices.size());
     }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
-  std::cout << "loader: " << samples << (loader.kind() == storage::ShardKind::kScene ? " scenes" : " pairs") << " in " << seconds
-            << " s wall, " << cpu_seconds << " s CPU (batch " << o.batch << ", checksum " << checksum << ")\n"
+  std::cout << "loader: " << samples << (loader.kind() == storage::ShardKind::kScene ? " scenes" : " pairs") << " in "
+            << seconds << " s wall, " << cpu_seconds << " s CPU (batch " << o.batch << ", checksum " << checksum
+            << ")\n"
             << "cpu_samples_per_s=" << samples / cpu_seconds << "\nsamples_per_s=" << samples / seconds << "\n";
   return 0;
 }
 
-CommandRegistrar registrar("loader-bench", "Shard loader throughput in samples/s (typed batches, prefetch thread)", [](CLI::App& app) {
-  auto o = std::make_shared<LoaderBenchOptions>();
-  app.add_option("shards", o->shards, ".shard files or directories")->required();
-  app.add_option("--batch", o->batch, "batch size")->check(CLI::PositiveNumber);
-  app.add_option("--epochs", o->epochs, "passes over the data")->check(CLI::PositiveNumber);
-  return CommandRunner([o] { return run_loader_bench(*o); });
-});
+CommandRegistrar registrar("loader-bench", "Shard loader throughput in samples/s (typed batches, prefetch thread)",
+                           [](CLI::App& app) {
+                             auto o = std::make_shared<LoaderBenchOptions>();
+                             app.add_option("shards", o->shards, ".shard files or directories")->required();
+                             app.add_option("--batch", o->batch, "batch size")->check(CLI::PositiveNumber);
+                             app.add_option("--epochs", o->epochs, "passes over the data")->check(CLI::PositiveNumber);
+                             return CommandRunner([o] { return run_loader_bench(*o); });
+                           });
 
 }  // namespace
 }  // namespace up::launch

@@ -63,7 +63,8 @@ int run_pack(const PackOptions& o) {
   if (!o.generate_style.empty()) {
     const auto style = world::dataset_style_from_name(o.generate_style);
     if (style == world::DatasetStyle::kNuplan) {
-      for (int64_t i = 0; i < o.count; ++i) scenes.append(world::generate_scene(style, o.seed, static_cast<uint64_t>(i)));
+      for (int64_t i = 0; i < o.count; ++i)
+        scenes.append(world::generate_scene(style, o.seed, static_cast<uint64_t>(i)));
     } else {
       int64_t n = 0;
       for (uint64_t w = 0; n < o.count; ++w)
@@ -89,13 +90,15 @@ CommandRegistrar registrar("pack", "Pack .npz scenes/pairs or generated data int
   auto o = std::make_shared<PackOptions>();
   app.add_option("data", o->inputs, ".npz files or directories of them");
   app.add_option("--out", o->out, "output directory")->required();
-  app.add_option("--generate", o->generate_style, "pack freshly generated data of this style instead of / besides files")
+  app.add_option("--generate", o->generate_style,
+                 "pack freshly generated data of this style instead of / besides files")
       ->check(CLI::IsMember({"nuplan", "waymo", "lyft"}));
   app.add_option("--count", o->count, "records to generate (with --generate)");
   app.add_option("--seed", o->seed, "generation seed (with --generate)");
   app.add_option("--records-per-shard", o->records_per_shard, "records per shard file")->check(CLI::PositiveNumber);
   return CommandRunner([o] {
-    if (o->inputs.empty() && o->generate_style.empty()) throw std::invalid_argument("pack: give .npz inputs or --generate STYLE");
+    if (o->inputs.empty() && o->generate_style.empty())
+      throw std::invalid_argument("pack: give .npz inputs or --generate STYLE");
     return run_pack(*o);
   });
 });

@@ -50,8 +50,7 @@ int run_query_dict(const QueryDictOptions& options) {
   const int64_t batch = queries.dim(0), k = options.retrieval.top_k;
   for (int64_t q = 0; q < std::min<int64_t>(batch, options.show); ++q) {
     std::printf("query %lld:", static_cast<long long>(q));
-    for (int64_t j = 0; j < k; ++j)
-      std::printf(" %d(%.9g)", result.indices[q * k + j], result.scores[q * k + j]);
+    for (int64_t j = 0; j < k; ++j) std::printf(" %d(%.9g)", result.indices[q * k + j], result.scores[q * k + j]);
     std::printf("\n");
   }
   std::printf("entries=%lld queries=%lld top_k=%lld alpha=%.3f repeat=%d seconds=%.4f\n",
@@ -63,18 +62,22 @@ int run_query_dict(const QueryDictOptions& options) {
   return 0;
 }
 
-CommandRegistrar registrar("query-dict", "Retrieve the top-K dictionary entries for query histories", [](CLI::App& app) {
-  auto options = std::make_shared<QueryDictOptions>();
-  app.add_option("--dict", options->dictionary, "Dictionary file (build-dict --out)")->required()->check(CLI::ExistingFile);
-  app.add_option("--pairs", options->pairs, "Pair .npz whose histories are the queries")->check(CLI::ExistingFile);
-  app.add_option("--synthetic-queries", options->synthetic_queries, "Instead: this many synthetic query histories");
-  app.add_option("--synthetic-seed", options->synthetic_seed, "Seed of the synthetic queries");
-  app.add_option("--top-k", options->retrieval.top_k, "Candidates per query (K)");
-  app.add_option("--alpha", options->retrieval.alpha, "Weight of the feature similarity (α)");
-  app.add_option("--show", options->show, "Print the results of the first this many queries");
-  app.add_option("--repeat", options->repeat, "Run the batch this many times (throughput)")->check(CLI::PositiveNumber);
-  return CommandRunner([options] { return run_query_dict(*options); });
-});
+CommandRegistrar registrar(
+    "query-dict", "Retrieve the top-K dictionary entries for query histories", [](CLI::App& app) {
+      auto options = std::make_shared<QueryDictOptions>();
+      app.add_option("--dict", options->dictionary, "Dictionary file (build-dict --out)")
+          ->required()
+          ->check(CLI::ExistingFile);
+      app.add_option("--pairs", options->pairs, "Pair .npz whose histories are the queries")->check(CLI::ExistingFile);
+      app.add_option("--synthetic-queries", options->synthetic_queries, "Instead: this many synthetic query histories");
+      app.add_option("--synthetic-seed", options->synthetic_seed, "Seed of the synthetic queries");
+      app.add_option("--top-k", options->retrieval.top_k, "Candidates per query (K)");
+      app.add_option("--alpha", options->retrieval.alpha, "Weight of the feature similarity (α)");
+      app.add_option("--show", options->show, "Print the results of the first this many queries");
+      app.add_option("--repeat", options->repeat, "Run the batch this many times (throughput)")
+          ->check(CLI::PositiveNumber);
+      return CommandRunner([options] { return run_query_dict(*options); });
+    });
 
 }  // namespace
 }  // namespace up::launch

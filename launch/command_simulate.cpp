@@ -48,8 +48,7 @@ int run_simulate(const SimulateArgs& args) {
   const std::string stem = args.planner + "_" + args.split.name + "_" + args.agents;
   const std::filesystem::path out_dir(args.output);
   const std::string render_dir = args.render ? (out_dir / (stem + "_svg")).string() : "";
-  const phases::ClosedLoopResult result =
-      phases::run_closed_loop(split, make_planner, config, comm, render_dir);
+  const phases::ClosedLoopResult result = phases::run_closed_loop(split, make_planner, config, comm, render_dir);
   dist::run_on_root_agreed(comm, "writing the scores", [&] {
     const std::string column = config.agents == sim::AgentMode::kReactive ? "R-CLS" : "NR-CLS";
     const sim::ScoreTable table = sim::aggregate_scores(result.metrics);
@@ -70,28 +69,31 @@ int run_simulate(const SimulateArgs& args) {
   return 0;
 }
 
-CommandRegistrar registrar("simulate", "Closed-loop evaluation (nuPlan NR-CLS / R-CLS) on a synthetic split", [](CLI::App& app) {
-  auto args = std::make_shared<SimulateArgs>();
-  app.add_option("--planner", args->planner,
-                 "log_replay | idm | pdm_closed | uniplanner (the network with the planning stack) | "
-                 "uniplanner_raw (its bare plan)")
-      ->capture_default_str();
-  app.add_option("--checkpoint", args->checkpoint,
-                 "uniplanner, uniplanner_raw: a trainer checkpoint (RUN_DIR/final.ckpt, a main or hftdn checkpoint)");
-  app.add_option("--dictionary", args->dictionary,
-                 "uniplanner with HFTDN: the dictionary file (default: the checkpoint's RUN_DIR/dictionary.bin)");
-  app.add_option("--split", args->split.name, "synth-random | synth-hard")->capture_default_str();
-  app.add_option("--agents", args->agents, "non-reactive (log replay) | reactive (IDM)")->capture_default_str();
-  app.add_option("--per-type", args->split.per_type, "scenarios per type")->capture_default_str();
-  app.add_option("--hard-candidates", args->split.hard_candidates_per_type,
-                 "synth-hard: PDM-Closed candidates per type")->capture_default_str();
-  app.add_option("--types", args->split.types, "only these scenario types (comma-separated; default all)")
-      ->delimiter(',');
-  app.add_option("--seed", args->split.seed, "split seed")->capture_default_str();
-  app.add_option("--output", args->output, "directory for the tables")->capture_default_str();
-  app.add_flag("--render", args->render, "write one SVG per scenario (map, agents, executed path, plans)");
-  return CommandRunner([args] { return run_simulate(*args); });
-});
+CommandRegistrar registrar(
+    "simulate", "Closed-loop evaluation (nuPlan NR-CLS / R-CLS) on a synthetic split", [](CLI::App& app) {
+      auto args = std::make_shared<SimulateArgs>();
+      app.add_option("--planner", args->planner,
+                     "log_replay | idm | pdm_closed | uniplanner (the network with the planning stack) | "
+                     "uniplanner_raw (its bare plan)")
+          ->capture_default_str();
+      app.add_option(
+          "--checkpoint", args->checkpoint,
+          "uniplanner, uniplanner_raw: a trainer checkpoint (RUN_DIR/final.ckpt, a main or hftdn checkpoint)");
+      app.add_option("--dictionary", args->dictionary,
+                     "uniplanner with HFTDN: the dictionary file (default: the checkpoint's RUN_DIR/dictionary.bin)");
+      app.add_option("--split", args->split.name, "synth-random | synth-hard")->capture_default_str();
+      app.add_option("--agents", args->agents, "non-reactive (log replay) | reactive (IDM)")->capture_default_str();
+      app.add_option("--per-type", args->split.per_type, "scenarios per type")->capture_default_str();
+      app.add_option("--hard-candidates", args->split.hard_candidates_per_type,
+                     "synth-hard: PDM-Closed candidates per type")
+          ->capture_default_str();
+      app.add_option("--types", args->split.types, "only these scenario types (comma-separated; default all)")
+          ->delimiter(',');
+      app.add_option("--seed", args->split.seed, "split seed")->capture_default_str();
+      app.add_option("--output", args->output, "directory for the tables")->capture_default_str();
+      app.add_flag("--render", args->render, "write one SVG per scenario (map, agents, executed path, plans)");
+      return CommandRunner([args] { return run_simulate(*args); });
+    });
 
 }  // namespace
 }  // namespace up::launch

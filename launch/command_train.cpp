@@ -1,10 +1,9 @@
 // `uniplanner train --config FILE [key=value ...]`: the whole pipeline (phases/coordinator.h),
 // data-parallel under mpirun. Running it again on the same run_dir resumes; SIGTERM or SIGUSR1
 // checkpoints every rank at the next step boundary and exits 0.
-#include "launch/command_registry.h"
-
 #include "dist/communicator.h"
 #include "dist/rank_logging.h"
+#include "launch/command_registry.h"
 #include "phases/config_file.h"
 #include "phases/coordinator.h"
 #include "phases/stop_signal.h"
@@ -60,15 +59,15 @@ int train(const TrainOptions& options) {
   return 0;
 }
 
-CommandRegistrar registrar("train", "Train UniPlanner: GFTM, main network, dictionary, HFTDN (resumes a run_dir)",
-                           [](CLI::App& app) {
-  auto options = std::make_shared<TrainOptions>();
-  app.add_option("--config", options->config_path, "YAML configuration (launch/configs/*.yaml)");
-  app.add_option("overrides", options->overrides, "key=value overrides applied after the file, e.g. main.lr=1e-4");
-  app.add_flag("--list-keys", options->list_keys, "print every configuration key with its default and exit");
-  app.add_flag("--print-config", options->print_config, "print the resolved configuration and exit");
-  return CommandRunner([options] { return train(*options); });
-});
+CommandRegistrar registrar(
+    "train", "Train UniPlanner: GFTM, main network, dictionary, HFTDN (resumes a run_dir)", [](CLI::App& app) {
+      auto options = std::make_shared<TrainOptions>();
+      app.add_option("--config", options->config_path, "YAML configuration (launch/configs/*.yaml)");
+      app.add_option("overrides", options->overrides, "key=value overrides applied after the file, e.g. main.lr=1e-4");
+      app.add_flag("--list-keys", options->list_keys, "print every configuration key with its default and exit");
+      app.add_flag("--print-config", options->print_config, "print the resolved configuration and exit");
+      return CommandRunner([options] { return train(*options); });
+    });
 
 }  // namespace
 }  // namespace up::launch

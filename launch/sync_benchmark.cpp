@@ -15,9 +15,7 @@ double median(std::vector<double> values) {
   return values[values.size() / 2];
 }
 
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 void report_backward(const ParameterStore& store) {
   for (int id = store.count() - 1; id >= 0; --id)

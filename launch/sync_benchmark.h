@@ -18,10 +18,10 @@
 namespace up::launch {
 
 struct SyncBandwidth {
-  int64_t bytes = 0;              // trainable gradient bytes per round
+  int64_t bytes = 0;  // trainable gradient bytes per round
   int buckets = 0;
-  double trainer_seconds = 0.0;   // median of the GradientSync rounds
-  double raw_seconds = 0.0;       // median of the raw MPI_Allreduce rounds
+  double trainer_seconds = 0.0;  // median of the GradientSync rounds
+  double raw_seconds = 0.0;      // median of the raw MPI_Allreduce rounds
   double efficiency() const { return trainer_seconds > 0.0 ? raw_seconds / trainer_seconds : 0.0; }
 };
 

@@ -79,7 +79,8 @@ double overall_score(const LoadedLearnedPlanner& planner, LearnedPlannerKind kin
                      const std::vector<ScenarioSpec>& split, sim::AgentMode agents, const dist::Communicator& comm) {
   sim::SimulationConfig config;
   config.agents = agents;
-  const ClosedLoopResult result = run_closed_loop(split, [&] { return planner.make_planner(kind); }, config, comm);
+  const ClosedLoopResult result = run_closed_loop(
+      split, [&] { return planner.make_planner(kind); }, config, comm);
   return 100.0 * sim::aggregate_scores(result.metrics).overall;
 }
 
@@ -88,9 +89,9 @@ const char* check(bool on) { return on ? "✓" : " "; }
 }  // namespace
 
 const std::vector<AblationSwitches>& paper_ablation_rows() {
-  static const std::vector<AblationSwitches> rows{
-      {false, false, false}, {true, false, false}, {false, true, false}, {false, false, true},
-      {true, true, false},   {true, false, true},  {false, true, true},  {true, true, true}};
+  static const std::vector<AblationSwitches> rows{{false, false, false}, {true, false, false}, {false, true, false},
+                                                  {false, false, true},  {true, true, false},  {true, false, true},
+                                                  {false, true, true},   {true, true, true}};
   return rows;
 }
 
@@ -123,11 +124,11 @@ AblationResult run_ablation(const RunConfig& base, const SplitOptions& split, Pi
       scores.raw_r_cls[s] = overall_score(planner, LearnedPlannerKind::kRaw, splits[s], kReactive, comm);
     }
     if (comm.is_root())
-      spdlog::info("[ablation] HFTDN {} GFTM {} S2D {}: NR-CLS {:.2f} / {:.2f}, R-CLS {:.2f} / {:.2f}; raw NR-CLS "
-                   "{:.2f} / {:.2f}, R-CLS {:.2f} / {:.2f} ({})",
-                   row.hftdn, row.gftm, row.s2d, scores.nr_cls[0], scores.nr_cls[1], scores.r_cls[0], scores.r_cls[1],
-                   scores.raw_nr_cls[0], scores.raw_nr_cls[1], scores.raw_r_cls[0], scores.raw_r_cls[1],
-                   scores.checkpoint);
+      spdlog::info(
+          "[ablation] HFTDN {} GFTM {} S2D {}: NR-CLS {:.2f} / {:.2f}, R-CLS {:.2f} / {:.2f}; raw NR-CLS "
+          "{:.2f} / {:.2f}, R-CLS {:.2f} / {:.2f} ({})",
+          row.hftdn, row.gftm, row.s2d, scores.nr_cls[0], scores.nr_cls[1], scores.r_cls[0], scores.r_cls[1],
+          scores.raw_nr_cls[0], scores.raw_nr_cls[1], scores.raw_r_cls[0], scores.raw_r_cls[1], scores.checkpoint);
     result.rows.push_back(scores);
   }
   result.finished = true;

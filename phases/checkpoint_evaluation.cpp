@@ -15,8 +15,8 @@ namespace {
 
 // (column title, metric name) in table order.
 constexpr std::pair<const char*, const char*> kColumns[] = {
-    {"scenes", "heldout_examples"}, {"loss", "heldout_loss"},       {"ADE (m)", "heldout_ade"},
-    {"FDE (m)", "heldout_fde"},     {"AHE (rad)", "heldout_ahe"},   {"FHE (rad)", "heldout_fhe"},
+    {"scenes", "heldout_examples"},    {"loss", "heldout_loss"},         {"ADE (m)", "heldout_ade"},
+    {"FDE (m)", "heldout_fde"},        {"AHE (rad)", "heldout_ahe"},     {"FHE (rad)", "heldout_fhe"},
     {"minADE (m)", "heldout_min_ade"}, {"minFDE (m)", "heldout_min_fde"}};
 
 RunConfig stored_config(const storage::CheckpointState& state, const CheckpointEvaluationRequest& request) {
@@ -29,8 +29,9 @@ RunConfig stored_config(const storage::CheckpointState& state, const CheckpointE
 Phase planner_phase(const storage::CheckpointState& state, const std::string& path) {
   const Phase phase = phase_from_name(state.phase, path);
   if (phase == Phase::kGftm)
-    throw std::invalid_argument(path + ": a '" + state.phase +
-                                "' checkpoint has no planner to evaluate (give a main or hftdn checkpoint, or final.ckpt)");
+    throw std::invalid_argument(
+        path + ": a '" + state.phase +
+        "' checkpoint has no planner to evaluate (give a main or hftdn checkpoint, or final.ckpt)");
   return phase;
 }
 
@@ -56,10 +57,9 @@ CheckpointEvaluation evaluate_checkpoint(const CheckpointEvaluationRequest& requ
   CheckpointEvaluation evaluation{state.phase, scene_directory(request, config), {}};
   const std::string dictionary =
       request.dictionary.empty() ? RunDirectory(config.run_dir).dictionary() : request.dictionary;
-  std::unique_ptr<PhaseModel> model =
-      make_evaluation_model(phase, config,
-                            HeldoutExamples::from_scene_files(scene_files(evaluation.scene_directory, comm.rank(), comm.size())),
-                            dictionary);
+  std::unique_ptr<PhaseModel> model = make_evaluation_model(
+      phase, config,
+      HeldoutExamples::from_scene_files(scene_files(evaluation.scene_directory, comm.rank(), comm.size())), dictionary);
   storage::restore_parameters(model->store(), state.parameters, request.checkpoint, false);
   std::vector<int64_t> mine(static_cast<size_t>(model->heldout_size()));
   for (size_t i = 0; i < mine.size(); ++i) mine[i] = static_cast<int64_t>(i);
@@ -78,8 +78,10 @@ std::string evaluation_table(const CheckpointEvaluation& evaluation) {
     header << " " << title << " |";
     rule << "---|";
     const double value = metric_value(evaluation.metrics, name);
-    row << " " << (std::string_view(name) == "heldout_examples" ? std::to_string(static_cast<int64_t>(value))
-                                                                 : format_value(value)) << " |";
+    row << " "
+        << (std::string_view(name) == "heldout_examples" ? std::to_string(static_cast<int64_t>(value))
+                                                         : format_value(value))
+        << " |";
   }
   return header.str() + "\n" + rule.str() + "\n" + row.str() + "\n";
 }

@@ -1,8 +1,8 @@
 #include "phases/closed_loop_evaluation.h"
 
-#include "core/tensor/random.h"
 #include "core/simulation/scenario/scenario_catalog.h"
 #include "core/simulation/svg_render.h"
+#include "core/tensor/random.h"
 #include "dist/agreed_step.h"
 #include "storage/atomic_file.h"
 #include "storage/file_bytes.h"
@@ -30,8 +30,7 @@ std::vector<ScenarioSpec> sample_specs(int per_type, uint64_t seed, const std::v
   std::vector<ScenarioSpec> specs;
   for (size_t t = 0; t < types.size(); ++t) {
     if (!only.empty() && std::find(only.begin(), only.end(), types[t]) == only.end()) continue;
-    for (int i = 0; i < per_type; ++i)
-      specs.push_back({types[t], sim::sample_seed(seed, t, i)});
+    for (int i = 0; i < per_type; ++i) specs.push_back({types[t], sim::sample_seed(seed, t, i)});
   }
   return specs;
 }
@@ -66,10 +65,19 @@ std::vector<ScenarioSpec> hard_candidate_specs(const SplitOptions& options) {
 // The metrics of one scenario packed as doubles, for the cross-rank sum.
 constexpr size_t kPacked = 13;
 void pack(const sim::ScenarioMetrics& m, double failed, double* out) {
-  const double values[kPacked] = {m.no_at_fault_collisions, m.drivable_area_compliance, m.making_progress,
-                                  m.driving_direction_compliance, m.progress_along_route, m.ttc_within_bound,
-                                  m.speed_limit_compliance, m.comfortable, m.score, failed, 1.0,
-                                  static_cast<double>(m.planning_steps), static_cast<double>(m.fallback_steps)};
+  const double values[kPacked] = {m.no_at_fault_collisions,
+                                  m.drivable_area_compliance,
+                                  m.making_progress,
+                                  m.driving_direction_compliance,
+                                  m.progress_along_route,
+                                  m.ttc_within_bound,
+                                  m.speed_limit_compliance,
+                                  m.comfortable,
+                                  m.score,
+                                  failed,
+                                  1.0,
+                                  static_cast<double>(m.planning_steps),
+                                  static_cast<double>(m.fallback_steps)};
   std::copy(values, values + kPacked, out);
 }
 sim::ScenarioMetrics unpack(const double* in) {
@@ -125,7 +133,8 @@ sim::ScenarioMetrics run_one(const sim::Scenario& scenario, sim::Planner& planne
     if (!render_dir.empty()) {
       storage::write_file_atomically(
           std::filesystem::path(render_dir) / (scenario.name + ".svg"),
-          sim::render_svg(scenario, {{&log, "#d62728", planner.name() + " (" + sim::agent_mode_name(config.agents) + ")"}},
+          sim::render_svg(scenario,
+                          {{&log, "#d62728", planner.name() + " (" + sim::agent_mode_name(config.agents) + ")"}},
                           config.vehicle));
     }
     sim::ScenarioMetrics metrics = sim::evaluate_closed_loop(log, scenario, config.vehicle);
@@ -183,13 +192,15 @@ std::vector<ScenarioSpec> evaluation_candidate_specs(const SplitOptions& options
 }
 
 std::vector<ScenarioSpec> build_split(const SplitOptions& options, const dist::Communicator& comm) {
-  if (options.per_type <= 0) throw std::invalid_argument("split: per_type must be > 0, got " + std::to_string(options.per_type));
+  if (options.per_type <= 0)
+    throw std::invalid_argument("split: per_type must be > 0, got " + std::to_string(options.per_type));
   if (options.name == "synth-random") return sample_specs(options.per_type, options.seed, options.types);
   if (options.name != "synth-hard")
     throw std::invalid_argument("unknown split '" + options.name + "' (known: synth-random, synth-hard)");
   if (options.hard_candidates_per_type < options.per_type)
-    throw std::invalid_argument("synth-hard: hard_candidates_per_type (" + std::to_string(options.hard_candidates_per_type) +
-                                ") must be >= per_type (" + std::to_string(options.per_type) + ")");
+    throw std::invalid_argument("synth-hard: hard_candidates_per_type (" +
+                                std::to_string(options.hard_candidates_per_type) + ") must be >= per_type (" +
+                                std::to_string(options.per_type) + ")");
   const std::string cache = hard_split_file(options);
   if (!cache.empty() && std::filesystem::exists(cache)) return read_split_file(cache);
   // Candidates from a seed stream disjoint from synth-random's; PDM-Closed non-reactive scores them.

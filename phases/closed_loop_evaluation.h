@@ -27,7 +27,7 @@ struct SplitOptions {
   int per_type = 4;                   // scenarios per type in the split
   int hard_candidates_per_type = 12;  // synth-hard: PDM-Closed runs per type, the lowest per_type kept
   uint64_t seed = 2026;
-  std::vector<std::string> types;     // only these scenario types (empty: all); seeds as in the full split
+  std::vector<std::string> types;  // only these scenario types (empty: all); seeds as in the full split
   // synth-hard: when set, the chosen scenarios are read from / written to a file in this directory
   // named by the options (hard_split_file), so the PDM-Closed selection runs once per split.
   std::string cache_dir;

@@ -29,7 +29,8 @@ LoadedLearnedPlanner::LoadedLearnedPlanner(const std::string& checkpoint_path, c
   model_->set_mode(model::Mode::kInference);
   storage::restore_parameters(model_->parameters(), state.parameters, checkpoint_path, false);
   if (!network.use_hftdn) return;
-  const std::string path = dictionary_path.empty() ? RunDirectory::dictionary_next_to(checkpoint_path) : dictionary_path;
+  const std::string path =
+      dictionary_path.empty() ? RunDirectory::dictionary_next_to(checkpoint_path) : dictionary_path;
   if (!std::filesystem::is_regular_file(path))
     throw std::runtime_error(checkpoint_path + ": the network has HFTDN but its dictionary " + path +
                              " does not exist (pass --dictionary)");
@@ -47,10 +48,9 @@ const char* learned_planner_name(LearnedPlannerKind kind) {
 }
 
 std::unique_ptr<sim::Planner> LoadedLearnedPlanner::make_planner(LearnedPlannerKind kind) const {
-  const sim::LearnedPlannerNetwork network{
-      model_.get(), retriever_.get(),
-      up::RetrievalConfig{.top_k = static_cast<int>(config_.retrieval.top_k),
-                          .alpha = static_cast<float>(config_.retrieval.alpha)}};
+  const sim::LearnedPlannerNetwork network{model_.get(), retriever_.get(),
+                                           up::RetrievalConfig{.top_k = static_cast<int>(config_.retrieval.top_k),
+                                                               .alpha = static_cast<float>(config_.retrieval.alpha)}};
   if (kind == LearnedPlannerKind::kRaw) return std::make_unique<sim::LearnedPlanner>(network);
   return std::make_unique<sim::StackPlanner>(std::make_unique<sim::NetworkPlanSource>(network));
 }

@@ -1,8 +1,8 @@
 #include "phases/closed_loop_training_data.h"
 
-#include "core/tensor/random.h"
 #include "core/simulation/expert_scenes.h"
 #include "core/simulation/scenario/scenario_catalog.h"
+#include "core/tensor/random.h"
 #include "phases/synthetic_data.h"
 #include "storage/atomic_file.h"
 #include "storage/scene_npz.h"
@@ -39,8 +39,8 @@ std::string description(const ClosedLoopDataOptions& o, const TrainingSpecs& spe
       << " train_per_type=" << o.train_per_type << " heldout_per_type=" << o.heldout_per_type
       << " samples_per_scenario=" << o.samples_per_scenario << " pairs=" << o.pairs
       << " heldout_pairs=" << o.heldout_pairs << "\navoided evaluation splits: seed=" << o.avoid.seed
-      << " per_type<=" << o.avoid.per_type << " hard_candidates<=" << o.avoid.hard_candidates_per_type
-      << " (" << specs.skipped << " stream seeds skipped)\n";
+      << " per_type<=" << o.avoid.per_type << " hard_candidates<=" << o.avoid.hard_candidates_per_type << " ("
+      << specs.skipped << " stream seeds skipped)\n";
   for (const auto* split : {&specs.train, &specs.heldout})
     for (const ScenarioSpec& s : *split)
       out << (split == &specs.train ? "train " : "heldout ") << sim::scenario_name(s.type, s.seed) << "\n";

@@ -22,16 +22,20 @@
 namespace up::phases {
 
 struct ClosedLoopDataOptions {
-  std::string dir;                 // output directory (the trainer's data.dir)
-  uint64_t seed = 7;               // training scenario stream
-  int train_per_type = 16;         // scenarios per type for scenes/train (16 x 8: see closed_loop.md)
-  int heldout_per_type = 1;        // further scenarios per type for scenes/heldout
-  int samples_per_scenario = 8;    // scenes per scenario, evenly spaced over the simulated span
-  int pairs = 2048;                // GFTM pairs/train
-  int heldout_pairs = 128;         // GFTM pairs/heldout
+  std::string dir;               // output directory (the trainer's data.dir)
+  uint64_t seed = 7;             // training scenario stream
+  int train_per_type = 16;       // scenarios per type for scenes/train (16 x 8: see closed_loop.md)
+  int heldout_per_type = 1;      // further scenarios per type for scenes/heldout
+  int samples_per_scenario = 8;  // scenes per scenario, evenly spaced over the simulated span
+  int pairs = 2048;              // GFTM pairs/train
+  int heldout_pairs = 128;       // GFTM pairs/heldout
   // The evaluation splits to stay clear of: their seed and, generously, their largest sizes.
-  SplitOptions avoid{
-      .name = "synth-random", .per_type = 64, .hard_candidates_per_type = 256, .seed = 2026, .types = {}, .cache_dir = {}};
+  SplitOptions avoid{.name = "synth-random",
+                     .per_type = 64,
+                     .hard_candidates_per_type = 256,
+                     .seed = 2026,
+                     .types = {},
+                     .cache_dir = {}};
 };
 
 struct TrainingSpecs {

@@ -23,10 +23,10 @@ std::string sequence_text(const YAML::Node& node, const std::string& where, cons
   return text + "]";
 }
 
-void apply_node(RunConfig& config, const YAML::Node& node, const std::string& prefix,
-                const std::string& path) {
+void apply_node(RunConfig& config, const YAML::Node& node, const std::string& prefix, const std::string& path) {
   for (const auto& entry : node) {
-    if (!entry.first.IsScalar()) throw std::invalid_argument(location(path, entry.first) + ": keys must be plain names");
+    if (!entry.first.IsScalar())
+      throw std::invalid_argument(location(path, entry.first) + ": keys must be plain names");
     const std::string key = prefix.empty() ? entry.first.Scalar() : prefix + "." + entry.first.Scalar();
     const YAML::Node& value = entry.second;
     const std::string where = location(path, entry.first);
@@ -34,10 +34,12 @@ void apply_node(RunConfig& config, const YAML::Node& node, const std::string& pr
     if (value.IsMap() && !field) {
       apply_node(config, value, key, path);
     } else if (value.IsSequence()) {
-      if (field && !field->is_list) throw std::invalid_argument(where + ": key '" + key + "': expected a single value, got a list");
+      if (field && !field->is_list)
+        throw std::invalid_argument(where + ": key '" + key + "': expected a single value, got a list");
       set_config_value(config, key, sequence_text(value, where, key), where);
     } else if (value.IsScalar()) {
-      if (field && field->is_list) throw std::invalid_argument(where + ": key '" + key + "': expected a list [a, b, ...]");
+      if (field && field->is_list)
+        throw std::invalid_argument(where + ": key '" + key + "': expected a list [a, b, ...]");
       set_config_value(config, key, value.Scalar(), where);
     } else if (value.IsNull()) {
       throw std::invalid_argument(where + ": key '" + key + "' has no value");

@@ -51,8 +51,8 @@ void verify_frozen_unchanged(const std::vector<storage::CheckpointTensor>& befor
                              std::string_view phase) {
   const std::vector<storage::CheckpointTensor> after = frozen_snapshot(store);
   if (storage::parameters_sha256(before) != storage::parameters_sha256(after))
-    throw std::runtime_error("[" + std::string(phase) + "] frozen parameters changed during the phase: " +
-                             "gradient isolation is broken");
+    throw std::runtime_error("[" + std::string(phase) +
+                             "] frozen parameters changed during the phase: " + "gradient isolation is broken");
 }
 
 // Hands the parameters of earlier phases' final checkpoints (oldest first) to `store`: every
@@ -76,7 +76,8 @@ std::vector<HandedParameter> hand_over(const std::vector<std::string>& paths, Pa
       if (info->shape != tensor.shape)
         throw std::runtime_error(path + ": parameter '" + info->name + "' has shape " + shape_string(tensor.shape) +
                                  ", phase " + std::string(phase) + " expects " + shape_string(info->shape));
-      auto earlier = std::find_if(handed.begin(), handed.end(), [&](const auto& h) { return h.tensor.name == tensor.name; });
+      auto earlier =
+          std::find_if(handed.begin(), handed.end(), [&](const auto& h) { return h.tensor.name == tensor.name; });
       if (earlier == handed.end()) {
         handed.push_back({tensor, path});
         handed.back().tensor.frozen = true;
@@ -97,7 +98,8 @@ std::vector<HandedParameter> hand_over(const std::vector<std::string>& paths, Pa
 }
 
 // The handed-over parameters must be bit-identical in the store at the end of the phase.
-void verify_handed_over(const std::vector<HandedParameter>& handed, const ParameterStore& store, std::string_view phase) {
+void verify_handed_over(const std::vector<HandedParameter>& handed, const ParameterStore& store,
+                        std::string_view phase) {
   for (const auto& [tensor, source] : handed) {
     const ParameterInfo* info = find_info(store, tensor.name);
     const float* values = store.values().data() + info->offset;
@@ -120,7 +122,10 @@ dist::DataParallelConfig data_parallel_config(const DistributedConfig& config) {
 class Pipeline {
  public:
   Pipeline(const RunConfig& config, PipelineSteps& steps, const dist::Communicator& comm)
-      : config_(config), steps_(steps), comm_(comm), run_dir_(config.run_dir),
+      : config_(config),
+        steps_(steps),
+        comm_(comm),
+        run_dir_(config.run_dir),
         config_text_(canonical_config_text(config)) {}
 
   RunReport run() {
@@ -167,14 +172,15 @@ class Pipeline {
                               config_.checkpoint,
                               config_.logging.progress_every_steps,
                               data_parallel_config(config_.dist)};
-    if (comm_.is_root()) spdlog::info("[{}] phase starts: {} parameters, {} trainable", name, model->store().numel(),
-                                      model->store().trainable_numel());
+    if (comm_.is_root())
+      spdlog::info("[{}] phase starts: {} parameters, {} trainable", name, model->store().numel(),
+                   model->store().trainable_numel());
     const PhaseResult result = run_phase(*model, settings, run_dir_, comm_);
     if (result.outcome == PhaseOutcome::kStopped) return false;
     verify_handed_over(handed, model->store(), name);
     verify_frozen_unchanged(frozen_before, model->store(), name);
-    report_.phases.push_back({name, result.outcome == PhaseOutcome::kSkipped ? "skipped (done)" : "trained",
-                              result.metrics});
+    report_.phases.push_back(
+        {name, result.outcome == PhaseOutcome::kSkipped ? "skipped (done)" : "trained", result.metrics});
     report_.final_checkpoint = result.final_checkpoint;
     return true;
   }
@@ -193,9 +199,8 @@ class Pipeline {
     if (!done) {
       if (comm_.is_root()) spdlog::info("[dictionary] building from the auxiliary pairs on {} ranks", comm_.size());
       steps_.build_dictionary(config_, run_dir_.dictionary(), comm_);
-      dist::run_on_root_agreed(comm_, "writing the dictionary fingerprint", [&] {
-        storage::write_file_atomically(run_dir_.dictionary_fingerprint(), fingerprint);
-      });
+      dist::run_on_root_agreed(comm_, "writing the dictionary fingerprint",
+                               [&] { storage::write_file_atomically(run_dir_.dictionary_fingerprint(), fingerprint); });
     } else if (comm_.is_root()) {
       spdlog::info("[dictionary] already built with this configuration: skipped");
     }
@@ -232,7 +237,8 @@ std::string format_metric(const std::vector<storage::NamedValue>& metrics, std::
 }  // namespace
 
 std::string stage_fingerprint(const RunConfig& config, Stage stage) {
-  std::string text = "stage=" + std::string(stage_name(stage)) + "\n" + canonical_config_text(config, stage_keys(stage));
+  std::string text =
+      "stage=" + std::string(stage_name(stage)) + "\n" + canonical_config_text(config, stage_keys(stage));
   if (stage == Stage::kMain && config.ablation.gftm) text += "gftm=" + stage_fingerprint(config, Stage::kGftm) + "\n";
   if (stage == Stage::kHftdn)
     text += "main=" + stage_fingerprint(config, Stage::kMain) +
@@ -245,8 +251,9 @@ RunReport run_pipeline(const RunConfig& config, PipelineSteps& steps, const dist
 }
 
 std::string results_table(const RunReport& report) {
-  std::string table = "| phase | outcome | final loss | held-out loss | ADE (m) | FDE (m) | AHE (rad) | FHE (rad) |\n"
-                      "|---|---|---|---|---|---|---|---|\n";
+  std::string table =
+      "| phase | outcome | final loss | held-out loss | ADE (m) | FDE (m) | AHE (rad) | FHE (rad) |\n"
+      "|---|---|---|---|---|---|---|---|\n";
   for (const PhaseReport& phase : report.phases) {
     table += "| " + phase.phase + " | " + phase.outcome + " | " + format_metric(phase.metrics, "final_loss");
     for (const char* name : {"heldout_loss", "heldout_ade", "heldout_fde", "heldout_ahe", "heldout_fhe"})

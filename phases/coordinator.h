@@ -23,8 +23,8 @@
 namespace up::phases {
 
 struct PhaseReport {
-  std::string phase;     // "gftm", "main", "dictionary", "hftdn"
-  std::string outcome;   // "trained", "skipped (done)", "off (ablation)", "built", ...
+  std::string phase;    // "gftm", "main", "dictionary", "hftdn"
+  std::string outcome;  // "trained", "skipped (done)", "off (ablation)", "built", ...
   std::vector<storage::NamedValue> metrics;
 };
 

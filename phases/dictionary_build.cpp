@@ -23,7 +23,8 @@ std::vector<BinnedPair> load_share(const dist::Communicator& comm, const Diction
   std::vector<BinnedPair> share;
   if (inputs.pair_files.empty()) {
     const SyntheticPairConfig synthetic{inputs.synthetic_pairs, inputs.synthetic_seed};
-    const int64_t n = inputs.synthetic_pairs, begin = n * comm.rank() / comm.size(), end = n * (comm.rank() + 1) / comm.size();
+    const int64_t n = inputs.synthetic_pairs, begin = n * comm.rank() / comm.size(),
+                  end = n * (comm.rank() + 1) / comm.size();
     share.resize(end - begin);
     for (int64_t i = begin; i < end; ++i) {
       share[i - begin].pair = generate_synthetic_pair(synthetic, i);
@@ -50,7 +51,8 @@ std::vector<BinnedPair> load_share(const dist::Communicator& comm, const Diction
   share.reserve(mine_total);
   size_t next = 0;
   for (size_t f = comm.rank(); f < files; f += comm.size(), ++next) {
-    for (size_t i = 0; i < mine[next].size(); ++i) share.push_back({mine[next][i], offsets[f] + static_cast<int64_t>(i)});
+    for (size_t i = 0; i < mine[next].size(); ++i)
+      share.push_back({mine[next][i], offsets[f] + static_cast<int64_t>(i)});
     std::vector<TrajectoryPair>().swap(mine[next]);
   }
   return share;
@@ -60,7 +62,9 @@ std::vector<BinnedPair> load_share(const dist::Communicator& comm, const Diction
 void exchange_bins(const dist::Communicator& comm, std::vector<BinnedPair>& pairs) {
   const int ranks = comm.size();
   if (ranks == 1) return;
-  auto owner = [&](const BinnedPair& p) { return static_cast<int>(bin_key_hash(p.key) % static_cast<uint64_t>(ranks)); };
+  auto owner = [&](const BinnedPair& p) {
+    return static_cast<int>(bin_key_hash(p.key) % static_cast<uint64_t>(ranks));
+  };
   std::vector<std::vector<BinnedPair>> outgoing(ranks);  // (R) pairs leaving for each rank
   size_t kept = 0;
   for (BinnedPair& p : pairs) {
@@ -72,7 +76,8 @@ void exchange_bins(const dist::Communicator& comm, std::vector<BinnedPair>& pair
   pairs.shrink_to_fit();
   int64_t largest = 0;
   for (const auto& out : outgoing) largest = std::max<int64_t>(largest, static_cast<int64_t>(out.size()));
-  const int64_t rounds = (comm.allreduce(largest, dist::ReduceOp::kMax) + kExchangeRecordsPerRound - 1) / kExchangeRecordsPerRound;
+  const int64_t rounds =
+      (comm.allreduce(largest, dist::ReduceOp::kMax) + kExchangeRecordsPerRound - 1) / kExchangeRecordsPerRound;
   std::vector<int> send_counts(ranks);
   std::vector<BinnedPair> send, receive;
   for (int64_t round = 0; round < rounds; ++round) {
@@ -130,7 +135,8 @@ std::optional<TrajectoryDictionary> build_dictionary_across_ranks(const dist::Co
   clock.lap(local.cluster);
   const std::vector<BinnedPair> all = comm.gatherv(std::span<const BinnedPair>(kept), /*root=*/0);
   std::optional<TrajectoryDictionary> dictionary;
-  if (comm.is_root()) dictionary = assemble_dictionary(all, total_pairs, bins, unflatten_motion_counts(motion_counts), config);
+  if (comm.is_root())
+    dictionary = assemble_dictionary(all, total_pairs, bins, unflatten_motion_counts(motion_counts), config);
   clock.lap(local.gather);
   local.total = clock.total();
   if (timings) *timings = local;

@@ -73,7 +73,8 @@ std::vector<BinnedIndex> bin_range(const PairShards& shards, int64_t begin, int6
   binned.resize(end - begin);
   for (int64_t i = begin; i < end; ++i) {
     const std::span<const float> record = shards.record(i, /*check=*/true);
-    binned[i - begin] = {compute_bin_key(compute_motion_features(record.data(), config.features), config.resolution), i};
+    binned[i - begin] = {compute_bin_key(compute_motion_features(record.data(), config.features), config.resolution),
+                         i};
     const float* history = record.data();
     const float* future = history + kHistoryValues;
     (*motion)[static_cast<int>(future[kFutureValues])].add(history, future, config.motion);  // source code checked
@@ -118,7 +119,8 @@ void sort_by_bin(std::vector<BinnedIndex>& records, const std::vector<BinSize>& 
   bool packable = bins.size() < (uint64_t{1} << (64 - kIndexBits));
   for (const BinnedIndex& r : records) packable &= static_cast<uint64_t>(r.pair_index) <= kIndexMask;
   if (!packable) {
-    std::sort(records.begin(), records.end(), [](const BinnedIndex& a, const BinnedIndex& b) { return bin_then_index_less(a, b); });
+    std::sort(records.begin(), records.end(),
+              [](const BinnedIndex& a, const BinnedIndex& b) { return bin_then_index_less(a, b); });
     return;
   }
   std::vector<uint64_t> words(records.size());  // (N) bin position · 2^40 + pair index

@@ -18,14 +18,12 @@ HeldoutExamples HeldoutExamples::from_scene_files(std::vector<std::filesystem::p
   return examples;
 }
 
-int64_t HeldoutExamples::size() const {
-  return shard_ ? shard_->size() : static_cast<int64_t>(scene_files_.size());
-}
+int64_t HeldoutExamples::size() const { return shard_ ? shard_->size() : static_cast<int64_t>(scene_files_.size()); }
 
 storage::RecordBatch HeldoutExamples::records(std::span<const int64_t> indices) const {
   const int64_t floats = shard_ ? shard_->record_floats() : storage::shard_record_floats(storage::ShardKind::kScene);
   storage::RecordBatch batch{Tensor::uninitialized({static_cast<int64_t>(indices.size()), floats}),
-                    {indices.begin(), indices.end()}};
+                             {indices.begin(), indices.end()}};
   for (size_t k = 0; k < indices.size(); ++k) {
     const std::span<float> record(batch.records.data() + static_cast<int64_t>(k) * floats, static_cast<size_t>(floats));
     if (shard_) {

@@ -14,7 +14,8 @@ std::string_view phase_name(Phase phase) {
 Phase phase_from_name(std::string_view name, std::string_view where) {
   for (Phase phase : {Phase::kGftm, Phase::kMain, Phase::kHftdn})
     if (phase_name(phase) == name) return phase;
-  throw std::runtime_error(std::string(where) + ": unknown phase '" + std::string(name) + "' (known: gftm, main, hftdn)");
+  throw std::runtime_error(std::string(where) + ": unknown phase '" + std::string(name) +
+                           "' (known: gftm, main, hftdn)");
 }
 
 const PhaseSchedule& schedule_of(const RunConfig& config, Phase phase) {

@@ -27,13 +27,13 @@ using Clock = std::chrono::steady_clock;
 
 // The mutable state of a phase between steps: exactly what a checkpoint holds.
 struct LoopState {
-  int64_t epoch = 0;           // current epoch (completed epochs)
-  int64_t position = 0;        // batches of the current epoch done
-  int64_t step = 0;            // optimiser steps in the phase
-  Rng step_seeds;              // draws each step's seed
-  double epoch_loss_sum = 0;   // sum of the current epoch's step losses (applied steps only)
-  int64_t epoch_applied = 0;   // steps of the current epoch whose update was applied
-  int64_t skipped = 0;         // steps of the phase skipped on every rank (non-finite)
+  int64_t epoch = 0;          // current epoch (completed epochs)
+  int64_t position = 0;       // batches of the current epoch done
+  int64_t step = 0;           // optimiser steps in the phase
+  Rng step_seeds;             // draws each step's seed
+  double epoch_loss_sum = 0;  // sum of the current epoch's step losses (applied steps only)
+  int64_t epoch_applied = 0;  // steps of the current epoch whose update was applied
+  int64_t skipped = 0;        // steps of the phase skipped on every rank (non-finite)
   double last_epoch_loss = std::numeric_limits<double>::quiet_NaN();
 };
 
@@ -105,7 +105,11 @@ class PhaseLoop {
  public:
   PhaseLoop(PhaseModel& model, const PhaseRunSettings& settings, const RunDirectory& run_dir,
             const dist::Communicator& comm)
-      : model_(model), settings_(settings), run_dir_(run_dir), comm_(comm), name_(phase_name(settings.phase)),
+      : model_(model),
+        settings_(settings),
+        run_dir_(run_dir),
+        comm_(comm),
+        name_(phase_name(settings.phase)),
         adam_(model.store(), AdamWConfig{.lr = static_cast<float>(settings.schedule.lr),
                                          .weight_decay = static_cast<float>(settings.schedule.weight_decay)}),
         schedule_(static_cast<float>(settings.schedule.lr), settings.schedule.lr_milestones,
@@ -224,10 +228,14 @@ class PhaseLoop {
     dist::run_on_root_agreed(comm_, "writing the epoch's metrics", [&] {
       spdlog::info("[{}] epoch {}/{} done: train loss {:.5f}, lr {:.3g}", name_, loop_.epoch, settings_.schedule.epochs,
                    loop_.last_epoch_loss, lr);
-      append_metrics_line(run_dir_.metrics(settings_.phase), {{"event", "epoch"}, {"phase", name_}, {"epoch", loop_.epoch},
-                                                    {"step", loop_.step}, {"train_loss", loop_.last_epoch_loss},
-                                                    {"lr", lr}, {"world_size", comm_.size()},
-                                                    {"skipped_steps", loop_.skipped}});
+      append_metrics_line(run_dir_.metrics(settings_.phase), {{"event", "epoch"},
+                                                              {"phase", name_},
+                                                              {"epoch", loop_.epoch},
+                                                              {"step", loop_.step},
+                                                              {"train_loss", loop_.last_epoch_loss},
+                                                              {"lr", lr},
+                                                              {"world_size", comm_.size()},
+                                                              {"skipped_steps", loop_.skipped}});
     });
   }
 

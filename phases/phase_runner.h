@@ -31,8 +31,8 @@ namespace up::phases {
 struct PhaseRunSettings {
   Phase phase = Phase::kGftm;
   PhaseSchedule schedule;
-  std::string fingerprint;     // SHA-256 of what the phase's result depends on
-  std::string config_text;     // canonical configuration of the run
+  std::string fingerprint;  // SHA-256 of what the phase's result depends on
+  std::string config_text;  // canonical configuration of the run
   uint64_t seed = 0;
   CheckpointConfig checkpoint;
   int64_t progress_every_steps = 10;

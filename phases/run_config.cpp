@@ -23,8 +23,8 @@ int64_t parse_int(std::string_view text, int64_t low, int64_t high) {
   if (error != std::errc() || end != text.data() + text.size())
     throw std::invalid_argument("expected an integer, got '" + std::string(text) + "'");
   if (value < low || value > high)
-    throw std::invalid_argument("expected an integer in [" + std::to_string(low) + ", " +
-                                std::to_string(high) + "], got " + std::to_string(value));
+    throw std::invalid_argument("expected an integer in [" + std::to_string(low) + ", " + std::to_string(high) +
+                                "], got " + std::to_string(value));
   return value;
 }
 
@@ -78,10 +78,8 @@ std::string format_list(const List& values) {
   std::string text = "[";
   for (size_t i = 0; i < values.size(); ++i) {
     if (i) text += ", ";
-    if constexpr (std::is_floating_point_v<typename List::value_type>)
-      text += format_real(values[i]);
-    else
-      text += std::to_string(values[i]);
+    if constexpr (std::is_floating_point_v<typename List::value_type>) text += format_real(values[i]);
+    else text += std::to_string(values[i]);
   }
   return text + "]";
 }
@@ -104,8 +102,7 @@ ConfigField real_field(std::string key, std::string description, Member member, 
 
 template <typename Member>
 ConfigField bool_field(std::string key, std::string description, Member member) {
-  return {std::move(key), std::move(description),
-          [=](RunConfig& c, std::string_view t) { member(c) = parse_bool(t); },
+  return {std::move(key), std::move(description), [=](RunConfig& c, std::string_view t) { member(c) = parse_bool(t); },
           [=](const RunConfig& c) { return std::string(member(c) ? "true" : "false"); }};
 }
 
@@ -149,61 +146,104 @@ ConfigField real_list_field(std::string key, std::string description, Member mem
 void add_schedule_fields(std::vector<ConfigField>& fields, const std::string& prefix,
                          PhaseSchedule RunConfig::*schedule) {
   auto of = [schedule](auto& c) -> auto& { return c.*schedule; };
-  fields.push_back(int_field(prefix + ".epochs", "training epochs", [=](auto& c) -> auto& { return of(c).epochs; }, 0, 100000));
-  fields.push_back(int_field(prefix + ".batch_size", "global batch size (split over ranks)",
-                             [=](auto& c) -> auto& { return of(c).batch_size; }, 1, 1 << 20));
-  fields.push_back(real_field(prefix + ".lr", "AdamW learning rate", [=](auto& c) -> auto& { return of(c).lr; }, 0.0, 10.0));
-  fields.push_back(real_field(prefix + ".weight_decay", "AdamW decoupled weight decay",
-                              [=](auto& c) -> auto& { return of(c).weight_decay; }, 0.0, 10.0));
-  fields.push_back(int_list_field(prefix + ".lr_milestones", "MultiStepLR epochs (increasing)",
-                                  [=](auto& c) -> auto& { return of(c).lr_milestones; }));
-  fields.push_back(real_field(prefix + ".lr_gamma", "MultiStepLR factor", [=](auto& c) -> auto& { return of(c).lr_gamma; }, 0.0, 1.0));
-  fields.push_back(real_field(prefix + ".grad_clip", "max gradient L2 norm (0 = off)",
-                              [=](auto& c) -> auto& { return of(c).grad_clip; }, 0.0, 1e6));
+  fields.push_back(int_field(
+      prefix + ".epochs", "training epochs", [=](auto& c) -> auto& { return of(c).epochs; }, 0, 100000));
+  fields.push_back(int_field(
+      prefix + ".batch_size",
+      "global batch size (split over ranks)", [=](auto& c) -> auto& { return of(c).batch_size; }, 1, 1 << 20));
+  fields.push_back(real_field(
+      prefix + ".lr", "AdamW learning rate", [=](auto& c) -> auto& { return of(c).lr; }, 0.0, 10.0));
+  fields.push_back(real_field(
+      prefix + ".weight_decay", "AdamW decoupled weight decay", [=](auto& c) -> auto& { return of(c).weight_decay; },
+      0.0, 10.0));
+  fields.push_back(int_list_field(
+      prefix + ".lr_milestones",
+      "MultiStepLR epochs (increasing)", [=](auto& c) -> auto& { return of(c).lr_milestones; }));
+  fields.push_back(real_field(
+      prefix + ".lr_gamma", "MultiStepLR factor", [=](auto& c) -> auto& { return of(c).lr_gamma; }, 0.0, 1.0));
+  fields.push_back(real_field(
+      prefix + ".grad_clip", "max gradient L2 norm (0 = off)", [=](auto& c) -> auto& { return of(c).grad_clip; }, 0.0,
+      1e6));
 }
 
 std::vector<ConfigField> build_fields() {
   std::vector<ConfigField> f;
-  f.push_back(string_field("run_dir", "directory of checkpoints, metrics and logs", [](auto& c) -> auto& { return c.run_dir; }));
+  f.push_back(string_field(
+      "run_dir", "directory of checkpoints, metrics and logs", [](auto& c) -> auto& { return c.run_dir; }));
   f.push_back({"seed", "seed of every random stream of the run",
-               [](RunConfig& c, std::string_view t) { c.seed = static_cast<uint64_t>(parse_int(t, 0, std::numeric_limits<int64_t>::max())); },
+               [](RunConfig& c, std::string_view t) {
+                 c.seed = static_cast<uint64_t>(parse_int(t, 0, std::numeric_limits<int64_t>::max()));
+               },
                [](const RunConfig& c) { return std::to_string(c.seed); }});
-  f.push_back(string_field("data.dir", "data directory (scenes, pairs)", [](auto& c) -> auto& { return c.data.dir; }));
-  f.push_back(bool_field("data.generate_when_absent", "generate synthetic data when data.dir has none",
-                         [](auto& c) -> auto& { return c.data.generate_when_absent; }));
-  f.push_back(int_field("data.train_scenes", "synthetic training scenes", [](auto& c) -> auto& { return c.data.train_scenes; }, 1, 1 << 30));
-  f.push_back(int_field("data.heldout_scenes", "synthetic held-out scenes", [](auto& c) -> auto& { return c.data.heldout_scenes; }, 1, 1 << 30));
-  f.push_back(int_field("data.pairs", "synthetic auxiliary trajectory pairs", [](auto& c) -> auto& { return c.data.pairs; }, 1, 1 << 30));
-  f.push_back(int_field("data.heldout_pairs", "held-out auxiliary pairs", [](auto& c) -> auto& { return c.data.heldout_pairs; }, 1, 1 << 30));
-  f.push_back(int_field("model.d_model", "main network width", [](auto& c) -> auto& { return c.model.d_model; }, 1, 4096));
-  f.push_back(int_field("model.heads", "attention heads", [](auto& c) -> auto& { return c.model.heads; }, 1, 256));
-  f.push_back(int_field("model.encoder_layers", "encoder layers", [](auto& c) -> auto& { return c.model.encoder_layers; }, 1, 64));
-  f.push_back(int_field("model.ffn_dim", "feed-forward width", [](auto& c) -> auto& { return c.model.ffn_dim; }, 1, 65536));
-  f.push_back(real_field("model.dropout", "dropout probability", [](auto& c) -> auto& { return c.model.dropout; }, 0.0, 0.99));
-  f.push_back(int_field("model.modes", "prediction modes per agent", [](auto& c) -> auto& { return c.model.modes; }, 1, 64));
-  f.push_back(int_field("model.decoder_levels", "interaction levels above level 0",
-                        [](auto& c) -> auto& { return c.model.decoder_levels; }, 0, 8));
-  f.push_back(bool_field("ablation.gftm", "use the GFTM planning prior", [](auto& c) -> auto& { return c.ablation.gftm; }));
-  f.push_back(bool_field("ablation.s2d", "mask the prior with S2D in phase II", [](auto& c) -> auto& { return c.ablation.s2d; }));
-  f.push_back(bool_field("ablation.hftdn", "build the dictionary and train HFTDN", [](auto& c) -> auto& { return c.ablation.hftdn; }));
-  f.push_back(real_field("s2d.threshold", "S2D mask threshold ε", [](auto& c) -> auto& { return c.s2d.threshold; }, 0.0, 1.0));
-  f.push_back(int_field("dictionary.clusters", "k-means clusters per bin", [](auto& c) -> auto& { return c.dictionary.clusters; }, 1, 1024));
-  f.push_back(real_list_field("dictionary.bin_resolution", "bin widths r of the 5 motion features",
-                              [](auto& c) -> auto& { return c.dictionary.bin_resolution; }, 1e-9, 1e9));
-  f.push_back(int_field("retrieval.top_k", "dictionary entries retrieved per query", [](auto& c) -> auto& { return c.retrieval.top_k; }, 1, 1024));
-  f.push_back(int_field("retrieval.groups", "UDTGM groups (divides top_k)", [](auto& c) -> auto& { return c.retrieval.groups; }, 1, 1024));
-  f.push_back(real_field("retrieval.alpha", "weight of similarity vs distance", [](auto& c) -> auto& { return c.retrieval.alpha; }, 0.0, 1.0));
+  f.push_back(string_field(
+      "data.dir", "data directory (scenes, pairs)", [](auto& c) -> auto& { return c.data.dir; }));
+  f.push_back(bool_field(
+      "data.generate_when_absent", "generate synthetic data when data.dir has none",
+      [](auto& c) -> auto& { return c.data.generate_when_absent; }));
+  f.push_back(int_field(
+      "data.train_scenes", "synthetic training scenes", [](auto& c) -> auto& { return c.data.train_scenes; }, 1,
+      1 << 30));
+  f.push_back(int_field(
+      "data.heldout_scenes", "synthetic held-out scenes", [](auto& c) -> auto& { return c.data.heldout_scenes; }, 1,
+      1 << 30));
+  f.push_back(int_field(
+      "data.pairs", "synthetic auxiliary trajectory pairs", [](auto& c) -> auto& { return c.data.pairs; }, 1, 1 << 30));
+  f.push_back(int_field(
+      "data.heldout_pairs", "held-out auxiliary pairs", [](auto& c) -> auto& { return c.data.heldout_pairs; }, 1,
+      1 << 30));
+  f.push_back(int_field(
+      "model.d_model", "main network width", [](auto& c) -> auto& { return c.model.d_model; }, 1, 4096));
+  f.push_back(int_field(
+      "model.heads", "attention heads", [](auto& c) -> auto& { return c.model.heads; }, 1, 256));
+  f.push_back(int_field(
+      "model.encoder_layers", "encoder layers", [](auto& c) -> auto& { return c.model.encoder_layers; }, 1, 64));
+  f.push_back(int_field(
+      "model.ffn_dim", "feed-forward width", [](auto& c) -> auto& { return c.model.ffn_dim; }, 1, 65536));
+  f.push_back(real_field(
+      "model.dropout", "dropout probability", [](auto& c) -> auto& { return c.model.dropout; }, 0.0, 0.99));
+  f.push_back(int_field(
+      "model.modes", "prediction modes per agent", [](auto& c) -> auto& { return c.model.modes; }, 1, 64));
+  f.push_back(int_field(
+      "model.decoder_levels", "interaction levels above level 0",
+      [](auto& c) -> auto& { return c.model.decoder_levels; }, 0, 8));
+  f.push_back(bool_field(
+      "ablation.gftm", "use the GFTM planning prior", [](auto& c) -> auto& { return c.ablation.gftm; }));
+  f.push_back(bool_field(
+      "ablation.s2d", "mask the prior with S2D in phase II", [](auto& c) -> auto& { return c.ablation.s2d; }));
+  f.push_back(bool_field(
+      "ablation.hftdn", "build the dictionary and train HFTDN", [](auto& c) -> auto& { return c.ablation.hftdn; }));
+  f.push_back(real_field(
+      "s2d.threshold", "S2D mask threshold ε", [](auto& c) -> auto& { return c.s2d.threshold; }, 0.0, 1.0));
+  f.push_back(int_field(
+      "dictionary.clusters", "k-means clusters per bin", [](auto& c) -> auto& { return c.dictionary.clusters; }, 1,
+      1024));
+  f.push_back(real_list_field(
+      "dictionary.bin_resolution", "bin widths r of the 5 motion features",
+      [](auto& c) -> auto& { return c.dictionary.bin_resolution; }, 1e-9, 1e9));
+  f.push_back(int_field(
+      "retrieval.top_k", "dictionary entries retrieved per query", [](auto& c) -> auto& { return c.retrieval.top_k; },
+      1, 1024));
+  f.push_back(int_field(
+      "retrieval.groups", "UDTGM groups (divides top_k)", [](auto& c) -> auto& { return c.retrieval.groups; }, 1,
+      1024));
+  f.push_back(real_field(
+      "retrieval.alpha", "weight of similarity vs distance", [](auto& c) -> auto& { return c.retrieval.alpha; }, 0.0,
+      1.0));
   add_schedule_fields(f, "gftm", &RunConfig::gftm);
   add_schedule_fields(f, "main", &RunConfig::main);
   add_schedule_fields(f, "hftdn", &RunConfig::hftdn);
-  f.push_back(int_field("checkpoint.every_steps", "steps between checkpoints (0 = phase ends only)",
-                        [](auto& c) -> auto& { return c.checkpoint.every_steps; }, 0, 1 << 30));
-  f.push_back(int_field("checkpoint.keep_last", "step checkpoints kept besides phase finals",
-                        [](auto& c) -> auto& { return c.checkpoint.keep_last; }, 1, 1000));
-  f.push_back(int_field("dist.bucket_bytes", "gradient all-reduce bucket size in bytes",
-                        [](auto& c) -> auto& { return c.dist.bucket_bytes; }, 4, 1 << 30));
-  f.push_back(bool_field("dist.overlap", "start each bucket's all-reduce during backward",
-                         [](auto& c) -> auto& { return c.dist.overlap; }));
+  f.push_back(int_field(
+      "checkpoint.every_steps", "steps between checkpoints (0 = phase ends only)",
+      [](auto& c) -> auto& { return c.checkpoint.every_steps; }, 0, 1 << 30));
+  f.push_back(int_field(
+      "checkpoint.keep_last", "step checkpoints kept besides phase finals",
+      [](auto& c) -> auto& { return c.checkpoint.keep_last; }, 1, 1000));
+  f.push_back(int_field(
+      "dist.bucket_bytes", "gradient all-reduce bucket size in bytes",
+      [](auto& c) -> auto& { return c.dist.bucket_bytes; }, 4, 1 << 30));
+  f.push_back(bool_field(
+      "dist.overlap", "start each bucket's all-reduce during backward",
+      [](auto& c) -> auto& { return c.dist.overlap; }));
   f.push_back({"dist.non_finite", "a non-finite loss or gradient on any rank: skip (the step) or stop",
                [](RunConfig& c, std::string_view t) {
                  const std::string policy(trim(t));
@@ -214,12 +254,15 @@ std::vector<ConfigField> build_fields() {
                [](const RunConfig& c) {
                  return std::string(c.dist.non_finite == dist::NonFinitePolicy::kStop ? "stop" : "skip");
                }});
-  f.push_back(real_field("dist.step_timeout_seconds", "watchdog: abort the job when a step takes longer (0 = off)",
-                         [](auto& c) -> auto& { return c.dist.step_timeout_seconds; }, 0.0, 1e7));
-  f.push_back(int_field("dist.checksum_every_steps", "steps between cross-rank parameter checksums (0 = off)",
-                        [](auto& c) -> auto& { return c.dist.checksum_every_steps; }, 0, 1 << 30));
-  f.push_back(int_field("logging.progress_every_steps", "steps between progress lines",
-                        [](auto& c) -> auto& { return c.logging.progress_every_steps; }, 1, 1 << 30));
+  f.push_back(real_field(
+      "dist.step_timeout_seconds", "watchdog: abort the job when a step takes longer (0 = off)",
+      [](auto& c) -> auto& { return c.dist.step_timeout_seconds; }, 0.0, 1e7));
+  f.push_back(int_field(
+      "dist.checksum_every_steps", "steps between cross-rank parameter checksums (0 = off)",
+      [](auto& c) -> auto& { return c.dist.checksum_every_steps; }, 0, 1 << 30));
+  f.push_back(int_field(
+      "logging.progress_every_steps", "steps between progress lines",
+      [](auto& c) -> auto& { return c.logging.progress_every_steps; }, 1, 1 << 30));
   f.push_back({"logging.level", "trace, debug, info, warn or error",
                [](RunConfig& c, std::string_view t) {
                  const std::string level(trim(t));
@@ -269,8 +312,8 @@ void set_config_value(RunConfig& config, std::string_view key, std::string_view 
     const ConfigField* closest = &config_fields().front();
     for (const ConfigField& candidate : config_fields())
       if (edit_distance(candidate.key, key) < edit_distance(closest->key, key)) closest = &candidate;
-    throw std::invalid_argument(std::string(where) + ": unknown key '" + std::string(key) +
-                                "' (did you mean '" + closest->key + "'?)");
+    throw std::invalid_argument(std::string(where) + ": unknown key '" + std::string(key) + "' (did you mean '" +
+                                closest->key + "'?)");
   }
   try {
     field->parse(config, text);

@@ -21,12 +21,12 @@ namespace up::phases {
 // One training phase's optimiser schedule (ref/uniplanner.md §3, §5, §7).
 struct PhaseSchedule {
   int64_t epochs = 1;
-  int64_t batch_size = 32;       // global batch: split evenly over the ranks
-  double lr = 1e-3;              // AdamW learning rate
+  int64_t batch_size = 32;  // global batch: split evenly over the ranks
+  double lr = 1e-3;         // AdamW learning rate
   double weight_decay = 0.01;
   std::vector<int64_t> lr_milestones;  // MultiStepLR epochs at which lr *= lr_gamma
   double lr_gamma = 0.5;
-  double grad_clip = 0.0;        // max global gradient L2 norm; 0 = no clipping
+  double grad_clip = 0.0;  // max global gradient L2 norm; 0 = no clipping
 };
 
 struct DataConfig {
@@ -34,18 +34,18 @@ struct DataConfig {
   bool generate_when_absent = true;     // make synthetic data when `dir` holds none
   int64_t train_scenes = 64;
   int64_t heldout_scenes = 16;
-  int64_t pairs = 512;                  // auxiliary trajectory pairs (GFTM, dictionary)
+  int64_t pairs = 512;  // auxiliary trajectory pairs (GFTM, dictionary)
   int64_t heldout_pairs = 64;
 };
 
 struct ModelConfig {
-  int64_t d_model = 32;       // d: GFTM, prior and main network width (paper 256)
-  int64_t heads = 4;          // attention heads (paper 8)
-  int64_t encoder_layers = 1; // (paper 3)
-  int64_t ffn_dim = 64;       // (paper 1024)
-  double dropout = 0.0;       // (paper 0.1)
-  int64_t modes = 6;          // prediction modes per agent
-  int64_t decoder_levels = 0; // interaction levels above level 0
+  int64_t d_model = 32;        // d: GFTM, prior and main network width (paper 256)
+  int64_t heads = 4;           // attention heads (paper 8)
+  int64_t encoder_layers = 1;  // (paper 3)
+  int64_t ffn_dim = 64;        // (paper 1024)
+  double dropout = 0.0;        // (paper 0.1)
+  int64_t modes = 6;           // prediction modes per agent
+  int64_t decoder_levels = 0;  // interaction levels above level 0
 };
 
 struct AblationConfig {
@@ -59,7 +59,7 @@ struct S2dConfig {
 };
 
 struct DictionaryConfig {
-  int64_t clusters = 2;                 // k-means clusters per bin
+  int64_t clusters = 2;                                          // k-means clusters per bin
   std::vector<double> bin_resolution{2.0, 1.0, 0.02, 0.1, 0.1};  // r over [ā, v̄, κ̄, ω̄, ᾱ]
 };
 
@@ -80,8 +80,8 @@ struct DistributedConfig {
   int64_t bucket_bytes = int64_t{1} << 20;  // gradient all-reduce bucket size
   bool overlap = true;                      // start buckets during backward (false: all at the end)
   dist::NonFinitePolicy non_finite = dist::NonFinitePolicy::kSkipStep;  // a non-finite loss/gradient: skip | stop
-  double step_timeout_seconds = 1800.0;     // watchdog: MPI_Abort when a step takes longer (0 = off)
-  int64_t checksum_every_steps = 100;       // cross-rank parameter checksum period (0 = phase ends only)
+  double step_timeout_seconds = 1800.0;  // watchdog: MPI_Abort when a step takes longer (0 = off)
+  int64_t checksum_every_steps = 100;    // cross-rank parameter checksum period (0 = phase ends only)
 };
 
 struct LoggingConfig {
@@ -98,12 +98,27 @@ struct RunConfig {
   S2dConfig s2d;
   DictionaryConfig dictionary;
   RetrievalConfig retrieval;
-  PhaseSchedule gftm{.epochs = 2, .batch_size = 64, .lr = 2e-3, .weight_decay = 0.01, .lr_milestones = {},
-                     .lr_gamma = 0.5, .grad_clip = 0.0};
-  PhaseSchedule main{.epochs = 2, .batch_size = 16, .lr = 2e-4, .weight_decay = 0.01, .lr_milestones = {},
-                     .lr_gamma = 0.5, .grad_clip = 5.0};
-  PhaseSchedule hftdn{.epochs = 2, .batch_size = 16, .lr = 1e-4, .weight_decay = 0.01, .lr_milestones = {},
-                      .lr_gamma = 0.5, .grad_clip = 5.0};
+  PhaseSchedule gftm{.epochs = 2,
+                     .batch_size = 64,
+                     .lr = 2e-3,
+                     .weight_decay = 0.01,
+                     .lr_milestones = {},
+                     .lr_gamma = 0.5,
+                     .grad_clip = 0.0};
+  PhaseSchedule main{.epochs = 2,
+                     .batch_size = 16,
+                     .lr = 2e-4,
+                     .weight_decay = 0.01,
+                     .lr_milestones = {},
+                     .lr_gamma = 0.5,
+                     .grad_clip = 5.0};
+  PhaseSchedule hftdn{.epochs = 2,
+                      .batch_size = 16,
+                      .lr = 1e-4,
+                      .weight_decay = 0.01,
+                      .lr_milestones = {},
+                      .lr_gamma = 0.5,
+                      .grad_clip = 5.0};
   CheckpointConfig checkpoint;
   DistributedConfig dist;
   LoggingConfig logging;
@@ -124,8 +139,7 @@ const ConfigField* find_config_field(std::string_view key);  // nullptr when unk
 
 // Sets `key` from `text`. Throws std::invalid_argument "<where>: unknown key 'x'" (with the
 // closest known key) or "<where>: key 'x': <what was wrong>".
-void set_config_value(RunConfig& config, std::string_view key, std::string_view text,
-                      std::string_view where);
+void set_config_value(RunConfig& config, std::string_view key, std::string_view text, std::string_view where);
 
 // Cross-field checks (e.g. modes >= 1, milestones increasing); throws naming the key.
 void validate_config(const RunConfig& config);

@@ -16,7 +16,8 @@ RunDirectory::RunDirectory(std::string root) : root_(std::move(root)) {}
 void RunDirectory::create() const {
   fs::create_directories(root_ + "/checkpoints");
   fs::create_directories(root_ + "/metrics");
-  const int stale = storage::remove_stale_temporaries(root_ + "/checkpoints") + storage::remove_stale_temporaries(root_);
+  const int stale =
+      storage::remove_stale_temporaries(root_ + "/checkpoints") + storage::remove_stale_temporaries(root_);
   if (stale > 0) spdlog::info("removed {} unfinished temporary file(s) from an interrupted write in {}", stale, root_);
 }
 
@@ -64,7 +65,8 @@ std::optional<storage::CheckpointState> newest_good_checkpoint(const std::vector
     try {
       storage::CheckpointState state = storage::read_checkpoint(path);
       if (state.phase_fingerprint != fingerprint) {
-        spdlog::warn("{}: made with a different configuration of its phase; falling back to the previous checkpoint", path);
+        spdlog::warn("{}: made with a different configuration of its phase; falling back to the previous checkpoint",
+                     path);
         continue;
       }
       if (chosen_path) *chosen_path = path;

@@ -7,7 +7,7 @@ namespace up::phases {
 
 void install_stop_signal_handlers();  // SIGTERM, SIGUSR1
 bool stop_requested();
-void request_stop();                  // what the handlers call; tests call it directly
+void request_stop();  // what the handlers call; tests call it directly
 void clear_stop_request();
 
 }  // namespace up::phases

@@ -95,8 +95,10 @@ std::string split_shard(const RunConfig& config, storage::ShardKind kind, const 
 void pack_data_shards(const RunConfig& config) {
   const fs::path root(config.data.dir);
   for (const std::string split : {"train", "heldout"}) {
-    pack_split(root / "scenes" / split, split_shard(config, storage::ShardKind::kScene, split), storage::ShardKind::kScene);
-    pack_split(root / "pairs" / split, split_shard(config, storage::ShardKind::kPair, split), storage::ShardKind::kPair);
+    pack_split(root / "scenes" / split, split_shard(config, storage::ShardKind::kScene, split),
+               storage::ShardKind::kScene);
+    pack_split(root / "pairs" / split, split_shard(config, storage::ShardKind::kPair, split),
+               storage::ShardKind::kPair);
   }
 }
 
@@ -110,8 +112,10 @@ void prepare_synthetic_data(const RunConfig& config) {
     spdlog::info("synthetic data in {} was made for other data.* values: regenerating", config.data.dir);
   }
   if (!config.data.generate_when_absent)
-    throw std::runtime_error(config.data.dir + ": no scenes/train and pairs/train .npz files, and "
-                             "data.generate_when_absent is false (make them with `uniplanner gen-data`, `import` or `gen-closed-loop-data`: docs/data.md)");
+    throw std::runtime_error(config.data.dir +
+                             ": no scenes/train and pairs/train .npz files, and "
+                             "data.generate_when_absent is false (make them with `uniplanner gen-data`, `import` or "
+                             "`gen-closed-loop-data`: docs/data.md)");
   spdlog::info("generating synthetic data in {}: {} + {} scenes, {} + {} pairs", config.data.dir,
                config.data.train_scenes, config.data.heldout_scenes, config.data.pairs, config.data.heldout_pairs);
   fs::remove_all(root / "scenes");

@@ -43,7 +43,9 @@ void prepare_synthetic_data(const RunConfig& config);
 void pack_data_shards(const RunConfig& config);
 // The shard of `kind` and `split` ("train" or "heldout"; kScene: scenes/SPLIT, kPair: pairs/SPLIT).
 std::string split_shard(const RunConfig& config, storage::ShardKind kind, const std::string& split);
-inline std::string training_shard(const RunConfig& config, storage::ShardKind kind) { return split_shard(config, kind, "train"); }
+inline std::string training_shard(const RunConfig& config, storage::ShardKind kind) {
+  return split_shard(config, kind, "train");
+}
 // Reads what prepare_synthetic_data wrote (or prepared real data in the same layout). Throws
 // std::runtime_error naming the directory when a part is missing.
 std::vector<Scene> read_scenes(const RunConfig& config, const std::string& split);

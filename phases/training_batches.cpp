@@ -27,14 +27,21 @@ TrainingBatches::TrainingBatches(PhaseModel& model, int64_t batch_size, uint64_t
     int64_t examples = 0;
     for (const std::filesystem::path& path : paths) examples += storage::ShardReader(path).size();
     local_batch_ = local_batch_size(batch_size, examples, world_size);
-    loader_ = std::make_unique<storage::ShardLoader>(
-        paths, storage::LoaderConfig{.batch_size = local_batch_, .seed = seed, .rank = rank, .world_size = world_size,
-                            .shuffle = true, .drop_last = true});
+    loader_ = std::make_unique<storage::ShardLoader>(paths, storage::LoaderConfig{.batch_size = local_batch_,
+                                                                                  .seed = seed,
+                                                                                  .rank = rank,
+                                                                                  .world_size = world_size,
+                                                                                  .shuffle = true,
+                                                                                  .drop_last = true});
     steps_per_epoch_ = loader_->rank_records() / local_batch_;
   } else {
     local_batch_ = local_batch_size(batch_size, model.train_size(), world_size);
-    sampler_.emplace(dist::DistributedSamplerConfig{.dataset_size = model.train_size(), .world_size = world_size,
-                                                    .rank = rank, .seed = seed, .shuffle = true, .drop_last = true});
+    sampler_.emplace(dist::DistributedSamplerConfig{.dataset_size = model.train_size(),
+                                                    .world_size = world_size,
+                                                    .rank = rank,
+                                                    .seed = seed,
+                                                    .shuffle = true,
+                                                    .drop_last = true});
     steps_per_epoch_ = sampler_->samples_per_rank() / local_batch_;
   }
 }
@@ -56,10 +63,10 @@ double TrainingBatches::train_next(uint64_t step_seed) {
   if (position_ >= steps_per_epoch_) throw std::logic_error("TrainingBatches: the epoch has no batch left");
   ++position_;
   if (sampler_)
-    return model_.train_batch(std::span<const int64_t>(epoch_indices_)
-                                  .subspan(static_cast<size_t>((position_ - 1) * local_batch_),
-                                           static_cast<size_t>(local_batch_)),
-                              step_seed);
+    return model_.train_batch(
+        std::span<const int64_t>(epoch_indices_)
+            .subspan(static_cast<size_t>((position_ - 1) * local_batch_), static_cast<size_t>(local_batch_)),
+        step_seed);
   if (!loader_->next(records_))
     throw std::runtime_error("training shards: the loader ended the epoch after " + std::to_string(position_ - 1) +
                              " of " + std::to_string(steps_per_epoch_) + " batches");

@@ -39,11 +39,11 @@ class TrainingBatches {
   PhaseModel& model_;
   int64_t local_batch_ = 0;
   int64_t steps_per_epoch_ = 0;
-  int64_t position_ = 0;                           // batches of the current epoch drawn
-  std::unique_ptr<storage::ShardLoader> loader_;            // shard-backed models
+  int64_t position_ = 0;                             // batches of the current epoch drawn
+  std::unique_ptr<storage::ShardLoader> loader_;     // shard-backed models
   std::optional<dist::DistributedSampler> sampler_;  // in-memory models
-  std::vector<int64_t> epoch_indices_;             // (samples per rank) the sampler's epoch
-  storage::RecordBatch records_;                            // (local_batch, floats per record)
+  std::vector<int64_t> epoch_indices_;               // (samples per rank) the sampler's epoch
+  storage::RecordBatch records_;                     // (local_batch, floats per record)
 };
 
 }  // namespace up::phases

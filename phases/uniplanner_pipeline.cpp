@@ -1,11 +1,11 @@
 #include "phases/uniplanner_pipeline.h"
 
+#include "core/data/pair_batch.h"
 #include "core/dictionary/dictionary_retrieval.h"
 #include "core/dictionary/trajectory_dictionary.h"
 #include "core/model/gftm_history.h"
 #include "core/model/gftm_pretraining.h"
 #include "core/model/uniplanner_model.h"
-#include "core/data/pair_batch.h"
 #include "dist/agreed_step.h"
 #include "phases/dictionary_build.h"
 #include "phases/synthetic_data.h"
@@ -25,15 +25,22 @@ constexpr int64_t kEvaluationChunk = 32;  // held-out examples per forward pass
 // first 5 for phase I (the GFTM head predicts no neighbours).
 MetricSums empty_metric_sums(size_t figures) {
   const std::vector<std::string> names = {"loss", "ade", "fde", "ahe", "fhe", "min_ade", "min_fde"};
-  return {{names.begin(), names.begin() + static_cast<std::ptrdiff_t>(figures)}, std::vector<double>(figures, 0.0), 0,
+  return {{names.begin(), names.begin() + static_cast<std::ptrdiff_t>(figures)},
+          std::vector<double>(figures, 0.0),
+          0,
           std::vector<double>(figures, 0.0)};
 }
 
 void add_metrics(MetricSums& sums, double loss, const model::OpenLoopMetrics& metrics, int64_t count) {
   const double n = static_cast<double>(count);
   const double neighbors = static_cast<double>(metrics.valid_neighbors);
-  const double values[] = {loss, metrics.planner_ade, metrics.planner_fde, metrics.planner_ahe,
-                           metrics.planner_fhe, metrics.predictor_ade, metrics.predictor_fde};
+  const double values[] = {loss,
+                           metrics.planner_ade,
+                           metrics.planner_fde,
+                           metrics.planner_ahe,
+                           metrics.planner_fhe,
+                           metrics.predictor_ade,
+                           metrics.predictor_fde};
   const double weights[] = {n, n, n, n, n, neighbors, neighbors};
   for (size_t i = 0; i < sums.sums.size(); ++i) {
     sums.sums[i] += values[i] * weights[i];
@@ -97,8 +104,11 @@ class PlannerPhaseModel : public PhaseModel {
  public:
   PlannerPhaseModel(Phase phase, const RunConfig& config, std::string train_shard, HeldoutExamples heldout,
                     const std::string& dictionary_path)
-      : phase_(phase), config_(config), model_(network_config(config), config.seed),
-        train_shard_(std::move(train_shard)), heldout_(std::move(heldout)) {
+      : phase_(phase),
+        config_(config),
+        model_(network_config(config), config.seed),
+        train_shard_(std::move(train_shard)),
+        heldout_(std::move(heldout)) {
     model_.set_mode(training_mode(phase));
     if (phase == Phase::kHftdn) retriever_.emplace(storage::read_dictionary_file(dictionary_path));
   }
@@ -140,7 +150,8 @@ class PlannerPhaseModel : public PhaseModel {
   const Tensor& retrieve(const SceneBatch& batch) {
     const Tensor histories = model::gftm_history_from_ego_past(batch.ego_agent_past);
     retriever_->retrieve_into(
-        histories, {.top_k = static_cast<int>(config_.retrieval.top_k), .alpha = static_cast<float>(config_.retrieval.alpha)},
+        histories,
+        {.top_k = static_cast<int>(config_.retrieval.top_k), .alpha = static_cast<float>(config_.retrieval.alpha)},
         &retrieval_);
     return retrieval_.futures;
   }
@@ -177,7 +188,8 @@ model::UniPlannerConfig network_config(const RunConfig& config) {
 
 std::unique_ptr<PhaseModel> make_evaluation_model(Phase phase, const RunConfig& config, HeldoutExamples heldout,
                                                   const std::string& dictionary_path) {
-  if (phase == Phase::kGftm) throw std::invalid_argument("a GFTM pre-training network has no planner to evaluate on scenes");
+  if (phase == Phase::kGftm)
+    throw std::invalid_argument("a GFTM pre-training network has no planner to evaluate on scenes");
   return std::make_unique<PlannerPhaseModel>(phase, config, std::string{}, std::move(heldout), dictionary_path);
 }
 
@@ -190,8 +202,9 @@ void UniPlannerPipeline::prepare_data(const RunConfig& config, bool is_root) {
 std::unique_ptr<PhaseModel> UniPlannerPipeline::make_model(Phase phase, const RunConfig& config,
                                                            const std::string& dictionary_path) {
   if (phase == Phase::kGftm)
-    return std::make_unique<GftmPhaseModel>(config, training_shard(config, storage::ShardKind::kPair),
-                                            HeldoutExamples::from_shard(split_shard(config, storage::ShardKind::kPair, "heldout")));
+    return std::make_unique<GftmPhaseModel>(
+        config, training_shard(config, storage::ShardKind::kPair),
+        HeldoutExamples::from_shard(split_shard(config, storage::ShardKind::kPair, "heldout")));
   return std::make_unique<PlannerPhaseModel>(
       phase, config, training_shard(config, storage::ShardKind::kScene),
       HeldoutExamples::from_shard(split_shard(config, storage::ShardKind::kScene, "heldout")), dictionary_path);

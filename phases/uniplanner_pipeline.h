@@ -17,8 +17,8 @@
 // contribution exactly 0 before phase III, so the figures are those of the phase II network.
 #pragma once
 
-#include "core/model/uniplanner_config.h"
 #include "core/data/scene.h"
+#include "core/model/uniplanner_config.h"
 #include "phases/heldout_examples.h"
 #include "phases/phase_model.h"
 

@@ -26,7 +26,8 @@ static_assert(kCheckpointFrame.header_bytes() == kCheckpointHeaderBytes);
 // ---------------------------------------------------------------------------------------------
 class PayloadReader {
  public:
-  PayloadReader(std::istream& stream, uint64_t payload_bytes) : archive_(stream), stream_(stream), total_(payload_bytes) {}
+  PayloadReader(std::istream& stream, uint64_t payload_bytes)
+      : archive_(stream), stream_(stream), total_(payload_bytes) {}
 
   template <typename T>
   T scalar() {
@@ -38,8 +39,8 @@ class PayloadReader {
     const auto n = scalar<uint64_t>();
     const uint64_t remaining = total_ - static_cast<uint64_t>(stream_.tellg());
     if (n > remaining / element_bytes)
-      throw CheckpointError(std::string("field '") + field + "' claims " + std::to_string(n) +
-                            " elements but only " + std::to_string(remaining) + " bytes remain");
+      throw CheckpointError(std::string("field '") + field + "' claims " + std::to_string(n) + " elements but only " +
+                            std::to_string(remaining) + " bytes remain");
     return n;
   }
   std::string text(const char* field) {
@@ -66,7 +67,9 @@ class PayloadWriter {
   explicit PayloadWriter(std::ostream& stream) : archive_(stream) {}
 
   template <typename T>
-  void scalar(T value) { archive_(value); }
+  void scalar(T value) {
+    archive_(value);
+  }
   void text(const std::string& value) {
     scalar<uint64_t>(value.size());
     if (!value.empty()) archive_(cereal::binary_data(value.data(), value.size()));

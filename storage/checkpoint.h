@@ -38,12 +38,12 @@ struct CheckpointTensor {
   std::string name;            // state_dict name, e.g. "gftm.lstm.weight_ih_l0"
   std::vector<int64_t> shape;  // PyTorch shape
   bool frozen = false;
-  std::vector<float> values;   // (numel) row-major
+  std::vector<float> values;  // (numel) row-major
 };
 
 struct RngStateRecord {
-  std::string name;                  // what the stream is for, e.g. "sampler"
-  std::array<uint64_t, 2> state{};   // Rng::state()
+  std::string name;                 // what the stream is for, e.g. "sampler"
+  std::array<uint64_t, 2> state{};  // Rng::state()
 };
 
 struct NamedValue {
@@ -63,12 +63,12 @@ struct CheckpointState {
   int64_t sampler_position = 0;   // batches of that epoch already consumed
   int32_t world_size = 1;
   std::vector<RngStateRecord> rng_states;
-  std::vector<CheckpointTensor> parameters;        // every parameter of the model, frozen flag included
-  int64_t optimizer_step = 0;                      // AdamW's bias-correction step t
-  std::vector<CheckpointTensor> optimizer_tensors; // AdamW moments: "exp_avg", "exp_avg_sq" (numel)
-  int64_t lr_schedule_epoch = 0;                   // MultiStepLR last_epoch
-  double learning_rate = 0.0;                      // the current lr
-  std::vector<NamedValue> metrics;                 // the phase's latest loss and open-loop metrics
+  std::vector<CheckpointTensor> parameters;         // every parameter of the model, frozen flag included
+  int64_t optimizer_step = 0;                       // AdamW's bias-correction step t
+  std::vector<CheckpointTensor> optimizer_tensors;  // AdamW moments: "exp_avg", "exp_avg_sq" (numel)
+  int64_t lr_schedule_epoch = 0;                    // MultiStepLR last_epoch
+  double learning_rate = 0.0;                       // the current lr
+  std::vector<NamedValue> metrics;                  // the phase's latest loss and open-loop metrics
 };
 
 // Serialises with the header above and writes atomically. Throws std::system_error on I/O errors.

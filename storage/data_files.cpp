@@ -5,7 +5,8 @@
 
 namespace up::storage {
 
-std::vector<std::filesystem::path> expand_data_files(const std::vector<std::string>& inputs, const std::string& extension) {
+std::vector<std::filesystem::path> expand_data_files(const std::vector<std::string>& inputs,
+                                                     const std::string& extension) {
   namespace fs = std::filesystem;
   std::vector<fs::path> files;
   for (const std::string& input : inputs) {

@@ -9,6 +9,7 @@
 
 namespace up::storage {
 
-std::vector<std::filesystem::path> expand_data_files(const std::vector<std::string>& inputs, const std::string& extension);
+std::vector<std::filesystem::path> expand_data_files(const std::vector<std::string>& inputs,
+                                                     const std::string& extension);
 
 }  // namespace up::storage

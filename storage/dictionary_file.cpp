@@ -84,7 +84,7 @@ std::string payload_of(const TrajectoryDictionary& d) {
 void check_rows(const std::string& name, const char* field, int64_t rows, int64_t expected) {
   if (rows != expected)
     throw FileFormatError(name + ": field '" + field + "' has " + std::to_string(rows) + " rows, expected " +
-                             std::to_string(expected));
+                          std::to_string(expected));
 }
 
 TrajectoryDictionary parse_payload(std::string_view payload, const std::string& name) {

@@ -43,8 +43,9 @@ InputFile::~InputFile() { ::close(fd_); }
 
 void InputFile::read_at(uint64_t offset, void* out, size_t bytes) const {
   if (offset > size_ || bytes > size_ - offset)
-    throw std::runtime_error(path_.string() + ": read of " + std::to_string(bytes) + " bytes at " + std::to_string(offset) +
-                             " is past the end of the " + std::to_string(size_) + "-byte file");
+    throw std::runtime_error(path_.string() + ": read of " + std::to_string(bytes) + " bytes at " +
+                             std::to_string(offset) + " is past the end of the " + std::to_string(size_) +
+                             "-byte file");
   auto* p = static_cast<char*>(out);
   while (bytes > 0) {
     const ssize_t n = ::pread(fd_, p, bytes, static_cast<off_t>(offset));

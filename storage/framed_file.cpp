@@ -23,7 +23,8 @@ struct FrameHeader {
 
 // Checks `header` (the file's first header_bytes() bytes, or all of it when shorter) against a
 // file of `file_bytes` bytes.
-FrameHeader check_header(std::string_view header, uint64_t file_bytes, const FrameFormat& format, const std::string& name) {
+FrameHeader check_header(std::string_view header, uint64_t file_bytes, const FrameFormat& format,
+                         const std::string& name) {
   const uint64_t header_bytes = format.header_bytes();
   if (file_bytes < header_bytes)
     fail(name, "truncated: " + std::to_string(file_bytes) + " bytes, shorter than the " + std::to_string(header_bytes) +
@@ -41,8 +42,9 @@ FrameHeader check_header(std::string_view header, uint64_t file_bytes, const Fra
   }
   FrameHeader frame{get_le(header.data() + at, 8), header.substr(at + 8, kDigestBytes)};
   if (frame.payload_bytes > format.max_payload_bytes)
-    fail(name, "corrupt header: it announces " + std::to_string(frame.payload_bytes) + " payload bytes, more than the " +
-                   std::to_string(format.max_payload_bytes) + " a " + std::string(format.kind) + " may hold");
+    fail(name, "corrupt header: it announces " + std::to_string(frame.payload_bytes) +
+                   " payload bytes, more than the " + std::to_string(format.max_payload_bytes) + " a " +
+                   std::string(format.kind) + " may hold");
   if (frame.payload_bytes != file_bytes - header_bytes)
     fail(name, "truncated or padded: the header promises " + std::to_string(frame.payload_bytes) +
                    " payload bytes, the file holds " + std::to_string(file_bytes - header_bytes));

@@ -33,10 +33,10 @@ class FileFormatError : public std::runtime_error {
 };
 
 struct FrameFormat {
-  std::string_view magic;    // exactly 8 bytes
+  std::string_view magic;  // exactly 8 bytes
   uint32_t version = 1;
   bool reserved_word = false;  // a uint32 0 after the version (checkpoints)
-  std::string_view kind;     // for messages: "checkpoint", "dictionary"
+  std::string_view kind;       // for messages: "checkpoint", "dictionary"
   uint64_t max_payload_bytes = ~uint64_t{0};
 
   constexpr uint64_t header_bytes() const { return 8 + 4 + (reserved_word ? 4 : 0) + 8 + 32; }

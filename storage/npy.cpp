@@ -32,7 +32,8 @@ class HeaderCursor {
       if (at == std::string_view::npos) continue;
       pos_ = at + needle.size();
       skip_space();
-      if (pos_ >= text_.size() || text_[pos_] != ':') fail(where_, "npy header: no ':' after '" + std::string(key) + "'");
+      if (pos_ >= text_.size() || text_[pos_] != ':')
+        fail(where_, "npy header: no ':' after '" + std::string(key) + "'");
       ++pos_;
       skip_space();
       return;
@@ -40,7 +41,8 @@ class HeaderCursor {
     fail(where_, "npy header has no '" + std::string(key) + "' key");
   }
   std::string quoted_string() {
-    if (pos_ >= text_.size() || (text_[pos_] != '\'' && text_[pos_] != '"')) fail(where_, "npy header: descr is not a string (structured dtypes are not supported)");
+    if (pos_ >= text_.size() || (text_[pos_] != '\'' && text_[pos_] != '"'))
+      fail(where_, "npy header: descr is not a string (structured dtypes are not supported)");
     const char quote = text_[pos_++];
     const size_t end = text_.find(quote, pos_);
     if (end == std::string_view::npos) fail(where_, "npy header: unterminated string");
@@ -61,7 +63,10 @@ class HeaderCursor {
       skip_space();
       if (pos_ >= text_.size()) fail(where_, "npy header: unterminated shape tuple");
       if (text_[pos_] == ')') return shape;
-      if (text_[pos_] == ',') { ++pos_; continue; }
+      if (text_[pos_] == ',') {
+        ++pos_;
+        continue;
+      }
       int64_t value = 0;
       size_t digits = 0;
       while (pos_ < text_.size() && text_[pos_] >= '0' && text_[pos_] <= '9') {
@@ -77,7 +82,9 @@ class HeaderCursor {
   }
 
  private:
-  void skip_space() { while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t')) ++pos_; }
+  void skip_space() {
+    while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t')) ++pos_;
+  }
   std::string_view text_;
   std::string_view where_;
   size_t pos_ = 0;
@@ -106,12 +113,11 @@ NpyDtype parse_descr(const std::string& descr, std::string_view where) {
     default: fail(where, "unsupported dtype '" + descr + "'");
   }
   dtype.item_size = dtype.kind == NpyKind::kUnicode ? 4 * count : count;
-  const bool numeric_size_ok =
-      dtype.kind == NpyKind::kFloat ? (count == 4 || count == 8)
-      : dtype.kind == NpyKind::kBool ? count == 1
-      : (dtype.kind == NpyKind::kSignedInt || dtype.kind == NpyKind::kUnsignedInt)
-          ? (count == 1 || count == 2 || count == 4 || count == 8)
-          : true;
+  const bool numeric_size_ok = dtype.kind == NpyKind::kFloat  ? (count == 4 || count == 8)
+                               : dtype.kind == NpyKind::kBool ? count == 1
+                               : (dtype.kind == NpyKind::kSignedInt || dtype.kind == NpyKind::kUnsignedInt)
+                                   ? (count == 1 || count == 2 || count == 4 || count == 8)
+                                   : true;
   if (!numeric_size_ok) fail(where, "unsupported dtype '" + descr + "'");
   return dtype;
 }
@@ -127,15 +133,38 @@ double element_as_double(const NpyArray& a, int64_t i) {
   const uint8_t* p = a.bytes.data() + i * a.dtype.item_size;
   switch (a.dtype.kind) {
     case NpyKind::kFloat:
-      if (a.dtype.item_size == 4) { float f; std::memcpy(&f, p, 4); return f; }
-      else { double d; std::memcpy(&d, p, 8); return d; }
+      if (a.dtype.item_size == 4) {
+        float f;
+        std::memcpy(&f, p, 4);
+        return f;
+      } else {
+        double d;
+        std::memcpy(&d, p, 8);
+        return d;
+      }
     case NpyKind::kBool: return p[0] != 0;
     case NpyKind::kSignedInt: {
       switch (a.dtype.item_size) {
-        case 1: { int8_t v; std::memcpy(&v, p, 1); return v; }
-        case 2: { int16_t v; std::memcpy(&v, p, 2); return v; }
-        case 4: { int32_t v; std::memcpy(&v, p, 4); return v; }
-        default: { int64_t v; std::memcpy(&v, p, 8); return static_cast<double>(v); }
+        case 1: {
+          int8_t v;
+          std::memcpy(&v, p, 1);
+          return v;
+        }
+        case 2: {
+          int16_t v;
+          std::memcpy(&v, p, 2);
+          return v;
+        }
+        case 4: {
+          int32_t v;
+          std::memcpy(&v, p, 4);
+          return v;
+        }
+        default: {
+          int64_t v;
+          std::memcpy(&v, p, 8);
+          return static_cast<double>(v);
+        }
       }
     }
     case NpyKind::kUnsignedInt: {
@@ -149,13 +178,18 @@ double element_as_double(const NpyArray& a, int64_t i) {
 
 void append_utf8(std::string& out, uint32_t cp) {
   if (cp < 0x80) out += static_cast<char>(cp);
-  else if (cp < 0x800) { out += static_cast<char>(0xC0 | (cp >> 6)); out += static_cast<char>(0x80 | (cp & 0x3F)); }
-  else if (cp < 0x10000) {
-    out += static_cast<char>(0xE0 | (cp >> 12)); out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+  else if (cp < 0x800) {
+    out += static_cast<char>(0xC0 | (cp >> 6));
+    out += static_cast<char>(0x80 | (cp & 0x3F));
+  } else if (cp < 0x10000) {
+    out += static_cast<char>(0xE0 | (cp >> 12));
+    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
     out += static_cast<char>(0x80 | (cp & 0x3F));
   } else {
-    out += static_cast<char>(0xF0 | (cp >> 18)); out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
-    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F)); out += static_cast<char>(0x80 | (cp & 0x3F));
+    out += static_cast<char>(0xF0 | (cp >> 18));
+    out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
+    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+    out += static_cast<char>(0x80 | (cp & 0x3F));
   }
 }
 
@@ -221,8 +255,8 @@ std::pair<NpyArray, size_t> parse_npy_header(std::span<const uint8_t> bytes, std
     expected *= static_cast<size_t>(extent);
   }
   if (expected != payload)
-    fail(where, "data size mismatch: shape " + shape_string(array.shape) + " of " + array.dtype.descr() +
-                    " needs " + (expected == std::numeric_limits<size_t>::max() ? std::string("more") : std::to_string(expected)) +
+    fail(where, "data size mismatch: shape " + shape_string(array.shape) + " of " + array.dtype.descr() + " needs " +
+                    (expected == std::numeric_limits<size_t>::max() ? std::string("more") : std::to_string(expected)) +
                     " bytes, the array holds " + std::to_string(payload));
   return {std::move(array), data_offset};
 }
@@ -274,7 +308,8 @@ NpyArray npy_from_tensor(const Tensor& tensor) {
 
 NpyArray npy_from_int32(const std::vector<int32_t>& values, Shape shape) {
   if (shape_numel(shape) != static_cast<int64_t>(values.size()))
-    throw std::invalid_argument("npy_from_int32: " + std::to_string(values.size()) + " values for shape " + shape_string(shape));
+    throw std::invalid_argument("npy_from_int32: " + std::to_string(values.size()) + " values for shape " +
+                                shape_string(shape));
   NpyArray a{{NpyKind::kSignedInt, 4}, std::move(shape), {}};
   a.bytes.resize(values.size() * 4);
   if (!a.bytes.empty()) std::memcpy(a.bytes.data(), values.data(), a.bytes.size());
@@ -301,7 +336,8 @@ Tensor npy_to_tensor(const NpyArray& array, std::string_view where) {
     for (int64_t i = 0; i < n; ++i) t[i] = static_cast<float>(element_as_double(array, i));
   }
   for (int64_t i = 0; i < n; ++i)
-    if (!std::isfinite(t[i])) fail(where, "non-finite value (NaN/Inf or out of float32 range) at flat index " + std::to_string(i));
+    if (!std::isfinite(t[i]))
+      fail(where, "non-finite value (NaN/Inf or out of float32 range) at flat index " + std::to_string(i));
   return t;
 }
 

@@ -20,7 +20,7 @@ enum class NpyKind : uint8_t { kFloat, kSignedInt, kUnsignedInt, kBool, kUnicode
 
 struct NpyDtype {
   NpyKind kind = NpyKind::kFloat;
-  int item_size = 4;  // bytes per element (a <U8 string is 32 bytes)
+  int item_size = 4;          // bytes per element (a <U8 string is 32 bytes)
   std::string descr() const;  // numpy's dtype string, e.g. "<f4", "|b1", "<U8"
 };
 
@@ -40,11 +40,11 @@ std::vector<uint8_t> serialize_npy(const NpyArray& array);
 
 // Typed construction and extraction. Conversions to float32 accept any numeric dtype (f4, f8,
 // integers, bool) and check finiteness; the error names `where` and the first bad flat index.
-NpyArray npy_from_tensor(const Tensor& tensor);                       // <f4
+NpyArray npy_from_tensor(const Tensor& tensor);                            // <f4
 NpyArray npy_from_int32(const std::vector<int32_t>& values, Shape shape);  // <i4
-NpyArray npy_from_string(std::string_view text);                     // 0-d <U, as np.array("..")
+NpyArray npy_from_string(std::string_view text);                           // 0-d <U, as np.array("..")
 Tensor npy_to_tensor(const NpyArray& array, std::string_view where);
 std::vector<int64_t> npy_to_int64(const NpyArray& array, std::string_view where);  // integer/bool
-std::string npy_to_string(const NpyArray& array, std::string_view where);  // 0-d or 1-element U/S
+std::string npy_to_string(const NpyArray& array, std::string_view where);          // 0-d or 1-element U/S
 
 }  // namespace up::storage

@@ -10,7 +10,10 @@ namespace up::storage {
 
 void NpzArchive::add(std::string key, NpyArray array) {
   for (auto& [k, a] : arrays_)
-    if (k == key) { a = std::move(array); return; }
+    if (k == key) {
+      a = std::move(array);
+      return;
+    }
   arrays_.emplace_back(std::move(key), std::move(array));
 }
 

@@ -35,7 +35,8 @@ std::vector<TrajectoryPair> pairs_from_npz(const NpzArchive& archive) {
 
 std::vector<TrajectoryPair> read_pairs_npz(const std::filesystem::path& path) { return pairs_from_npz(read_npz(path)); }
 
-void write_pairs_npz(const std::filesystem::path& path, std::span<const TrajectoryPair> pairs, ZipCompression compression) {
+void write_pairs_npz(const std::filesystem::path& path, std::span<const TrajectoryPair> pairs,
+                     ZipCompression compression) {
   write_npz(path, pairs_to_npz(pairs), compression);
 }
 

@@ -37,8 +37,7 @@ std::string build_header(const TensorMap& tensors, const Metadata& metadata) {
 
 Tensor parse_tensor(const std::filesystem::path& path, const std::string& name, const json& entry,
                     const std::vector<char>& data) {
-  if (!entry.is_object() || !entry.contains("dtype") || !entry.contains("shape") ||
-      !entry.contains("data_offsets"))
+  if (!entry.is_object() || !entry.contains("dtype") || !entry.contains("shape") || !entry.contains("data_offsets"))
     fail(path, "tensor '" + name + "' lacks dtype, shape or data_offsets");
   if (entry["dtype"] != "F32")
     fail(path, "tensor '" + name + "' has dtype " + entry["dtype"].dump() + "; only F32 is supported");
@@ -54,16 +53,16 @@ Tensor parse_tensor(const std::filesystem::path& path, const std::string& name, 
     fail(path, "tensor '" + name + "' has bad data_offsets " + offsets.dump());
   const uint64_t begin = offsets[0], end = offsets[1];
   if (begin > end || end > data.size())
-    fail(path, "tensor '" + name + "' data_offsets " + offsets.dump() + " exceed the " +
-                   std::to_string(data.size()) + "-byte data section");
+    fail(path, "tensor '" + name + "' data_offsets " + offsets.dump() + " exceed the " + std::to_string(data.size()) +
+                   "-byte data section");
   int64_t numel = 1;
   for (int64_t extent : shape) {
     if (extent != 0 && numel > (int64_t{1} << 40) / extent) fail(path, "tensor '" + name + "' is too large");
     numel *= extent;
   }
   if (end - begin != static_cast<uint64_t>(numel) * sizeof(float))
-    fail(path, "tensor '" + name + "' holds " + std::to_string(end - begin) + " bytes, shape " +
-                   shape_string(shape) + " needs " + std::to_string(numel * sizeof(float)));
+    fail(path, "tensor '" + name + "' holds " + std::to_string(end - begin) + " bytes, shape " + shape_string(shape) +
+                   " needs " + std::to_string(numel * sizeof(float)));
   std::vector<float> values(static_cast<size_t>(numel));
   if (numel > 0) std::memcpy(values.data(), data.data() + begin, end - begin);
   return Tensor(std::move(shape), std::move(values));
@@ -71,15 +70,15 @@ Tensor parse_tensor(const std::filesystem::path& path, const std::string& name, 
 
 }  // namespace
 
-void write_safetensors(const std::filesystem::path& path, const TensorMap& tensors,
-                       const Metadata& metadata) {
+void write_safetensors(const std::filesystem::path& path, const TensorMap& tensors, const Metadata& metadata) {
   const std::string header = build_header(tensors, metadata);
   AtomicFileWriter out(path);
   char header_size[8];
   put_le(header_size, header.size(), 8);
   out.write(header_size, sizeof header_size);
   out.write(header);
-  for (const auto& [name, tensor] : tensors) out.write(tensor.data(), static_cast<size_t>(tensor.numel()) * sizeof(float));
+  for (const auto& [name, tensor] : tensors)
+    out.write(tensor.data(), static_cast<size_t>(tensor.numel()) * sizeof(float));
   out.commit();
 }
 
@@ -91,8 +90,8 @@ SafetensorsFile read_safetensors(const std::filesystem::path& path) {
   in.read_at(0, header_size_bytes, sizeof header_size_bytes);
   const uint64_t header_size = get_le(header_size_bytes, 8);
   if (header_size > kMaxHeaderBytes || header_size > file_size - 8)
-    fail(path, "header size " + std::to_string(header_size) + " exceeds the file (" +
-                   std::to_string(file_size) + " bytes)");
+    fail(path,
+         "header size " + std::to_string(header_size) + " exceeds the file (" + std::to_string(file_size) + " bytes)");
   std::string header_text(header_size, '\0');
   in.read_at(8, header_text.data(), header_text.size());
   std::vector<char> data(file_size - 8 - header_size);

@@ -27,8 +27,7 @@ struct SafetensorsFile {
 };
 
 // Written crash-safely (storage/atomic_file.h), so a reader never sees half a file.
-void write_safetensors(const std::filesystem::path& path, const TensorMap& tensors,
-                       const Metadata& metadata = {});
+void write_safetensors(const std::filesystem::path& path, const TensorMap& tensors, const Metadata& metadata = {});
 // Throws std::runtime_error naming the file and, where one is at fault, the tensor.
 SafetensorsFile read_safetensors(const std::filesystem::path& path);
 

@@ -7,7 +7,8 @@ NpzArchive scene_to_npz(const Scene& scene) {
   NpzArchive archive;
   archive.add("map_name", npy_from_string(scene.map_name));
   archive.add("token", npy_from_string(scene.token));
-  for (const SceneTensorField& f : scene_tensor_fields()) archive.add(std::string(f.key), npy_from_tensor(scene.*f.in_scene));
+  for (const SceneTensorField& f : scene_tensor_fields())
+    archive.add(std::string(f.key), npy_from_tensor(scene.*f.in_scene));
   return archive;
 }
 

@@ -29,7 +29,9 @@ class Sha256 {
 };
 
 std::array<uint8_t, 32> sha256_digest(const void* data, size_t bytes);
-inline std::array<uint8_t, 32> sha256_digest(std::string_view bytes) { return sha256_digest(bytes.data(), bytes.size()); }
+inline std::array<uint8_t, 32> sha256_digest(std::string_view bytes) {
+  return sha256_digest(bytes.data(), bytes.size());
+}
 std::string sha256_hex(const void* data, size_t bytes);
 inline std::string sha256_hex(std::string_view text) { return sha256_hex(text.data(), text.size()); }
 

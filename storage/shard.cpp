@@ -35,7 +35,9 @@ static_assert(sizeof(ShardHeader) == kHeaderSize);
 
 uint64_t align_up(uint64_t v) { return (v + kAlignment - 1) / kAlignment * kAlignment; }
 
-[[noreturn]] void fail(const std::string& where, const std::string& reason) { throw std::runtime_error(where + ": " + reason); }
+[[noreturn]] void fail(const std::string& where, const std::string& reason) {
+  throw std::runtime_error(where + ": " + reason);
+}
 
 }  // namespace
 
@@ -51,7 +53,8 @@ std::string shard_schema_text(ShardKind kind) {
   std::string text = "scene";
   for (const SceneTensorField& f : scene_tensor_fields()) {  // appends only: GCC 12 warns falsely on operator+
     text.append(" ").append(f.key).append(":");
-    for (size_t i = 0; i < f.sample_shape.size(); ++i) text.append(i ? "x" : "").append(std::to_string(f.sample_shape[i]));
+    for (size_t i = 0; i < f.sample_shape.size(); ++i)
+      text.append(i ? "x" : "").append(std::to_string(f.sample_shape[i]));
   }
   return text;
 }
@@ -91,7 +94,10 @@ TrajectoryPair record_to_pair(std::span<const float> record) {
 
 // ------------------------------------------------------------------------------------------------
 ShardWriter::ShardWriter(const std::filesystem::path& path, ShardKind kind, uint32_t records_per_block)
-    : path_(path), out_(path), kind_(kind), records_per_block_(std::max<uint32_t>(records_per_block, 1)),
+    : path_(path),
+      out_(path),
+      kind_(kind),
+      records_per_block_(std::max<uint32_t>(records_per_block, 1)),
       scratch_(static_cast<size_t>(shard_record_floats(kind))) {
   const std::string schema = shard_schema_text(kind);
   std::vector<char> prefix(align_up(kHeaderSize + schema.size() + 1), 0);  // header written by finish()
@@ -102,8 +108,8 @@ ShardWriter::ShardWriter(const std::filesystem::path& path, ShardKind kind, uint
 
 void ShardWriter::append(std::span<const float> record) {
   if (static_cast<int64_t>(record.size()) != shard_record_floats(kind_))
-    throw std::invalid_argument(path_.string() + ": record of " + std::to_string(record.size()) + " floats, schema needs " +
-                                std::to_string(shard_record_floats(kind_)));
+    throw std::invalid_argument(path_.string() + ": record of " + std::to_string(record.size()) +
+                                " floats, schema needs " + std::to_string(shard_record_floats(kind_)));
   out_.write(record.data(), record.size_bytes());
   block_crc_ = crc32_update(block_crc_, record.data(), record.size_bytes());
   if (++count_ % records_per_block_ == 0) close_block();
@@ -205,8 +211,8 @@ void ShardReader::parse() {
   if (data_offset_ % kAlignment != 0 || data_offset_ < kHeaderSize + h.schema_bytes || count_ > size_ / record_bytes ||
       checksum_offset_ != data_offset_ + count_ * record_bytes || checksum_offset_ > size_ ||
       size_ - checksum_offset_ != blocks * sizeof(uint32_t))
-    fail(name_, "size mismatch: header says " + std::to_string(count_) + " records, the file has " + std::to_string(size_) +
-                    " bytes (truncated?)");
+    fail(name_, "size mismatch: header says " + std::to_string(count_) + " records, the file has " +
+                    std::to_string(size_) + " bytes (truncated?)");
   verified_ = std::make_unique<std::atomic<uint8_t>[]>(static_cast<size_t>(blocks));
 }
 
@@ -219,8 +225,8 @@ void ShardReader::verify_block(uint64_t block) const {
   uint32_t stored;
   std::memcpy(&stored, bytes_ + checksum_offset_ + block * sizeof(uint32_t), sizeof stored);
   if (crc != stored)
-    fail(name_, "record " + std::to_string(first) + ".." + std::to_string(first + n - 1) + " (block " + std::to_string(block) +
-                    "): checksum mismatch (corrupt data)");
+    fail(name_, "record " + std::to_string(first) + ".." + std::to_string(first + n - 1) + " (block " +
+                    std::to_string(block) + "): checksum mismatch (corrupt data)");
   verified_[block].store(1, std::memory_order_release);
 }
 
@@ -250,7 +256,8 @@ namespace {
 bool all_finite(std::span<const float> values) {
   constexpr uint32_t kExponent = 0x7f800000u;  // all ones: infinity or NaN
   uint32_t non_finite = 0;
-  for (const float v : values) non_finite |= static_cast<uint32_t>((std::bit_cast<uint32_t>(v) & kExponent) == kExponent);
+  for (const float v : values)
+    non_finite |= static_cast<uint32_t>((std::bit_cast<uint32_t>(v) & kExponent) == kExponent);
   return non_finite == 0;
 }
 }  // namespace
@@ -261,18 +268,23 @@ void ShardReader::validate_record(int64_t index) const {
   if (kind_ == ShardKind::kPair) {
     const float source = r.back();
     if (source != std::floor(source) || source < 0 || source > static_cast<float>(PairSource::kLyft))
-      fail(name_, "record " + std::to_string(index) + ": source " + std::to_string(source) + " is not a source code (0..3)");
+      fail(name_,
+           "record " + std::to_string(index) + ": source " + std::to_string(source) + " is not a source code (0..3)");
   }
 }
 
 void ShardReader::fail_non_finite(int64_t index, std::span<const float> r) const {
-  const size_t i = static_cast<size_t>(std::find_if(r.begin(), r.end(), [](float v) { return !std::isfinite(v); }) - r.begin());
+  const size_t i =
+      static_cast<size_t>(std::find_if(r.begin(), r.end(), [](float v) { return !std::isfinite(v); }) - r.begin());
   std::string key = kind_ == ShardKind::kPair ? (i < 100 ? "history" : i < 340 ? "future" : "source") : "";
   if (kind_ == ShardKind::kScene) {
     size_t offset = 0;
     for (const SceneTensorField& f : scene_tensor_fields()) {
       const auto n = static_cast<size_t>(shape_numel(f.sample_shape));
-      if (i < offset + n) { key = std::string(f.key); break; }
+      if (i < offset + n) {
+        key = std::string(f.key);
+        break;
+      }
       offset += n;
     }
   }

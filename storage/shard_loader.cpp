@@ -62,7 +62,8 @@ void ShardLoader::start_epoch(int epoch, int64_t first_batch) {
 }
 
 std::span<const float> ShardLoader::record(int64_t global, bool& bad) {
-  const size_t shard = static_cast<size_t>(std::upper_bound(offsets_.begin(), offsets_.end(), global) - offsets_.begin()) - 1;
+  const size_t shard =
+      static_cast<size_t>(std::upper_bound(offsets_.begin(), offsets_.end(), global) - offsets_.begin()) - 1;
   const ShardReader& reader = *readers_[shard];
   const int64_t local = global - offsets_[shard];
   try {
@@ -94,7 +95,9 @@ void ShardLoader::produce(std::vector<int64_t> order) {
       }
       const auto b = static_cast<int64_t>(batch.indices.size());
       if (b == 0 || (b < config_.batch_size && config_.drop_last)) break;
-      if (b < config_.batch_size) batch.records = Tensor({b, floats}, std::vector<float>(batch.records.data(), batch.records.data() + b * floats));
+      if (b < config_.batch_size)
+        batch.records =
+            Tensor({b, floats}, std::vector<float>(batch.records.data(), batch.records.data() + b * floats));
       std::unique_lock lock(mutex_);
       changed_.wait(lock, [&] { return stopping_ || static_cast<int>(ready_.size()) < config_.prefetch_batches; });
       if (stopping_) return;
@@ -136,7 +139,8 @@ PairBatch pair_batch_from_records(const RecordBatch& batch) {
   const int64_t b = batch.records.dim(0);
   const int64_t floats = batch.records.dim(1);
   std::vector<TrajectoryPair> pairs;
-  for (int64_t i = 0; i < b; ++i) pairs.push_back(record_to_pair({batch.records.data() + i * floats, static_cast<size_t>(floats)}));
+  for (int64_t i = 0; i < b; ++i)
+    pairs.push_back(record_to_pair({batch.records.data() + i * floats, static_cast<size_t>(floats)}));
   return stack_pairs(pairs);
 }
 

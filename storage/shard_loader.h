@@ -24,9 +24,9 @@ struct LoaderConfig {
   int rank = 0;
   int world_size = 1;
   bool shuffle = true;
-  bool drop_last = true;        // a short final batch is dropped (ranks stay in step)
+  bool drop_last = true;  // a short final batch is dropped (ranks stay in step)
   bool skip_bad_records = false;
-  int prefetch_batches = 4;     // batches assembled ahead of the consumer
+  int prefetch_batches = 4;  // batches assembled ahead of the consumer
 };
 
 struct RecordBatch {

@@ -200,7 +200,8 @@ std::vector<ZipMember> parse_zip(std::span<const uint8_t> bytes, std::string_vie
   for (const CentralEntry& e : read_central_directory(r, where)) {
     const std::string member_where = std::string(where) + ": " + e.name;
     if (e.flags & 0x1) fail(member_where, "encrypted zip members are not supported");
-    if (r.le(e.local_offset, 4, "local header") != kLocalHeaderSig) fail(member_where, "corrupt zip: bad local header signature");
+    if (r.le(e.local_offset, 4, "local header") != kLocalHeaderSig)
+      fail(member_where, "corrupt zip: bad local header signature");
     const uint64_t data_at = e.local_offset + kLocalHeaderSize + r.le(e.local_offset + 26, 2, "name length") +
                              r.le(e.local_offset + 28, 2, "extra length");
     const auto compressed = r.slice(data_at, e.compressed_size, "member data");
@@ -211,7 +212,8 @@ std::vector<ZipMember> parse_zip(std::span<const uint8_t> bytes, std::string_vie
     } else if (e.method == kMethodDeflated) {
       m.data = inflate_raw(compressed, e.size, member_where);
     } else {
-      fail(member_where, "unsupported zip compression method " + std::to_string(e.method) + " (stored or deflated only)");
+      fail(member_where,
+           "unsupported zip compression method " + std::to_string(e.method) + " (stored or deflated only)");
     }
     if (crc32_of(m.data) != e.crc) fail(member_where, "CRC-32 mismatch (corrupt member)");
     members.push_back(std::move(m));
@@ -222,8 +224,8 @@ std::vector<ZipMember> parse_zip(std::span<const uint8_t> bytes, std::string_vie
 std::vector<uint8_t> serialize_zip(const std::vector<ZipMember>& members, ZipCompression compression) {
   if (members.size() >= 0xFFFF) throw std::invalid_argument("serialize_zip: too many members for a zip without zip64");
   const uint16_t method = compression == ZipCompression::kDeflated ? kMethodDeflated : kMethodStored;
-  constexpr uint16_t kVersion = 20;   // 2.0: deflate
-  constexpr uint16_t kDosDate = 0x21; // 1980-01-01, so equal input gives equal bytes
+  constexpr uint16_t kVersion = 20;    // 2.0: deflate
+  constexpr uint16_t kDosDate = 0x21;  // 1980-01-01, so equal input gives equal bytes
   std::vector<uint8_t> out;
   std::vector<uint8_t> central;
   for (const ZipMember& m : members) {
@@ -232,14 +234,24 @@ std::vector<uint8_t> serialize_zip(const std::vector<ZipMember>& members, ZipCom
       throw std::invalid_argument("serialize_zip: member '" + m.name + "' needs zip64 (4 GiB or more)");
     const uint32_t crc = crc32_of(m.data);
     auto common = [&](std::vector<uint8_t>& h) {
-      put_le(h, kVersion, 2); put_le(h, 0, 2); put_le(h, method, 2); put_le(h, 0, 2); put_le(h, kDosDate, 2);
-      put_le(h, crc, 4); put_le(h, payload.size(), 4); put_le(h, m.data.size(), 4); put_le(h, m.name.size(), 2);
+      put_le(h, kVersion, 2);
+      put_le(h, 0, 2);
+      put_le(h, method, 2);
+      put_le(h, 0, 2);
+      put_le(h, kDosDate, 2);
+      put_le(h, crc, 4);
+      put_le(h, payload.size(), 4);
+      put_le(h, m.data.size(), 4);
+      put_le(h, m.name.size(), 2);
       put_le(h, 0, 2);
     };
     put_le(central, kCentralHeaderSig, 4);
     put_le(central, kVersion, 2);
     common(central);
-    put_le(central, 0, 2); put_le(central, 0, 2); put_le(central, 0, 2); put_le(central, 0, 4);
+    put_le(central, 0, 2);
+    put_le(central, 0, 2);
+    put_le(central, 0, 2);
+    put_le(central, 0, 4);
     put_le(central, out.size(), 4);
     central.insert(central.end(), m.name.begin(), m.name.end());
 
@@ -251,9 +263,12 @@ std::vector<uint8_t> serialize_zip(const std::vector<ZipMember>& members, ZipCom
   const uint64_t central_offset = out.size();
   out.insert(out.end(), central.begin(), central.end());
   put_le(out, kEndOfCentralDirSig, 4);
-  put_le(out, 0, 2); put_le(out, 0, 2);
-  put_le(out, members.size(), 2); put_le(out, members.size(), 2);
-  put_le(out, central.size(), 4); put_le(out, central_offset, 4);
+  put_le(out, 0, 2);
+  put_le(out, 0, 2);
+  put_le(out, members.size(), 2);
+  put_le(out, members.size(), 2);
+  put_le(out, central.size(), 4);
+  put_le(out, central_offset, 4);
   put_le(out, 0, 2);
   return out;
 }

@@ -42,7 +42,8 @@ std::string motion_report_markdown(std::span<const MotionStatistics> datasets, c
   md << "\n";
   for (const MotionStatistics& s : datasets) {
     md << "| " << s.dataset << " | " << s.pairs << " |";
-    for (MotionType m : kAllMotionTypes) md << ' ' << s.history[static_cast<size_t>(m)] << " (" << percent(s.history_share(m)) << ") |";
+    for (MotionType m : kAllMotionTypes)
+      md << ' ' << s.history[static_cast<size_t>(m)] << " (" << percent(s.history_share(m)) << ") |";
     md << "\n";
   }
   for (const MotionStatistics& s : datasets) {
@@ -53,15 +54,16 @@ std::string motion_report_markdown(std::span<const MotionStatistics> datasets, c
     md << "\n";
     for (MotionType from : kAllMotionTypes) {
       md << "| " << motion_type_name(from) << " |";
-      for (MotionType to : kAllMotionTypes) md << ' ' << s.transitions[static_cast<size_t>(from)][static_cast<size_t>(to)] << " |";
+      for (MotionType to : kAllMotionTypes)
+        md << ' ' << s.transitions[static_cast<size_t>(from)][static_cast<size_t>(to)] << " |";
       md << "\n";
     }
-    md << "\nTop " << kTopTransitions << " transitions cover " << percent(s.top_share(kTopTransitions)) << " of " << s.pairs
-       << " pairs:\n\n| rank | transition | pairs | share |\n|---:|---|---:|---:|\n";
+    md << "\nTop " << kTopTransitions << " transitions cover " << percent(s.top_share(kTopTransitions)) << " of "
+       << s.pairs << " pairs:\n\n| rank | transition | pairs | share |\n|---:|---|---:|---:|\n";
     int rank = 1;
     for (const MotionTransition& tr : s.top_transitions(kTopTransitions))
-      md << "| " << rank++ << " | " << motion_type_name(tr.from) << " → " << motion_type_name(tr.to) << " | " << tr.count << " | "
-         << percent(tr.share) << " |\n";
+      md << "| " << rank++ << " | " << motion_type_name(tr.from) << " → " << motion_type_name(tr.to) << " | "
+         << tr.count << " | " << percent(tr.share) << " |\n";
   }
   return md.str();
 }
@@ -87,13 +89,15 @@ std::string motion_transitions_csv(std::span<const MotionStatistics> datasets) {
       for (MotionType to : kAllMotionTypes) {
         const int64_t count = s.transitions[static_cast<size_t>(from)][static_cast<size_t>(to)];
         csv << s.dataset << ',' << motion_type_name(from) << ',' << motion_type_name(to) << ',' << count << ','
-            << fixed(s.pairs ? static_cast<double>(count) / static_cast<double>(s.pairs) : 0.0, 6) << ',' << rank_of(s, from, to) << '\n';
+            << fixed(s.pairs ? static_cast<double>(count) / static_cast<double>(s.pairs) : 0.0, 6) << ','
+            << rank_of(s, from, to) << '\n';
       }
   return csv.str();
 }
 
 std::string motion_distribution_svg(std::span<const MotionStatistics> datasets) {
-  const int group_width = kMotionTypes * 40 + 40, width = 80 + group_width * static_cast<int>(datasets.size()), height = 360;
+  const int group_width = kMotionTypes * 40 + 40, width = 80 + group_width * static_cast<int>(datasets.size()),
+            height = 360;
   const int plot_top = 40, plot_bottom = 300;
   std::ostringstream svg;
   svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height
@@ -120,8 +124,9 @@ std::string motion_distribution_svg(std::span<const MotionStatistics> datasets) 
   }
   for (MotionType m : kAllMotionTypes) {
     const int x = 80 + static_cast<int>(m) * 110;
-    svg << "<rect x=\"" << x << "\" y=\"" << height - 30 << "\" width=\"12\" height=\"12\" fill=\"" << kBarColors[static_cast<int>(m)]
-        << "\"/><text x=\"" << x + 16 << "\" y=\"" << height - 20 << "\">" << motion_type_name(m) << "</text>\n";
+    svg << "<rect x=\"" << x << "\" y=\"" << height - 30 << "\" width=\"12\" height=\"12\" fill=\""
+        << kBarColors[static_cast<int>(m)] << "\"/><text x=\"" << x + 16 << "\" y=\"" << height - 20 << "\">"
+        << motion_type_name(m) << "</text>\n";
   }
   svg << "</svg>\n";
   return svg.str();
@@ -139,21 +144,23 @@ std::string motion_transition_heatmap_svg(const MotionStatistics& s) {
       << s.pairs << " pairs</text>\n";
   for (MotionType from : kAllMotionTypes) {
     const int y = top + static_cast<int>(from) * cell;
-    svg << "<text x=\"" << left - 6 << "\" y=\"" << y + cell / 2 + 4 << "\" text-anchor=\"end\">" << motion_type_name(from) << "</text>\n";
+    svg << "<text x=\"" << left - 6 << "\" y=\"" << y + cell / 2 + 4 << "\" text-anchor=\"end\">"
+        << motion_type_name(from) << "</text>\n";
     for (MotionType to : kAllMotionTypes) {
       const int x = left + static_cast<int>(to) * cell;
       const int64_t count = s.transitions[static_cast<size_t>(from)][static_cast<size_t>(to)];
       const double intensity = static_cast<double>(count) / static_cast<double>(peak);
       const int shade = 255 - static_cast<int>(200 * intensity);
-      svg << "<rect x=\"" << x << "\" y=\"" << y << "\" width=\"" << cell << "\" height=\"" << cell << "\" fill=\"rgb(" << shade << ','
-          << shade << ",255)\" stroke=\"white\"/><text x=\"" << x + cell / 2 << "\" y=\"" << y + cell / 2 + 4
-          << "\" text-anchor=\"middle\">" << fixed(s.pairs ? 100.0 * static_cast<double>(count) / static_cast<double>(s.pairs) : 0.0, 1)
+      svg << "<rect x=\"" << x << "\" y=\"" << y << "\" width=\"" << cell << "\" height=\"" << cell << "\" fill=\"rgb("
+          << shade << ',' << shade << ",255)\" stroke=\"white\"/><text x=\"" << x + cell / 2 << "\" y=\""
+          << y + cell / 2 + 4 << "\" text-anchor=\"middle\">"
+          << fixed(s.pairs ? 100.0 * static_cast<double>(count) / static_cast<double>(s.pairs) : 0.0, 1)
           << "%</text>\n";
     }
   }
   for (MotionType to : kAllMotionTypes)
-    svg << "<text x=\"" << left + static_cast<int>(to) * cell + cell / 2 << "\" y=\"" << top - 8 << "\" text-anchor=\"middle\">"
-        << motion_type_name(to) << "</text>\n";
+    svg << "<text x=\"" << left + static_cast<int>(to) * cell + cell / 2 << "\" y=\"" << top - 8
+        << "\" text-anchor=\"middle\">" << motion_type_name(to) << "</text>\n";
   svg << "</svg>\n";
   return svg.str();
 }

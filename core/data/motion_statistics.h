@@ -23,9 +23,9 @@ struct MotionTransition {
 struct MotionStatistics {
   std::string dataset;
   int64_t pairs = 0;
-  std::array<int64_t, kMotionTypes> history{};                             // by history type
-  std::array<int64_t, kMotionTypes> future{};                              // by future type
-  std::array<std::array<int64_t, kMotionTypes>, kMotionTypes> transitions{}; // [history][future]
+  std::array<int64_t, kMotionTypes> history{};                                // by history type
+  std::array<int64_t, kMotionTypes> future{};                                 // by future type
+  std::array<std::array<int64_t, kMotionTypes>, kMotionTypes> transitions{};  // [history][future]
 
   void add(const TrajectoryPair& pair, const MotionThresholds& thresholds);
   // The same from the (20, 5) history and (80, 3) future of a pair held elsewhere (a shard record).

@@ -63,7 +63,8 @@ void step_terms(const float* poses, size_t stride, size_t first, size_t m, doubl
   square_roots(squares, m);
   for (size_t k = 0; k < m; ++k) distance[k] = static_cast<float>(squares[k]);
   bool rare = false;  // a non-finite distance or a heading change beyond ±π somewhere (branch-free scan)
-  for (size_t k = 0; k < m; ++k) rare |= !(std::abs(distance[k]) <= std::numeric_limits<float>::max()) | !(std::abs(heading[k]) <= M_PI);
+  for (size_t k = 0; k < m; ++k)
+    rare |= !(std::abs(distance[k]) <= std::numeric_limits<float>::max()) | !(std::abs(heading[k]) <= M_PI);
   if (rare)
     for (size_t k = 0; k < m; ++k) {
       if (!std::isfinite(distance[k])) distance[k] = std::hypot(dx[k], dy[k]);
@@ -95,7 +96,8 @@ MotionType classify_motion(std::span<const float> poses, int stride, double dt, 
     }
   }
   const double steps = static_cast<double>(n - 1);
-  const double mean_speed = speed_sum / steps, mean_yaw_rate = yaw_rate_sum / steps, mean_curvature = curvature_sum / steps;
+  const double mean_speed = speed_sum / steps, mean_yaw_rate = yaw_rate_sum / steps,
+               mean_curvature = curvature_sum / steps;
   if (mean_speed < t.stationary_speed) return MotionType::kStationary;
   if (heading_change > t.turn_heading || (mean_yaw_rate > t.turn_yaw_rate && mean_curvature > t.turn_curvature))
     return MotionType::kLeftTurn;

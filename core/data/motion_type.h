@@ -16,8 +16,8 @@ namespace up {
 
 enum class MotionType : int { kStationary = 0, kForward = 1, kLeftTurn = 2, kRightTurn = 3 };
 inline constexpr int kMotionTypes = 4;
-inline constexpr std::array<MotionType, kMotionTypes> kAllMotionTypes = {
-    MotionType::kStationary, MotionType::kForward, MotionType::kLeftTurn, MotionType::kRightTurn};
+inline constexpr std::array<MotionType, kMotionTypes> kAllMotionTypes = {MotionType::kStationary, MotionType::kForward,
+                                                                         MotionType::kLeftTurn, MotionType::kRightTurn};
 
 std::string_view motion_type_name(MotionType type);  // "Stationary", "Forward", "Left Turn", "Right Turn"
 
@@ -29,6 +29,7 @@ struct MotionThresholds {
 };
 
 // poses: row-major (n, stride) with x, y, ψ in the first three columns, n ≥ 2.
-MotionType classify_motion(std::span<const float> poses, int stride, double dt, const MotionThresholds& thresholds = {});
+MotionType classify_motion(std::span<const float> poses, int stride, double dt,
+                           const MotionThresholds& thresholds = {});
 
 }  // namespace up

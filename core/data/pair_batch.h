@@ -2,8 +2,8 @@
 //   history (N, 20, 5)  x, y, ψ, v, ω      future (N, 80, 3)  x, y, ψ      source (N,)
 #pragma once
 
-#include "core/tensor/tensor.h"
 #include "core/data/trajectory_pair.h"
+#include "core/tensor/tensor.h"
 
 #include <span>
 #include <vector>
@@ -11,9 +11,9 @@
 namespace up {
 
 struct PairBatch {
-  Tensor history;                   // (N, 20, 5)
-  Tensor future;                    // (N, 80, 3)
-  std::vector<PairSource> source;   // (N,)
+  Tensor history;                  // (N, 20, 5)
+  Tensor future;                   // (N, 80, 3)
+  std::vector<PairSource> source;  // (N,)
 
   int64_t size() const { return static_cast<int64_t>(source.size()); }
 };

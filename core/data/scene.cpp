@@ -8,19 +8,19 @@ namespace up {
 
 const std::vector<SceneTensorField>& scene_tensor_fields() {
   static const std::vector<SceneTensorField> fields = {
-      {"ego_agent_past", {kScenePastFrames, kEgoPastFeatures}, &Scene::ego_agent_past,
-       &SceneBatch::ego_agent_past},
-      {"ego_agent_future", {kSceneFutureSteps, kPoseFeatures}, &Scene::ego_agent_future,
-       &SceneBatch::ego_agent_future},
-      {"neighbor_agents_past", {kSceneNeighbors, kScenePastFrames, kNeighborFeatures},
-       &Scene::neighbor_agents_past, &SceneBatch::neighbor_agents_past},
-      {"neighbor_agents_future", {kSceneNeighbors, kSceneFutureSteps, kPoseFeatures},
-       &Scene::neighbor_agents_future, &SceneBatch::neighbor_agents_future},
+      {"ego_agent_past", {kScenePastFrames, kEgoPastFeatures}, &Scene::ego_agent_past, &SceneBatch::ego_agent_past},
+      {"ego_agent_future", {kSceneFutureSteps, kPoseFeatures}, &Scene::ego_agent_future, &SceneBatch::ego_agent_future},
+      {"neighbor_agents_past",
+       {kSceneNeighbors, kScenePastFrames, kNeighborFeatures},
+       &Scene::neighbor_agents_past,
+       &SceneBatch::neighbor_agents_past},
+      {"neighbor_agents_future",
+       {kSceneNeighbors, kSceneFutureSteps, kPoseFeatures},
+       &Scene::neighbor_agents_future,
+       &SceneBatch::neighbor_agents_future},
       {"lanes", {kSceneLanes, kLanePoints, kLaneFeatures}, &Scene::lanes, &SceneBatch::lanes},
-      {"crosswalks", {kSceneCrosswalks, kCrosswalkPoints, kPoseFeatures}, &Scene::crosswalks,
-       &SceneBatch::crosswalks},
-      {"route_lanes", {kSceneRouteLanes, kRoutePoints, kPoseFeatures}, &Scene::route_lanes,
-       &SceneBatch::route_lanes},
+      {"crosswalks", {kSceneCrosswalks, kCrosswalkPoints, kPoseFeatures}, &Scene::crosswalks, &SceneBatch::crosswalks},
+      {"route_lanes", {kSceneRouteLanes, kRoutePoints, kPoseFeatures}, &Scene::route_lanes, &SceneBatch::route_lanes},
   };
   return fields;
 }
@@ -41,8 +41,7 @@ Shape batched(int64_t batch, const Shape& sample_shape) {
 
 SceneBatch SceneBatch::zeros(int64_t batch) {
   SceneBatch out;
-  for (const SceneTensorField& f : scene_tensor_fields())
-    out.*f.in_batch = Tensor(batched(batch, f.sample_shape));
+  for (const SceneTensorField& f : scene_tensor_fields()) out.*f.in_batch = Tensor(batched(batch, f.sample_shape));
   return out;
 }
 
@@ -51,13 +50,12 @@ void validate_scene(const Scene& scene, std::string_view where) {
     const Tensor& t = scene.*f.in_scene;
     const std::string prefix = std::string(where) + ": " + std::string(f.key);
     if (t.shape() != f.sample_shape)
-      throw std::invalid_argument(prefix + ": expected shape " + shape_string(f.sample_shape) +
-                                  ", got " + shape_string(t.shape()));
+      throw std::invalid_argument(prefix + ": expected shape " + shape_string(f.sample_shape) + ", got " +
+                                  shape_string(t.shape()));
     const float* data = t.data();
     const float* bad = std::find_if(data, data + t.numel(), [](float v) { return !std::isfinite(v); });
     if (bad != data + t.numel())
-      throw std::invalid_argument(prefix + ": non-finite value at flat index " +
-                                  std::to_string(bad - data));
+      throw std::invalid_argument(prefix + ": non-finite value at flat index " + std::to_string(bad - data));
   }
 }
 

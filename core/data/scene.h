@@ -30,11 +30,11 @@
 
 namespace up {
 
-inline constexpr int kScenePastFrames = 21;     // 20 past + t0, 10 Hz
-inline constexpr int kEgoPastFeatures = 7;      // x, y, heading, vx, vy, ax, ay
-inline constexpr int kSceneFutureSteps = 80;    // 8 s at 10 Hz
-inline constexpr int kPoseFeatures = 3;         // x, y, heading
-inline constexpr int kSceneNeighbors = 20;      // encoded neighbours (10 closest are supervised)
+inline constexpr int kScenePastFrames = 21;   // 20 past + t0, 10 Hz
+inline constexpr int kEgoPastFeatures = 7;    // x, y, heading, vx, vy, ax, ay
+inline constexpr int kSceneFutureSteps = 80;  // 8 s at 10 Hz
+inline constexpr int kPoseFeatures = 3;       // x, y, heading
+inline constexpr int kSceneNeighbors = 20;    // encoded neighbours (10 closest are supervised)
 inline constexpr int kNeighborFeatures = 11;
 inline constexpr int kSceneLanes = 40;
 inline constexpr int kLanePoints = 50;
@@ -45,11 +45,15 @@ inline constexpr int kSceneRouteLanes = 10;
 inline constexpr int kRoutePoints = 50;
 
 // Column indices of the per-point and per-agent features, named once.
-namespace ego_col { enum : int { kX, kY, kHeading, kVx, kVy, kAx, kAy }; }
+namespace ego_col {
+enum : int { kX, kY, kHeading, kVx, kVy, kAx, kAy };
+}
 namespace neighbor_col {
 enum : int { kX, kY, kHeading, kVx, kVy, kYawRate, kLength, kWidth, kIsVehicle, kIsPedestrian, kIsBicycle };
 }
-namespace lane_col { enum : int { kX, kY, kHeading, kGreen, kYellow, kRed, kUnknown }; }
+namespace lane_col {
+enum : int { kX, kY, kHeading, kGreen, kYellow, kRed, kUnknown };
+}
 
 struct Scene {
   std::string map_name;           // e.g. "synthetic_town_3"

@@ -16,7 +16,9 @@ TrajectoryPair ego_pair_from_scene(const Scene& scene) {
     out[1] = row[ego_col::kY];
     out[2] = row[ego_col::kHeading];
     out[3] = std::hypot(row[ego_col::kVx], row[ego_col::kVy]);
-    out[4] = static_cast<float>(std::remainder(static_cast<double>(row[ego_col::kHeading]) - before[ego_col::kHeading], 2.0 * M_PI) / kStepSeconds);
+    out[4] = static_cast<float>(
+        std::remainder(static_cast<double>(row[ego_col::kHeading]) - before[ego_col::kHeading], 2.0 * M_PI) /
+        kStepSeconds);
   }
   std::copy(scene.ego_agent_future.data(), scene.ego_agent_future.data() + pair.future.size(), pair.future.begin());
   return pair;

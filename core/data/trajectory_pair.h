@@ -16,15 +16,15 @@
 namespace up {
 
 inline constexpr int kHistorySteps = 20;
-inline constexpr int kHistoryFeatures = 5;   // x, y, ψ, v, ω
+inline constexpr int kHistoryFeatures = 5;  // x, y, ψ, v, ω
 inline constexpr int kFutureSteps = 80;
 inline constexpr int kFutureFeatures = 3;    // x, y, ψ
 inline constexpr float kStepSeconds = 0.1f;  // 10 Hz after resampling
 
 enum class PairSource : int32_t { kUnknown = 0, kNuplan = 1, kWaymo = 2, kLyft = 3 };
 
-std::string_view pair_source_name(PairSource source);  // "unknown", "nuplan", "waymo", "lyft"
-PairSource pair_source_from_name(std::string_view name); // throws std::invalid_argument
+std::string_view pair_source_name(PairSource source);     // "unknown", "nuplan", "waymo", "lyft"
+PairSource pair_source_from_name(std::string_view name);  // throws std::invalid_argument
 
 struct TrajectoryPair {
   std::array<float, kHistorySteps * kHistoryFeatures> history{};  // (20, 5) row-major

@@ -22,7 +22,7 @@ namespace {
 
 constexpr int kHistoryValues = kHistorySteps * kHistoryFeatures;  // 100
 constexpr int kFutureValues = kFutureSteps * kFutureFeatures;     // 240
-constexpr int64_t kQueryBlock = 32;  // queries per GEMM; keeps the (b, G) block in L1/L2
+constexpr int64_t kQueryBlock = 32;                               // queries per GEMM; keeps the (b, G) block in L1/L2
 constexpr float kNever = -std::numeric_limits<float>::infinity();
 constexpr int kOrderBuckets = 16;  // steps of the visiting order
 enum WorkspaceRow { kLower, kUpper, kSimilarity, kScoreLow, kScoreHigh, kRows };
@@ -136,7 +136,8 @@ float DictionaryRetriever::direct_distance(const float* centred_query, int64_t r
 
 void DictionaryRetriever::retrieve_into(const Tensor& query_histories, const RetrievalConfig& config,
                                         RetrievalResult* result_ptr) const {
-  check_shape(query_histories, {-1, kHistorySteps, kHistoryFeatures}, "DictionaryRetriever::retrieve", "query_histories");
+  check_shape(query_histories, {-1, kHistorySteps, kHistoryFeatures}, "DictionaryRetriever::retrieve",
+              "query_histories");
   if (config.top_k < 1 || config.top_k > size())
     throw std::invalid_argument("DictionaryRetriever::retrieve: top_k must be in [1, " + std::to_string(size()) +
                                 "], got " + std::to_string(config.top_k));
@@ -178,8 +179,8 @@ void DictionaryRetriever::retrieve_into(const Tensor& query_histories, const Ret
     w.extreme_cross.topRows(rows).noalias() = w.centred.topRows(rows) * groups_.extreme_histories.transpose();
     for (int64_t r = 0; r < rows; ++r) {
       query_units = unit_standardised(
-          compute_motion_features(query_histories.data() + (begin + r) * kHistoryValues, feature_config_), feature_mean_,
-          feature_std_);
+          compute_motion_features(query_histories.data() + (begin + r) * kHistoryValues, feature_config_),
+          feature_mean_, feature_std_);
       retrieve_one(r, begin + r, query_units.data(), config, result);
     }
   }
@@ -196,7 +197,8 @@ void DictionaryRetriever::bound_group_distances(int64_t r, const QueryTerms& que
                          2.0f * ConstChunkMap(w.group_cross.row(r).data() + at);  // ||y_q − c_g||²
     const Chunk lower = ((centre - slack).max(0.0f).sqrt() - group(kGroupRadius)).max(0.0f);
     const Chunk upper = (centre + slack).max(0.0f).sqrt() + group(kGroupRadius);
-    const Chunk gap = (group(kGroupResidualMin) - query.residual).max(query.residual - group(kGroupResidualMax)).max(0.0f);
+    const Chunk gap =
+        (group(kGroupResidualMin) - query.residual).max(query.residual - group(kGroupResidualMax)).max(0.0f);
     ChunkMap(w.group_bounds.row(kGroupLower).data() + at) = (lower.square() + gap.square() - slack).max(0.0f).sqrt();
     ChunkMap(w.group_bounds.row(kGroupUpper).data() + at) =
         (upper.square() + (query.residual + group(kGroupResidualMax)).square() + slack).sqrt();
@@ -237,7 +239,8 @@ float DictionaryRetriever::largest_distance(int64_t r, const QueryTerms& query, 
     const float threshold = std::max(at_least, largest);
     if (!(w.group_bounds(kGroupUpper, g) >= threshold)) continue;
     bound_block_distances(g, query, w);
-    for (uint32_t mask = at_least_mask(upper + g * kRetrievalGroup, threshold) & real_rows(g); mask != 0; mask &= mask - 1) {
+    for (uint32_t mask = at_least_mask(upper + g * kRetrievalGroup, threshold) & real_rows(g); mask != 0;
+         mask &= mask - 1) {
       const int64_t row = g * kRetrievalGroup + std::countr_zero(mask);
       largest = std::max(largest, direct_distance(query.centred, row));
     }
@@ -259,7 +262,8 @@ void DictionaryRetriever::bound_group_scores(const float* query_units, float sim
       low += a.min(b);
     }
     ChunkMap(w.group_bounds.row(kGroupScoreHigh).data() + at) =
-        similarity_weight * (high + 1.0f) - distance_scale * ConstChunkMap(w.group_bounds.row(kGroupLower).data() + at) + kScoreSlack;
+        similarity_weight * (high + 1.0f) -
+        distance_scale * ConstChunkMap(w.group_bounds.row(kGroupLower).data() + at) + kScoreSlack;
     ChunkMap(w.group_bounds.row(kGroupScoreLow).data() + at) =
         similarity_weight * (low + 1.0f) - distance_scale * ConstChunkMap(w.group_bounds.row(kGroupUpper).data() + at) -
         kScoreSlack;
@@ -268,7 +272,8 @@ void DictionaryRetriever::bound_group_scores(const float* query_units, float sim
 
 // Per-entry similarity and score bounds of one group (its distance bounds first).
 void DictionaryRetriever::bound_block_scores(int64_t group, const QueryTerms& query, const float* query_units,
-                                             float similarity_weight, float distance_scale, RetrievalWorkspace& w) const {
+                                             float similarity_weight, float distance_scale,
+                                             RetrievalWorkspace& w) const {
   if (!w.bounded[group]) bound_block_distances(group, query, w);
   const int64_t at = group * kRetrievalGroup;
   const auto feature = [&](int f) { return ConstChunkMap(groups_.unit_features.row(f).data() + at); };
@@ -325,7 +330,8 @@ void DictionaryRetriever::retrieve_one(int64_t r, int64_t q, const float* query_
   bound_group_scores(query_units, similarity_weight, distance_scale, w);
   const float* g_high = w.group_bounds.row(kGroupScoreHigh).data();
   const int64_t full_groups = groups_.entries / kRetrievalGroup;  // groups of 32 entries
-  float tau = k <= kRetrievalGroup && full_groups > 0 ? w.group_bounds.row(kGroupScoreLow).head(full_groups).maxCoeff() : kNever;
+  float tau = k <= kRetrievalGroup && full_groups > 0 ? w.group_bounds.row(kGroupScoreLow).head(full_groups).maxCoeff()
+                                                      : kNever;
   KthLargest lower_bounds(k, w.lower_bounds.data());
   w.pending.clear();
   const auto visit = [&](int64_t g) {

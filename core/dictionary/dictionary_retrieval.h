@@ -51,8 +51,8 @@ struct RetrievalWorkspace {
   RowMatrix group_bounds;        // (4, G') per query: distance bounds, score bounds of each group
   std::vector<uint8_t> bounded;  // (G) whether the group's per-entry distance bounds are in `rows`
   std::vector<int32_t> visit, order;  // (≤ G) groups to visit, ascending; in the order of their visit
-  std::vector<float> lower_bounds;   // (K) the best lower score bounds so far
-  std::vector<int32_t> pending;      // (≤ P) rows that may reach τ, to be scored directly
+  std::vector<float> lower_bounds;    // (K) the best lower score bounds so far
+  std::vector<int32_t> pending;       // (≤ P) rows that may reach τ, to be scored directly
 };
 
 struct RetrievalResult {

@@ -25,7 +25,8 @@ const std::array<int64_t, kMotionTypes>& counts_of(const MotionStatistics& s, bo
 }
 
 double turn_share(const std::array<int64_t, kMotionTypes>& counts, int64_t total) {
-  const int64_t turns = counts[static_cast<int>(MotionType::kLeftTurn)] + counts[static_cast<int>(MotionType::kRightTurn)];
+  const int64_t turns =
+      counts[static_cast<int>(MotionType::kLeftTurn)] + counts[static_cast<int>(MotionType::kRightTurn)];
   return total == 0 ? 0.0 : static_cast<double>(turns) / static_cast<double>(total);
 }
 
@@ -40,9 +41,10 @@ std::string markdown_table(const TrajectoryDictionary& d, bool history) {
   out += "|---|---:|---:|---:|---:|---:|---:|\n";
   for (const TableRow& row : table_rows(d)) {
     const auto& c = counts_of(*row.statistics, history);
-    out += format("| %s | %lld | %lld | %lld | %lld | %lld | %.2f %% |\n", row.name.c_str(), static_cast<long long>(c[0]),
-                  static_cast<long long>(c[1]), static_cast<long long>(c[2]), static_cast<long long>(c[3]),
-                  static_cast<long long>(row.statistics->pairs), 100.0 * turn_share(c, row.statistics->pairs));
+    out +=
+        format("| %s | %lld | %lld | %lld | %lld | %lld | %.2f %% |\n", row.name.c_str(), static_cast<long long>(c[0]),
+               static_cast<long long>(c[1]), static_cast<long long>(c[2]), static_cast<long long>(c[3]),
+               static_cast<long long>(row.statistics->pairs), 100.0 * turn_share(c, row.statistics->pairs));
   }
   return out;
 }
@@ -56,9 +58,10 @@ std::string dictionary_table_markdown(const TrajectoryDictionary& d) {
                 static_cast<long long>(d.bins), static_cast<long long>(d.size()));
   out += "## By the motion type of the history\n\n" + markdown_table(d, true);
   out += "\n## By the motion type of the future\n\n" + markdown_table(d, false);
-  out += format("\nThresholds: stationary if mean speed < %.3g m/s; a turn if the net heading change exceeds %.3g rad, "
-                "or the mean yaw rate exceeds %.3g rad/s with mean curvature above %.3g 1/m (core/data/motion_type.h).\n",
-                t.stationary_speed, t.turn_heading, t.turn_yaw_rate, t.turn_curvature);
+  out += format(
+      "\nThresholds: stationary if mean speed < %.3g m/s; a turn if the net heading change exceeds %.3g rad, "
+      "or the mean yaw rate exceeds %.3g rad/s with mean curvature above %.3g 1/m (core/data/motion_type.h).\n",
+      t.stationary_speed, t.turn_heading, t.turn_yaw_rate, t.turn_curvature);
   return out;
 }
 

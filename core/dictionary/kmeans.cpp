@@ -53,10 +53,10 @@ double mean_variance(ConstMatrixMap points, const Eigen::RowVectorXd& mean) {
 
 // The float32 centroids the scores use, and how far they moved since the previous ones.
 struct ScoringCentroids {
-  RowMatrix values;                // (K, D) float32 copies of the centroids
-  Eigen::RowVectorXf half_norms;   // (K) ½||c||²
-  double largest_norm = 0;         // max ||c||
-  std::vector<double> moved;       // (K) ||c − c_previous||, 0 on the first iteration
+  RowMatrix values;                         // (K, D) float32 copies of the centroids
+  Eigen::RowVectorXf half_norms;            // (K) ½||c||²
+  double largest_norm = 0;                  // max ||c||
+  std::vector<double> moved;                // (K) ||c − c_previous||, 0 on the first iteration
   double moved_most = 0, moved_second = 0;  // the two largest of `moved`
 
   void update(const RowMatrixD& centroids) {
@@ -143,7 +143,8 @@ class BoundedAssignment {
 };
 
 // Per-cluster sums (K, D) and counts (K) of the points under `labels`, from scratch.
-void accumulate(ConstMatrixMap points, const std::vector<int32_t>& labels, RowMatrixD& sums, std::vector<int64_t>& counts) {
+void accumulate(ConstMatrixMap points, const std::vector<int32_t>& labels, RowMatrixD& sums,
+                std::vector<int64_t>& counts) {
   sums.setZero();
   std::fill(counts.begin(), counts.end(), 0);
   for (int64_t i = 0; i < points.rows(); ++i) {

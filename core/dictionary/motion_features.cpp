@@ -13,9 +13,11 @@ MotionFeatures compute_motion_features(const float* history, const MotionFeature
     w[t] = history[t * kHistoryFeatures + kYawRate];
   }
   for (int t = 0; t < kSteps; ++t)
-    curvature[t] = std::clamp(w[t] / std::max(v[t], config.min_speed_for_curvature), -config.max_curvature, config.max_curvature);
+    curvature[t] =
+        std::clamp(w[t] / std::max(v[t], config.min_speed_for_curvature), -config.max_curvature, config.max_curvature);
   for (int t = 0; t < kDifferences; ++t) {
-    acceleration[t] = std::clamp((v[t + 1] - v[t]) / config.step_seconds, -config.max_acceleration, config.max_acceleration);
+    acceleration[t] =
+        std::clamp((v[t + 1] - v[t]) / config.step_seconds, -config.max_acceleration, config.max_acceleration);
     angular[t] = (w[t + 1] - w[t]) / config.step_seconds;
   }
   double sum_acceleration = 0, sum_speed = 0, sum_curvature = 0, sum_yaw_rate = 0, sum_angular = 0;

@@ -11,8 +11,8 @@
 // Arithmetic is in double, summed in step order, so the result is the same on every rank.
 #pragma once
 
-#include "core/tensor/tensor.h"
 #include "core/data/trajectory_pair.h"
+#include "core/tensor/tensor.h"
 
 #include <array>
 
@@ -23,8 +23,8 @@ using MotionFeatures = std::array<float, kMotionFeatures>;
 
 struct MotionFeatureConfig {
   double step_seconds = kStepSeconds;
-  double max_acceleration = 5.0;  // a_max, m/s²
-  double max_curvature = 0.5;     // κ_max, 1/m
+  double max_acceleration = 5.0;         // a_max, m/s²
+  double max_curvature = 0.5;            // κ_max, 1/m
   double min_speed_for_curvature = 0.1;  // v_floor in κ = ω / max(v, v_floor), m/s
 };
 

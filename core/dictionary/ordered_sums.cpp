@@ -31,7 +31,8 @@ void squared_distances(const float* rows, int64_t n, int64_t d, const double* c,
 [[gnu::always_inline]] inline void load_columns(const float* x, int64_t d, int64_t j0, __m512d column[8]) {
   __m256 r[8], t[8];
   for (int i = 0; i < 8; ++i) r[i] = _mm256_loadu_ps(x + i * d + j0);
-  for (int i = 0; i < 8; i += 2) t[i] = _mm256_unpacklo_ps(r[i], r[i + 1]), t[i + 1] = _mm256_unpackhi_ps(r[i], r[i + 1]);
+  for (int i = 0; i < 8; i += 2)
+    t[i] = _mm256_unpacklo_ps(r[i], r[i + 1]), t[i + 1] = _mm256_unpackhi_ps(r[i], r[i + 1]);
   for (int i = 0; i < 8; i += 4) {
     r[i] = _mm256_shuffle_ps(t[i], t[i + 2], _MM_SHUFFLE(1, 0, 1, 0));
     r[i + 1] = _mm256_shuffle_ps(t[i], t[i + 2], _MM_SHUFFLE(3, 2, 3, 2));
@@ -62,11 +63,12 @@ template <bool kCentred>
   for (; j + 8 <= d; j += 8) {
     load_columns(x, d, j, column);
     for (int k = 0; k < 8; ++k)
-      for (int c = 0; c < t; ++c) sum[c] = j + k == 0 ? term(column[0], c, 0) : _mm512_add_pd(sum[c], term(column[k], c, j + k));
+      for (int c = 0; c < t; ++c)
+        sum[c] = j + k == 0 ? term(column[0], c, 0) : _mm512_add_pd(sum[c], term(column[k], c, j + k));
   }
   for (; j < d; ++j) {
-    const __m512d value = _mm512_set_pd(x[7 * d + j], x[6 * d + j], x[5 * d + j], x[4 * d + j], x[3 * d + j], x[2 * d + j],
-                                        x[d + j], x[j]);
+    const __m512d value = _mm512_set_pd(x[7 * d + j], x[6 * d + j], x[5 * d + j], x[4 * d + j], x[3 * d + j],
+                                        x[2 * d + j], x[d + j], x[j]);
     for (int c = 0; c < t; ++c) sum[c] = j == 0 ? term(value, c, 0) : _mm512_add_pd(sum[c], term(value, c, j));
   }
   for (int c = 0; c < t; ++c) _mm512_storeu_pd(out + c * n, sum[c]);

@@ -11,7 +11,7 @@
 namespace up {
 namespace {
 
-constexpr int kHistoryValues = kHistorySteps * kHistoryFeatures;  // 100
+constexpr int kHistoryValues = kHistorySteps * kHistoryFeatures;     // 100
 constexpr int kJointDimensions = kRetrievalBasis + kMotionFeatures;  // [y, λ·u]
 // λ / RMS history norm: at α = 0.3 a cosine change of c moves the score as much as a distance
 // change of c · (α/2) / (1 − α) ≈ 0.2 c times the largest distance, which is a few RMS norms.
@@ -22,7 +22,7 @@ constexpr int kFarthestFromMean = 8;  // extremes besides those along the princi
 // (M, D), orthonormal.
 RowMatrix principal_basis(const RowMatrix& centred) {
   const Eigen::MatrixXd x = centred.cast<double>();
-  const Eigen::MatrixXd covariance = x.transpose() * x;  // (D, D)
+  const Eigen::MatrixXd covariance = x.transpose() * x;                     // (D, D)
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(covariance);  // ascending eigenvalues
   const int64_t d = centred.cols();
   RowMatrix basis(kRetrievalBasis, d);
@@ -71,7 +71,7 @@ RetrievalGroups::RetrievalGroups(const TrajectoryDictionary& dictionary)
   const ConstMatrixMap raw_histories(dictionary.histories.data(), entries, kHistoryValues);
   mean_history = raw_histories.colwise().mean();
   const RowMatrix centred = raw_histories.rowwise() - mean_history;  // (M, 100) in dictionary order
-  RowMatrix units(kMotionFeatures, entries);                          // (5, M) in dictionary order
+  RowMatrix units(kMotionFeatures, entries);                         // (5, M) in dictionary order
   for (int64_t i = 0; i < entries; ++i) {
     MotionFeatures f;
     std::copy_n(dictionary.features.data() + i * kMotionFeatures, kMotionFeatures, f.begin());

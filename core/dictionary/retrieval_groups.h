@@ -21,8 +21,8 @@
 
 namespace up {
 
-constexpr int kRetrievalBasis = 16;         // principal directions of the bounds
-constexpr int64_t kRetrievalGroup = 32;     // entries per group
+constexpr int kRetrievalBasis = 16;      // principal directions of the bounds
+constexpr int64_t kRetrievalGroup = 32;  // entries per group
 // Float rounding of the bounds: relative to the squared norms that enter ||y_q − y_i||² (the
 // GEMM expansion's error is below 1e-6 of them), and absolute on scores (all within [−1, 1]).
 constexpr float kSquaredDistanceSlack = 1e-5f;
@@ -44,26 +44,26 @@ struct RetrievalGroups {
   // zeros) so that they are scanned in chunks of 32 groups.
   int64_t padded_groups() const { return (groups() + kRetrievalGroup - 1) / kRetrievalGroup * kRetrievalGroup; }
 
-  int64_t entries = 0;                  // M
-  int64_t padded = 0;                   // P: M rounded up to a multiple of kRetrievalGroup
-  std::vector<int32_t> entry_of;        // (M) dictionary entry of each row below (group order)
-  Eigen::RowVectorXf mean_history;      // (100) mean over the entries
-  RowMatrix histories;                  // (M, 100) centred by mean_history
-  RowMatrix unit_features;              // (5, P) unit standardised features by column (zero past M)
-  RowMatrix basis;                      // (16, 100) top principal directions of histories, orthonormal rows
-  RowMatrix projected_by_direction;     // (16, P) y_i = P h_i by column (zero past M)
-  Eigen::RowVectorXf projected_norms;   // (P) ||y_i||²
-  Eigen::RowVectorXf residual_norms;    // (P) ρ_i = ||h_i − Pᵀ y_i||
+  int64_t entries = 0;                 // M
+  int64_t padded = 0;                  // P: M rounded up to a multiple of kRetrievalGroup
+  std::vector<int32_t> entry_of;       // (M) dictionary entry of each row below (group order)
+  Eigen::RowVectorXf mean_history;     // (100) mean over the entries
+  RowMatrix histories;                 // (M, 100) centred by mean_history
+  RowMatrix unit_features;             // (5, P) unit standardised features by column (zero past M)
+  RowMatrix basis;                     // (16, 100) top principal directions of histories, orthonormal rows
+  RowMatrix projected_by_direction;    // (16, P) y_i = P h_i by column (zero past M)
+  Eigen::RowVectorXf projected_norms;  // (P) ||y_i||²
+  Eigen::RowVectorXf residual_norms;   // (P) ρ_i = ||h_i − Pᵀ y_i||
   // Per group g: centre c_g of its y_i; (rows of group_rows) the ball radius max ||y_i − c_g||,
   // min and max ρ_i, max ||y_i||² + ρ_i², ||c_g||²; the box of its unit features.
   // Padded to G' = padded_groups() with zeros.
-  RowMatrix group_centres;                          // (G', 16)
-  RowMatrix group_rows;                             // (kGroupRows, G')
-  RowMatrix group_feature_min, group_feature_max;   // (5, G') each
+  RowMatrix group_centres;                         // (G', 16)
+  RowMatrix group_rows;                            // (kGroupRows, G')
+  RowMatrix group_feature_min, group_feature_max;  // (5, G') each
   // The entries extreme along each principal direction and farthest from the mean: the farthest
   // entry from a query is a vertex of the entries' convex hull, and usually one of these.
-  RowMatrix extreme_histories;          // (X, 100) their rows of histories
-  Eigen::RowVectorXf extreme_norms;     // (X) their squared norms
+  RowMatrix extreme_histories;       // (X, 100) their rows of histories
+  Eigen::RowVectorXf extreme_norms;  // (X) their squared norms
 
  private:
   void summarise_groups();

@@ -17,15 +17,16 @@ constexpr uint64_t kHistoryStream = 1, kFutureStream = 2;
 void check_finite(const float* values, int count, int columns, int64_t pair_index, const char* what) {
   for (int i = 0; i < count; ++i)
     if (!std::isfinite(values[i]))
-      throw std::invalid_argument("pair " + std::to_string(pair_index) + ": " + what + "[" + std::to_string(i / columns) +
-                                  "][" + std::to_string(i % columns) + "] is not finite");
+      throw std::invalid_argument("pair " + std::to_string(pair_index) + ": " + what + "[" +
+                                  std::to_string(i / columns) + "][" + std::to_string(i % columns) + "] is not finite");
 }
 
 // For each of the K centroids (K, D), the row of `points` (N, D) nearest to it (ties: the lowest
 // row), in one pass over the points.
 std::vector<int64_t> nearest_rows(const float* points, int64_t n, int64_t d, const std::vector<double>& centroids) {
   const int64_t k = static_cast<int64_t>(centroids.size()) / d;
-  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> c(centroids.data(), k, d);
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> c(centroids.data(), k,
+                                                                                                   d);
   std::vector<int64_t> best(k, 0);
   std::vector<double> best_distance(k, std::numeric_limits<double>::infinity());
   Eigen::RowVectorXd x(d);  // (D) the current point in double
@@ -119,7 +120,8 @@ std::vector<int64_t> cluster_sorted_bins(std::span<const BinnedIndex> sorted, co
     const int64_t n = end - begin;
     histories.resize(n * kHistoryValues);
     futures.resize(n * kFutureValues);
-    for (int64_t i = 0; i < n; ++i) read(begin + i, histories.data() + i * kHistoryValues, futures.data() + i * kFutureValues);
+    for (int64_t i = 0; i < n; ++i)
+      read(begin + i, histories.data() + i * kHistoryValues, futures.data() + i * kFutureValues);
     for (int64_t row : select_bin_representatives(histories.data(), futures.data(), n, sorted[begin].key, config))
       kept.push_back(begin + row);
     ++*bins;
@@ -181,7 +183,8 @@ SourceMotionStatistics unflatten_motion_counts(std::span<const int64_t> counts) 
 }
 
 TrajectoryDictionary assemble_dictionary(std::vector<BinnedPair> kept, int64_t input_pairs, int64_t bins,
-                                         const SourceMotionStatistics& input_motion, const DictionaryBuildConfig& config) {
+                                         const SourceMotionStatistics& input_motion,
+                                         const DictionaryBuildConfig& config) {
   if (kept.empty()) throw std::invalid_argument("assemble_dictionary: no entries (were there any pairs?)");
   std::sort(kept.begin(), kept.end(), [](const BinnedPair& a, const BinnedPair& b) {
     return bin_then_index_less({a.key, a.pair_index}, {b.key, b.pair_index});

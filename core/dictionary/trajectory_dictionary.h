@@ -13,12 +13,12 @@
 // ranks that each own whole bins; build_trajectory_dictionary() runs them all in one process.
 #pragma once
 
+#include "core/data/motion_statistics.h"
+#include "core/data/trajectory_pair.h"
 #include "core/dictionary/binning.h"
 #include "core/dictionary/kmeans.h"
 #include "core/dictionary/motion_features.h"
-#include "core/data/motion_statistics.h"
 #include "core/tensor/tensor.h"
-#include "core/data/trajectory_pair.h"
 
 #include <cstdint>
 #include <functional>
@@ -30,12 +30,12 @@ namespace up {
 struct DictionaryBuildConfig {
   MotionFeatureConfig features;
   BinResolution resolution = kPaperBinResolution;
-  KMeansConfig kmeans;              // n_clusters = 2, as the paper
-  uint64_t seed = 20241214;         // k-means++ seed; each bin uses (seed, bin key)
-  MotionThresholds motion;          // motion types of the Table 1 counts (core/data/motion_type.h)
+  KMeansConfig kmeans;       // n_clusters = 2, as the paper
+  uint64_t seed = 20241214;  // k-means++ seed; each bin uses (seed, bin key)
+  MotionThresholds motion;   // motion types of the Table 1 counts (core/data/motion_type.h)
 };
 
-inline constexpr int kPairSources = 4;  // PairSource codes 0..3
+inline constexpr int kPairSources = 4;                                      // PairSource codes 0..3
 using SourceMotionStatistics = std::array<MotionStatistics, kPairSources>;  // indexed by PairSource
 
 // One input pair with what binning computed for it. Trivially copyable (ranks exchange it as bytes).
@@ -55,16 +55,16 @@ struct BinnedIndex {
 
 struct TrajectoryDictionary {
   DictionaryBuildConfig config;
-  Tensor histories;                   // (M, 20, 5)
-  Tensor futures;                     // (M, 80, 3)
-  Tensor features;                    // (M, 5) raw motion features
-  std::vector<BinKey> bin_keys;       // (M)
-  std::vector<int64_t> pair_indices;  // (M) each entry's position in the input
-  std::vector<PairSource> sources;    // (M)
-  MotionFeatures feature_mean{};      // over the entries
-  MotionFeatures feature_std{};       // population std over the entries; 1 where it is < 1e-6
-  int64_t input_pairs = 0;            // pairs the dictionary was built from
-  int64_t bins = 0;                   // non-empty bins among them
+  Tensor histories;                     // (M, 20, 5)
+  Tensor futures;                       // (M, 80, 3)
+  Tensor features;                      // (M, 5) raw motion features
+  std::vector<BinKey> bin_keys;         // (M)
+  std::vector<int64_t> pair_indices;    // (M) each entry's position in the input
+  std::vector<PairSource> sources;      // (M)
+  MotionFeatures feature_mean{};        // over the entries
+  MotionFeatures feature_std{};         // population std over the entries; 1 where it is < 1e-6
+  int64_t input_pairs = 0;              // pairs the dictionary was built from
+  int64_t bins = 0;                     // non-empty bins among them
   SourceMotionStatistics input_motion;  // motion types of the input pairs, per source (Table 1 rows)
   MotionStatistics entry_motion;        // motion types of the entries (Table 1 "Dictionary" row)
 
@@ -115,7 +115,8 @@ SourceMotionStatistics unflatten_motion_counts(std::span<const int64_t> counts);
 // Entries from the kept pairs (any order; they are sorted here) plus the statistics; input_motion
 // holds the motion types of all input pairs (add_input_motion, summed over ranks).
 TrajectoryDictionary assemble_dictionary(std::vector<BinnedPair> kept, int64_t input_pairs, int64_t bins,
-                                         const SourceMotionStatistics& input_motion, const DictionaryBuildConfig& config);
+                                         const SourceMotionStatistics& input_motion,
+                                         const DictionaryBuildConfig& config);
 
 // All of the above in one process; pair i has pair index i. Throws on no pairs or bad pairs.
 TrajectoryDictionary build_trajectory_dictionary(std::span<const TrajectoryPair> pairs,

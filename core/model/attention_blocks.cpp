@@ -12,24 +12,23 @@ Tensor add(const Tensor& a, const Tensor& b) {
 
 void add_into(Tensor& target, const Tensor& addend) {
   if (target.shape() != addend.shape())
-    throw std::invalid_argument("add: shapes " + shape_string(target.shape()) + " and " +
-                                shape_string(addend.shape()) + " differ");
+    throw std::invalid_argument("add: shapes " + shape_string(target.shape()) + " and " + shape_string(addend.shape()) +
+                                " differ");
   target.vector() += addend.vector();
 }
 
 // ---------------------------------------------------------------------------------------------
-FeedForward::FeedForward(ParameterStore& store, const std::string& prefix, const UniPlannerConfig& config,
-                         Rng& rng)
+FeedForward::FeedForward(ParameterStore& store, const std::string& prefix, const UniPlannerConfig& config, Rng& rng)
     : linear1_(store, prefix + ".0", {.in_features = config.d, .out_features = config.ffn}, rng),
       linear2_(store, prefix + ".3", {.in_features = config.ffn, .out_features = config.d}, rng),
       dropout1_(prefix + ".2", {.p = config.dropout}),
       dropout2_(prefix + ".4", {.p = config.dropout}) {}
 
 Tensor FeedForward::forward(const Tensor& x, const DropoutStep& step, FeedForwardCache* cache) const {
-  Tensor h = linear1_.forward(x, cache ? &cache->linear1 : nullptr);                   // (.., F)
+  Tensor h = linear1_.forward(x, cache ? &cache->linear1 : nullptr);  // (.., F)
   h = activation_forward(Activation::kGelu, std::move(h), cache ? &cache->gelu : nullptr);
   dropout1_.forward_inplace(h, step, cache ? &cache->dropout1 : nullptr);
-  Tensor y = linear2_.forward(std::move(h), cache ? &cache->linear2 : nullptr);        // (.., d)
+  Tensor y = linear2_.forward(std::move(h), cache ? &cache->linear2 : nullptr);  // (.., d)
   dropout2_.forward_inplace(y, step, cache ? &cache->dropout2 : nullptr);
   return y;
 }
@@ -43,8 +42,8 @@ Tensor FeedForward::backward(const Tensor& dy, const FeedForwardCache& cache) co
 }
 
 // ---------------------------------------------------------------------------------------------
-SelfTransformer::SelfTransformer(ParameterStore& store, const std::string& prefix,
-                                 const UniPlannerConfig& config, Rng& rng)
+SelfTransformer::SelfTransformer(ParameterStore& store, const std::string& prefix, const UniPlannerConfig& config,
+                                 Rng& rng)
     : self_attention_(store, prefix + ".self_attention",
                       {.embed_dim = config.d, .num_heads = config.heads, .dropout = config.dropout}, rng),
       norm_1_(store, prefix + ".norm_1", {.features = config.d}),
@@ -58,7 +57,7 @@ Tensor SelfTransformer::forward(const Tensor& x, const Mask& mask, const Dropout
   Tensor h = norm_1_.forward(a, cache ? &cache->norm_1 : nullptr);  // h = norm_1(a + x)
   Tensor f = ffn_.forward(h, step, cache ? &cache->ffn : nullptr);
   add_into(f, h);
-  return norm_2_.forward(f, cache ? &cache->norm_2 : nullptr);     // y = norm_2(f + h)
+  return norm_2_.forward(f, cache ? &cache->norm_2 : nullptr);  // y = norm_2(f + h)
 }
 
 Tensor SelfTransformer::backward(const Tensor& dy, const SelfTransformerCache& cache) const {
@@ -74,8 +73,8 @@ Tensor SelfTransformer::backward(const Tensor& dy, const SelfTransformerCache& c
 }
 
 // ---------------------------------------------------------------------------------------------
-CrossTransformer::CrossTransformer(ParameterStore& store, const std::string& prefix,
-                                   const UniPlannerConfig& config, Rng& rng)
+CrossTransformer::CrossTransformer(ParameterStore& store, const std::string& prefix, const UniPlannerConfig& config,
+                                   Rng& rng)
     : cross_attention_(store, prefix + ".cross_attention",
                        {.embed_dim = config.d, .num_heads = config.heads, .dropout = config.dropout}, rng),
       transformer_(store, prefix + ".transformer", config, rng),
@@ -84,8 +83,7 @@ CrossTransformer::CrossTransformer(ParameterStore& store, const std::string& pre
 
 Tensor CrossTransformer::forward(const Tensor& query, const Tensor& key_value, const Mask& mask,
                                  const DropoutStep& step, CrossTransformerCache* cache) const {
-  Tensor a = cross_attention_.forward(query, key_value, key_value, mask, step,
-                                      cache ? &cache->attention : nullptr);
+  Tensor a = cross_attention_.forward(query, key_value, key_value, mask, step, cache ? &cache->attention : nullptr);
   Tensor h = norm_1_.forward(a, cache ? &cache->norm_1 : nullptr);
   Tensor f = transformer_.forward(h, step, cache ? &cache->transformer : nullptr);
   add_into(f, h);

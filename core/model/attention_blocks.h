@@ -8,12 +8,12 @@
 //   query (R, L, d), key_value (R, S, d), key_padding_mask (R, S) true = ignore  ->  y (R, L, d)
 #pragma once
 
+#include "core/model/uniplanner_config.h"
 #include "core/nn/activations.h"
 #include "core/nn/dropout.h"
 #include "core/nn/layer_norm.h"
 #include "core/nn/linear.h"
 #include "core/nn/multihead_attention.h"
-#include "core/model/uniplanner_config.h"
 
 #include <string>
 

@@ -1,10 +1,10 @@
 #include "core/model/gftm.h"
 
+#include "core/nn/recurrent_parameters.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-
-#include "core/nn/recurrent_parameters.h"
 
 namespace up {
 
@@ -70,10 +70,8 @@ Tensor Gftm::forward(const Tensor& history, GftmCache* cache) const {
   const int64_t B = history.dim(0), d = config_.hidden;
   GftmCache local;
   GftmCache& c = cache ? *cache : local;
-  const Tensor lstm_max =
-      max_over_steps_forward(lstm_.forward_time_major(history, c.lstm), &c.lstm_max);  // (B, d)
-  const Tensor gru_max =
-      max_over_steps_forward(gru_.forward_time_major(history, c.gru), &c.gru_max);  // (B, d)
+  const Tensor lstm_max = max_over_steps_forward(lstm_.forward_time_major(history, c.lstm), &c.lstm_max);  // (B, d)
+  const Tensor gru_max = max_over_steps_forward(gru_.forward_time_major(history, c.gru), &c.gru_max);      // (B, d)
   Tensor joined({B, 2 * d});
   joined.matrix().leftCols(d) = lstm_max.matrix();
   joined.matrix().rightCols(d) = gru_max.matrix();
@@ -106,10 +104,8 @@ void Gftm::backward(const Tensor& dprior, GftmCache& cache) const {
 GftmHead::GftmHead(ParameterStore& store, const GftmConfig& config, Rng& rng)
     : config_(config),
       hidden_(store, "gftm_head.0", {.in_features = config.hidden, .out_features = 2 * config.hidden}, rng),
-      output_(
-          store, "gftm_head.2",
-          {.in_features = 2 * config.hidden, .out_features = config.future_steps * config.future_features},
-          rng) {}
+      output_(store, "gftm_head.2",
+              {.in_features = 2 * config.hidden, .out_features = config.future_steps * config.future_features}, rng) {}
 
 Tensor GftmHead::forward(const Tensor& prior, GftmHeadCache* cache) const {
   Tensor hidden = hidden_.forward(prior, cache ? &cache->hidden : nullptr);
@@ -142,12 +138,10 @@ Tensor trajectory_columns(const Tensor& x, int64_t first, int64_t count) {
 float plan_loss_forward(const Tensor& predicted, const Tensor& target, PlanLossCache* cache) {
   check_shape(predicted, {-1, -1, 3}, "plan_loss", "predicted");
   check_shape(target, predicted.shape(), "plan_loss", "target");
-  const float position =
-      smooth_l1_forward(trajectory_columns(predicted, 0, 2), trajectory_columns(target, 0, 2),
-                        cache ? &cache->position : nullptr, "plan_loss (xy)");
-  const float heading =
-      smooth_l1_forward(trajectory_columns(predicted, 2, 1), trajectory_columns(target, 2, 1),
-                        cache ? &cache->heading : nullptr, "plan_loss (heading)");
+  const float position = smooth_l1_forward(trajectory_columns(predicted, 0, 2), trajectory_columns(target, 0, 2),
+                                           cache ? &cache->position : nullptr, "plan_loss (xy)");
+  const float heading = smooth_l1_forward(trajectory_columns(predicted, 2, 1), trajectory_columns(target, 2, 1),
+                                          cache ? &cache->heading : nullptr, "plan_loss (heading)");
   if (cache) cache->shape = predicted.shape();
   return position + heading;
 }

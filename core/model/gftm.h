@@ -12,13 +12,13 @@
 // single step: lstm().backward_time_steps() and gru()'s stay put).
 #pragma once
 
-#include <cstdint>
-#include <vector>
-
 #include "core/nn/gru.h"
 #include "core/nn/linear.h"
 #include "core/nn/lstm.h"
 #include "core/nn/smooth_l1_loss.h"
+
+#include <cstdint>
+#include <vector>
 
 namespace up {
 

@@ -8,10 +8,10 @@
 // seed gives both networks the same initial GFTM.
 #pragma once
 
-#include <cstdint>
-
 #include "core/model/gftm.h"
 #include "core/model/open_loop_metrics.h"
+
+#include <cstdint>
 
 namespace up {
 

@@ -36,14 +36,12 @@ std::vector<int64_t> best_modes(const Tensor& gmm, const Tensor& gt) {
   return best;
 }
 
-float clamp_log_sigma(float s, const GmmLossConfig& c) {
-  return std::clamp(s, c.log_sigma_min, c.log_sigma_max);
-}
+float clamp_log_sigma(float s, const GmmLossConfig& c) { return std::clamp(s, c.log_sigma_min, c.log_sigma_max); }
 
 }  // namespace
 
-GmmLossResult gmm_loss_forward(const Tensor& gmm, const Tensor& scores, const Tensor& gt,
-                               const GmmLossConfig& config, GmmLossCache* cache) {
+GmmLossResult gmm_loss_forward(const Tensor& gmm, const Tensor& scores, const Tensor& gt, const GmmLossConfig& config,
+                               GmmLossCache* cache) {
   check_shape(gmm, {-1, -1, -1, -1, 4}, kName, "gmm");
   const int64_t batch = gmm.dim(0), agents = gmm.dim(1), modes = gmm.dim(2), steps = gmm.dim(3);
   check_shape(scores, {batch, agents, modes}, kName, "scores");
@@ -80,8 +78,8 @@ GmmLossResult gmm_loss_forward(const Tensor& gmm, const Tensor& scores, const Te
     const float* lp = log_p.data() + a * modes;
     double sum_log_p = 0.0;
     for (int64_t m = 0; m < modes; ++m) sum_log_p += lp[m];
-    const double loss = -(1.0 - eps) * lp[result.best_mode[static_cast<size_t>(a)]] -
-                        eps / static_cast<double>(modes) * sum_log_p;
+    const double loss =
+        -(1.0 - eps) * lp[result.best_mode[static_cast<size_t>(a)]] - eps / static_cast<double>(modes) * sum_log_p;
     ce += weight[static_cast<size_t>(a)] * loss;
   }
   result.score_ce = static_cast<float>(ce / static_cast<double>(batch * agents));
@@ -89,7 +87,7 @@ GmmLossResult gmm_loss_forward(const Tensor& gmm, const Tensor& scores, const Te
 
   if (cache) {
     log_p.matrix() = log_p.matrix().array().exp().matrix();
-    *cache = GmmLossCache{gmm.shape(), result.best_mode, std::move(best), std::move(gt_xy),
+    *cache = GmmLossCache{gmm.shape(),      result.best_mode,  std::move(best), std::move(gt_xy),
                           std::move(log_p), std::move(weight), config};
   }
   return result;

@@ -30,7 +30,7 @@ struct GmmLossConfig {
 };
 
 struct GmmLossResult {
-  float loss = 0.0f;              // gmm_nll + score_ce
+  float loss = 0.0f;  // gmm_nll + score_ce
   float gmm_nll = 0.0f;
   float score_ce = 0.0f;
   std::vector<int64_t> best_mode;  // (B, N)
@@ -38,12 +38,12 @@ struct GmmLossResult {
 };
 
 struct GmmLossCache {
-  Shape gmm_shape;                 // (B, N, M, T, 4)
-  std::vector<int64_t> best_mode;  // (B, N)
-  Tensor best;                     // (B, N, 1, T, 4) the best mode's rows of gmm
-  Tensor gt_xy;                    // (B, N, T, 2)
-  Tensor probabilities;            // (B, N, M) softmax(scores)
-  std::vector<float> score_weight; // (B, N) 1 when gt[b,n,0,0] ≠ 0
+  Shape gmm_shape;                  // (B, N, M, T, 4)
+  std::vector<int64_t> best_mode;   // (B, N)
+  Tensor best;                      // (B, N, 1, T, 4) the best mode's rows of gmm
+  Tensor gt_xy;                     // (B, N, T, 2)
+  Tensor probabilities;             // (B, N, M) softmax(scores)
+  std::vector<float> score_weight;  // (B, N) 1 when gt[b,n,0,0] ≠ 0
   GmmLossConfig config;
 };
 
@@ -52,8 +52,8 @@ struct GmmLossGrads {
   Tensor scores;  // (B, N, M)
 };
 
-GmmLossResult gmm_loss_forward(const Tensor& gmm, const Tensor& scores, const Tensor& gt,
-                               const GmmLossConfig& config, GmmLossCache* cache);
+GmmLossResult gmm_loss_forward(const Tensor& gmm, const Tensor& scores, const Tensor& gt, const GmmLossConfig& config,
+                               GmmLossCache* cache);
 // d_loss is the gradient of the total with respect to `loss` (1 for a plain sum of losses).
 GmmLossGrads gmm_loss_backward(float d_loss, const GmmLossCache& cache);
 

@@ -4,11 +4,9 @@
 
 namespace up::model {
 
-GmmPredictor::GmmPredictor(ParameterStore& store, const std::string& prefix, const UniPlannerConfig& config,
-                           Rng& rng)
+GmmPredictor::GmmPredictor(ParameterStore& store, const std::string& prefix, const UniPlannerConfig& config, Rng& rng)
     : gaussian_0_(store, prefix + ".gaussian.0", {.in_features = config.d, .out_features = 2 * config.d}, rng),
-      gaussian_3_(store, prefix + ".gaussian.3", {.in_features = 2 * config.d, .out_features = config.future * 4},
-                  rng),
+      gaussian_3_(store, prefix + ".gaussian.3", {.in_features = 2 * config.d, .out_features = config.future * 4}, rng),
       score_0_(store, prefix + ".score.0", {.in_features = config.d, .out_features = config.d / 4}, rng),
       score_2_(store, prefix + ".score.2", {.in_features = config.d / 4, .out_features = 1}, rng),
       dropout_(prefix + ".gaussian.2", {.p = config.dropout}) {}
@@ -24,8 +22,7 @@ GmmPrediction GmmPredictor::forward(const Tensor& x, const DropoutStep& step, Gm
           score_2_.forward(std::move(s), keep ? &cache->score_2 : nullptr)};
 }
 
-Tensor GmmPredictor::backward(const Tensor& dtrajectory, const Tensor& dscore,
-                              const GmmPredictorCache& cache) const {
+Tensor GmmPredictor::backward(const Tensor& dtrajectory, const Tensor& dscore, const GmmPredictorCache& cache) const {
   Tensor dg = gaussian_3_.backward(dtrajectory, cache.gaussian_3, true);
   dropout_.backward_inplace(dg, cache.dropout);
   dg = activation_backward(Activation::kElu, dg, cache.gaussian_elu);

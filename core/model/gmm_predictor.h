@@ -7,10 +7,10 @@
 //   score    = Linear(d, d/4) - ELU - Linear(d/4, 1)             (<prefix>.score.0 / .2)
 #pragma once
 
+#include "core/model/uniplanner_config.h"
 #include "core/nn/activations.h"
 #include "core/nn/dropout.h"
 #include "core/nn/linear.h"
-#include "core/model/uniplanner_config.h"
 
 #include <string>
 

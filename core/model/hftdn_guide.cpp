@@ -22,10 +22,10 @@ Tensor HftdnGuide::forward(const Tensor& candidates, const Tensor& env_encoding,
   Tensor encoded = last_step(udtgm_.forward(candidates.reshaped({B * K, F, 3}), keep ? &cache->udtgm : nullptr));
   // (B·K, d) viewed as (B, n, K/n, d): mean over a group's members, then max over the groups
   Tensor group_means = mean_pool_forward(std::move(encoded).reshaped({B, n, K / n, d}), 2, Mask(),
-                                         keep ? &cache->group_mean : nullptr);                    // (B, n, d)
-  Tensor query = max_pool_forward(group_means, 1, Mask(), keep ? &cache->group_max : nullptr);    // (B, d)
+                                         keep ? &cache->group_mean : nullptr);                  // (B, n, d)
+  Tensor query = max_pool_forward(group_means, 1, Mask(), keep ? &cache->group_max : nullptr);  // (B, d)
   Tensor guide = cross_attention_.forward(query.reshaped({B, 1, d}), env_encoding, env_encoding, Mask(), step,
-                                          keep ? &cache->cross_attention : nullptr);              // (B, 1, d)
+                                          keep ? &cache->cross_attention : nullptr);  // (B, 1, d)
   if (keep) cache->candidate_shape = candidates.shape();
   return injection_.forward(std::move(guide).reshaped({B, d}), keep ? &cache->injection : nullptr);
 }

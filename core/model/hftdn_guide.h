@@ -10,9 +10,9 @@
 // Names: hftdn.udtgm.*, hftdn.cross_attention.*, hftdn.injection.*
 #pragma once
 
+#include "core/model/uniplanner_config.h"
 #include "core/nn/linear.h"
 #include "core/nn/lstm.h"
-#include "core/model/uniplanner_config.h"
 #include "core/nn/multihead_attention.h"
 #include "core/nn/pooling.h"
 
@@ -20,7 +20,7 @@ namespace up::model {
 
 struct HftdnGuideCache {
   LstmCache udtgm;
-  Shape candidate_shape;   // (B, K, F, 3)
+  Shape candidate_shape;  // (B, K, F, 3)
   MeanPoolCache group_mean;
   MaxPoolCache group_max;
   MultiheadAttentionCache cross_attention;

@@ -69,11 +69,11 @@ Tensor rollout_backward(const Tensor& dplan, const RolloutCache& cache, const Ro
       g_yaw += dyaw;
       const float domega = dt * static_cast<float>(g_yaw);  // ψ_t = ψ0 + Σ ω dt
       const float k = std::clamp(c[1], -limits.max_curvature, limits.max_curvature);
-      const float dk = domega * v;                           // ω = k v
+      const float dk = domega * v;  // ω = k v
       dv += domega * k;
       const float dv_raw = cache.speed_raw[i] >= 0.0f ? dv : 0.0f;  // v = max(v_raw, 0)
       g_speed += dv_raw;
-      const float da = dt * static_cast<float>(g_speed);     // v_raw_t = v0 + Σ a dt
+      const float da = dt * static_cast<float>(g_speed);  // v_raw_t = v0 + Σ a dt
       float* dc = dcontrols.data() + i * 2;
       dc[0] = inside(c[0], limits.max_acceleration) ? da : 0.0f;
       dc[1] = inside(c[1], limits.max_curvature) ? dk : 0.0f;

@@ -22,16 +22,15 @@ struct RolloutLimits {
 };
 
 struct RolloutCache {
-  Tensor controls;  // (B, F, 2) the raw controls
-  Tensor speed;     // (B, F)    v_t after the clamp at 0
-  Tensor speed_raw; // (B, F)    before it
-  Tensor heading;   // (B, F)    ψ_t
+  Tensor controls;   // (B, F, 2) the raw controls
+  Tensor speed;      // (B, F)    v_t after the clamp at 0
+  Tensor speed_raw;  // (B, F)    before it
+  Tensor heading;    // (B, F)    ψ_t
 };
 
 Tensor rollout_forward(const Tensor& controls, const Tensor& initial_state, RolloutCache* cache,
                        const RolloutLimits& limits = {});
 // dplan (B, F, 3) -> dcontrols (B, F, 2).
-Tensor rollout_backward(const Tensor& dplan, const RolloutCache& cache,
-                        const RolloutLimits& limits = {});
+Tensor rollout_backward(const Tensor& dplan, const RolloutCache& cache, const RolloutLimits& limits = {});
 
 }  // namespace up::model

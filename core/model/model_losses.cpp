@@ -25,8 +25,8 @@ PredictionLossResult prediction_loss_forward(const std::vector<DecodedLevel>& le
           for (int64_t t = 0; t < F; ++t)
             if (valid[(b * P + n - 1) * F + t] == 0.0f)
               for (int64_t j = 0; j < 4; ++j) masked[((((b * (P + 1) + n) * M + m) * F) + t) * 4 + j] = 0.0f;
-    GmmLossResult r = gmm_loss_forward(masked, levels[k].score, gt, GmmLossConfig{},
-                                       cache ? &cache->levels[k] : nullptr);
+    GmmLossResult r =
+        gmm_loss_forward(masked, levels[k].score, gt, GmmLossConfig{}, cache ? &cache->levels[k] : nullptr);
     result.gmm_nll += r.gmm_nll;
     result.score_ce += r.score_ce;
     result.best_mode_mu = std::move(r.best_mode_mu);

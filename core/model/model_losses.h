@@ -21,9 +21,9 @@ struct PredictionLossCache {
 };
 
 struct PredictionLossResult {
-  float gmm_nll = 0.0f;     // summed over levels
+  float gmm_nll = 0.0f;  // summed over levels
   float score_ce = 0.0f;
-  Tensor best_mode_mu;      // (B, 1+P, F, 2) of the last level
+  Tensor best_mode_mu;  // (B, 1+P, F, 2) of the last level
 };
 
 PredictionLossResult prediction_loss_forward(const std::vector<DecodedLevel>& levels, const Tensor& ego_future,

@@ -4,14 +4,12 @@
 
 namespace up::model {
 
-NeuralPlanner::NeuralPlanner(ParameterStore& store, const std::string& prefix, const UniPlannerConfig& config,
-                             Rng& rng)
+NeuralPlanner::NeuralPlanner(ParameterStore& store, const std::string& prefix, const UniPlannerConfig& config, Rng& rng)
     : config_(config),
       route_encoder_(store, prefix + ".route_encoder", 3, config.route_points, config, rng),
       route_fusion_(store, prefix + ".route_fusion", config, rng),
       decoder_0_(store, prefix + ".plan_decoder.0", {.in_features = 2 * config.d, .out_features = config.d}, rng),
-      decoder_3_(store, prefix + ".plan_decoder.3", {.in_features = config.d, .out_features = config.future * 2},
-                 rng),
+      decoder_3_(store, prefix + ".plan_decoder.3", {.in_features = config.d, .out_features = config.future * 2}, rng),
       dropout_(prefix + ".plan_decoder.2", {.p = config.dropout}) {}
 
 Tensor NeuralPlanner::forward(const Tensor& env_encoding, const Tensor& route_lanes, const Tensor& initial_state,
@@ -34,7 +32,8 @@ Tensor NeuralPlanner::forward(const Tensor& env_encoding, const Tensor& route_la
   Tensor h = decoder_0_.forward(pooled, keep ? &cache->decoder_0 : nullptr);
   h = activation_forward(Activation::kElu, std::move(h), keep ? &cache->elu : nullptr);
   dropout_.forward_inplace(h, step, keep ? &cache->dropout : nullptr);
-  Tensor control = decoder_3_.forward(std::move(h), keep ? &cache->decoder_3 : nullptr).reshaped({B, config_.future, 2});
+  Tensor control =
+      decoder_3_.forward(std::move(h), keep ? &cache->decoder_3 : nullptr).reshaped({B, config_.future, 2});
   return rollout_forward(control, initial_state, keep ? &cache->rollout : nullptr);
 }
 

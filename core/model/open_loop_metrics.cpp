@@ -6,8 +6,8 @@
 
 namespace up::model {
 
-OpenLoopMetrics open_loop_metrics(const Tensor& plan, const Tensor& ego_future,
-                                  const Tensor& best_mode_mu, const Tensor& neighbors_future) {
+OpenLoopMetrics open_loop_metrics(const Tensor& plan, const Tensor& ego_future, const Tensor& best_mode_mu,
+                                  const Tensor& neighbors_future) {
   check_shape(plan, {-1, -1, 3}, "open_loop_metrics", "plan");
   const int64_t B = plan.dim(0), F = plan.dim(1);
   check_shape(ego_future, {B, F, 3}, "open_loop_metrics", "ego_future");

@@ -27,7 +27,7 @@ struct OpenLoopMetrics {
   int64_t valid_neighbors = 0;  // neighbours averaged by the predictor figures
 };
 
-OpenLoopMetrics open_loop_metrics(const Tensor& plan, const Tensor& ego_future,
-                                  const Tensor& best_mode_mu, const Tensor& neighbors_future);
+OpenLoopMetrics open_loop_metrics(const Tensor& plan, const Tensor& ego_future, const Tensor& best_mode_mu,
+                                  const Tensor& neighbors_future);
 
 }  // namespace up::model

@@ -32,8 +32,7 @@ Tensor repeat_rows_backward(const Tensor& dy, int64_t copies) {
 }
 
 // ---------------------------------------------------------------------------------------------
-FutureEncoder::FutureEncoder(ParameterStore& store, const std::string& prefix, const UniPlannerConfig& config,
-                             Rng& rng)
+FutureEncoder::FutureEncoder(ParameterStore& store, const std::string& prefix, const UniPlannerConfig& config, Rng& rng)
     : linear_0_(store, prefix + ".mlp.0", {.in_features = 5, .out_features = config.d / 4}, rng),
       linear_2_(store, prefix + ".mlp.2", {.in_features = config.d / 4, .out_features = config.d}, rng) {}
 
@@ -77,8 +76,8 @@ void FutureEncoder::backward(const Tensor& dy, const FutureEncoderCache& cache) 
 }
 
 // ---------------------------------------------------------------------------------------------
-PredictionDecoder::PredictionDecoder(ParameterStore& store, const std::string& prefix,
-                                     const UniPlannerConfig& config, Rng& rng)
+PredictionDecoder::PredictionDecoder(ParameterStore& store, const std::string& prefix, const UniPlannerConfig& config,
+                                     Rng& rng)
     : config_(config),
       mode_embedding_(store, prefix + ".initial_predictor.multi_modal_query_embedding",
                       {.num_embeddings = config.modes, .dim = config.d}, rng),
@@ -130,7 +129,7 @@ DecoderOutput PredictionDecoder::forward(const Tensor& encoding, const Mask& mas
   std::vector<int64_t> modes(static_cast<size_t>(M)), agents(static_cast<size_t>(N));
   std::iota(modes.begin(), modes.end(), 0);
   std::iota(agents.begin(), agents.end(), 0);
-  const Tensor mode_emb = mode_embedding_.forward(modes, {M}, keep ? &c0->mode_embedding : nullptr);     // (M, d)
+  const Tensor mode_emb = mode_embedding_.forward(modes, {M}, keep ? &c0->mode_embedding : nullptr);      // (M, d)
   const Tensor agent_emb = agent_embedding_.forward(agents, {N}, keep ? &c0->agent_embedding : nullptr);  // (N, d)
   Tensor query({B, N * M, d});
   for (int64_t b = 0; b < B; ++b)
@@ -204,8 +203,8 @@ Tensor PredictionDecoder::backward(const std::vector<DecodedLevel>& dlevels, con
     LevelCache& c = cache.levels[k];
     const GmmPredictor& predictor = k == 0 ? initial_predictor_ : stages_[k - 1].decoder;
     const Tensor dtraj = or_zeros(dlevels[k].trajectory, {B, N, M, F, 4});
-    add_into(dcontent, predictor.backward(dtraj.reshaped({B * N, M, F * 4}), dscores[k].reshaped({B * N, M, 1}),
-                                          c.predictor));
+    add_into(dcontent,
+             predictor.backward(dtraj.reshaped({B * N, M, F * 4}), dscores[k].reshaped({B * N, M, 1}), c.predictor));
     if (k == 0) {
       CrossTransformerGrads g = initial_query_encoder_.backward(dcontent.reshaped({B, N * M, d}), c.query_encoder);
       add_into(dencoding, g.key_value);

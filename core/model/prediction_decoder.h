@@ -16,9 +16,9 @@
 // (named under interaction_stage.0.future_encoder).
 #pragma once
 
-#include "core/nn/embedding.h"
 #include "core/model/attention_blocks.h"
 #include "core/model/gmm_predictor.h"
+#include "core/nn/embedding.h"
 #include "core/nn/pooling.h"
 #include "core/nn/softmax.h"
 
@@ -76,8 +76,8 @@ class PredictionDecoder {
   PredictionDecoder() = default;
   PredictionDecoder(ParameterStore& store, const std::string& prefix, const UniPlannerConfig& config, Rng& rng);
 
-  DecoderOutput forward(const Tensor& encoding, const Mask& mask, const Tensor& current_states,
-                        const DropoutStep& step, DecoderCache* cache) const;
+  DecoderOutput forward(const Tensor& encoding, const Mask& mask, const Tensor& current_states, const DropoutStep& step,
+                        DecoderCache* cache) const;
   // dlevels: (dtrajectory, dscore) per level (empty tensors for none); denv (B, M, d) or empty.
   // Returns dencoding (B, S, d).
   Tensor backward(const std::vector<DecodedLevel>& dlevels, const Tensor& denv, DecoderCache& cache) const;

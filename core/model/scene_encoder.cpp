@@ -9,21 +9,18 @@ namespace up::model {
 Tensor last_step(const Tensor& x) {
   const int64_t B = x.dim(0), T = x.dim(1), D = x.dim(2);
   Tensor y({B, D});
-  for (int64_t b = 0; b < B; ++b)
-    std::memcpy(y.data() + b * D, x.data() + (b * T + T - 1) * D, sizeof(float) * D);
+  for (int64_t b = 0; b < B; ++b) std::memcpy(y.data() + b * D, x.data() + (b * T + T - 1) * D, sizeof(float) * D);
   return y;
 }
 
 Tensor last_step_backward(const Tensor& dy, const Shape& x_shape) {
   const int64_t B = x_shape[0], T = x_shape[1], D = x_shape[2];
   Tensor dx(x_shape);
-  for (int64_t b = 0; b < B; ++b)
-    std::memcpy(dx.data() + (b * T + T - 1) * D, dy.data() + b * D, sizeof(float) * D);
+  for (int64_t b = 0; b < B; ++b) std::memcpy(dx.data() + (b * T + T - 1) * D, dy.data() + b * D, sizeof(float) * D);
   return dx;
 }
 
-SceneEncoder::SceneEncoder(ParameterStore& store, const std::string& prefix, const UniPlannerConfig& config,
-                           Rng& rng)
+SceneEncoder::SceneEncoder(ParameterStore& store, const std::string& prefix, const UniPlannerConfig& config, Rng& rng)
     : config_(config),
       ego_encoder_(store, prefix + ".ego_encoder.motion", {.input_size = 7, .hidden_size = config.d, .num_layers = 2},
                    rng),
@@ -32,13 +29,14 @@ SceneEncoder::SceneEncoder(ParameterStore& store, const std::string& prefix, con
       lane_encoder_(store, prefix + ".lane_encoder", 7, config.lane_points, config, rng),
       crosswalk_encoder_(store, prefix + ".crosswalk_encoder", 3, config.crosswalk_points, config, rng) {
   for (int64_t i = 0; i < config.encoder_layers; ++i)
-    layers_.emplace_back(store, prefix + ".fusion_encoder.layers." + std::to_string(i),
-                         TransformerEncoderLayerConfig{.d_model = config.d, .num_heads = config.heads,
-                                                       .dim_feedforward = config.ffn, .dropout = config.dropout},
-                         rng);
+    layers_.emplace_back(
+        store, prefix + ".fusion_encoder.layers." + std::to_string(i),
+        TransformerEncoderLayerConfig{
+            .d_model = config.d, .num_heads = config.heads, .dim_feedforward = config.ffn, .dropout = config.dropout},
+        rng);
   if (config.use_gftm)
-    prior_projection_ = Linear(store, prefix + ".prior_projection", {.in_features = config.d, .out_features = config.d},
-                               rng);
+    prior_projection_ =
+        Linear(store, prefix + ".prior_projection", {.in_features = config.d, .out_features = config.d}, rng);
 }
 
 SceneEncoding SceneEncoder::forward(const SceneEncoderInputs& in, const Tensor& prior, const DropoutStep& step,
@@ -63,7 +61,7 @@ SceneEncoding SceneEncoder::forward(const SceneEncoderInputs& in, const Tensor& 
 
   Tensor ego = last_step(ego_encoder_.forward(*in.ego_agent_past, keep ? &cache->ego : nullptr));  // (B, d)
   Tensor neighbors = last_step(agent_encoder_.forward(in.neighbor_agents_past->reshaped({B * (A - 1), H, 11}),
-                                                      keep ? &cache->agents : nullptr));       // (B·(A-1), d)
+                                                      keep ? &cache->agents : nullptr));  // (B·(A-1), d)
   MapTokens lanes = lane_encoder_.forward(*in.lanes, step, keep ? &cache->lanes : nullptr);
   MapTokens crosswalks = crosswalk_encoder_.forward(*in.crosswalks, step, keep ? &cache->crosswalks : nullptr);
   const Tensor ego_token = std::move(ego).reshaped({B, 1, d});
@@ -111,12 +109,11 @@ Tensor SceneEncoder::backward(const Tensor& dencoding, SceneEncoderCache& cache)
   if (config_.use_gftm) extents.push_back(1);
   std::vector<Tensor> d_parts = concat_backward(dtokens, extents, 1);
   Tensor dprior;
-  if (config_.use_gftm)
-    dprior = prior_projection_.backward(d_parts[4].reshaped({B, d}), cache.prior_projection, true);
+  if (config_.use_gftm) dprior = prior_projection_.backward(d_parts[4].reshaped({B, d}), cache.prior_projection, true);
   crosswalk_encoder_.backward(d_parts[3], cache.crosswalks);
   lane_encoder_.backward(d_parts[2], cache.lanes);
-  agent_encoder_.backward(last_step_backward(d_parts[1].reshaped({B * (A - 1), d}), {B * (A - 1), H, d}),
-                          cache.agents, false);
+  agent_encoder_.backward(last_step_backward(d_parts[1].reshaped({B * (A - 1), d}), {B * (A - 1), H, d}), cache.agents,
+                          false);
   ego_encoder_.backward(last_step_backward(d_parts[0].reshaped({B, d}), {B, H, d}), cache.ego, false);
   return dprior;
 }

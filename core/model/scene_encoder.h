@@ -12,8 +12,8 @@
 // encoder.prior_projection.* (only with use_gftm).
 #pragma once
 
-#include "core/nn/lstm.h"
 #include "core/model/vector_map_encoder.h"
+#include "core/nn/lstm.h"
 #include "core/nn/transformer_encoder_layer.h"
 
 #include <vector>

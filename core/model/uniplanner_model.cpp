@@ -16,9 +16,7 @@ std::string_view mode_name(Mode mode) {
   return "unknown";
 }
 
-GftmConfig gftm_config(const UniPlannerConfig& config) {
-  return {.hidden = config.d, .future_steps = config.future};
-}
+GftmConfig gftm_config(const UniPlannerConfig& config) { return {.hidden = config.d, .future_steps = config.future}; }
 
 UniPlannerModel::UniPlannerModel(const UniPlannerConfig& config, uint64_t seed) : config_(config) {
   config_.validate();
@@ -42,11 +40,8 @@ void UniPlannerModel::set_mode(Mode mode) {
     case Mode::kMain:
       for (const char* module : {"s2d", "encoder", "decoder", "planner"}) store_.set_frozen(module, false);
       break;
-    case Mode::kHftdn:
-      store_.set_frozen("hftdn", false);
-      break;
-    case Mode::kInference:
-      break;
+    case Mode::kHftdn: store_.set_frozen("hftdn", false); break;
+    case Mode::kInference: break;
   }
 }
 
@@ -60,9 +55,9 @@ ModelOutputs UniPlannerModel::forward(const ModelInputs& inputs, Mode mode, cons
     prior = gftm_->forward(gftm_history_from_ego_past(scene.ego_agent_past), nullptr);  // frozen: no cache
     if (s2d_ && mode == Mode::kMain) prior = s2d_->forward(prior, cache ? &cache->s2d : nullptr, &out.s2d_mask);
   }
-  SceneEncoding encoded = encoder_->forward({&scene.ego_agent_past, &scene.neighbor_agents_past, &scene.lanes,
-                                             &scene.crosswalks},
-                                            prior, step, cache ? &cache->encoder : nullptr);
+  SceneEncoding encoded =
+      encoder_->forward({&scene.ego_agent_past, &scene.neighbor_agents_past, &scene.lanes, &scene.crosswalks}, prior,
+                        step, cache ? &cache->encoder : nullptr);
   DecoderOutput decoded = decoder_->forward(encoded.encoding, encoded.mask, encoded.current_states, step,
                                             cache ? &cache->decoder : nullptr);
   Tensor guide;

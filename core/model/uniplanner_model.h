@@ -17,6 +17,7 @@
 // Backward ACCUMULATES into the parameter store's gradient block; the caller zeroes it.
 #pragma once
 
+#include "core/data/scene.h"
 #include "core/model/gftm.h"
 #include "core/model/hftdn_guide.h"
 #include "core/model/model_losses.h"
@@ -25,7 +26,6 @@
 #include "core/model/prediction_decoder.h"
 #include "core/model/s2d.h"
 #include "core/model/scene_encoder.h"
-#include "core/data/scene.h"
 
 #include <memory>
 #include <string_view>
@@ -49,10 +49,10 @@ struct ModelOutputs {
 };
 
 struct StepResult {
-  float loss = 0.0f;         // the mode's objective
-  float loss_plan = 0.0f;    // L_Plan
-  float loss_gmm = 0.0f;     // L_Pred's NLL part, summed over levels
-  float loss_score = 0.0f;   // L_Pred's score CE part
+  float loss = 0.0f;              // the mode's objective
+  float loss_plan = 0.0f;         // L_Plan
+  float loss_gmm = 0.0f;          // L_Pred's NLL part, summed over levels
+  float loss_score = 0.0f;        // L_Pred's score CE part
   float s2d_masked_share = 0.0f;  // share of prior features S2D masked (phase II), else 0
   OpenLoopMetrics metrics;
   ModelOutputs outputs;

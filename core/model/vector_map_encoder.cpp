@@ -4,9 +4,13 @@
 
 namespace up::model {
 
-VectorMapEncoder::VectorMapEncoder(ParameterStore& store, const std::string& prefix, int64_t map_dim,
-                                   int64_t points, const UniPlannerConfig& config, Rng& rng)
-    : name_(prefix), map_dim_(map_dim), points_(points), segment_(config.segment), d_(config.d),
+VectorMapEncoder::VectorMapEncoder(ParameterStore& store, const std::string& prefix, int64_t map_dim, int64_t points,
+                                   const UniPlannerConfig& config, Rng& rng)
+    : name_(prefix),
+      map_dim_(map_dim),
+      points_(points),
+      segment_(config.segment),
+      d_(config.d),
       linear_0_(store, prefix + ".point_net.0", {.in_features = map_dim, .out_features = config.d / 4}, rng),
       linear_2_(store, prefix + ".point_net.2", {.in_features = config.d / 4, .out_features = config.d / 2}, rng),
       linear_4_(store, prefix + ".point_net.4", {.in_features = config.d / 2, .out_features = config.d}, rng),

@@ -8,12 +8,12 @@
 // Backward accumulates the point net's gradients; the polylines are data (no input gradient).
 #pragma once
 
+#include "core/model/uniplanner_config.h"
 #include "core/nn/activations.h"
 #include "core/nn/dropout.h"
 #include "core/nn/linear.h"
-#include "core/tensor/mask.h"
-#include "core/model/uniplanner_config.h"
 #include "core/nn/pooling.h"
+#include "core/tensor/mask.h"
 
 #include <string>
 

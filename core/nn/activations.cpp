@@ -71,17 +71,15 @@ Tensor activation_forward(Activation kind, Tensor&& x, ActivationCache* cache) {
 
 Tensor activation_backward(Activation kind, const Tensor& dy, const ActivationCache& cache) {
   if (dy.shape() != cache.saved.shape())
-    throw std::invalid_argument(std::string(activation_name(kind)) + ": dy " +
-                                shape_string(dy.shape()) + " does not match the forward shape " +
-                                shape_string(cache.saved.shape()));
+    throw std::invalid_argument(std::string(activation_name(kind)) + ": dy " + shape_string(dy.shape()) +
+                                " does not match the forward shape " + shape_string(cache.saved.shape()));
   // dx = dy * f'(x)
   Tensor dx = Tensor::uninitialized(dy.shape());  // every element written below
   if (kind == Activation::kGelu) {
     // f'(x) = Φ(x) + x φ(x), vectorised
     const auto x = cache.saved.vector().array();
-    dx.vector().array() = dy.vector().array() *
-                          (0.5f * (1.0f + (x * kInvSqrt2).erf()) +
-                           x * kInvSqrt2Pi * (-0.5f * x.square()).exp());
+    dx.vector().array() =
+        dy.vector().array() * (0.5f * (1.0f + (x * kInvSqrt2).erf()) + x * kInvSqrt2Pi * (-0.5f * x.square()).exp());
     return dx;
   }
   const float* saved = cache.saved.data();

@@ -38,11 +38,9 @@ constexpr int64_t kBlock = 2 * kDrawsPerBlock;
 
 }  // namespace
 
-Dropout::Dropout(const std::string& name, DropoutConfig config)
-    : name_(name), config_(config), stream_(fnv1a(name)) {
+Dropout::Dropout(const std::string& name, DropoutConfig config) : name_(name), config_(config), stream_(fnv1a(name)) {
   if (!(config.p >= 0.0f && config.p <= 1.0f))
-    throw std::invalid_argument(name + ": dropout p must be in [0, 1], got " +
-                                std::to_string(config.p));
+    throw std::invalid_argument(name + ": dropout p must be in [0, 1], got " + std::to_string(config.p));
 }
 
 void Dropout::apply_mask(float* values, int64_t first, int64_t count, uint64_t key) const {
@@ -53,8 +51,7 @@ void Dropout::apply_mask(float* values, int64_t first, int64_t count, uint64_t k
   const uint32_t key_lo = static_cast<uint32_t>(key), key_hi = static_cast<uint32_t>(key >> 32);
   const auto one_element = [&](int64_t i) {
     const int64_t block = i / kBlock * kBlock, r = i - block;
-    const uint32_t bits =
-        draw_bits(static_cast<uint32_t>(block / 2 + r % kDrawsPerBlock), key_lo, key_hi);
+    const uint32_t bits = draw_bits(static_cast<uint32_t>(block / 2 + r % kDrawsPerBlock), key_lo, key_hi);
     const uint32_t draw = r < kDrawsPerBlock ? (bits & 0xffffU) : (bits >> 16);
     float& x = values[i - first];
     x = draw >= threshold ? x * scale : 0.0f;
@@ -62,7 +59,7 @@ void Dropout::apply_mask(float* values, int64_t first, int64_t count, uint64_t k
   const int64_t end = first + count;
   int64_t i = first;
   for (; i < end && i % kBlock != 0; ++i) one_element(i);  // up to the first block boundary
-  for (; i + kBlock <= end; i += kBlock) {                  // whole blocks, vectorised
+  for (; i + kBlock <= end; i += kBlock) {                 // whole blocks, vectorised
     float* low = values + (i - first);
     float* high = low + kDrawsPerBlock;
     const uint32_t counter = static_cast<uint32_t>(i / 2);
@@ -93,8 +90,8 @@ void Dropout::forward_inplace(Tensor& x, const DropoutStep& step, DropoutCache* 
 
 void Dropout::backward_inplace(Tensor& dy, const DropoutCache& cache) const {
   if (dy.shape() != cache.shape)
-    throw std::invalid_argument(name_ + ": dy " + shape_string(dy.shape()) +
-                                " does not match the forward shape " + shape_string(cache.shape));
+    throw std::invalid_argument(name_ + ": dy " + shape_string(dy.shape()) + " does not match the forward shape " +
+                                shape_string(cache.shape));
   if (cache.active) apply_mask(dy.data(), 0, dy.numel(), cache.key);
 }
 

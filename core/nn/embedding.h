@@ -29,8 +29,7 @@ class Embedding {
   Embedding(ParameterStore& store, const std::string& prefix, EmbeddingConfig config, Rng& rng);
 
   // indices has numel(index_shape) entries; throws naming the layer and the first bad index.
-  Tensor forward(const std::vector<int64_t>& indices, const Shape& index_shape,
-                 EmbeddingCache* cache) const;
+  Tensor forward(const std::vector<int64_t>& indices, const Shape& index_shape, EmbeddingCache* cache) const;
   // dy (N..., D): accumulates into dweight.
   void backward(const Tensor& dy, const EmbeddingCache& cache) const;
 

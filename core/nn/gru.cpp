@@ -24,10 +24,8 @@ void gru_cell_forward(int64_t batch, int64_t H, float* gates, const float* hidde
     hn = ConstArrayMap(p + 2 * H, H);
     n = (n + r * hn).tanh();
     ArrayMap hb(h + b * H, H);
-    if (h_prev)
-      hb = (1.0f - z) * n + z * ConstArrayMap(h_prev + b * H, H);
-    else
-      hb = (1.0f - z) * n;
+    if (h_prev) hb = (1.0f - z) * n + z * ConstArrayMap(h_prev + b * H, H);
+    else hb = (1.0f - z) * n;
   }
 }
 
@@ -37,9 +35,9 @@ void gru_cell_forward(int64_t batch, int64_t H, float* gates, const float* hidde
 //   hidden_gate_grads (B, 3H) = (dr ⊙ r(1−r), dz ⊙ z(1−z), da_n ⊙ r)
 // and hidden_carry (B, H) becomes the direct part dh ⊙ z of dL/dh_{t-1} (the caller adds the
 // recurrent part hidden_gate_grads W_hh).
-void gru_cell_backward(int64_t batch, int64_t H, const float* gates, const float* hidden_n,
-                       const float* h_prev, const float* output_grad, float* hidden_carry,
-                       float* input_gate_grads, float* hidden_gate_grads) {
+void gru_cell_backward(int64_t batch, int64_t H, const float* gates, const float* hidden_n, const float* h_prev,
+                       const float* output_grad, float* hidden_carry, float* input_gate_grads,
+                       float* hidden_gate_grads) {
   for (int64_t b = 0; b < batch; ++b) {
     const float* a = gates + b * 3 * H;
     ConstArrayMap r(a, H), z(a + H, H), n(a + 2 * H, H);
@@ -50,10 +48,8 @@ void gru_cell_backward(int64_t batch, int64_t H, const float* gates, const float
     ArrayMap da_n(dx + 2 * H, H);
     da_n = (dy + carry) * (1.0f - z) * (1.0f - n.square());
     ArrayMap(dx, H) = da_n * ConstArrayMap(hidden_n + b * H, H) * r * (1.0f - r);
-    if (h_prev)
-      ArrayMap(dx + H, H) = (dy + carry) * (ConstArrayMap(h_prev + b * H, H) - n) * z * (1.0f - z);
-    else
-      ArrayMap(dx + H, H) = -(dy + carry) * n * z * (1.0f - z);
+    if (h_prev) ArrayMap(dx + H, H) = (dy + carry) * (ConstArrayMap(h_prev + b * H, H) - n) * z * (1.0f - z);
+    else ArrayMap(dx + H, H) = -(dy + carry) * n * z * (1.0f - z);
     ArrayMap(dhh, 2 * H) = ConstArrayMap(dx, 2 * H);
     ArrayMap(dhh + 2 * H, H) = da_n * r;
     carry = (dy + carry) * z;
@@ -65,8 +61,7 @@ void gru_cell_backward(int64_t batch, int64_t H, const float* gates, const float
 Gru::Gru(ParameterStore& store, const std::string& prefix, GruConfig config, Rng& rng)
     : RecurrentLayer(store, prefix, config, 3, rng) {}
 
-void Gru::forward_layer(const RecurrentLayerParams& p, const Tensor& input, GruLayerCache& layer,
-                        GruCache& s) const {
+void Gru::forward_layer(const RecurrentLayerParams& p, const Tensor& input, GruLayerCache& layer, GruCache& s) const {
   const int64_t T = input.dim(0), B = input.dim(1), H = config_.hidden_size;
   reuse_or_allocate(layer.gates, {T, B, 3 * H});
   reuse_or_allocate(layer.hidden_n, {T, B, H});
@@ -81,14 +76,12 @@ void Gru::forward_layer(const RecurrentLayerParams& p, const Tensor& input, GruL
     gates_t.noalias() = row_block(input, t * B, B) * w_ih.transpose();
     gates_t.rowwise() += p.bias_ih.value_vector().transpose();
     auto proj = s.step_hidden_proj.matrix();
-    if (t > 0)
-      proj.noalias() = row_block(layer.hidden, (t - 1) * B, B) * w_hh.transpose();
-    else
-      proj.setZero();
+    if (t > 0) proj.noalias() = row_block(layer.hidden, (t - 1) * B, B) * w_hh.transpose();
+    else proj.setZero();
     proj.rowwise() += p.bias_hh.value_vector().transpose();
     gru_cell_forward(B, H, layer.gates.data() + t * B * 3 * H, s.step_hidden_proj.data(),
-                     t > 0 ? layer.hidden.data() + (t - 1) * B * H : nullptr,
-                     layer.hidden_n.data() + t * B * H, layer.hidden.data() + t * B * H);
+                     t > 0 ? layer.hidden.data() + (t - 1) * B * H : nullptr, layer.hidden_n.data() + t * B * H,
+                     layer.hidden.data() + t * B * H);
   }
 }
 
@@ -121,8 +114,8 @@ void Gru::backward_layer(const RecurrentLayerParams& p, const Tensor& input, con
   // dW_hh of all steps at once: dW_hh += Σ_{t≥1} dgh_t^T h_{t-1}
   if (p.weight_hh.requires_grad()) {
     if (T > 1)
-      p.weight_hh.grad_matrix().noalias() += row_block(s.hidden_gate_grads, B, (T - 1) * B).transpose() *
-                                             row_block(layer.hidden, 0, (T - 1) * B);
+      p.weight_hh.grad_matrix().noalias() +=
+          row_block(s.hidden_gate_grads, B, (T - 1) * B).transpose() * row_block(layer.hidden, 0, (T - 1) * B);
     p.weight_hh.gradient_ready();
   }
   if (p.weight_ih.requires_grad()) p.weight_ih.gradient_ready();

@@ -15,10 +15,10 @@
 // buffers.
 #pragma once
 
+#include "core/nn/recurrent_layer.h"
+
 #include <string>
 #include <vector>
-
-#include "core/nn/recurrent_layer.h"
 
 namespace up {
 
@@ -51,8 +51,7 @@ class Gru : public RecurrentLayer<Gru, GruCache> {
  private:
   friend class RecurrentLayer<Gru, GruCache>;
   // input (T, B, I_l) -> the layer's buffers. weight_ih (3H, I_l), weight_hh (3H, H), biases (3H).
-  void forward_layer(const RecurrentLayerParams& p, const Tensor& input, GruLayerCache& layer,
-                     GruCache& scratch) const;
+  void forward_layer(const RecurrentLayerParams& p, const Tensor& input, GruLayerCache& layer, GruCache& scratch) const;
   void backward_layer(const RecurrentLayerParams& p, const Tensor& input, const GruLayerCache& layer,
                       const Tensor& output_grad, GruCache& scratch, Tensor* input_grad) const;
 };

@@ -14,11 +14,11 @@ LayerNorm::LayerNorm(ParameterStore& store, const std::string& prefix, LayerNorm
 
 Tensor LayerNorm::forward(const Tensor& x, LayerNormCache* cache) const {
   check_last_dim(x, config_.features, name_, "x");
-  const ConstMatrixMap in = x.matrix();                 // (rows, D)
+  const ConstMatrixMap in = x.matrix();  // (rows, D)
   const float inv_d = 1.0f / static_cast<float>(config_.features);
   Tensor normalized = Tensor::uninitialized(x.shape());  // every row written below
-  MatrixMap xhat = normalized.matrix();                 // (rows, D)
-  Eigen::VectorXf inv_std(in.rows());                   // (rows)
+  MatrixMap xhat = normalized.matrix();                  // (rows, D)
+  Eigen::VectorXf inv_std(in.rows());                    // (rows)
   for (Eigen::Index r = 0; r < in.rows(); ++r) {
     const float mean = in.row(r).sum() * inv_d;
     xhat.row(r).array() = in.row(r).array() - mean;
@@ -28,8 +28,8 @@ Tensor LayerNorm::forward(const Tensor& x, LayerNormCache* cache) const {
   }
   Tensor y = Tensor::uninitialized(x.shape());
   // y = x̂ ⊙ weight + bias
-  y.matrix().array() = (xhat.array().rowwise() * weight_.value_vector().transpose().array())
-                           .rowwise() + bias_.value_vector().transpose().array();
+  y.matrix().array() = (xhat.array().rowwise() * weight_.value_vector().transpose().array()).rowwise() +
+                       bias_.value_vector().transpose().array();
   if (cache) {
     cache->normalized = std::move(normalized);
     cache->inv_std = std::move(inv_std);
@@ -37,15 +37,13 @@ Tensor LayerNorm::forward(const Tensor& x, LayerNormCache* cache) const {
   return y;
 }
 
-Tensor LayerNorm::backward(const Tensor& dy, const LayerNormCache& cache,
-                           bool need_input_grad) const {
+Tensor LayerNorm::backward(const Tensor& dy, const LayerNormCache& cache, bool need_input_grad) const {
   const Tensor& normalized = cache.normalized;
   if (dy.shape() != normalized.shape())
-    throw std::invalid_argument(name_ + ": dy " + shape_string(dy.shape()) +
-                                " does not match the forward shape " +
+    throw std::invalid_argument(name_ + ": dy " + shape_string(dy.shape()) + " does not match the forward shape " +
                                 shape_string(normalized.shape()));
-  const ConstMatrixMap g = dy.matrix();           // (rows, D)
-  const ConstMatrixMap xhat = normalized.matrix(); // (rows, D)
+  const ConstMatrixMap g = dy.matrix();             // (rows, D)
+  const ConstMatrixMap xhat = normalized.matrix();  // (rows, D)
   // dweight += Σ_rows dy ⊙ x̂ ; dbias += Σ_rows dy
   if (weight_.requires_grad()) {
     weight_.grad_vector() += (g.array() * xhat.array()).colwise().sum().matrix().transpose();
@@ -65,8 +63,7 @@ Tensor LayerNorm::backward(const Tensor& dy, const LayerNormCache& cache,
     const Eigen::ArrayXf dxhat = (g.row(r).array() * weight).transpose();
     const float mean_dxhat = dxhat.sum() * inv_d;
     const float mean_dxhat_xhat = (dxhat * xhat.row(r).transpose().array()).sum() * inv_d;
-    out.row(r).array() = cache.inv_std[r] * (dxhat.transpose() - mean_dxhat -
-                                             xhat.row(r).array() * mean_dxhat_xhat);
+    out.row(r).array() = cache.inv_std[r] * (dxhat.transpose() - mean_dxhat - xhat.row(r).array() * mean_dxhat_xhat);
   }
   return dx;
 }

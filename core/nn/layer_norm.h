@@ -20,8 +20,8 @@ struct LayerNormConfig {
 };
 
 struct LayerNormCache {
-  Tensor normalized;          // (N..., D) x̂
-  Eigen::VectorXf inv_std;    // (rows) rstd per row
+  Tensor normalized;        // (N..., D) x̂
+  Eigen::VectorXf inv_std;  // (rows) rstd per row
 };
 
 class LayerNorm {

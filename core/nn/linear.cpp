@@ -48,8 +48,8 @@ Tensor Linear::backward(const Tensor& dy, const LinearCache& cache, bool need_in
   const Tensor& x = cache.input;
   check_last_dim(dy, config_.out_features, name_, "dy");
   if (dy.numel() / config_.out_features != x.numel() / config_.in_features)
-    throw std::invalid_argument(name_ + ": dy " + shape_string(dy.shape()) +
-                                " does not match the cached input " + shape_string(x.shape()));
+    throw std::invalid_argument(name_ + ": dy " + shape_string(dy.shape()) + " does not match the cached input " +
+                                shape_string(x.shape()));
   // dW += dy^T x ; db += sum over rows of dy
   if (weight_.requires_grad()) {
     weight_.grad_matrix().noalias() += dy.matrix().transpose() * x.matrix();

@@ -13,8 +13,7 @@ using ConstArrayMap = Eigen::Map<const Eigen::ArrayXf>;
 // One step's gate math for B rows, fused:
 //   gates (B, 4H) pre-activations in, activations out; c_prev (B, H) or null for t = 0;
 //   c, c_tanh, h (B, H) out.
-void lstm_cell_forward(int64_t batch, int64_t H, float* gates, const float* c_prev, float* c, float* c_tanh,
-                       float* h) {
+void lstm_cell_forward(int64_t batch, int64_t H, float* gates, const float* c_prev, float* c, float* c_tanh, float* h) {
   for (int64_t b = 0; b < batch; ++b) {
     float* a = gates + b * 4 * H;
     ArrayMap input_forget(a, 2 * H), cand(a + 2 * H, H), out(a + 3 * H, H);
@@ -22,10 +21,8 @@ void lstm_cell_forward(int64_t batch, int64_t H, float* gates, const float* c_pr
     cand = cand.tanh();
     out = out.logistic();
     ArrayMap i(a, H), f(a + H, H), cb(c + b * H, H), tb(c_tanh + b * H, H), hb(h + b * H, H);
-    if (c_prev)
-      cb = f * ConstArrayMap(c_prev + b * H, H) + i * cand;
-    else
-      cb = i * cand;
+    if (c_prev) cb = f * ConstArrayMap(c_prev + b * H, H) + i * cand;
+    else cb = i * cand;
     tb = cb.tanh();
     hb = out * tb;
   }
@@ -36,9 +33,8 @@ void lstm_cell_forward(int64_t batch, int64_t H, float* gates, const float* c_pr
 //   do = dh ⊙ tanh(c)        dc = dh ⊙ o ⊙ (1 − tanh²c) + cell_carry
 //   di = dc ⊙ g  df = dc ⊙ c_{t-1}  dg = dc ⊙ i  dc_{t-1} = dc ⊙ f
 //   da = (di ⊙ i(1−i), df ⊙ f(1−f), dg ⊙ (1−g²), do ⊙ o(1−o))
-void lstm_cell_backward(int64_t batch, int64_t H, const float* gates, const float* c_prev,
-                        const float* c_tanh, const float* output_grad, const float* hidden_carry,
-                        float* cell_carry, float* gate_grads) {
+void lstm_cell_backward(int64_t batch, int64_t H, const float* gates, const float* c_prev, const float* c_tanh,
+                        const float* output_grad, const float* hidden_carry, float* cell_carry, float* gate_grads) {
   for (int64_t b = 0; b < batch; ++b) {
     const float* a = gates + b * 4 * H;
     ConstArrayMap i(a, H), f(a + H, H), g(a + 2 * H, H), o(a + 3 * H, H);
@@ -49,10 +45,8 @@ void lstm_cell_backward(int64_t batch, int64_t H, const float* gates, const floa
     ArrayMap(d + 3 * H, H) = (dy + dh_carry) * tc * o * (1.0f - o);
     dc += (dy + dh_carry) * o * (1.0f - tc.square());
     ArrayMap(d, H) = dc * g * i * (1.0f - i);
-    if (c_prev)
-      ArrayMap(d + H, H) = dc * ConstArrayMap(c_prev + b * H, H) * f * (1.0f - f);
-    else
-      ArrayMap(d + H, H).setZero();
+    if (c_prev) ArrayMap(d + H, H) = dc * ConstArrayMap(c_prev + b * H, H) * f * (1.0f - f);
+    else ArrayMap(d + H, H).setZero();
     ArrayMap(d + 2 * H, H) = dc * i * (1.0f - g.square());
     dc *= f;
   }
@@ -63,8 +57,7 @@ void lstm_cell_backward(int64_t batch, int64_t H, const float* gates, const floa
 Lstm::Lstm(ParameterStore& store, const std::string& prefix, LstmConfig config, Rng& rng)
     : RecurrentLayer(store, prefix, config, 4, rng) {}
 
-void Lstm::forward_layer(const RecurrentLayerParams& p, const Tensor& input, LstmLayerCache& layer,
-                         LstmCache&) const {
+void Lstm::forward_layer(const RecurrentLayerParams& p, const Tensor& input, LstmLayerCache& layer, LstmCache&) const {
   const int64_t T = input.dim(0), B = input.dim(1), H = config_.hidden_size;
   reuse_or_allocate(layer.gates, {T, B, 4 * H});
   reuse_or_allocate(layer.cell, {T, B, H});
@@ -81,9 +74,9 @@ void Lstm::forward_layer(const RecurrentLayerParams& p, const Tensor& input, Lst
     gates_t.rowwise() = bias;
     gates_t.noalias() += row_block(input, t * B, B) * w_ih.transpose();
     if (t > 0) gates_t.noalias() += row_block(layer.hidden, (t - 1) * B, B) * w_hh.transpose();
-    lstm_cell_forward(B, H, layer.gates.data() + t * B * 4 * H,
-                      t > 0 ? layer.cell.data() + (t - 1) * B * H : nullptr, layer.cell.data() + t * B * H,
-                      layer.cell_tanh.data() + t * B * H, layer.hidden.data() + t * B * H);
+    lstm_cell_forward(B, H, layer.gates.data() + t * B * 4 * H, t > 0 ? layer.cell.data() + (t - 1) * B * H : nullptr,
+                      layer.cell.data() + t * B * H, layer.cell_tanh.data() + t * B * H,
+                      layer.hidden.data() + t * B * H);
   }
 }
 
@@ -99,10 +92,9 @@ void Lstm::backward_layer(const RecurrentLayerParams& p, const Tensor& input, co
   const bool bias_grad = p.bias_ih.requires_grad() || p.bias_hh.requires_grad();
   Eigen::VectorXf gate_grad_sum = Eigen::VectorXf::Zero(4 * H);  // (4H) Σ_t Σ_b da_t
   for (int64_t t = T - 1; t >= 0; --t) {
-    lstm_cell_backward(B, H, layer.gates.data() + t * B * 4 * H,
-                       t > 0 ? layer.cell.data() + (t - 1) * B * H : nullptr,
-                       layer.cell_tanh.data() + t * B * H, output_grad.data() + t * B * H,
-                       s.hidden_carry.data(), s.cell_carry.data(), s.gate_grads.data() + t * B * 4 * H);
+    lstm_cell_backward(B, H, layer.gates.data() + t * B * 4 * H, t > 0 ? layer.cell.data() + (t - 1) * B * H : nullptr,
+                       layer.cell_tanh.data() + t * B * H, output_grad.data() + t * B * H, s.hidden_carry.data(),
+                       s.cell_carry.data(), s.gate_grads.data() + t * B * 4 * H);
     const auto da_t = row_block(s.gate_grads, t * B, B);  // (B, 4H)
     // While da_t is in cache: the bias sum and dW_ih += da_t^T x_t (I columns only), which would
     // otherwise each read the whole (T, B, 4H) buffer back from memory after the loop.

@@ -17,10 +17,10 @@
 // and live in the cache, so a training loop that reuses its cache allocates nothing per step.
 #pragma once
 
+#include "core/nn/recurrent_layer.h"
+
 #include <string>
 #include <vector>
-
-#include "core/nn/recurrent_layer.h"
 
 namespace up {
 

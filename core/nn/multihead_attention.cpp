@@ -29,8 +29,7 @@ using KeyRow = Eigen::Array<float, 1, Eigen::Dynamic>;
 // (S) 1 for a key batch element b uses, 0 for an ignored one.
 KeyRow kept_keys(const Mask& key_padding_mask, int64_t b, int64_t keys) {
   KeyRow keep(keys);
-  for (int64_t s = 0; s < keys; ++s)
-    keep[s] = key_padding_mask.ignored(b * keys + s) ? 0.0f : 1.0f;
+  for (int64_t s = 0; s < keys; ++s) keep[s] = key_padding_mask.ignored(b * keys + s) ? 0.0f : 1.0f;
   return keep;
 }
 
@@ -58,8 +57,7 @@ MultiheadAttention::MultiheadAttention(ParameterStore& store, const std::string&
   const int64_t d = config.embed_dim;
   if (d <= 0 || config.num_heads <= 0 || d % config.num_heads != 0)
     throw std::invalid_argument(prefix + ": embed_dim " + std::to_string(d) +
-                                " must be a positive multiple of num_heads " +
-                                std::to_string(config.num_heads));
+                                " must be a positive multiple of num_heads " + std::to_string(config.num_heads));
   in_proj_weight_ = store.declare(prefix + ".in_proj_weight", {3 * d, d});
   in_proj_bias_ = store.declare(prefix + ".in_proj_bias", {3 * d});
   const float xavier = std::sqrt(6.0f / static_cast<float>(d + 3 * d));
@@ -84,8 +82,7 @@ Tensor MultiheadAttention::project(const Tensor& x, int part) const {
   Tensor projected = Tensor::uninitialized(x.shape());
   // projected = b_part + x W_part^T (the GEMM accumulates onto the broadcast bias)
   projected.matrix().rowwise() = in_proj_bias_.value_vector().segment(part * d, d).transpose();
-  projected.matrix().noalias() +=
-      x.matrix() * in_proj_weight_.value_matrix().middleRows(part * d, d).transpose();
+  projected.matrix().noalias() += x.matrix() * in_proj_weight_.value_matrix().middleRows(part * d, d).transpose();
   return projected;
 }
 
@@ -113,12 +110,9 @@ Tensor MultiheadAttention::forward(const Tensor& query, const Tensor& key, const
     for (int64_t h = 0; h < heads; ++h) {
       RowMatrixMap p = cache ? head_weights(weights, b, h) : head_weights(weights, 0, 0);
       // scores = q_h k_h^T / sqrt(E); P = softmax(scores)
-      p.noalias() = scale * qm.block(b * length, h * e, length, e) *
-                    km.block(b * keys, h * e, keys, e).transpose();
-      if (masked)
-        masked_softmax_rows(p, keep);
-      else
-        softmax_rows_inplace(p);
+      p.noalias() = scale * qm.block(b * length, h * e, length, e) * km.block(b * keys, h * e, keys, e).transpose();
+      if (masked) masked_softmax_rows(p, keep);
+      else softmax_rows_inplace(p);
       // context_h = dropout(P) v_h
       auto context_h = cm.block(b * length, h * e, length, e);
       const auto v_h = vm.block(b * keys, h * e, keys, e);
@@ -155,8 +149,7 @@ Tensor MultiheadAttention::project_backward(const Tensor& d_projected, const Ten
   // dW_part += dproj^T x ; db_part += Σ_rows dproj
   if (in_proj_weight_.requires_grad())
     in_proj_weight_.grad_matrix().middleRows(part * d, d).noalias() += g.transpose() * x.matrix();
-  if (in_proj_bias_.requires_grad())
-    in_proj_bias_.grad_vector().segment(part * d, d) += g.colwise().sum().transpose();
+  if (in_proj_bias_.requires_grad()) in_proj_bias_.grad_vector().segment(part * d, d) += g.colwise().sum().transpose();
   if (!need_input_grad) return Tensor();
   // dx = dproj W_part
   Tensor dx = Tensor::uninitialized(x.shape());
@@ -164,8 +157,7 @@ Tensor MultiheadAttention::project_backward(const Tensor& d_projected, const Ten
   return dx;
 }
 
-MultiheadAttentionGrads MultiheadAttention::backward(const Tensor& dy,
-                                                     const MultiheadAttentionCache& cache,
+MultiheadAttentionGrads MultiheadAttention::backward(const Tensor& dy, const MultiheadAttentionCache& cache,
                                                      bool need_input_grad) const {
   check_shape(dy, cache.query.shape(), name_, "dy");
   const Tensor& key_input = cache.key_is_query ? cache.query : cache.key;
@@ -173,8 +165,8 @@ MultiheadAttentionGrads MultiheadAttention::backward(const Tensor& dy,
   const int64_t batch = cache.query.dim(0), length = cache.query.dim(1), keys = key_input.dim(1);
   const int64_t heads = config_.num_heads, e = config_.embed_dim / heads;
   const float scale = 1.0f / std::sqrt(static_cast<float>(e));
-  const bool need_projection_grads = need_input_grad || in_proj_weight_.requires_grad() ||
-                                     in_proj_bias_.requires_grad();
+  const bool need_projection_grads =
+      need_input_grad || in_proj_weight_.requires_grad() || in_proj_bias_.requires_grad();
 
   MultiheadAttentionGrads grads;
   Tensor d_context = out_proj_.backward(dy, cache.out_proj, need_projection_grads);
@@ -182,11 +174,11 @@ MultiheadAttentionGrads MultiheadAttention::backward(const Tensor& dy,
 
   const ConstMatrixMap qm = cache.q.matrix(), km = cache.k.matrix(), vm = cache.v.matrix();
   const ConstMatrixMap dcm = std::as_const(d_context).matrix();  // (B·L, D)
-  Tensor dq = Tensor::uninitialized(cache.q.shape());  // every head's columns written below
+  Tensor dq = Tensor::uninitialized(cache.q.shape());            // every head's columns written below
   Tensor dk = Tensor::uninitialized(cache.k.shape());
   Tensor dv = Tensor::uninitialized(cache.v.shape());
   MatrixMap dqm = dq.matrix(), dkm = dk.matrix(), dvm = dv.matrix();
-  RowMatrix ds(length, keys);       // (L, S) d dropout(P_h), then dP_h, then dscores_h
+  RowMatrix ds(length, keys);                                  // (L, S) d dropout(P_h), then dP_h, then dscores_h
   RowMatrix dropped(cache.dropout.active ? length : 0, keys);  // (L, S) dropout(P_h), when active
   for (int64_t b = 0; b < batch; ++b)
     for (int64_t h = 0; h < heads; ++h) {
@@ -209,10 +201,8 @@ MultiheadAttentionGrads MultiheadAttention::backward(const Tensor& dy,
       const Eigen::VectorXf dot = (ds.array() * p.array()).rowwise().sum();
       ds.array() = p.array() * (ds.array().colwise() - dot.array());
       // scores = scale q_h k_h^T :  dq_h = scale dscores k_h ;  dk_h = scale dscores^T q_h
-      dqm.block(b * length, h * e, length, e).noalias() =
-          scale * ds * km.block(b * keys, h * e, keys, e);
-      dkm.block(b * keys, h * e, keys, e).noalias() =
-          scale * ds.transpose() * qm.block(b * length, h * e, length, e);
+      dqm.block(b * length, h * e, length, e).noalias() = scale * ds * km.block(b * keys, h * e, keys, e);
+      dkm.block(b * keys, h * e, keys, e).noalias() = scale * ds.transpose() * qm.block(b * length, h * e, length, e);
     }
   grads.query = project_backward(dq, cache.query, 0, need_input_grad);
   grads.key = project_backward(dk, key_input, 1, need_input_grad);

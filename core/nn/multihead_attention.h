@@ -57,16 +57,13 @@ struct MultiheadAttentionGrads {
 class MultiheadAttention {
  public:
   MultiheadAttention() = default;
-  MultiheadAttention(ParameterStore& store, const std::string& prefix,
-                     MultiheadAttentionConfig config, Rng& rng);
+  MultiheadAttention(ParameterStore& store, const std::string& prefix, MultiheadAttentionConfig config, Rng& rng);
 
-  Tensor forward(const Tensor& query, const Tensor& key, const Tensor& value,
-                 const Mask& key_padding_mask, const DropoutStep& step,
-                 MultiheadAttentionCache* cache) const;
+  Tensor forward(const Tensor& query, const Tensor& key, const Tensor& value, const Mask& key_padding_mask,
+                 const DropoutStep& step, MultiheadAttentionCache* cache) const;
   // Passing the same tensor object twice (self-attention x, x, x; cross-attention q, m, m)
   // caches it once. dy (B, L, D). Callers sum the gradients of inputs that were one tensor.
-  MultiheadAttentionGrads backward(const Tensor& dy, const MultiheadAttentionCache& cache,
-                                   bool need_input_grad) const;
+  MultiheadAttentionGrads backward(const Tensor& dy, const MultiheadAttentionCache& cache, bool need_input_grad) const;
 
   const MultiheadAttentionConfig& config() const { return config_; }
 
@@ -74,10 +71,8 @@ class MultiheadAttention {
   // rows [part·D, (part+1)·D) of in_proj: 0 = query, 1 = key, 2 = value
   Tensor project(const Tensor& x, int part) const;
   // Accumulates dW_part, db_part; returns d x when need_input_grad.
-  Tensor project_backward(const Tensor& d_projected, const Tensor& x, int part,
-                          bool need_input_grad) const;
-  void check_inputs(const Tensor& query, const Tensor& key, const Tensor& value,
-                    const Mask& key_padding_mask) const;
+  Tensor project_backward(const Tensor& d_projected, const Tensor& x, int part, bool need_input_grad) const;
+  void check_inputs(const Tensor& query, const Tensor& key, const Tensor& value, const Mask& key_padding_mask) const;
 
   std::string name_;
   MultiheadAttentionConfig config_;

@@ -22,9 +22,7 @@ void check_pool_mask(const Mask& mask, const Shape& shape, int axis, const char*
   check_mask_shape(mask, Shape(shape.begin(), shape.begin() + axis + 1), where);
 }
 
-bool is_ignored(const Mask& mask, int64_t position) {
-  return !mask.empty() && mask.ignored(position);
-}
+bool is_ignored(const Mask& mask, int64_t position) { return !mask.empty() && mask.ignored(position); }
 
 void check_dy(const Tensor& dy, const Shape& input_shape, int axis, const char* where) {
   check_shape(dy, pooled_shape(input_shape, axis), where, "dy");

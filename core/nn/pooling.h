@@ -31,8 +31,8 @@ Tensor max_pool_backward(const Tensor& dy, const MaxPoolCache& cache);
 struct MeanPoolCache {
   Shape input_shape;
   int axis = 0;
-  Mask mask;                    // (outer..., A) as given, possibly empty
-  std::vector<float> inv_count; // (outer) 1 / #unmasked, 0 for a fully masked row
+  Mask mask;                     // (outer..., A) as given, possibly empty
+  std::vector<float> inv_count;  // (outer) 1 / #unmasked, 0 for a fully masked row
 };
 
 Tensor mean_pool_forward(const Tensor& x, int axis, const Mask& mask, MeanPoolCache* cache);

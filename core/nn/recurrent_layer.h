@@ -10,11 +10,11 @@
 // (T, B, H); Tensor output_grad (T, B, H); Tensor between_layers[2] (T, B, H).
 #pragma once
 
+#include "core/nn/recurrent_parameters.h"
+
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include "core/nn/recurrent_parameters.h"
 
 namespace up {
 
@@ -78,12 +78,11 @@ class RecurrentLayer {
 
  protected:
   RecurrentLayer() = default;
-  RecurrentLayer(ParameterStore& store, const std::string& prefix, RecurrentConfig config, int64_t gates,
-                 Rng& rng)
+  RecurrentLayer(ParameterStore& store, const std::string& prefix, RecurrentConfig config, int64_t gates, Rng& rng)
       : name_(prefix),
         config_(config),
-        layers_(declare_recurrent_layers(store, prefix, config.input_size, config.hidden_size,
-                                         config.num_layers, gates, rng)) {}
+        layers_(declare_recurrent_layers(store, prefix, config.input_size, config.hidden_size, config.num_layers, gates,
+                                         rng)) {}
 
   std::string name_;
   RecurrentConfig config_;
@@ -92,8 +91,7 @@ class RecurrentLayer {
  private:
   const Derived& derived() const { return static_cast<const Derived&>(*this); }
   const Tensor& top_hidden(const Cache& cache) const {
-    if (cache.layers.size() != layers_.size())
-      throw std::logic_error(name_ + ": backward without a forward cache");
+    if (cache.layers.size() != layers_.size()) throw std::logic_error(name_ + ": backward without a forward cache");
     return cache.layers.back().hidden;
   }
   mutable int64_t backward_time_steps_ = 0;

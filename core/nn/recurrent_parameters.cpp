@@ -7,17 +7,16 @@
 namespace up {
 
 bool RecurrentLayerParams::any_trainable() const {
-  return weight_ih.requires_grad() || weight_hh.requires_grad() || bias_ih.requires_grad() ||
-         bias_hh.requires_grad();
+  return weight_ih.requires_grad() || weight_hh.requires_grad() || bias_ih.requires_grad() || bias_hh.requires_grad();
 }
 
 std::vector<RecurrentLayerParams> declare_recurrent_layers(ParameterStore& store, const std::string& prefix,
-                                                           int64_t input_size, int64_t hidden_size,
-                                                           int64_t num_layers, int64_t gates, Rng& rng) {
+                                                           int64_t input_size, int64_t hidden_size, int64_t num_layers,
+                                                           int64_t gates, Rng& rng) {
   if (input_size <= 0 || hidden_size <= 0 || num_layers <= 0)
     throw std::invalid_argument(prefix + ": recurrent layer sizes must be positive (input " +
-                                std::to_string(input_size) + ", hidden " + std::to_string(hidden_size) +
-                                ", layers " + std::to_string(num_layers) + ")");
+                                std::to_string(input_size) + ", hidden " + std::to_string(hidden_size) + ", layers " +
+                                std::to_string(num_layers) + ")");
   const int64_t GH = gates * hidden_size;
   const float bound = 1.0f / std::sqrt(static_cast<float>(hidden_size));
   std::vector<RecurrentLayerParams> layers;
@@ -52,8 +51,7 @@ Tensor swap_leading_axes(const Tensor& x, std::string_view where) {
 
 void swap_leading_axes_into(const Tensor& x, Tensor& out, std::string_view where) {
   if (x.rank() != 3)
-    throw std::invalid_argument(std::string(where) + ": expected a (B, T, F) sequence, got " +
-                                shape_string(x.shape()));
+    throw std::invalid_argument(std::string(where) + ": expected a (B, T, F) sequence, got " + shape_string(x.shape()));
   const int64_t a = x.dim(0), b = x.dim(1), f = x.dim(2);
   reuse_or_allocate(out, {b, a, f});
   for (int64_t i = 0; i < a; ++i)

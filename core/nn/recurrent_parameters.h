@@ -8,12 +8,12 @@
 // plain contiguous blocks with no strided gathers.
 #pragma once
 
-#include <string>
-#include <vector>
-
 #include "core/tensor/parameter_store.h"
 #include "core/tensor/random.h"
 #include "core/tensor/tensor.h"
+
+#include <string>
+#include <vector>
 
 namespace up {
 
@@ -29,8 +29,8 @@ struct RecurrentLayerParams {
 // Declares <prefix>.weight_ih_l{l}, weight_hh_l{l}, bias_ih_l{l}, bias_hh_l{l} for every layer, in
 // PyTorch's order, initialised U(-1/sqrt(H), 1/sqrt(H)).
 std::vector<RecurrentLayerParams> declare_recurrent_layers(ParameterStore& store, const std::string& prefix,
-                                                           int64_t input_size, int64_t hidden_size,
-                                                           int64_t num_layers, int64_t gates, Rng& rng);
+                                                           int64_t input_size, int64_t hidden_size, int64_t num_layers,
+                                                           int64_t gates, Rng& rng);
 
 // The lowest layer a backward pass must reach: 0 when the input gradient is wanted, else the
 // lowest trainable layer; layers.size() when nothing needs a backward pass at all.
@@ -41,9 +41,9 @@ int lowest_layer_needing_backward(const std::vector<RecurrentLayerParams>& layer
 // (T, B, I_l) is one of the two ping-pong buffers and becomes layer l-1's output_grad. Returns
 // the input gradient of layer 0 (time-major) when need_input_grad, else null.
 template <typename BackwardLayer>
-const Tensor* backward_through_layers(const std::vector<RecurrentLayerParams>& layers,
-                                      const Tensor& top_output_grad, bool need_input_grad,
-                                      Tensor (&between_layers)[2], BackwardLayer&& backward_layer) {
+const Tensor* backward_through_layers(const std::vector<RecurrentLayerParams>& layers, const Tensor& top_output_grad,
+                                      bool need_input_grad, Tensor (&between_layers)[2],
+                                      BackwardLayer&& backward_layer) {
   const int lowest = lowest_layer_needing_backward(layers, need_input_grad);
   const Tensor* output_grad = &top_output_grad;
   for (int l = static_cast<int>(layers.size()) - 1; l >= lowest; --l) {

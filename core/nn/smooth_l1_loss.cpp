@@ -5,8 +5,7 @@
 
 namespace up {
 
-float smooth_l1_forward(const Tensor& prediction, const Tensor& target, SmoothL1Cache* cache,
-                        std::string_view where) {
+float smooth_l1_forward(const Tensor& prediction, const Tensor& target, SmoothL1Cache* cache, std::string_view where) {
   check_shape(target, prediction.shape(), where, "target");
   if (prediction.numel() == 0) throw std::invalid_argument(std::string(where) + ": empty prediction");
   double sum = 0.0;

@@ -4,9 +4,9 @@
 //   dl/dd = d if |d| < 1, else sign(d)
 #pragma once
 
-#include <string_view>
-
 #include "core/tensor/tensor.h"
+
+#include <string_view>
 
 namespace up {
 

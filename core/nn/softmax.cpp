@@ -42,9 +42,7 @@ void log_softmax_rows_inplace(Eigen::Ref<RowMatrix> rows) {
   }
 }
 
-Tensor softmax_forward(const Tensor& x, SoftmaxCache* cache) {
-  return rowwise_forward(x, softmax_rows_inplace, cache);
-}
+Tensor softmax_forward(const Tensor& x, SoftmaxCache* cache) { return rowwise_forward(x, softmax_rows_inplace, cache); }
 
 Tensor softmax_backward(const Tensor& dy, const SoftmaxCache& cache) {
   check_same_shape(dy, cache.output, "softmax");

@@ -13,9 +13,7 @@ TransformerEncoderLayer::TransformerEncoderLayer(ParameterStore& store, const st
     : name_(prefix), store_(&store), config_(config) {
   const int64_t d = config.d_model, f = config.dim_feedforward;
   self_attn_ = MultiheadAttention(store, prefix + ".self_attn",
-                                  {.embed_dim = d, .num_heads = config.num_heads,
-                                   .dropout = config.dropout},
-                                  rng);
+                                  {.embed_dim = d, .num_heads = config.num_heads, .dropout = config.dropout}, rng);
   linear1_ = Linear(store, prefix + ".linear1", {.in_features = d, .out_features = f}, rng);
   linear2_ = Linear(store, prefix + ".linear2", {.in_features = f, .out_features = d}, rng);
   norm1_ = LayerNorm(store, prefix + ".norm1", {.features = d, .eps = config.layer_norm_eps});
@@ -25,8 +23,7 @@ TransformerEncoderLayer::TransformerEncoderLayer(ParameterStore& store, const st
   dropout2_ = Dropout(prefix + ".dropout2", {.p = config.dropout});
 }
 
-Tensor TransformerEncoderLayer::forward(const Tensor& x, const Mask& key_padding_mask,
-                                        const DropoutStep& step,
+Tensor TransformerEncoderLayer::forward(const Tensor& x, const Mask& key_padding_mask, const DropoutStep& step,
                                         TransformerEncoderLayerCache* cache) const {
   check_shape(x, {-1, -1, config_.d_model}, name_, "x");
   TransformerEncoderLayerCache local;
@@ -37,8 +34,7 @@ Tensor TransformerEncoderLayer::forward(const Tensor& x, const Mask& key_padding
   add_into(a, x);
   Tensor x1 = norm1_.forward(a, &c.norm1);
   // f = linear2(dropout(gelu(linear1(x1)))); y = norm2(x1 + dropout2(f))
-  Tensor hidden = activation_forward(Activation::kGelu, linear1_.forward(x1, &c.linear1),
-                                     &c.activation);
+  Tensor hidden = activation_forward(Activation::kGelu, linear1_.forward(x1, &c.linear1), &c.activation);
   dropout_.forward_inplace(hidden, step, &c.dropout);
   Tensor s = linear2_.forward(hidden, nullptr);  // backward recomputes hidden (one GELU pass)
   dropout2_.forward_inplace(s, step, &c.dropout2);
@@ -58,8 +54,7 @@ Tensor TransformerEncoderLayer::backward(const Tensor& dy, const TransformerEnco
   dropout_.apply_to_range(linear2_input.input.data(), 0, linear2_input.input.numel(), c.dropout);
   Tensor d_hidden = linear2_.backward(df, linear2_input, true);
   dropout_.backward_inplace(d_hidden, c.dropout);
-  Tensor dx1 = linear1_.backward(activation_backward(Activation::kGelu, d_hidden, c.activation),
-                                 c.linear1, true);
+  Tensor dx1 = linear1_.backward(activation_backward(Activation::kGelu, d_hidden, c.activation), c.linear1, true);
   add_into(dx1, ds);
   // x1 = norm1(a), a = x + dropout1(self_attn(x, x, x))
   Tensor da = norm1_.backward(dx1, c.norm1, true);

@@ -15,8 +15,8 @@
 #include "core/nn/dropout.h"
 #include "core/nn/layer_norm.h"
 #include "core/nn/linear.h"
-#include "core/tensor/mask.h"
 #include "core/nn/multihead_attention.h"
+#include "core/tensor/mask.h"
 
 #include <string>
 
@@ -34,22 +34,21 @@ struct TransformerEncoderLayerCache {
   MultiheadAttentionCache self_attn;
   DropoutCache dropout1, dropout, dropout2;
   LayerNormCache norm1, norm2;
-  LinearCache linear1;          // linear2's input dropout(gelu(·)) is not cached: backward
+  LinearCache linear1;         // linear2's input dropout(gelu(·)) is not cached: backward
   ActivationCache activation;  // recomputes it from the GELU input (B, T, F) kept here
 };
 
 class TransformerEncoderLayer {
  public:
   TransformerEncoderLayer() = default;
-  TransformerEncoderLayer(ParameterStore& store, const std::string& prefix,
-                          TransformerEncoderLayerConfig config, Rng& rng);
+  TransformerEncoderLayer(ParameterStore& store, const std::string& prefix, TransformerEncoderLayerConfig config,
+                          Rng& rng);
 
   Tensor forward(const Tensor& x, const Mask& key_padding_mask, const DropoutStep& step,
                  TransformerEncoderLayerCache* cache) const;
   // dy (B, T, D) -> dx (B, T, D), or an empty tensor when need_input_grad is false. A frozen
   // layer asked for no input gradient returns at once, without any backward work.
-  Tensor backward(const Tensor& dy, const TransformerEncoderLayerCache& cache,
-                  bool need_input_grad) const;
+  Tensor backward(const Tensor& dy, const TransformerEncoderLayerCache& cache, bool need_input_grad) const;
 
   const TransformerEncoderLayerConfig& config() const { return config_; }
 

@@ -20,10 +20,8 @@ void AdamW::step(float lr) {
     throw std::logic_error("AdamW: the parameter store grew after the optimiser was created");
   ++step_;
   // Scalars as PyTorch computes them: in double, then used against float tensors.
-  const double bias_correction1 =
-      1.0 - std::pow(static_cast<double>(config_.beta1), static_cast<double>(step_));
-  const double bias_correction2 =
-      1.0 - std::pow(static_cast<double>(config_.beta2), static_cast<double>(step_));
+  const double bias_correction1 = 1.0 - std::pow(static_cast<double>(config_.beta1), static_cast<double>(step_));
+  const double bias_correction2 = 1.0 - std::pow(static_cast<double>(config_.beta2), static_cast<double>(step_));
   const float step_size = static_cast<float>(lr / bias_correction1);
   const float inv_sqrt_bc2 = static_cast<float>(1.0 / std::sqrt(bias_correction2));
   const float decay = static_cast<float>(1.0 - static_cast<double>(lr) * config_.weight_decay);

@@ -7,12 +7,12 @@
 // The moments have the store's layout (numel), so a checkpoint saves them as two blobs.
 #pragma once
 
+#include "core/optim/trainable_ranges.h"
+#include "core/tensor/parameter_store.h"
+
 #include <cstdint>
 #include <span>
 #include <vector>
-
-#include "core/tensor/parameter_store.h"
-#include "core/optim/trainable_ranges.h"
 
 namespace up {
 

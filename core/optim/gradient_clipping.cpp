@@ -1,9 +1,9 @@
 #include "core/optim/gradient_clipping.h"
 
+#include "core/optim/trainable_ranges.h"
+
 #include <cmath>
 #include <stdexcept>
-
-#include "core/optim/trainable_ranges.h"
 
 namespace up {
 

@@ -6,10 +6,8 @@ std::vector<ElementRange> trainable_ranges(const ParameterStore& store) {
   std::vector<ElementRange> ranges;
   for (const ParameterInfo& info : store.infos()) {
     if (info.frozen || info.numel == 0) continue;
-    if (!ranges.empty() && ranges.back().end == info.offset)
-      ranges.back().end += info.numel;
-    else
-      ranges.push_back({info.offset, info.offset + info.numel});
+    if (!ranges.empty() && ranges.back().end == info.offset) ranges.back().end += info.numel;
+    else ranges.push_back({info.offset, info.offset + info.numel});
   }
   return ranges;
 }

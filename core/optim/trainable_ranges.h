@@ -2,9 +2,9 @@
 // gradient clipping walk, so frozen modules cost nothing and adjacent parameters are one loop.
 #pragma once
 
-#include <vector>
-
 #include "core/tensor/parameter_store.h"
+
+#include <vector>
 
 namespace up {
 

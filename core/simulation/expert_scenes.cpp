@@ -10,7 +10,8 @@
 namespace up::sim {
 
 std::vector<int> expert_scene_frames(const Scenario& scenario, int samples) {
-  if (samples < 1) throw std::invalid_argument("expert scenes: samples per scenario must be >= 1, got " + std::to_string(samples));
+  if (samples < 1)
+    throw std::invalid_argument("expert scenes: samples per scenario must be >= 1, got " + std::to_string(samples));
   const int first = scenario.start_frame();
   const int last = std::min(scenario.end_frame(), scenario.num_frames() - 1 - kSceneFutureSteps);
   if (last < first)
@@ -18,8 +19,7 @@ std::vector<int> expert_scene_frames(const Scenario& scenario, int samples) {
                                 " log frames, a scene at t0 = " + std::to_string(first) + " needs " +
                                 std::to_string(first + kSceneFutureSteps + 1));
   std::vector<int> frames;
-  for (int i = 0; i < samples; ++i)
-    frames.push_back(samples == 1 ? first : first + (last - first) * i / (samples - 1));
+  for (int i = 0; i < samples; ++i) frames.push_back(samples == 1 ? first : first + (last - first) * i / (samples - 1));
   frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
   return frames;
 }

@@ -26,7 +26,8 @@ std::vector<ObservedAgent> logged_agents(const Scenario& scenario, int frame) {
 }
 
 std::vector<TrafficLight> lights_at(const Scenario& scenario, int frame) {
-  return scenario.traffic_lights.empty() ? std::vector<TrafficLight>{} : scenario.traffic_lights[static_cast<size_t>(frame)];
+  return scenario.traffic_lights.empty() ? std::vector<TrafficLight>{}
+                                         : scenario.traffic_lights[static_cast<size_t>(frame)];
 }
 
 }  // namespace
@@ -39,8 +40,7 @@ SimulationLog simulate_scenario(const Scenario& scenario, Planner& planner, cons
   validate_scenario(scenario);
   const int start = scenario.start_frame();
   std::vector<SimulationFrame> history;
-  for (int f = 0; f <= start; ++f)
-    history.push_back(logged_frame(scenario, f));
+  for (int f = 0; f <= start; ++f) history.push_back(logged_frame(scenario, f));
 
   std::optional<IdmAgents> idm_agents;
   if (config.agents == AgentMode::kReactive) idm_agents.emplace(scenario, history.back().ego);

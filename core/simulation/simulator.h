@@ -3,8 +3,8 @@
 // (non-reactive) or IDM-driven (reactive).
 #pragma once
 
-#include "core/simulation/planners/planner.h"
 #include "core/simulation/agents/two_stage_controller.h"
+#include "core/simulation/planners/planner.h"
 
 #include <stdexcept>
 #include <string>

@@ -37,14 +37,18 @@ std::vector<Vec2> corners(const OrientedBox& box) {
 
 }  // namespace
 
-std::string render_svg(const Scenario& scenario, const std::vector<RenderedRun>& runs, const VehicleParameters& vehicle) {
+std::string render_svg(const Scenario& scenario, const std::vector<RenderedRun>& runs,
+                       const VehicleParameters& vehicle) {
   // Window: the expert's and the runs' paths, padded by 30 m.
   double lo_x = std::numeric_limits<double>::infinity(), hi_x = -lo_x, lo_y = lo_x, hi_y = -lo_x;
   const auto grow = [&](Vec2 p) {
-    lo_x = std::min(lo_x, p.x); hi_x = std::max(hi_x, p.x);
-    lo_y = std::min(lo_y, p.y); hi_y = std::max(hi_y, p.y);
+    lo_x = std::min(lo_x, p.x);
+    hi_x = std::max(hi_x, p.x);
+    lo_y = std::min(lo_y, p.y);
+    hi_y = std::max(hi_y, p.y);
   };
-  for (int f = scenario.start_frame(); f <= scenario.end_frame(); ++f) grow(scenario.expert[static_cast<size_t>(f)].rear_axle.position());
+  for (int f = scenario.start_frame(); f <= scenario.end_frame(); ++f)
+    grow(scenario.expert[static_cast<size_t>(f)].rear_axle.position());
   for (const RenderedRun& run : runs)
     for (const SimulationFrame& frame : run.log->frames) grow(frame.ego.rear_axle.position());
   const double pad = 30.0;
@@ -65,16 +69,19 @@ std::string render_svg(const Scenario& scenario, const std::vector<RenderedRun>&
     polyline(svg, view, lane.baseline.points(), "stroke:#ffffff;stroke-width:1");
   for (const Crosswalk& c : scenario.map.crosswalks()) polygon(svg, view, c.outline, "fill:#ffffff;opacity:0.6");
   std::vector<Vec2> expert;
-  for (int f = scenario.start_frame(); f <= scenario.end_frame(); ++f) expert.push_back(scenario.expert[static_cast<size_t>(f)].rear_axle.position());
+  for (int f = scenario.start_frame(); f <= scenario.end_frame(); ++f)
+    expert.push_back(scenario.expert[static_cast<size_t>(f)].rear_axle.position());
   polyline(svg, view, expert, "stroke:#2ca02c;stroke-width:2;stroke-dasharray:6,4");
   // Agents at t0 with their logged trails.
   for (const AgentTrack& agent : scenario.agents) {
     std::vector<Vec2> trail;
     for (int f = scenario.start_frame(); f <= scenario.end_frame(); ++f)
-      if (agent.states[static_cast<size_t>(f)].present) trail.push_back(agent.states[static_cast<size_t>(f)].box.center.position());
+      if (agent.states[static_cast<size_t>(f)].present)
+        trail.push_back(agent.states[static_cast<size_t>(f)].box.center.position());
     if (trail.size() > 1) polyline(svg, view, trail, "stroke:#1f77b4;stroke-width:1;opacity:0.5");
     const AgentState& t0 = agent.states[static_cast<size_t>(scenario.start_frame())];
-    if (t0.present) polygon(svg, view, corners(t0.box), agent.type == AgentType::kPedestrian ? "fill:#ff7f0e" : "fill:#1f77b4");
+    if (t0.present)
+      polygon(svg, view, corners(t0.box), agent.type == AgentType::kPedestrian ? "fill:#ff7f0e" : "fill:#1f77b4");
   }
   int legend_y = 20;
   for (const RenderedRun& run : runs) {
@@ -89,11 +96,12 @@ std::string render_svg(const Scenario& scenario, const std::vector<RenderedRun>&
       for (const Pose& p : run.log->plans[k].poses) plan.push_back(p.position());
       polyline(svg, view, plan, "stroke:" + run.colour + ";stroke-width:1;opacity:0.45");
     }
-    svg << "<text x=\"10\" y=\"" << legend_y << "\" fill=\"" << run.colour << "\" font-family=\"sans-serif\" font-size=\"14\">"
-        << run.label << "</text>\n";
+    svg << "<text x=\"10\" y=\"" << legend_y << "\" fill=\"" << run.colour
+        << "\" font-family=\"sans-serif\" font-size=\"14\">" << run.label << "</text>\n";
     legend_y += 18;
   }
-  svg << "<text x=\"10\" y=\"" << legend_y << "\" fill=\"#2ca02c\" font-family=\"sans-serif\" font-size=\"14\">expert (log)</text>\n";
+  svg << "<text x=\"10\" y=\"" << legend_y
+      << "\" fill=\"#2ca02c\" font-family=\"sans-serif\" font-size=\"14\">expert (log)</text>\n";
   svg << "</svg>\n";
   return svg.str();
 }

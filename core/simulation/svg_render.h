@@ -17,6 +17,7 @@ struct RenderedRun {
   std::string label;
 };
 
-std::string render_svg(const Scenario& scenario, const std::vector<RenderedRun>& runs, const VehicleParameters& vehicle = {});
+std::string render_svg(const Scenario& scenario, const std::vector<RenderedRun>& runs,
+                       const VehicleParameters& vehicle = {});
 
 }  // namespace up::sim

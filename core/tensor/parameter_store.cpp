@@ -49,9 +49,8 @@ int ParameterStore::set_frozen(std::string_view prefix, bool frozen) {
 }
 
 bool ParameterStore::any_trainable(std::string_view prefix) const {
-  return std::any_of(infos_.begin(), infos_.end(), [&](const ParameterInfo& info) {
-    return !info.frozen && name_is_under(info.name, prefix);
-  });
+  return std::any_of(infos_.begin(), infos_.end(),
+                     [&](const ParameterInfo& info) { return !info.frozen && name_is_under(info.name, prefix); });
 }
 
 int64_t ParameterStore::trainable_numel() const {
@@ -65,9 +64,7 @@ int64_t ParameterStore::trainable_numel() const {
 // ParamRef
 // ---------------------------------------------------------------------------------------------
 namespace {
-int64_t leading_rows(const ParameterInfo& info) {
-  return info.shape.empty() ? 1 : info.shape.front();
-}
+int64_t leading_rows(const ParameterInfo& info) { return info.shape.empty() ? 1 : info.shape.front(); }
 }  // namespace
 
 float* ParamRef::value() const { return store->value(id); }

@@ -26,9 +26,9 @@
 namespace up {
 
 struct ParameterInfo {
-  std::string name;   // full state_dict name, e.g. "encoder.layers.0.self_attn.in_proj_weight"
-  Shape shape;        // PyTorch shape, e.g. (3*D, D)
-  int64_t offset = 0; // first element in the value and gradient blocks
+  std::string name;    // full state_dict name, e.g. "encoder.layers.0.self_attn.in_proj_weight"
+  Shape shape;         // PyTorch shape, e.g. (3*D, D)
+  int64_t offset = 0;  // first element in the value and gradient blocks
   int64_t numel = 0;
   bool frozen = false;
 };

@@ -11,8 +11,7 @@ uint64_t splitmix64(uint64_t x) {
   return x ^ (x >> 31);
 }
 
-Rng::Rng(uint64_t seed, uint64_t stream)
-    : state_(splitmix64(seed)), increment_(splitmix64(stream) | 1ULL) {}
+Rng::Rng(uint64_t seed, uint64_t stream) : state_(splitmix64(seed)), increment_(splitmix64(stream) | 1ULL) {}
 
 // A 64-bit Weyl sequence passed through splitmix64: simple, fast and statistically fine for
 // initialisation, shuffling and synthetic data.
@@ -35,7 +34,8 @@ uint64_t Rng::below(uint64_t bound) {
   // Lemire's nearly-divisionless method would be faster; rejection keeps it exactly uniform.
   const uint64_t limit = ~0ULL - (~0ULL % bound);
   uint64_t x;
-  do x = next_u64(); while (x >= limit);
+  do x = next_u64();
+  while (x >= limit);
   return x % bound;
 }
 

@@ -18,13 +18,16 @@ class Rng {
   explicit Rng(uint64_t seed = 0, uint64_t stream = 0);
 
   uint64_t next_u64();
-  float uniform();                      // [0, 1)
-  float uniform(float low, float high); // [low, high)
-  float normal();                       // standard normal (Box-Muller, one value per call)
-  uint64_t below(uint64_t bound);       // uniform integer in [0, bound), bound > 0
+  float uniform();                       // [0, 1)
+  float uniform(float low, float high);  // [low, high)
+  float normal();                        // standard normal (Box-Muller, one value per call)
+  uint64_t below(uint64_t bound);        // uniform integer in [0, bound), bound > 0
 
   std::array<uint64_t, 2> state() const { return {state_, increment_}; }
-  void set_state(const std::array<uint64_t, 2>& state) { state_ = state[0]; increment_ = state[1]; }
+  void set_state(const std::array<uint64_t, 2>& state) {
+    state_ = state[0];
+    increment_ = state[1];
+  }
 
  private:
   uint64_t state_ = 0;

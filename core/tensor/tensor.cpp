@@ -34,27 +34,24 @@ Tensor Tensor::uninitialized(Shape shape) {
   return t;
 }
 
-Tensor::Tensor(Shape shape, std::vector<float> values)
-    : shape_(std::move(shape)), data_(values.begin(), values.end()) {
+Tensor::Tensor(Shape shape, std::vector<float> values) : shape_(std::move(shape)), data_(values.begin(), values.end()) {
   if (static_cast<int64_t>(data_.size()) != shape_numel(shape_))
-    throw std::invalid_argument("Tensor: " + std::to_string(data_.size()) +
-                                " values do not fill shape " + shape_string(shape_));
+    throw std::invalid_argument("Tensor: " + std::to_string(data_.size()) + " values do not fill shape " +
+                                shape_string(shape_));
 }
 
 int64_t Tensor::dim(int axis) const {
   const int r = rank();
   const int a = axis < 0 ? axis + r : axis;
   if (a < 0 || a >= r)
-    throw std::out_of_range("Tensor::dim: axis " + std::to_string(axis) + " out of range for " +
-                            shape_string(shape_));
+    throw std::out_of_range("Tensor::dim: axis " + std::to_string(axis) + " out of range for " + shape_string(shape_));
   return shape_[static_cast<size_t>(a)];
 }
 
 namespace {
 int64_t flat_index(const Shape& shape, std::initializer_list<int64_t> index) {
   if (index.size() != shape.size())
-    throw std::out_of_range("Tensor::at: " + std::to_string(index.size()) + " indices for " +
-                            shape_string(shape));
+    throw std::out_of_range("Tensor::at: " + std::to_string(index.size()) + " indices for " + shape_string(shape));
   int64_t flat = 0;
   size_t axis = 0;
   for (int64_t i : index) {
@@ -86,8 +83,12 @@ Shape resolve_reshape(const Shape& from, Shape to) {
 }
 }  // namespace
 
-float& Tensor::at(std::initializer_list<int64_t> index) { return data_[static_cast<size_t>(flat_index(shape_, index))]; }
-float Tensor::at(std::initializer_list<int64_t> index) const { return data_[static_cast<size_t>(flat_index(shape_, index))]; }
+float& Tensor::at(std::initializer_list<int64_t> index) {
+  return data_[static_cast<size_t>(flat_index(shape_, index))];
+}
+float Tensor::at(std::initializer_list<int64_t> index) const {
+  return data_[static_cast<size_t>(flat_index(shape_, index))];
+}
 
 Tensor Tensor::reshaped(Shape shape) const& {
   Tensor out = *this;
@@ -120,22 +121,18 @@ bool Tensor::all_finite() const {
   return true;
 }
 
-void check_shape(const Tensor& tensor, const Shape& expected, std::string_view where,
-                 std::string_view name) {
+void check_shape(const Tensor& tensor, const Shape& expected, std::string_view where, std::string_view name) {
   bool ok = tensor.rank() == static_cast<int>(expected.size());
-  for (size_t i = 0; ok && i < expected.size(); ++i)
-    ok = expected[i] == -1 || expected[i] == tensor.shape()[i];
+  for (size_t i = 0; ok && i < expected.size(); ++i) ok = expected[i] == -1 || expected[i] == tensor.shape()[i];
   if (!ok)
     throw std::invalid_argument(std::string(where) + ": expected " + std::string(name) + " of shape " +
                                 shape_string(expected) + ", got " + shape_string(tensor.shape()));
 }
 
-void check_last_dim(const Tensor& tensor, int64_t last, std::string_view where,
-                    std::string_view name) {
+void check_last_dim(const Tensor& tensor, int64_t last, std::string_view where, std::string_view name) {
   if (tensor.rank() == 0 || tensor.shape().back() != last)
-    throw std::invalid_argument(std::string(where) + ": expected " + std::string(name) +
-                                " of shape (..., " + std::to_string(last) + "), got " +
-                                shape_string(tensor.shape()));
+    throw std::invalid_argument(std::string(where) + ": expected " + std::string(name) + " of shape (..., " +
+                                std::to_string(last) + "), got " + shape_string(tensor.shape()));
 }
 
 }  // namespace up

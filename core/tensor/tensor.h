@@ -52,14 +52,14 @@ struct UninitialisingAlignedAllocator : Eigen::aligned_allocator<T> {
 };
 using TensorStorage = std::vector<float, UninitialisingAlignedAllocator<float>>;
 
-std::string shape_string(const Shape& shape);   // "(2, 3, 4)"
-int64_t shape_numel(const Shape& shape);         // product of the extents; 1 for a scalar
+std::string shape_string(const Shape& shape);  // "(2, 3, 4)"
+int64_t shape_numel(const Shape& shape);       // product of the extents; 1 for a scalar
 
 class Tensor {
  public:
   Tensor() = default;
   explicit Tensor(Shape shape, float fill = 0.0f);  // every element = fill
-  Tensor(Shape shape, std::vector<float> values);  // values.size() must equal the shape's numel
+  Tensor(Shape shape, std::vector<float> values);   // values.size() must equal the shape's numel
 
   static Tensor zeros_like(const Tensor& other) { return Tensor(other.shape_); }
   // A tensor whose elements are NOT initialised (arbitrary values): only for outputs of which
@@ -103,10 +103,8 @@ class Tensor {
 
 // Throws std::invalid_argument "<where>: expected <name> of shape (..), got (..)" on mismatch.
 // An expected extent of -1 matches any size.
-void check_shape(const Tensor& tensor, const Shape& expected, std::string_view where,
-                 std::string_view name = "input");
+void check_shape(const Tensor& tensor, const Shape& expected, std::string_view where, std::string_view name = "input");
 // Throws the same message when the last extent is not `last` (any leading axes allowed).
-void check_last_dim(const Tensor& tensor, int64_t last, std::string_view where,
-                    std::string_view name = "input");
+void check_last_dim(const Tensor& tensor, int64_t last, std::string_view where, std::string_view name = "input");
 
 }  // namespace up

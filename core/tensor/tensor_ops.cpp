@@ -11,8 +11,8 @@ AxisView axis_view(const Shape& shape, int axis, const char* where) {
   const int rank = static_cast<int>(shape.size());
   const int normalised = axis < 0 ? axis + rank : axis;
   if (normalised < 0 || normalised >= rank)
-    throw std::invalid_argument(std::string(where) + ": axis " + std::to_string(axis) +
-                                " is out of range for shape " + shape_string(shape));
+    throw std::invalid_argument(std::string(where) + ": axis " + std::to_string(axis) + " is out of range for shape " +
+                                shape_string(shape));
   AxisView view;
   view.axis = normalised;
   for (int i = 0; i < normalised; ++i) view.outer *= shape[i];
@@ -31,14 +31,12 @@ void copy_run(float* to, const float* from, int64_t count) {
 int64_t gather_count(const AxisView& view, const std::vector<int64_t>& indices) {
   const int64_t n = static_cast<int64_t>(indices.size());
   if (view.outer == 0 || n % view.outer != 0)
-    throw std::invalid_argument("gather: " + std::to_string(n) +
-                                " indices do not divide into " + std::to_string(view.outer) +
-                                " rows before the axis");
+    throw std::invalid_argument("gather: " + std::to_string(n) + " indices do not divide into " +
+                                std::to_string(view.outer) + " rows before the axis");
   for (int64_t i = 0; i < n; ++i)
     if (indices[i] < 0 || indices[i] >= view.extent)
-      throw std::out_of_range("gather: index " + std::to_string(indices[i]) + " at position " +
-                              std::to_string(i) + " is outside [0, " +
-                              std::to_string(view.extent) + ")");
+      throw std::out_of_range("gather: index " + std::to_string(indices[i]) + " at position " + std::to_string(i) +
+                              " is outside [0, " + std::to_string(view.extent) + ")");
   return n / view.outer;
 }
 
@@ -55,13 +53,12 @@ Tensor concat(const std::vector<const Tensor*>& parts, int axis) {
     check_shape(*parts[k], expected, "concat", "part " + std::to_string(k));
     out_shape[first.axis] += parts[k]->dim(first.axis);
   }
-  Tensor y = Tensor::uninitialized(out_shape);  // the parts tile it exactly
+  Tensor y = Tensor::uninitialized(out_shape);                  // the parts tile it exactly
   const int64_t out_run = out_shape[first.axis] * first.inner;  // floats per outer row of y
-  int64_t offset = 0;                                            // within an outer row of y
+  int64_t offset = 0;                                           // within an outer row of y
   for (const Tensor* part : parts) {
     const int64_t run = part->dim(first.axis) * first.inner;
-    for (int64_t o = 0; o < first.outer; ++o)
-      copy_run(y.data() + o * out_run + offset, part->data() + o * run, run);
+    for (int64_t o = 0; o < first.outer; ++o) copy_run(y.data() + o * out_run + offset, part->data() + o * run, run);
     offset += run;
   }
   return y;
@@ -72,9 +69,8 @@ std::vector<Tensor> concat_backward(const Tensor& dy, const std::vector<int64_t>
   int64_t total = 0;
   for (int64_t e : extents) total += e;
   if (total != view.extent)
-    throw std::invalid_argument("concat_backward: parts sum to " + std::to_string(total) +
-                                " along axis " + std::to_string(axis) + ", dy is " +
-                                shape_string(dy.shape()));
+    throw std::invalid_argument("concat_backward: parts sum to " + std::to_string(total) + " along axis " +
+                                std::to_string(axis) + ", dy is " + shape_string(dy.shape()));
   std::vector<Tensor> grads;
   int64_t offset = 0;
   for (int64_t extent : extents) {
@@ -87,9 +83,8 @@ std::vector<Tensor> concat_backward(const Tensor& dy, const std::vector<int64_t>
 Tensor slice(const Tensor& x, int axis, int64_t start, int64_t end) {
   const AxisView view = axis_view(x.shape(), axis, "slice");
   if (start < 0 || end < start || end > view.extent)
-    throw std::out_of_range("slice: [" + std::to_string(start) + ", " + std::to_string(end) +
-                            ") is outside axis " + std::to_string(axis) + " of " +
-                            shape_string(x.shape()));
+    throw std::out_of_range("slice: [" + std::to_string(start) + ", " + std::to_string(end) + ") is outside axis " +
+                            std::to_string(axis) + " of " + shape_string(x.shape()));
   Shape out_shape = x.shape();
   out_shape[view.axis] = end - start;
   Tensor y(out_shape);
@@ -127,8 +122,7 @@ Tensor gather(const Tensor& x, int axis, const std::vector<int64_t>& indices) {
   return y;
 }
 
-Tensor gather_backward(const Tensor& dy, const Shape& input_shape, int axis,
-                       const std::vector<int64_t>& indices) {
+Tensor gather_backward(const Tensor& dy, const Shape& input_shape, int axis, const std::vector<int64_t>& indices) {
   const AxisView view = axis_view(input_shape, axis, "gather_backward");
   const int64_t count = gather_count(view, indices);
   Shape expected = input_shape;

@@ -31,8 +31,7 @@ Tensor slice_backward(const Tensor& dy, const Shape& input_shape, int axis, int6
 // indices has outer · K entries, K = indices.size() / outer.
 Tensor gather(const Tensor& x, int axis, const std::vector<int64_t>& indices);
 // dy (outer..., K, inner...) -> dx (input_shape), dx[o, indices[o, k], :] += dy[o, k, :].
-Tensor gather_backward(const Tensor& dy, const Shape& input_shape, int axis,
-                       const std::vector<int64_t>& indices);
+Tensor gather_backward(const Tensor& dy, const Shape& input_shape, int axis, const std::vector<int64_t>& indices);
 
 // The (outer, A, inner) view of a shape around an axis; throws naming the axis and shape.
 struct AxisView {

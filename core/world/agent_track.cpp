@@ -41,7 +41,10 @@ void derive_motion(AgentTrack& track, double dt) {
     if (!valid(i)) continue;
     const int lo = valid(i - 1) ? i - 1 : i, hi = valid(i + 1) ? i + 1 : i;
     AgentState& c = s[static_cast<size_t>(i)];
-    if (hi == lo) { c.ax = c.ay = c.yaw_rate = 0; continue; }
+    if (hi == lo) {
+      c.ax = c.ay = c.yaw_rate = 0;
+      continue;
+    }
     const AgentState& a = s[static_cast<size_t>(lo)];
     const AgentState& b = s[static_cast<size_t>(hi)];
     const double span = (hi - lo) * dt;

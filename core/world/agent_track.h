@@ -12,11 +12,11 @@ namespace up::world {
 enum class AgentType : int { kVehicle = 0, kPedestrian = 1, kBicycle = 2 };
 
 struct AgentState {
-  double x = 0, y = 0;     // box centre, world metres
-  double heading = 0;      // rad, counter-clockwise from world +x
-  double vx = 0, vy = 0;   // world-frame velocity, m/s
-  double ax = 0, ay = 0;   // world-frame acceleration, m/s²
-  double yaw_rate = 0;     // rad/s
+  double x = 0, y = 0;    // box centre, world metres
+  double heading = 0;     // rad, counter-clockwise from world +x
+  double vx = 0, vy = 0;  // world-frame velocity, m/s
+  double ax = 0, ay = 0;  // world-frame acceleration, m/s²
+  double yaw_rate = 0;    // rad/s
   bool valid = false;
 };
 

@@ -39,7 +39,8 @@ int next_lane(const RoadMap& map, int lane, const std::vector<int>& roadblocks, 
 }  // namespace
 
 std::vector<int> lane_chain(const RoadMap& map, const AgentTrack& track, int frame) {
-  if (frame < 0 || frame >= static_cast<int>(track.lanes.size()) || track.lanes[static_cast<size_t>(frame)] < 0) return {};
+  if (frame < 0 || frame >= static_cast<int>(track.lanes.size()) || track.lanes[static_cast<size_t>(frame)] < 0)
+    return {};
   std::vector<int> roadblocks;  // the roadblocks the track visits from `frame` on, in order
   for (size_t f = static_cast<size_t>(frame); f < track.lanes.size(); ++f) {
     if (track.lanes[f] < 0) continue;

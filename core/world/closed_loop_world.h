@@ -13,10 +13,10 @@
 
 namespace up::world {
 
-constexpr int kClosedLoopHistoryFrames = 20;   // frames before t0
-constexpr int kClosedLoopSimulatedSteps = 150; // 15 s at 10 Hz
-constexpr int kClosedLoopFrames = 251;         // history + t0 + 15 s + 8 s
-constexpr double kClosedLoopArmLength = 320.0; // m (the training worlds' nuplan arms are 160 m)
+constexpr int kClosedLoopHistoryFrames = 20;    // frames before t0
+constexpr int kClosedLoopSimulatedSteps = 150;  // 15 s at 10 Hz
+constexpr int kClosedLoopFrames = 251;          // history + t0 + 15 s + 8 s
+constexpr double kClosedLoopArmLength = 320.0;  // m (the training worlds' nuplan arms are 160 m)
 
 struct ClosedLoopWorld {
   RoadLayoutConfig layout;  // as drawn (lane width, junction radius, limit)

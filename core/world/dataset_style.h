@@ -23,22 +23,22 @@ DatasetStyle dataset_style_from_name(std::string_view name);  // "nuplan", "waym
 PairSource pair_source_of(DatasetStyle style);
 
 struct StyleProfile {
-  double native_dt = 0.1;                       // s
-  double scene_seconds = 10.1;                  // recorded length
-  std::array<double, 3> layout_weights{};       // straight, 3-way, 4-way
+  double native_dt = 0.1;                  // s
+  double scene_seconds = 10.1;             // recorded length
+  std::array<double, 3> layout_weights{};  // straight, 3-way, 4-way
   int min_lanes = 1, max_lanes = 3;
   double speed_limit_low = 11.0, speed_limit_high = 16.7;  // m/s
-  double arm_length = 140.0;                    // m of road from the junction outwards (straight roads: 2×)
+  double arm_length = 140.0;                               // m of road from the junction outwards (straight roads: 2×)
   double junction_radius_low = 14.0, junction_radius_high = 14.0;  // m, drawn per log
-  Vec2 global_offset;                           // centre of the logs' coordinate range
-  double global_offset_spread = 2000.0;         // m, uniform ± around it per log
-  double position_noise = 0.02;                 // m, σ of the (time-correlated) noise on x, y
-  double heading_noise = 0.005;                 // rad
+  Vec2 global_offset;                                              // centre of the logs' coordinate range
+  double global_offset_spread = 2000.0;                            // m, uniform ± around it per log
+  double position_noise = 0.02;                                    // m, σ of the (time-correlated) noise on x, y
+  double heading_noise = 0.005;                                    // rad
   // Dataset curation of the pairs: a pair whose history goes straight or stands is kept with this
   // probability, one whose history turns always (Waymo's motion set is mined for interactions;
   // the paper subsamples Lyft), which sets the style's maneuver mix.
   double keep_straight_pairs = 1.0;
-  TrafficConfig traffic;                        // dt/steps are filled from the rates above
+  TrafficConfig traffic;  // dt/steps are filled from the rates above
 };
 
 StyleProfile style_profile(DatasetStyle style);

@@ -63,7 +63,7 @@ void write_polyline(const std::vector<Vec2>& world_pts, const LocalFrame& frame,
 }
 
 constexpr double kExcluded = std::numeric_limits<double>::max();  // a distance that never qualifies
-constexpr double kAnyDistance = kExcluded / 2;                     // a radius that admits every candidate
+constexpr double kAnyDistance = kExcluded / 2;                    // a radius that admits every candidate
 
 // Indices of the `limit` candidates closest to p (distance function given), among those within radius.
 template <typename DistanceFn>
@@ -79,7 +79,6 @@ std::vector<int> closest(int candidates, int limit, double radius, DistanceFn di
   return out;
 }
 
-
 void build_ego(const SceneSource& src, const LocalFrame& frame, double offset, Scene& scene) {
   const AgentTrack& ego = src.tracks[static_cast<size_t>(src.ego)];
   const int n = static_cast<int>(ego.states.size());
@@ -90,10 +89,13 @@ void build_ego(const SceneSource& src, const LocalFrame& frame, double offset, S
     const AgentState& s = *later;
     const Vec2 p = frame.point(rear_axle(s, offset));
     const double c = std::cos(s.heading), sn = std::sin(s.heading);  // per-frame body frame
-    const float row[kEgoPastFeatures] = {static_cast<float>(p.x()), static_cast<float>(p.y()),
+    const float row[kEgoPastFeatures] = {static_cast<float>(p.x()),
+                                         static_cast<float>(p.y()),
                                          static_cast<float>(frame.angle(s.heading)),
-                                         static_cast<float>(c * s.vx + sn * s.vy), static_cast<float>(-sn * s.vx + c * s.vy),
-                                         static_cast<float>(c * s.ax + sn * s.ay), static_cast<float>(-sn * s.ax + c * s.ay)};
+                                         static_cast<float>(c * s.vx + sn * s.vy),
+                                         static_cast<float>(-sn * s.vx + c * s.vy),
+                                         static_cast<float>(c * s.ax + sn * s.ay),
+                                         static_cast<float>(-sn * s.ax + c * s.ay)};
     std::copy(row, row + kEgoPastFeatures, scene.ego_agent_past.data() + r * kEgoPastFeatures);
   }
   for (int k = 0; k < kSceneFutureSteps; ++k) {
@@ -139,7 +141,8 @@ void build_neighbors(const SceneSource& src, const LocalFrame& frame, Scene& sce
     for (int r = kScenePastFrames - 1; r >= 0; --r) {
       const int t = src.t0 - (kScenePastFrames - 1) + r;
       if (t >= 0 && a.states[static_cast<size_t>(t)].valid) later = &a.states[static_cast<size_t>(t)];
-      write_agent_state(*later, a, frame, scene.neighbor_agents_past.data() + (slot * kScenePastFrames + r) * kNeighborFeatures);
+      write_agent_state(*later, a, frame,
+                        scene.neighbor_agents_past.data() + (slot * kScenePastFrames + r) * kNeighborFeatures);
     }
     for (int k = 0; k < kSceneFutureSteps; ++k) {
       const size_t t = t0 + 1 + static_cast<size_t>(k);
@@ -155,16 +158,21 @@ void build_neighbors(const SceneSource& src, const LocalFrame& frame, Scene& sce
 
 void build_map(const SceneSource& src, const LocalFrame& frame, const FeatureBuilderConfig& config, Scene& scene) {
   const world::RoadMap& map = *src.map;
-  const auto lane_distance = [&](int i) { return map.lanes[static_cast<size_t>(i)].centerline.distance_to(frame.origin); };
-  const std::vector<int> lanes = closest(static_cast<int>(map.lanes.size()), kSceneLanes, config.map_radius, lane_distance);
+  const auto lane_distance = [&](int i) {
+    return map.lanes[static_cast<size_t>(i)].centerline.distance_to(frame.origin);
+  };
+  const std::vector<int> lanes =
+      closest(static_cast<int>(map.lanes.size()), kSceneLanes, config.map_radius, lane_distance);
   for (size_t k = 0; k < lanes.size(); ++k) {
     float* dst = scene.lanes.data() + k * kLanePoints * kLaneFeatures;
-    write_polyline(map.lanes[static_cast<size_t>(lanes[k])].centerline.points(), frame, kLanePoints, dst, kLaneFeatures);
+    write_polyline(map.lanes[static_cast<size_t>(lanes[k])].centerline.points(), frame, kLanePoints, dst,
+                   kLaneFeatures);
     const int light = static_cast<int>(map.light_of_lane(lanes[k], src.time_s));  // green, yellow, red, unknown
     for (int j = 0; j < kLanePoints; ++j) dst[j * kLaneFeatures + lane_col::kGreen + light] = 1.0f;
   }
-  const std::vector<int> crosswalks = closest(static_cast<int>(map.crosswalks.size()), kSceneCrosswalks, config.map_radius,
-                                              [&](int i) { return world::Polyline(map.crosswalks[static_cast<size_t>(i)].ring).distance_to(frame.origin); });
+  const std::vector<int> crosswalks = closest(
+      static_cast<int>(map.crosswalks.size()), kSceneCrosswalks, config.map_radius,
+      [&](int i) { return world::Polyline(map.crosswalks[static_cast<size_t>(i)].ring).distance_to(frame.origin); });
   for (size_t k = 0; k < crosswalks.size(); ++k)
     write_polyline(map.crosswalks[static_cast<size_t>(crosswalks[k])].ring, frame, kCrosswalkPoints,
                    scene.crosswalks.data() + k * kCrosswalkPoints * kPoseFeatures, kPoseFeatures);

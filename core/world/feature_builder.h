@@ -20,7 +20,7 @@
 namespace up {
 
 struct FeatureBuilderConfig {
-  double map_radius = 60.0;         // m around the ego rear axle
+  double map_radius = 60.0;            // m around the ego rear axle
   double rear_axle_to_center = 1.461;  // m; nuPlan's Pacifica: centre = rear axle + 1.461 m forward
 };
 

@@ -18,8 +18,8 @@ class Polyline {
   const std::vector<Vec2>& points() const { return points_; }
   double length() const { return arc_.empty() ? 0.0 : arc_.back(); }
 
-  Vec2 point_at(double s) const;     // clamped to [0, length]
-  double heading_at(double s) const; // direction of the segment containing s
+  Vec2 point_at(double s) const;      // clamped to [0, length]
+  double heading_at(double s) const;  // direction of the segment containing s
   // point_at, heading_at and the segment's unit direction with one lookup (the simulator's hot path).
   struct Pose {
     Vec2 point;
@@ -35,9 +35,9 @@ class Polyline {
  private:
   size_t segment_at(double s) const;
   std::vector<Vec2> points_;
-  std::vector<double> arc_;  // arc_[i] = length from points_[0] to points_[i]
-  std::vector<double> segment_heading_;    // (n−1): atan2 of segment i
-  std::vector<Vec2> segment_direction_;    // (n−1): unit vector of segment i (0 for a repeated point)
+  std::vector<double> arc_;              // arc_[i] = length from points_[0] to points_[i]
+  std::vector<double> segment_heading_;  // (n−1): atan2 of segment i
+  std::vector<Vec2> segment_direction_;  // (n−1): unit vector of segment i (0 for a repeated point)
 };
 
 }  // namespace up::world

@@ -109,7 +109,8 @@ class MapBuilder {
       pts.push_back(m * m * m * p0 + 3 * m * m * t * p1 + 3 * m * t * t * p2 + t * t * t * p3);
     }
     const double limit = c_.speed_limit * (turn == Lane::Turn::kStraight ? 1.0
-                                           : turn == Lane::Turn::kLeft ? c_.left_turn_speed : c_.right_turn_speed);
+                                           : turn == Lane::Turn::kLeft   ? c_.left_turn_speed
+                                                                         : c_.right_turn_speed);
     const int id = add_lane(Polyline(std::move(pts)), limit, roadblock);
     Lane& lane = map_.lanes[static_cast<size_t>(id)];
     lane.is_connector = true;
@@ -196,7 +197,9 @@ void build_junction(const RoadLayoutConfig& c, Rng& rng, MapBuilder& b) {
     for (int t = 0; t < arms; ++t) {
       if (t == a) continue;
       const double rel = wrap_angle(angles[static_cast<size_t>(t)] - travel);
-      const Lane::Turn turn = std::abs(rel) < M_PI / 4 ? Lane::Turn::kStraight : rel > 0 ? Lane::Turn::kLeft : Lane::Turn::kRight;
+      const Lane::Turn turn = std::abs(rel) < M_PI / 4 ? Lane::Turn::kStraight
+                              : rel > 0                ? Lane::Turn::kLeft
+                                                       : Lane::Turn::kRight;
       const int block = b.new_roadblock();
       for (int i = 0; i < n; ++i) {
         const bool allowed = turn == Lane::Turn::kStraight || (turn == Lane::Turn::kLeft && i == 0) ||

@@ -25,15 +25,15 @@ struct TrafficSignal {
 
 struct Lane {
   int id = 0;
-  Polyline centerline;           // direction of travel
-  double speed_limit = 13.9;     // m/s
-  std::vector<int> successors;   // lanes whose start is this lane's end
+  Polyline centerline;          // direction of travel
+  double speed_limit = 13.9;    // m/s
+  std::vector<int> successors;  // lanes whose start is this lane's end
   std::vector<int> predecessors;
-  int left = -1;                 // same-direction neighbour lanes (lane change targets), -1 none
+  int left = -1;  // same-direction neighbour lanes (lane change targets), -1 none
   int right = -1;
-  int roadblock = 0;             // lanes of one direction of one road segment share a roadblock
-  bool is_connector = false;     // inside an intersection
-  int signal = -1;               // controlling signal (connectors at signalised junctions), -1 none
+  int roadblock = 0;          // lanes of one direction of one road segment share a roadblock
+  bool is_connector = false;  // inside an intersection
+  int signal = -1;            // controlling signal (connectors at signalised junctions), -1 none
   enum class Turn { kStraight, kLeft, kRight } turn = Turn::kStraight;  // for connectors
 };
 

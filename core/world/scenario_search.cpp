@@ -60,7 +60,9 @@ struct Drive {
   }
   bool walking_pedestrian_ahead(int f, double reach) const {
     for (const AgentTrack& t : log.tracks) {
-      if (t.type != AgentType::kPedestrian || !t.states[static_cast<size_t>(f)].valid || speed(t.states[static_cast<size_t>(f)]) < kAtRest) continue;
+      if (t.type != AgentType::kPedestrian || !t.states[static_cast<size_t>(f)].valid ||
+          speed(t.states[static_cast<size_t>(f)]) < kAtRest)
+        continue;
       const auto [forward, left] = local(f, t.states[static_cast<size_t>(f)].x, t.states[static_cast<size_t>(f)].y);
       if (forward > 0 && forward <= reach && std::abs(left) <= 10.0) return true;
     }
@@ -111,7 +113,8 @@ const std::map<std::string, Situation>& situations() {
        [](const Drive& d) {
          for (int f = kT0; f <= kT0 + 100; ++f)
            if (d.speed_at(f) < 3.0) return false;
-         return !d.changes_lane() && d.lead_gap(kT0) <= 40.0 && d.lead_gap(kT0 + 50) <= 40.0 && d.lead_gap(kT0 + 100) <= 40.0;
+         return !d.changes_lane() && d.lead_gap(kT0) <= 40.0 && d.lead_gap(kT0 + 50) <= 40.0 &&
+                d.lead_gap(kT0 + 100) <= 40.0;
        }},
       {"changing_lane", [](const Drive& d) { return d.changes_lane(); }},
       // On a turn connector with |v ω| >= 2 m/s² within the simulated 15 s.
@@ -124,7 +127,8 @@ const std::map<std::string, Situation>& situations() {
          return false;
        }},
       // At least 12 m/s at t0 and on average over the simulated 15 s.
-      {"high_magnitude_speed", [](const Drive& d) { return d.speed_at(kT0) >= 12.0 && d.mean_speed(kT0, kEnd) >= 12.0; }},
+      {"high_magnitude_speed",
+       [](const Drive& d) { return d.speed_at(kT0) >= 12.0 && d.mean_speed(kT0, kEnd) >= 12.0; }},
       // Moving but slowly: 0.3-3 m/s at t0 and on average over the next 5 s.
       {"low_magnitude_speed",
        [](const Drive& d) {
@@ -147,7 +151,8 @@ const std::map<std::string, Situation>& situations() {
          return d.vehicles_within(kT0, 20.0) >= 3;
        }},
       // Moving with at least 5 vehicles within 25 m at t0.
-      {"near_multiple_vehicles", [](const Drive& d) { return d.speed_at(kT0) > 3.0 && d.vehicles_within(kT0, 25.0) >= 5; }},
+      {"near_multiple_vehicles",
+       [](const Drive& d) { return d.speed_at(kT0) > 3.0 && d.vehicles_within(kT0, 25.0) >= 5; }},
   };
   return table;
 }
@@ -180,7 +185,8 @@ bool logged_contact(const WorldLog& log, const AgentTrack& ego, const EgoFootpri
     const auto mine = corners(e, footprint.length, footprint.width);
     for (const AgentTrack& t : log.tracks) {
       const AgentState& s = t.states[static_cast<size_t>(f)];
-      if (&t == &ego || !s.valid || std::hypot(s.x - e.x, s.y - e.y) > 0.5 * (footprint.length + t.length) + 3.0) continue;
+      if (&t == &ego || !s.valid || std::hypot(s.x - e.x, s.y - e.y) > 0.5 * (footprint.length + t.length) + 3.0)
+        continue;
       if (overlap(mine, corners(s, t.length, t.width))) return true;
     }
   }
@@ -198,7 +204,8 @@ std::vector<int> route_of(const RoadMap& map, const AgentTrack& ego) {
   }
   for (int block : earlier) {
     const auto& preds = map.lanes[static_cast<size_t>(route.front())].predecessors;
-    const auto it = std::find_if(preds.begin(), preds.end(), [&](int p) { return map.lanes[static_cast<size_t>(p)].roadblock == block; });
+    const auto it = std::find_if(preds.begin(), preds.end(),
+                                 [&](int p) { return map.lanes[static_cast<size_t>(p)].roadblock == block; });
     if (it == preds.end()) break;
     route.insert(route.begin(), *it);
   }
@@ -226,7 +233,8 @@ FoundScenario find_closed_loop_scenario(const std::string& type, uint64_t seed, 
     if (log.steps() != kClosedLoopFrames) throw std::logic_error("closed-loop world: wrong number of frames");
     std::vector<int> candidates;
     for (size_t i = 0; i < log.tracks.size(); ++i)
-      if (can_be_ego(log, log.tracks[i]) && it->second(Drive{log, log.tracks[i]}) && !logged_contact(log, log.tracks[i], footprint))
+      if (can_be_ego(log, log.tracks[i]) && it->second(Drive{log, log.tracks[i]}) &&
+          !logged_contact(log, log.tracks[i], footprint))
         candidates.push_back(static_cast<int>(i));
     if (candidates.empty()) continue;
     log.ego = candidates[pick.below(candidates.size())];

@@ -1,8 +1,8 @@
 #include "core/world/synthetic_dataset.h"
 
+#include "core/data/motion_type.h"
 #include "core/geometry/angle.h"
 #include "core/world/feature_builder.h"
-#include "core/data/motion_type.h"
 
 #include <algorithm>
 #include <cmath>
@@ -25,7 +25,8 @@ int choose_ego(const WorldLog& log, Rng& rng) {
   for (size_t i = 0; i < log.tracks.size(); ++i) {
     const AgentTrack& t = log.tracks[i];
     if (!can_be_ego(log, t)) continue;
-    const bool turns = std::any_of(t.lanes.begin(), t.lanes.end(), [&](int lane) { return log.map.lanes[static_cast<size_t>(lane)].is_connector; });
+    const bool turns = std::any_of(t.lanes.begin(), t.lanes.end(),
+                                   [&](int lane) { return log.map.lanes[static_cast<size_t>(lane)].is_connector; });
     const double weight = turns ? 6.0 : 1.0;
     candidates.push_back({static_cast<int>(i), weight});
     total += weight;
@@ -49,7 +50,8 @@ double jitter_normal(Rng& rng) {
 }
 
 void apply_offset_and_noise(WorldLog& log, const StyleProfile& p, Rng& rng) {
-  const Vec2 offset = p.global_offset + p.global_offset_spread * Vec2(rng.uniform(-1.0f, 1.0f), rng.uniform(-1.0f, 1.0f));
+  const Vec2 offset =
+      p.global_offset + p.global_offset_spread * Vec2(rng.uniform(-1.0f, 1.0f), rng.uniform(-1.0f, 1.0f));
   translate_map(log.map, offset);
   // Tracker-like noise: AR(1) in time (ρ = kNoiseCorrelation) with stationary σ from the style, so
   // a parked car jitters by centimetres instead of appearing to move.
@@ -76,19 +78,24 @@ void apply_offset_and_noise(WorldLog& log, const StyleProfile& p, Rng& rng) {
 bool is_turn(MotionType type) { return type == MotionType::kLeftTurn || type == MotionType::kRightTurn; }
 
 // Whether the pair's history is a turn (ref/uniplanner.md §2 thresholds; Fig. 1 counts histories).
-bool turns(const TrajectoryPair& pair) { return is_turn(classify_motion(pair.history, kHistoryFeatures, kStepSeconds)); }
+bool turns(const TrajectoryPair& pair) {
+  return is_turn(classify_motion(pair.history, kHistoryFeatures, kStepSeconds));
+}
 
 }  // namespace
 
 RoadLayoutConfig draw_layout(const StyleProfile& p, Rng& rng) {
   RoadLayoutConfig c;
   const double pick = rng.uniform() * (p.layout_weights[0] + p.layout_weights[1] + p.layout_weights[2]);
-  c.layout = pick < p.layout_weights[0] ? Layout::kStraightRoad
-             : pick < p.layout_weights[0] + p.layout_weights[1] ? Layout::kThreeWay : Layout::kFourWay;
-  c.lanes_per_direction = p.min_lanes + static_cast<int>(rng.below(static_cast<uint64_t>(p.max_lanes - p.min_lanes + 1)));
+  c.layout = pick < p.layout_weights[0]                         ? Layout::kStraightRoad
+             : pick < p.layout_weights[0] + p.layout_weights[1] ? Layout::kThreeWay
+                                                                : Layout::kFourWay;
+  c.lanes_per_direction =
+      p.min_lanes + static_cast<int>(rng.below(static_cast<uint64_t>(p.max_lanes - p.min_lanes + 1)));
   c.speed_limit = rng.uniform(static_cast<float>(p.speed_limit_low), static_cast<float>(p.speed_limit_high));
   c.arm_length = p.arm_length;
-  c.junction_radius = rng.uniform(static_cast<float>(p.junction_radius_low), static_cast<float>(p.junction_radius_high));
+  c.junction_radius =
+      rng.uniform(static_cast<float>(p.junction_radius_low), static_cast<float>(p.junction_radius_high));
   c.signalized = rng.uniform() < 0.85;
   c.mid_block_crosswalk = rng.uniform() < 0.5;
   return c;
@@ -117,7 +124,8 @@ Scene generate_scene(DatasetStyle style, uint64_t seed, uint64_t index) {
     SceneSource source{&log.map, log.tracks, log.ego, t0, log.start_time_s + t0 * log.dt, route};
     Scene scene = build_scene(source);
     char token[17];
-    std::snprintf(token, sizeof token, "%016llx", static_cast<unsigned long long>(splitmix64(seed * 0x9E3779B97F4A7C15ULL + index)));
+    std::snprintf(token, sizeof token, "%016llx",
+                  static_cast<unsigned long long>(splitmix64(seed * 0x9E3779B97F4A7C15ULL + index)));
     scene.token = token;
     scene.map_name = "synthetic_" + std::string(pair_source_name(pair_source_of(style)));
     return scene;
@@ -147,7 +155,8 @@ std::vector<TrajectoryPair> extract_pairs(const AgentTrack& track, PairSource so
       row[3] = static_cast<float>(std::hypot(a.vx, a.vy));
       row[4] = static_cast<float>(a.yaw_rate);
     }
-    for (int k = 0; k < kFutureSteps; ++k) local(track.states[static_cast<size_t>(t0 + 1 + k)], p.future.data() + k * kFutureFeatures);
+    for (int k = 0; k < kFutureSteps; ++k)
+      local(track.states[static_cast<size_t>(t0 + 1 + k)], p.future.data() + k * kFutureFeatures);
     pairs.push_back(p);
   }
   return pairs;
@@ -162,7 +171,8 @@ std::vector<TrajectoryPair> generate_pairs(DatasetStyle style, uint64_t seed, ui
   for (const AgentTrack& track : log.tracks) {
     if (track.type != AgentType::kVehicle || track.states.size() < static_cast<size_t>(kPairWindow)) continue;
     for (const TrajectoryPair& pair : extract_pairs(track, pair_source_of(style), kPairStride))
-      if (turns(pair) || counter_uniform(curation_seed, candidate++) < profile.keep_straight_pairs) pairs.push_back(pair);
+      if (turns(pair) || counter_uniform(curation_seed, candidate++) < profile.keep_straight_pairs)
+        pairs.push_back(pair);
   }
   return pairs;
 }

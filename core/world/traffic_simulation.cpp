@@ -12,7 +12,8 @@ double idm_acceleration(const IdmParams& p, double speed, double desired_speed, 
   const double ratio = speed / std::max(desired_speed, 0.1);
   const double free = 1.0 - ratio * ratio * ratio * ratio;
   const double desired_gap =
-      p.min_gap + std::max(0.0, speed * p.time_headway + speed * closing_speed / (2 * std::sqrt(p.max_accel * p.comfort_decel)));
+      p.min_gap +
+      std::max(0.0, speed * p.time_headway + speed * closing_speed / (2 * std::sqrt(p.max_accel * p.comfort_decel)));
   const double pressure = desired_gap / std::max(gap, 0.1);
   const double interaction = gap < std::numeric_limits<double>::max() / 2 ? pressure * pressure : 0.0;
   return p.max_accel * (free - interaction);
@@ -20,16 +21,16 @@ double idm_acceleration(const IdmParams& p, double speed, double desired_speed, 
 
 namespace {
 
-constexpr double kLookahead = 80.0;          // m, how far along its path a driver looks
-constexpr double kLaneChangeSeconds = 3.5;   // lateral move duration
-constexpr double kStopLineSetback = 1.5;     // m before a lane's end
-constexpr double kMaxDecel = 6.0;            // m/s², physical braking limit
-constexpr double kAtRestSpeed = 0.3;         // m/s, below it a vehicle counts as stopped
-constexpr double kMovingAgainSpeed = 1.0;    // m/s, above it a stopped vehicle counts as moving
-constexpr double kAtLineDistance = 4.0;      // m, a vehicle this close to its stop line is at it
-constexpr double kGiveWayRange = 30.0;       // m before the line where right of way is checked
-constexpr double kGiveWayGapSeconds = 4.0;   // oncoming traffic closer than this keeps its priority
-constexpr double kConflictClearance = 5.0;   // m past a conflict point after which it is free
+constexpr double kLookahead = 80.0;         // m, how far along its path a driver looks
+constexpr double kLaneChangeSeconds = 3.5;  // lateral move duration
+constexpr double kStopLineSetback = 1.5;    // m before a lane's end
+constexpr double kMaxDecel = 6.0;           // m/s², physical braking limit
+constexpr double kAtRestSpeed = 0.3;        // m/s, below it a vehicle counts as stopped
+constexpr double kMovingAgainSpeed = 1.0;   // m/s, above it a stopped vehicle counts as moving
+constexpr double kAtLineDistance = 4.0;     // m, a vehicle this close to its stop line is at it
+constexpr double kGiveWayRange = 30.0;      // m before the line where right of way is checked
+constexpr double kGiveWayGapSeconds = 4.0;  // oncoming traffic closer than this keeps its priority
+constexpr double kConflictClearance = 5.0;  // m past a conflict point after which it is free
 
 // What holds a vehicle back (for TrafficEvents).
 enum class Obstacle { kNone, kVehicle, kRedLight, kStopSign, kGiveWay, kCrosswalk };
@@ -59,15 +60,15 @@ struct Ahead {
 
 // Two connectors whose paths cross (or merge into one lane): where, on each.
 struct Conflict {
-  int other = 0;        // the other connector
-  double own_s = 0;     // arc length of the conflict point on this connector
-  double other_s = 0;   // ... and on the other
+  int other = 0;       // the other connector
+  double own_s = 0;    // arc length of the conflict point on this connector
+  double other_s = 0;  // ... and on the other
 };
 
 struct Pedestrian {
   int track = 0, crosswalk = 0;
-  double progress = 0;   // m along the walk path
-  int direction = 1;     // +1 forward along the path, -1 back
+  double progress = 0;  // m along the walk path
+  int direction = 1;    // +1 forward along the path, -1 back
   double speed = 1.3, wait_s = 0;
   bool walking = false;
 };
@@ -149,7 +150,8 @@ std::vector<std::vector<std::pair<int, double>>> crosswalk_crossings(const RoadM
       const Vec2 q = lane.centerline.point_at(s);
       double ps = 0, pl = 0;
       path.project(q, ps, pl);
-      if (std::abs(pl) < 2.5 && s > 0.5 && s < lane.centerline.length() - 0.5) out[static_cast<size_t>(lane.id)].push_back({static_cast<int>(c), s});
+      if (std::abs(pl) < 2.5 && s > 0.5 && s < lane.centerline.length() - 0.5)
+        out[static_cast<size_t>(lane.id)].push_back({static_cast<int>(c), s});
     }
   }
   return out;
@@ -159,7 +161,11 @@ class Simulation {
  public:
   Simulation(RoadMap map, const TrafficConfig& c, Rng& rng)
       : log_(WorldLog{std::move(map), {}, -1, c.dt * c.record_every, c.warmup_steps * c.dt}),
-        map_(log_.map), c_(c), rng_(rng), crossings_(crosswalk_crossings(map_)), conflicts_(connector_conflicts(map_)) {
+        map_(log_.map),
+        c_(c),
+        rng_(rng),
+        crossings_(crosswalk_crossings(map_)),
+        conflicts_(connector_conflicts(map_)) {
     compute_entry_lanes();
     place_initial_vehicles();
     place_pedestrians();
@@ -225,7 +231,8 @@ class Simulation {
     std::vector<char> approaches(map_.lanes.size(), 0);
     for (const Lane& lane : map_.lanes)
       if (lane.is_connector)
-        for (int from = lane.predecessors.empty() ? -1 : lane.predecessors.front(); from >= 0 && !approaches[static_cast<size_t>(from)];) {
+        for (int from = lane.predecessors.empty() ? -1 : lane.predecessors.front();
+             from >= 0 && !approaches[static_cast<size_t>(from)];) {
           approaches[static_cast<size_t>(from)] = 1;
           const auto& pred = map_.lanes[static_cast<size_t>(from)].predecessors;
           from = pred.empty() ? -1 : pred.front();
@@ -233,7 +240,8 @@ class Simulation {
     std::vector<int> out;
     for (const Lane& lane : map_.lanes)
       if (!lane.is_connector)
-        for (int k = 0; k < (approaches[static_cast<size_t>(lane.id)] ? c_.approach_weight : 1); ++k) out.push_back(lane.id);
+        for (int k = 0; k < (approaches[static_cast<size_t>(lane.id)] ? c_.approach_weight : 1); ++k)
+          out.push_back(lane.id);
     return out;
   }
 
@@ -244,7 +252,8 @@ class Simulation {
       int lane = road_lanes[rng_.below(road_lanes.size())];
       if (bicycle)
         while (map_.lanes[static_cast<size_t>(lane)].right >= 0) lane = map_.lanes[static_cast<size_t>(lane)].right;
-      const double s = rng_.uniform(0.0f, static_cast<float>(map_.lanes[static_cast<size_t>(lane)].centerline.length()));
+      const double s =
+          rng_.uniform(0.0f, static_cast<float>(map_.lanes[static_cast<size_t>(lane)].centerline.length()));
       if (is_free(lane, s, 12.0)) add_vehicle(lane, s, bicycle);
     }
   }
@@ -307,7 +316,6 @@ class Simulation {
     return true;
   }
 
-
   // The nearest obstacle ahead along the path: vehicles, the stop line of a red light, of an
   // all-way stop not yet served, or of a junction where others have the right of way, and a
   // crosswalk with someone on it.
@@ -329,7 +337,8 @@ class Simulation {
         break;
       }
       for (const auto& [cw, s_cw] : crossings_[static_cast<size_t>(lane)])
-        if (crosswalk_occupied(cw) && offset + s_cw - 3.0 > 0) consider(offset + s_cw - 3.0 - 0.5 * my_length, 0.0, Obstacle::kCrosswalk);
+        if (crosswalk_occupied(cw) && offset + s_cw - 3.0 > 0)
+          consider(offset + s_cw - 3.0 - 0.5 * my_length, 0.0, Obstacle::kCrosswalk);
       const Lane& l = map_.lanes[static_cast<size_t>(lane)];
       const double end = offset + l.centerline.length();
       const double stop = end - kStopLineSetback - 0.5 * my_length;
@@ -341,7 +350,8 @@ class Simulation {
       offset = end;
       lane = next;
       next = lane >= 0 && !map_.lanes[static_cast<size_t>(lane)].successors.empty()
-                 ? map_.lanes[static_cast<size_t>(lane)].successors.front() : -1;
+                 ? map_.lanes[static_cast<size_t>(lane)].successors.front()
+                 : -1;
     }
     return ahead;
   }
@@ -427,7 +437,10 @@ class Simulation {
       note_rest(v, cause[i], now, at_stop_line[i] != 0);
       while (v.active && v.s > map_.lanes[static_cast<size_t>(v.lane)].centerline.length()) {
         v.s -= map_.lanes[static_cast<size_t>(v.lane)].centerline.length();
-        if (v.next_lane < 0) { v.active = false; break; }
+        if (v.next_lane < 0) {
+          v.active = false;
+          break;
+        }
         v.lane = v.next_lane;
         v.next_lane = choose_successor(v.lane);
         v.stopped_at_line = false;
@@ -443,7 +456,8 @@ class Simulation {
       v.stopped_at_line = true;
       v.line_stop_time = now;
     }
-    if (cause == Obstacle::kGiveWay && v.held_by != Obstacle::kGiveWay && v.speed < kMovingAgainSpeed) ++events_.give_way_waits;
+    if (cause == Obstacle::kGiveWay && v.held_by != Obstacle::kGiveWay && v.speed < kMovingAgainSpeed)
+      ++events_.give_way_waits;
     v.held_by = cause;
     if (v.at_rest ? v.speed < kMovingAgainSpeed : v.speed >= kAtRestSpeed) return;
     v.at_rest = !v.at_rest;
@@ -461,7 +475,9 @@ class Simulation {
   void note_lane_entered(int lane) {
     const Lane& l = map_.lanes[static_cast<size_t>(lane)];
     if (!l.is_connector) return;
-    ++(l.turn == Lane::Turn::kLeft ? events_.left_turns : l.turn == Lane::Turn::kRight ? events_.right_turns : events_.straight_crossings);
+    ++(l.turn == Lane::Turn::kLeft    ? events_.left_turns
+       : l.turn == Lane::Turn::kRight ? events_.right_turns
+                                      : events_.straight_crossings);
   }
 
   // Turning connectors carry a lower limit, so drivers slow down through turns.
@@ -507,7 +523,8 @@ class Simulation {
       const Crosswalk& cw = map_.crosswalks[static_cast<size_t>(p.crosswalk)];
       if (!p.walking) {
         p.wait_s -= c_.dt;
-        const bool walk_phase = cw.signal < 0 || map_.signals[static_cast<size_t>(cw.signal)].state_at(now) == LightState::kRed;
+        const bool walk_phase =
+            cw.signal < 0 || map_.signals[static_cast<size_t>(cw.signal)].state_at(now) == LightState::kRed;
         if (p.wait_s <= 0 && walk_phase) p.walking = true;
         continue;
       }
@@ -554,8 +571,8 @@ class Simulation {
       const Vec2 q = path.point_at(p.progress);
       const double heading = wrap_angle(path.heading_at(p.progress) + (p.direction > 0 ? 0.0 : M_PI));
       const double speed = p.walking ? p.speed : 0.0;
-      log_.tracks[static_cast<size_t>(p.track)].states[now] =
-          {q.x(), q.y(), heading, speed * std::cos(heading), speed * std::sin(heading), 0, 0, 0, true};
+      log_.tracks[static_cast<size_t>(p.track)].states[now] = {
+          q.x(), q.y(), heading, speed * std::cos(heading), speed * std::sin(heading), 0, 0, 0, true};
     }
     for (const Parked& p : parked_) log_.tracks[static_cast<size_t>(p.track)].states[now] = p.state;
     ++recorded_steps_;

@@ -14,20 +14,20 @@ namespace up::world {
 
 // IDM: a = a_max [1 − (v/v0)^4 − (s*/gap)^2], s* = s0 + v T + v Δv / (2 √(a_max b)).
 struct IdmParams {
-  double max_accel = 1.5;     // a_max, m/s²
-  double comfort_decel = 2.0; // b, m/s²
-  double time_headway = 1.4;  // T, s
-  double min_gap = 2.0;       // s0, m
+  double max_accel = 1.5;      // a_max, m/s²
+  double comfort_decel = 2.0;  // b, m/s²
+  double time_headway = 1.4;   // T, s
+  double min_gap = 2.0;        // s0, m
 };
 double idm_acceleration(const IdmParams& p, double speed, double desired_speed, double gap, double closing_speed);
 
 struct TrafficConfig {
-  double dt = 0.1;                // simulation step, s
-  int warmup_steps = 80;          // simulated, not recorded
-  int steps = 101;                // simulated after the warm-up
-  int record_every = 1;           // log every k-th of them (a 20 Hz simulation logged at 10 Hz: 2)
-  int vehicles = 40;              // placed at start (plus inflow)
-  double inflow_per_lane_s = 0.08;// spawn rate at map entries, vehicles/s per entry lane
+  double dt = 0.1;                  // simulation step, s
+  int warmup_steps = 80;            // simulated, not recorded
+  int steps = 101;                  // simulated after the warm-up
+  int record_every = 1;             // log every k-th of them (a 20 Hz simulation logged at 10 Hz: 2)
+  int vehicles = 40;                // placed at start (plus inflow)
+  double inflow_per_lane_s = 0.08;  // spawn rate at map entries, vehicles/s per entry lane
   int bicycles = 2;
   int pedestrians = 6;
   int parked = 4;
@@ -41,11 +41,11 @@ struct TrafficConfig {
 // rules really act. A stop is a vehicle coming to rest (< 0.3 m/s), attributed to the obstacle
 // that held it; a give-way wait is counted when right of way starts to hold a slow vehicle.
 struct TrafficEvents {
-  int red_light_stops = 0;   // at a red or yellow light's stop line
-  int stop_sign_stops = 0;   // at an unsignalised junction's line (all-way stop)
-  int give_way_waits = 0;    // held (< 1 m/s) at a line by crossing or oncoming traffic with the right of way
-  int crosswalk_stops = 0;   // before a crosswalk with a pedestrian on it
-  int queue_stops = 0;       // behind another vehicle
+  int red_light_stops = 0;  // at a red or yellow light's stop line
+  int stop_sign_stops = 0;  // at an unsignalised junction's line (all-way stop)
+  int give_way_waits = 0;   // held (< 1 m/s) at a line by crossing or oncoming traffic with the right of way
+  int crosswalk_stops = 0;  // before a crosswalk with a pedestrian on it
+  int queue_stops = 0;      // behind another vehicle
   int lane_changes = 0;
   int left_turns = 0, right_turns = 0, straight_crossings = 0;  // connectors entered
 };

@@ -54,7 +54,8 @@ TrajectoryPair generate_synthetic_pair(const SyntheticPairConfig& config, int64_
   std::array<double, kSteps> x{}, y{}, heading{}, speed{}, yaw_rate{};
   for (int t = 0; t < kSteps; ++t) {
     const double time = t * dt;
-    speed[t] = std::max(0.0, v0 + acceleration * time) + (motion == SyntheticMotion::kStationary ? 0.0 : 0.02 * rng.normal());
+    speed[t] =
+        std::max(0.0, v0 + acceleration * time) + (motion == SyntheticMotion::kStationary ? 0.0 : 0.02 * rng.normal());
     speed[t] = std::max(0.0, speed[t]);
     yaw_rate[t] = turn_rate * smoothstep((time - turn_start) / turn_ramp) + 0.003 * rng.normal();
     if (t + 1 < kSteps) {

@@ -18,11 +18,13 @@ std::vector<uint8_t> decompress_blosc_chunk(std::span<const uint8_t> chunk, size
   blosc_cbuffer_sizes(chunk.data(), &nbytes, &cbytes, &blocksize);
   blosc_cbuffer_metainfo(chunk.data(), &typesize, &flags);
   if (cbytes != chunk.size())
-    throw fail("header says " + std::to_string(cbytes) + " compressed bytes, the file has " + std::to_string(chunk.size()));
+    throw fail("header says " + std::to_string(cbytes) + " compressed bytes, the file has " +
+               std::to_string(chunk.size()));
   if (nbytes != expected_bytes)
     throw fail("uncompressed size " + std::to_string(nbytes) + " (expected " + std::to_string(expected_bytes) + ")");
   if (typesize != expected_typesize % 256)  // the header byte holds typesize mod 256
-    throw fail("typesize " + std::to_string(typesize) + " (expected the record size " + std::to_string(expected_typesize) + ")");
+    throw fail("typesize " + std::to_string(typesize) + " (expected the record size " +
+               std::to_string(expected_typesize) + ")");
   if (blosc_cbuffer_validate(chunk.data(), chunk.size(), &nbytes) != 0) throw fail("invalid header");
   std::vector<uint8_t> out(expected_bytes);
   const int written = blosc_decompress_ctx(chunk.data(), out.data(), out.size(), 1);

@@ -12,8 +12,16 @@ constexpr int64_t kEgoTrackId = 0;  // L5 track ids start at 1
 
 RecordedAgentType type_of_label(int label) {
   switch (label) {
-    case 3: case 4: case 6: case 7: case 8: case 9: return RecordedAgentType::kVehicle;
-    case 10: case 11: case 12: case 13: return RecordedAgentType::kCyclist;
+    case 3:
+    case 4:
+    case 6:
+    case 7:
+    case 8:
+    case 9: return RecordedAgentType::kVehicle;
+    case 10:
+    case 11:
+    case 12:
+    case 13: return RecordedAgentType::kCyclist;
     case 14: return RecordedAgentType::kPedestrian;
     default: return RecordedAgentType::kOther;
   }
@@ -86,7 +94,8 @@ RecordedLog LyftZarr::recorded_scene(int64_t scene_index) {
   for (size_t k = 0; k < steps; ++k) {
     const LyftFrame& f = frames[k];
     log.timestamps_s.push_back(static_cast<double>(f.timestamp_ns - frames[0].timestamp_ns) * 1e-9);
-    ego.states[k] = {f.ego_translation[0], f.ego_translation[1], std::atan2(f.ego_rotation[3], f.ego_rotation[0]), 0, 0, true};
+    ego.states[k] = {
+        f.ego_translation[0], f.ego_translation[1], std::atan2(f.ego_rotation[3], f.ego_rotation[0]), 0, 0, true};
     if (f.agent_end > f.agent_begin) {
       first_agent = std::min(first_agent, f.agent_begin);
       last_agent = std::max(last_agent, f.agent_end);
@@ -111,7 +120,8 @@ RecordedLog LyftZarr::recorded_scene(int64_t scene_index) {
       }
       track.states[k] = {agent.centroid[0], agent.centroid[1], agent.yaw, agent.velocity[0], agent.velocity[1], true};
       auto& sums = label_sums[agent.track_id];
-      for (int l = 0; l < kLyftLabelCount; ++l) sums[static_cast<size_t>(l)] += agent.label_probabilities[static_cast<size_t>(l)];
+      for (int l = 0; l < kLyftLabelCount; ++l)
+        sums[static_cast<size_t>(l)] += agent.label_probabilities[static_cast<size_t>(l)];
     }
   for (auto& [id, track] : by_id) {
     const auto& sums = label_sums[id];

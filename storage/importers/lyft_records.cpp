@@ -49,9 +49,9 @@ std::span<const ZarrField> lyft_frame_dtype() {
 }
 
 std::span<const ZarrField> lyft_agent_dtype() {
-  static const std::vector<ZarrField> fields = {{"centroid", "<f8", {2}}, {"extent", "<f4", {3}},
-                                                {"yaw", "<f4", {}},       {"velocity", "<f4", {2}},
-                                                {"track_id", "<u8", {}},  {"label_probabilities", "<f4", {kLyftLabelCount}}};
+  static const std::vector<ZarrField> fields = {
+      {"centroid", "<f8", {2}}, {"extent", "<f4", {3}},  {"yaw", "<f4", {}},
+      {"velocity", "<f4", {2}}, {"track_id", "<u8", {}}, {"label_probabilities", "<f4", {kLyftLabelCount}}};
   return fields;
 }
 

@@ -75,7 +75,8 @@ TrajectoryPair recorded_pair_at(const RecordedLog& log, const RecordedTrack& tra
                                     on_grid(log.timestamps_s, step, step_tolerance_s));
     row[4] = static_cast<float>(yaw_rate(log, track, step, backward));
   }
-  for (int k = 0; k < kFutureSteps; ++k) local(track.states[static_cast<size_t>(t0 + 1 + k)], p.future.data() + k * kFutureFeatures);
+  for (int k = 0; k < kFutureSteps; ++k)
+    local(track.states[static_cast<size_t>(t0 + 1 + k)], p.future.data() + k * kFutureFeatures);
   return p;
 }
 

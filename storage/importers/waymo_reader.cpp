@@ -32,7 +32,8 @@ RecordedState state_of(const wod::ObjectState& s, const std::string& where) {
   r.heading = s.heading();
   r.vx = s.velocity_x();
   r.vy = s.velocity_y();
-  if (!std::isfinite(r.x) || !std::isfinite(r.y) || !std::isfinite(r.heading) || !std::isfinite(r.vx) || !std::isfinite(r.vy))
+  if (!std::isfinite(r.x) || !std::isfinite(r.y) || !std::isfinite(r.heading) || !std::isfinite(r.vx) ||
+      !std::isfinite(r.vy))
     throw std::runtime_error(where + ": non-finite value in a valid state");
   return r;
 }
@@ -52,15 +53,16 @@ RecordedTrack track_of(const wod::Track& t, size_t steps, const std::string& whe
 
 void check_index(int index, size_t count, const std::string& where) {
   if (index < 0 || static_cast<size_t>(index) >= count)
-    throw std::runtime_error(where + ": index " + std::to_string(index) + " out of range for " +
-                             std::to_string(count) + " tracks");
+    throw std::runtime_error(where + ": index " + std::to_string(index) + " out of range for " + std::to_string(count) +
+                             " tracks");
 }
 
 }  // namespace
 
 WaymoScenario decode_waymo_scenario(std::span<const uint8_t> record, const std::string& where) {
   if (record.size() > static_cast<size_t>(std::numeric_limits<int>::max()))
-    throw std::runtime_error(where + ": record of " + std::to_string(record.size()) + " bytes exceeds protobuf's 2 GiB limit");
+    throw std::runtime_error(where + ": record of " + std::to_string(record.size()) +
+                             " bytes exceeds protobuf's 2 GiB limit");
   wod::Scenario proto;
   if (!proto.ParseFromArray(record.data(), static_cast<int>(record.size())))
     throw std::runtime_error(where + ": not a valid Scenario protobuf (" + std::to_string(record.size()) + " bytes)");

@@ -16,7 +16,7 @@
 namespace up::storage {
 
 struct WaymoScenario {
-  RecordedLog log;                     // tracks in file order; the SDC has is_ego set
+  RecordedLog log;  // tracks in file order; the SDC has is_ego set
   std::string scenario_id;
   int current_time_index = 0;          // 10 in the training split
   int sdc_track_index = -1;            // index into log.tracks

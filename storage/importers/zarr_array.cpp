@@ -45,7 +45,8 @@ ZarrField field_of(const json& entry, const std::string& where) {
 }
 
 void check_dtype(const json& dtype, std::span<const ZarrField> expected, const std::string& where) {
-  if (!dtype.is_array()) throw std::runtime_error(where + ": dtype: expected a structured dtype list, got " + dtype.dump());
+  if (!dtype.is_array())
+    throw std::runtime_error(where + ": dtype: expected a structured dtype list, got " + dtype.dump());
   if (dtype.size() != expected.size())
     throw std::runtime_error(where + ": dtype: expected " + std::to_string(expected.size()) + " fields, got " +
                              std::to_string(dtype.size()));
@@ -56,7 +57,8 @@ void check_dtype(const json& dtype, std::span<const ZarrField> expected, const s
     if (got.typestr != expected[i].typestr)
       throw std::runtime_error(at + ": expected " + expected[i].typestr + ", got " + got.typestr);
     if (got.shape != expected[i].shape)
-      throw std::runtime_error(at + ": expected shape " + shape_text(expected[i].shape) + ", got " + shape_text(got.shape));
+      throw std::runtime_error(at + ": expected shape " + shape_text(expected[i].shape) + ", got " +
+                               shape_text(got.shape));
   }
 }
 
@@ -84,12 +86,16 @@ ZarrMetadata parse_zarr_metadata(std::string_view json_text, std::span<const Zar
   }
   try {
     if (!meta.is_object()) throw std::runtime_error(where + ": expected a JSON object");
-    if (meta.at("zarr_format") != 2) throw std::runtime_error(where + ": zarr_format: expected 2, got " + meta.at("zarr_format").dump());
-    if (meta.at("order") != "C") throw std::runtime_error(where + ": order: expected \"C\", got " + meta.at("order").dump());
-    if (!meta.at("filters").is_null()) throw std::runtime_error(where + ": filters: not supported: " + meta.at("filters").dump());
+    if (meta.at("zarr_format") != 2)
+      throw std::runtime_error(where + ": zarr_format: expected 2, got " + meta.at("zarr_format").dump());
+    if (meta.at("order") != "C")
+      throw std::runtime_error(where + ": order: expected \"C\", got " + meta.at("order").dump());
+    if (!meta.at("filters").is_null())
+      throw std::runtime_error(where + ": filters: not supported: " + meta.at("filters").dump());
     const json& compressor = meta.at("compressor");
     if (compressor.is_object() && compressor.value("id", "") == "blosc") out.blosc = true;
-    else if (!compressor.is_null()) throw std::runtime_error(where + ": compressor: only blosc or null, got " + compressor.dump());
+    else if (!compressor.is_null())
+      throw std::runtime_error(where + ": compressor: only blosc or null, got " + compressor.dump());
     out.size = single_extent(meta, "shape", where, true);
     out.chunk_records = single_extent(meta, "chunks", where, false);
     check_dtype(meta.at("dtype"), expected_dtype, where);
@@ -98,13 +104,15 @@ ZarrMetadata parse_zarr_metadata(std::string_view json_text, std::span<const Zar
   }
   for (const ZarrField& f : expected_dtype) out.record_bytes += zarr_field_bytes(f);
   if (out.chunk_records > kMaxChunkBytes / out.record_bytes)
-    throw std::runtime_error(where + ": chunks: " + std::to_string(out.chunk_records) + " records per chunk exceed 1 GiB");
+    throw std::runtime_error(where + ": chunks: " + std::to_string(out.chunk_records) +
+                             " records per chunk exceed 1 GiB");
   return out;
 }
 
 ZarrArray::ZarrArray(const std::filesystem::path& dir, std::span<const ZarrField> expected_dtype) : dir_(dir) {
   const std::filesystem::path meta_path = dir / ".zarray";
-  if (!std::filesystem::exists(meta_path)) throw std::runtime_error(meta_path.string() + ": missing (not a zarr array)");
+  if (!std::filesystem::exists(meta_path))
+    throw std::runtime_error(meta_path.string() + ": missing (not a zarr array)");
   const std::vector<uint8_t> text = read_file_bytes(meta_path);
   meta_ = parse_zarr_metadata(std::string_view(reinterpret_cast<const char*>(text.data()), text.size()), expected_dtype,
                               meta_path.string());
@@ -137,7 +145,8 @@ std::vector<uint8_t> ZarrArray::read(int64_t begin, int64_t end) {
     const int64_t k = r / meta_.chunk_records, in_chunk = r - k * meta_.chunk_records;
     const int64_t n = std::min(end - r, meta_.chunk_records - in_chunk);
     const std::vector<uint8_t>& c = chunk(k);
-    std::copy_n(c.begin() + in_chunk * meta_.record_bytes, n * meta_.record_bytes, out.begin() + (r - begin) * meta_.record_bytes);
+    std::copy_n(c.begin() + in_chunk * meta_.record_bytes, n * meta_.record_bytes,
+                out.begin() + (r - begin) * meta_.record_bytes);
     r += n;
   }
   return out;

@@ -2,8 +2,8 @@
 // GameFormer's encoder shape, timed in process CPU time. Built and run by
 // encoder_layer_vs_torch.sh next to the equivalent torch.nn script.
 //   usage: encoder_layer_bench BATCH TOKENS D_MODEL HEADS FFN STEPS
-#include "core/tensor/allocation_policy.h"
 #include "core/nn/transformer_encoder_layer.h"
+#include "core/tensor/allocation_policy.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -29,8 +29,7 @@ int main(int argc, char** argv) {
   up::keep_freed_memory_for_reuse();
   up::ParameterStore store;
   up::Rng rng(1);
-  up::TransformerEncoderLayer layer(
-      store, "layer", {.d_model = d, .num_heads = heads, .dim_feedforward = ffn}, rng);
+  up::TransformerEncoderLayer layer(store, "layer", {.d_model = d, .num_heads = heads, .dim_feedforward = ffn}, rng);
   up::Tensor x({batch, tokens, d});
   for (int64_t i = 0; i < x.numel(); ++i) x[i] = rng.uniform(-1.0f, 1.0f);
   up::Mask mask({batch, tokens});  // the last 15% of the tokens are padding

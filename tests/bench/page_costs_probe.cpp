@@ -1,14 +1,15 @@
 // The probe of tests/bench/page_costs.sh: what the first touch of memory, and pread, cost here.
 //   page_costs_probe FILE    FILE should already be in the page cache
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <fcntl.h>
 #include <random>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
 #include <vector>
 
 namespace {
@@ -67,10 +68,16 @@ void pread_records(int fd, size_t bytes, std::vector<char>& buffer) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2) { std::fprintf(stderr, "usage: page_costs_probe FILE\n"); return 1; }
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: page_costs_probe FILE\n");
+    return 1;
+  }
   const int fd = open(argv[1], O_RDONLY);
   struct stat st;
-  if (fd < 0 || fstat(fd, &st) != 0) { std::perror(argv[1]); return 1; }
+  if (fd < 0 || fstat(fd, &st) != 0) {
+    std::perror(argv[1]);
+    return 1;
+  }
   const size_t bytes = static_cast<size_t>(st.st_size);
   std::vector<char> buffer(size_t{4} << 20, 0);  // 4 MiB, touched once here
   mmap_touch(fd, bytes);

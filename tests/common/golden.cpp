@@ -44,8 +44,7 @@ Golden Golden::load(const fs::path& path) {
 
 const Tensor& Golden::tensor(const std::string& name) const {
   const auto it = tensors_.find(name);
-  if (it == tensors_.end())
-    throw std::out_of_range(path_.string() + ": no tensor '" + name + "'");
+  if (it == tensors_.end()) throw std::out_of_range(path_.string() + ": no tensor '" + name + "'");
   return it->second;
 }
 
@@ -70,8 +69,7 @@ std::vector<int64_t> Golden::input_indices(const std::string& name) const {
 
 const std::string& Golden::metadata(const std::string& key) const {
   const auto it = metadata_.find(key);
-  if (it == metadata_.end())
-    throw std::out_of_range(path_.string() + ": no metadata key '" + key + "'");
+  if (it == metadata_.end()) throw std::out_of_range(path_.string() + ": no metadata key '" + key + "'");
   return it->second;
 }
 
@@ -79,8 +77,8 @@ namespace {
 
 // Parses the whole text with parse (std::stoll / std::stod style) or throws naming file and key.
 template <typename Number, typename Parse>
-Number parse_metadata(const fs::path& path, const std::string& key, const std::string& text,
-                      Parse parse, const char* kind) {
+Number parse_metadata(const fs::path& path, const std::string& key, const std::string& text, Parse parse,
+                      const char* kind) {
   size_t used = 0;
   Number value{};
   try {
@@ -89,8 +87,7 @@ Number parse_metadata(const fs::path& path, const std::string& key, const std::s
     used = 0;
   }
   if (used != text.size() || text.empty())
-    throw std::runtime_error(path.string() + ": metadata '" + key + "' = '" + text + "' is not " +
-                             kind);
+    throw std::runtime_error(path.string() + ": metadata '" + key + "' = '" + text + "' is not " + kind);
   return value;
 }
 
@@ -98,14 +95,12 @@ Number parse_metadata(const fs::path& path, const std::string& key, const std::s
 
 int64_t Golden::metadata_int(const std::string& key) const {
   return parse_metadata<int64_t>(
-      path_, key, metadata(key),
-      [](const std::string& t, size_t* used) { return std::stoll(t, used); }, "an integer");
+      path_, key, metadata(key), [](const std::string& t, size_t* used) { return std::stoll(t, used); }, "an integer");
 }
 
 double Golden::metadata_double(const std::string& key) const {
   return parse_metadata<double>(
-      path_, key, metadata(key),
-      [](const std::string& t, size_t* used) { return std::stod(t, used); }, "a number");
+      path_, key, metadata(key), [](const std::string& t, size_t* used) { return std::stod(t, used); }, "a number");
 }
 
 void Golden::load_parameters(ParameterStore& store, const std::string& prefix) const {
@@ -118,14 +113,13 @@ void Golden::load_parameters(ParameterStore& store, const std::string& prefix) c
     if (prefix.empty() || name_is_under(info.name, prefix)) {
       const auto it = renamed.find(info.name);
       if (it == renamed.end())
-        throw std::runtime_error(path_.string() + ": no tensor 'param." +
-                                 info.name.substr(lead.size()) + "' for parameter " + info.name);
+        throw std::runtime_error(path_.string() + ": no tensor 'param." + info.name.substr(lead.size()) +
+                                 "' for parameter " + info.name);
       if (it->second.shape() != info.shape)
-        throw std::runtime_error(path_.string() + ": param." + info.name.substr(lead.size()) +
-                                 " has shape " + shape_string(it->second.shape()) + ", parameter " +
-                                 info.name + " has " + shape_string(info.shape));
-      std::copy(it->second.data(), it->second.data() + it->second.numel(),
-                store.value(store.find(info.name).id));
+        throw std::runtime_error(path_.string() + ": param." + info.name.substr(lead.size()) + " has shape " +
+                                 shape_string(it->second.shape()) + ", parameter " + info.name + " has " +
+                                 shape_string(info.shape));
+      std::copy(it->second.data(), it->second.data() + it->second.numel(), store.value(store.find(info.name).id));
       renamed.erase(it);
     }
   if (!renamed.empty())
@@ -137,11 +131,10 @@ void Golden::load_parameters(ParameterStore& store, const std::string& prefix) c
 // Comparison
 // ------------------------------------------------------------------------------------------------
 
-::testing::AssertionResult compare(const std::string& what, const Tensor& actual,
-                                   const Tensor& expected, double rtol) {
+::testing::AssertionResult compare(const std::string& what, const Tensor& actual, const Tensor& expected, double rtol) {
   if (actual.shape() != expected.shape())
-    return ::testing::AssertionFailure() << what << ": shape " << shape_string(actual.shape())
-                                         << ", expected " << shape_string(expected.shape());
+    return ::testing::AssertionFailure() << what << ": shape " << shape_string(actual.shape()) << ", expected "
+                                         << shape_string(expected.shape());
   double max_abs = 0.0, scale = 0.0;
   int64_t worst = -1, compared = 0, undefined = 0;
   for (int64_t i = 0; i < expected.numel(); ++i) {
@@ -158,21 +151,17 @@ void Golden::load_parameters(ParameterStore& store, const std::string& prefix) c
     }
   }
   const double rel = scale > 0.0 ? max_abs / scale : max_abs;
-  std::printf("  %s: max abs %.3g, rel %.3g over %lld elements (%lld undefined by the reference)\n",
-              what.c_str(), max_abs, rel, static_cast<long long>(compared),
-              static_cast<long long>(undefined));
-  if (compared == 0)
-    return ::testing::AssertionFailure() << what << ": the reference defines no element";
+  std::printf("  %s: max abs %.3g, rel %.3g over %lld elements (%lld undefined by the reference)\n", what.c_str(),
+              max_abs, rel, static_cast<long long>(compared), static_cast<long long>(undefined));
+  if (compared == 0) return ::testing::AssertionFailure() << what << ": the reference defines no element";
   if (!(rel <= rtol))
-    return ::testing::AssertionFailure()
-           << what << ": rel error " << rel << " > " << rtol << " (max abs " << max_abs
-           << " at element " << worst << ": actual " << actual[worst] << ", expected "
-           << expected[worst] << ")";
+    return ::testing::AssertionFailure() << what << ": rel error " << rel << " > " << rtol << " (max abs " << max_abs
+                                         << " at element " << worst << ": actual " << actual[worst] << ", expected "
+                                         << expected[worst] << ")";
   return ::testing::AssertionSuccess();
 }
 
-::testing::AssertionResult compare_parameter_grads(const ParameterStore& store,
-                                                   const std::string& prefix,
+::testing::AssertionResult compare_parameter_grads(const ParameterStore& store, const std::string& prefix,
                                                    const Golden& golden, double rtol) {
   const std::string lead = prefix.empty() ? "" : prefix + ".";
   int compared = 0;
@@ -180,15 +169,13 @@ void Golden::load_parameters(ParameterStore& store, const std::string& prefix) c
     if (!(prefix.empty() || name_is_under(info.name, prefix))) continue;
     const std::string key = "grad_param." + info.name.substr(lead.size());
     Tensor grad(info.shape);
-    std::copy(store.grads().begin() + info.offset,
-              store.grads().begin() + info.offset + info.numel, grad.data());
+    std::copy(store.grads().begin() + info.offset, store.grads().begin() + info.offset + info.numel, grad.data());
     ::testing::AssertionResult result = compare(info.name + " grad", grad, golden.tensor(key), rtol);
     if (!result) return result;
     ++compared;
   }
   if (compared == 0)
-    return ::testing::AssertionFailure() << golden.path() << ": no parameter under '" << prefix
-                                         << "' to compare";
+    return ::testing::AssertionFailure() << golden.path() << ": no parameter under '" << prefix << "' to compare";
   return ::testing::AssertionSuccess();
 }
 
@@ -207,18 +194,16 @@ bool python_module_importable(const std::string& module) {
 
 bool torch_importable() { return python_module_importable("torch"); }
 
-void run_live_parity(const std::string& script, const std::vector<ParityCase>& cases,
-                     const std::string& module) {
+void run_live_parity(const std::string& script, const std::vector<ParityCase>& cases, const std::string& module) {
   if (!python_module_importable(module)) GTEST_SKIP() << kPython << " cannot import " << module;
   const fs::path script_path = fs::path(UNIPLANNER_SOURCE_DIR) / "tests" / "reference" / script;
   const fs::path dir = fs::temp_directory_path() /
-                       ("uniplanner_live_" + fs::path(script).stem().string() + "_" +
-                        std::to_string(::getpid()));
+                       ("uniplanner_live_" + fs::path(script).stem().string() + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path log = dir / "script.log";
-  const std::string command = std::string(kPython) + " '" + script_path.string() + "' --out '" +
-                              dir.string() + "' > '" + log.string() + "' 2>&1";
+  const std::string command = std::string(kPython) + " '" + script_path.string() + "' --out '" + dir.string() +
+                              "' > '" + log.string() + "' 2>&1";
   const int status = std::system(command.c_str());
   if (status != 0) {
     ADD_FAILURE() << command << " exited with " << status << ":\n" << read_text(log);

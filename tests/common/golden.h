@@ -89,20 +89,17 @@ class Golden {
 
 // Compares tensor by tensor (shape, then values; NaN in expected = skipped), printing
 // "<what>: max abs <a>, rel <r> over <n> elements".
-::testing::AssertionResult compare(const std::string& what, const Tensor& actual,
-                                   const Tensor& expected, double rtol);
+::testing::AssertionResult compare(const std::string& what, const Tensor& actual, const Tensor& expected, double rtol);
 // Every grad_param.<name> in the golden against the store gradient of "<prefix>.<name>".
-::testing::AssertionResult compare_parameter_grads(const ParameterStore& store,
-                                                   const std::string& prefix,
-                                                   const Golden& golden,
-                                                   double rtol = kGradientTolerance);
+::testing::AssertionResult compare_parameter_grads(const ParameterStore& store, const std::string& prefix,
+                                                   const Golden& golden, double rtol = kGradientTolerance);
 
 // tests/reference/golden/<suite> in the source tree.
 std::filesystem::path committed_golden_dir(const std::string& suite);
 
 struct ParityCase {
-  std::string name;                                            // the gtest parameter name
-  std::function<void(const std::filesystem::path& dir)> check; // EXPECTs against dir's files
+  std::string name;                                             // the gtest parameter name
+  std::function<void(const std::filesystem::path& dir)> check;  // EXPECTs against dir's files
 };
 // gtest prints a test parameter with PrintTo: show the case's name, not its bytes.
 inline void PrintTo(const ParityCase& c, std::ostream* os) { *os << c.name; }

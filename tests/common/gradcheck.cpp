@@ -42,8 +42,8 @@ struct Mismatches {
 };
 
 // Compares the analytic gradient of one flat buffer against central differences.
-void check_buffer(const std::string& what, float* values, const float* analytic, int64_t numel,
-                  GradcheckCase& c, const Tensor& probe, const GradcheckOptions& o, Mismatches& m) {
+void check_buffer(const std::string& what, float* values, const float* analytic, int64_t numel, GradcheckCase& c,
+                  const Tensor& probe, const GradcheckOptions& o, Mismatches& m) {
   for (int64_t i : chosen_elements(numel, o.max_elements)) {
     const float saved = values[i];
     values[i] = static_cast<float>(saved + o.epsilon);
@@ -75,8 +75,8 @@ void check_buffer(const std::string& what, float* values, const float* analytic,
   c.forward();  // a fresh forward right before backward, so the caches belong to this point
   const std::vector<Tensor> input_grads = c.backward(probe);
   if (input_grads.size() != c.inputs.size())
-    return ::testing::AssertionFailure() << c.name << ": backward returned " << input_grads.size()
-                                         << " gradients for " << c.inputs.size() << " inputs";
+    return ::testing::AssertionFailure() << c.name << ": backward returned " << input_grads.size() << " gradients for "
+                                         << c.inputs.size() << " inputs";
   // Copy the analytic parameter gradients: the checker's forwards must not disturb them.
   std::vector<float> param_grads;
   if (c.store) param_grads.assign(c.store->grads().begin(), c.store->grads().end());
@@ -86,24 +86,23 @@ void check_buffer(const std::string& what, float* values, const float* analytic,
     if (input_grads[k].empty()) continue;
     if (input_grads[k].shape() != c.inputs[k]->shape())
       return ::testing::AssertionFailure()
-             << c.name << ": gradient of input " << k << " has shape "
-             << shape_string(input_grads[k].shape()) << ", input has "
-             << shape_string(c.inputs[k]->shape());
-    check_buffer("input" + std::to_string(k), c.inputs[k]->data(), input_grads[k].data(),
-                 c.inputs[k]->numel(), c, probe, o, m);
+             << c.name << ": gradient of input " << k << " has shape " << shape_string(input_grads[k].shape())
+             << ", input has " << shape_string(c.inputs[k]->shape());
+    check_buffer("input" + std::to_string(k), c.inputs[k]->data(), input_grads[k].data(), c.inputs[k]->numel(), c,
+                 probe, o, m);
   }
   if (c.store) {
     for (const ParameterInfo& info : c.store->infos()) {
       if (info.frozen) continue;
-      check_buffer(info.name, c.store->values().data() + info.offset,
-                   param_grads.data() + info.offset, info.numel, c, probe, o, m);
+      check_buffer(info.name, c.store->values().data() + info.offset, param_grads.data() + info.offset, info.numel, c,
+                   probe, o, m);
     }
   }
   if (m.checked == 0) return ::testing::AssertionFailure() << c.name << ": nothing was checked";
   if (m.failed > 0)
     return ::testing::AssertionFailure() << c.name << ": " << m.failed << " of " << m.checked
-                                         << " gradient elements disagree (worst error/allowed "
-                                         << m.worst << ")\n" << m.log.str();
+                                         << " gradient elements disagree (worst error/allowed " << m.worst << ")\n"
+                                         << m.log.str();
   return ::testing::AssertionSuccess() << c.name << ": " << m.checked << " elements agree";
 }
 

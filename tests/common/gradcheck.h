@@ -30,10 +30,10 @@ struct GradcheckOptions {
 };
 
 struct GradcheckCase {
-  std::string name;                    // printed in failures
-  std::vector<Tensor*> inputs;         // perturbed in place by the checker
-  ParameterStore* store = nullptr;     // optional: its trainable parameters are checked too
-  std::function<Tensor()> forward;     // runs the function on *inputs and the store
+  std::string name;                 // printed in failures
+  std::vector<Tensor*> inputs;      // perturbed in place by the checker
+  ParameterStore* store = nullptr;  // optional: its trainable parameters are checked too
+  std::function<Tensor()> forward;  // runs the function on *inputs and the store
   // Runs backward with output gradient dy; returns the gradients of *inputs, in order (an empty
   // tensor for an input that is not differentiable: it is then skipped). Accumulates into store.
   std::function<std::vector<Tensor>(const Tensor& dy)> backward;

@@ -47,14 +47,15 @@ inline std::string zarray_json(std::span<const storage::ZarrField> dtype, int64_
     if (!f.shape.empty()) field.push_back(f.shape);
     fields.push_back(field);
   }
-  return nlohmann::json{{"chunks", {chunk}},
-                        {"compressor", {{"blocksize", 0}, {"clevel", 5}, {"cname", "lz4"}, {"id", "blosc"}, {"shuffle", 1}}},
-                        {"dtype", fields},
-                        {"fill_value", nullptr},
-                        {"filters", nullptr},
-                        {"order", "C"},
-                        {"shape", {records}},
-                        {"zarr_format", 2}}
+  return nlohmann::json{
+      {"chunks", {chunk}},
+      {"compressor", {{"blocksize", 0}, {"clevel", 5}, {"cname", "lz4"}, {"id", "blosc"}, {"shuffle", 1}}},
+      {"dtype", fields},
+      {"fill_value", nullptr},
+      {"filters", nullptr},
+      {"order", "C"},
+      {"shape", {records}},
+      {"zarr_format", 2}}
       .dump(4);
 }
 
@@ -64,15 +65,16 @@ inline void write_zarr_array(const std::filesystem::path& dir, std::span<const s
   std::filesystem::create_directories(dir);
   const int64_t records = static_cast<int64_t>(packed.size()) / record_bytes;
   const std::string meta = zarray_json(dtype, records, chunk);
-  storage::write_file_atomically(dir / ".zarray", std::span(reinterpret_cast<const uint8_t*>(meta.data()), meta.size()));
+  storage::write_file_atomically(dir / ".zarray",
+                                 std::span(reinterpret_cast<const uint8_t*>(meta.data()), meta.size()));
   const size_t chunk_bytes = static_cast<size_t>(chunk * record_bytes);
   for (int64_t c = 0; c * chunk < records; ++c) {
     std::vector<uint8_t> raw(chunk_bytes, 0);  // the last chunk is zero-padded to full size
     const size_t begin = static_cast<size_t>(c) * chunk_bytes;
     std::memcpy(raw.data(), packed.data() + begin, std::min(chunk_bytes, packed.size() - begin));
     std::vector<uint8_t> compressed(chunk_bytes + BLOSC_MAX_OVERHEAD);
-    const int n = blosc_compress_ctx(5, 1, static_cast<size_t>(record_bytes), raw.size(), raw.data(),
-                                     compressed.data(), compressed.size(), "lz4", 0, 1);
+    const int n = blosc_compress_ctx(5, 1, static_cast<size_t>(record_bytes), raw.size(), raw.data(), compressed.data(),
+                                     compressed.size(), "lz4", 0, 1);
     ASSERT_GT(n, 0) << "blosc_compress_ctx failed for " << dir;
     compressed.resize(static_cast<size_t>(n));
     storage::write_file_atomically(dir / std::to_string(c), compressed);
@@ -107,8 +109,8 @@ inline void pack_frame(std::vector<uint8_t>& out, int64_t timestamp_ns, int64_t 
 }
 
 // Appends one 116-byte agent record; `label` gets probability 1 (3 = CAR, 14 = PEDESTRIAN).
-inline void pack_agent(std::vector<uint8_t>& out, double x, double y, float yaw, float vx, float vy,
-                       uint64_t track_id, int label) {
+inline void pack_agent(std::vector<uint8_t>& out, double x, double y, float yaw, float vx, float vy, uint64_t track_id,
+                       int label) {
   std::vector<uint8_t> r(116, 0);
   const double centroid[2] = {x, y};
   const float extent[3] = {label == 14 ? 0.5f : 4.5f, label == 14 ? 0.5f : 1.9f, 1.7f};

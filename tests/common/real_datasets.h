@@ -37,8 +37,8 @@ inline void expect_error_naming(const std::function<void()>& f, const std::vecto
 }  // namespace up::testing
 
 // Declares `var` for the real file or skips the test naming where it looked.
-#define UP_REAL_DATASET_OR_SKIP(var, relative)                                                        \
-  const std::filesystem::path var = ::up::testing::find_real_dataset(relative);                       \
-  if (var.empty())                                                                                     \
-    GTEST_SKIP() << "real dataset file absent: " << (::up::testing::real_datasets_dir() / (relative)) \
-                 << " (set UNIPLANNER_DATASETS_DIR)"
+#define UP_REAL_DATASET_OR_SKIP(var, relative)                                                      \
+  const std::filesystem::path var = ::up::testing::find_real_dataset(relative);                     \
+  if (var.empty())                                                                                  \
+  GTEST_SKIP() << "real dataset file absent: " << (::up::testing::real_datasets_dir() / (relative)) \
+               << " (set UNIPLANNER_DATASETS_DIR)"

@@ -21,8 +21,8 @@ inline std::filesystem::path scratch_dir() {
 
 // Runs tests/reference/<script> with the arguments; returns the exit status (0 = success).
 inline int run_reference_script(const std::string& script, const std::string& arguments) {
-  const std::string command = "/usr/bin/python3 " + std::string(UNIPLANNER_SOURCE_DIR) + "/tests/reference/" +
-                              script + " " + arguments;
+  const std::string command =
+      "/usr/bin/python3 " + std::string(UNIPLANNER_SOURCE_DIR) + "/tests/reference/" + script + " " + arguments;
   return std::system(command.c_str());
 }
 

@@ -71,8 +71,8 @@ class ToyModel : public phases::PhaseModel {
   }
 
   phases::MetricSums evaluate(std::span<const int64_t> indices) override {
-    phases::MetricSums sums{{"loss", "ade", "fde", "ahe", "fhe"}, std::vector<double>(5, 0.0),
-                            static_cast<int64_t>(indices.size()), {}};
+    phases::MetricSums sums{
+        {"loss", "ade", "fde", "ahe", "fhe"}, std::vector<double>(5, 0.0), static_cast<int64_t>(indices.size()), {}};
     for (int64_t index : indices) {
       const Example e = make_example(seed_ + 1000, index);
       float h[kHidden];

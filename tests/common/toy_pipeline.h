@@ -27,7 +27,8 @@ class ToyPipeline : public phases::PipelineSteps {
   void prepare_data(const phases::RunConfig&, bool) override {}
   std::unique_ptr<phases::PhaseModel> make_model(phases::Phase phase, const phases::RunConfig& config,
                                                  const std::string& dictionary_path) override;
-  void build_dictionary(const phases::RunConfig& config, const std::string& path, const dist::Communicator& comm) override;
+  void build_dictionary(const phases::RunConfig& config, const std::string& path,
+                        const dist::Communicator& comm) override;
 
   int64_t train_calls = 0;  // train_batch calls over every model this pipeline made
 

@@ -19,7 +19,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     if (data[0] == 0) {
       up::storage::parse_zarr_metadata(std::string_view(reinterpret_cast<const char*>(rest.data()), rest.size()),
-                              up::storage::lyft_agent_dtype(), "fuzz/.zarray");
+                                       up::storage::lyft_agent_dtype(), "fuzz/.zarray");
     } else if (rest.size() >= 16) {
       uint32_t claimed;
       std::memcpy(&claimed, rest.data() + 4, 4);

@@ -10,10 +10,19 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     const up::storage::NpzArchive archive = up::storage::parse_npz({data, size}, "fuzz.npz");
-    try { (void)up::storage::scene_from_npz(archive); } catch (const std::exception&) {}
-    try { (void)up::storage::pairs_from_npz(archive); } catch (const std::exception&) {}
+    try {
+      (void)up::storage::scene_from_npz(archive);
+    } catch (const std::exception&) {
+    }
+    try {
+      (void)up::storage::pairs_from_npz(archive);
+    } catch (const std::exception&) {
+    }
   } catch (const std::exception&) {
   }
-  try { (void)up::storage::parse_npy({data, size}, "fuzz.npy"); } catch (const std::exception&) {}
+  try {
+    (void)up::storage::parse_npy({data, size}, "fuzz.npy");
+  } catch (const std::exception&) {
+  }
   return 0;
 }

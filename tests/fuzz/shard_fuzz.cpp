@@ -16,7 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       try {
         reader.validate_record(i);
         if (reader.kind() == up::storage::ShardKind::kPair) (void)up::storage::record_to_pair(reader.record(i));
-      } catch (const std::exception&) {}
+      } catch (const std::exception&) {
+      }
     }
   } catch (const std::exception&) {
   }

@@ -10,7 +10,7 @@ set -euo pipefail
 
 # 0 until the commit that formats the whole tree, which sets it to 1; while 0 the check reports
 # the files that differ but does not fail.
-enforced=0
+enforced=1
 
 root=${UNIPLANNER_SOURCE_DIR:-$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)}
 clang_format=${CLANG_FORMAT:-clang-format}

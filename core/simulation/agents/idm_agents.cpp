@@ -9,7 +9,8 @@ namespace up::sim {
 
 ObservedAgent IdmAgents::Driven::observed() const {
   const Pose p = lane_path.path().pose_at(s);
-  return {track, AgentType::kVehicle, {p, length, width}, {velocity * std::cos(p.heading), velocity * std::sin(p.heading)}};
+  return {
+      track, AgentType::kVehicle, {p, length, width}, {velocity * std::cos(p.heading), velocity * std::sin(p.heading)}};
 }
 
 IdmAgents::IdmAgents(const Scenario& scenario, const EgoState& ego_at_start, const IdmAgentsConfig& config)
@@ -44,7 +45,9 @@ void IdmAgents::step(const EgoState& ego, const VehicleParameters& vehicle, int 
   const std::vector<ObservedAgent> current = observe();
   std::vector<PathObstacle> obstacles;
   const OrientedBox ego_footprint = ego_box(ego.rear_axle, vehicle);
-  obstacles.push_back({ego_footprint, {ego.velocity * std::cos(ego.rear_axle.heading), ego.velocity * std::sin(ego.rear_axle.heading)}, -1});
+  obstacles.push_back({ego_footprint,
+                       {ego.velocity * std::cos(ego.rear_axle.heading), ego.velocity * std::sin(ego.rear_axle.heading)},
+                       -1});
   for (const ObservedAgent& a : current) obstacles.push_back({a.box, a.velocity, a.id});
   const std::vector<TrafficLight>* lights =
       scenario_.traffic_lights.empty() ? nullptr : &scenario_.traffic_lights[static_cast<size_t>(frame_)];

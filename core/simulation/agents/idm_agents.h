@@ -13,8 +13,8 @@
 namespace up::sim {
 
 struct IdmAgentsConfig {
-  IdmParameters idm{};   // nuPlan: v0 10, s0 1, T 1.5, a 1, b 2, delta 4
-  double radius = 100.0; // m around the ego at t0; vehicles further away stay on log replay
+  IdmParameters idm{};    // nuPlan: v0 10, s0 1, T 1.5, a 1, b 2, delta 4
+  double radius = 100.0;  // m around the ego at t0; vehicles further away stay on log replay
 };
 
 class IdmAgents {

@@ -13,8 +13,8 @@ EgoState propagate_bicycle(const EgoState& state, const ControlCommand& command,
   const double acceleration =
       state.acceleration + dt / (dt + config.acceleration_time_constant) * (command.acceleration - state.acceleration);
   const double ideal_steering = state.steering_angle + dt * command.steering_rate;
-  const double steering = state.steering_angle +
-                          dt / (dt + config.steering_angle_time_constant) * (ideal_steering - state.steering_angle);
+  const double steering =
+      state.steering_angle + dt / (dt + config.steering_angle_time_constant) * (ideal_steering - state.steering_angle);
 
   // Kinematics with the old speed and steering angle.
   EgoState next;

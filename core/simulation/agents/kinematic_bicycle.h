@@ -13,8 +13,8 @@ struct BicycleConfig {
 };
 
 struct ControlCommand {
-  double acceleration = 0.0;    // m/s^2, longitudinal
-  double steering_rate = 0.0;   // rad/s
+  double acceleration = 0.0;   // m/s^2, longitudinal
+  double steering_rate = 0.0;  // rad/s
 };
 
 // One step of length dt from `state` under `command`.

@@ -21,8 +21,8 @@ Eigen::MatrixXd integration_matrix(int rows, double dt) {
 }
 
 // Solves min ||A x - y||^2 + x^T P x and returns C x (the integrated profile).
-std::vector<double> regularised_profile(const Eigen::MatrixXd& a, const Eigen::VectorXd& y, const Eigen::MatrixXd& penalty,
-                                        const Eigen::MatrixXd& integrate) {
+std::vector<double> regularised_profile(const Eigen::MatrixXd& a, const Eigen::VectorXd& y,
+                                        const Eigen::MatrixXd& penalty, const Eigen::MatrixXd& integrate) {
   const Eigen::VectorXd x = (a.transpose() * a + penalty).ldlt().solve(a.transpose() * y);
   const Eigen::VectorXd profile = integrate * x;
   return {profile.data(), profile.data() + profile.size()};
@@ -80,7 +80,8 @@ ControlCommand lqr_track(const EgoState& state, const PlannedTrajectory& plan, c
 }
 
 ControlCommand lqr_command(const EgoState& state, const Pose& reference, double reference_velocity,
-                           const std::vector<double>& curvature, const VehicleParameters& vehicle, const LqrConfig& config) {
+                           const std::vector<double>& curvature, const VehicleParameters& vehicle,
+                           const LqrConfig& config) {
   ControlCommand command;
   if (reference_velocity <= config.stopping_velocity && state.velocity <= config.stopping_velocity) {
     command.acceleration = -config.stopping_gain * (state.velocity - reference_velocity);

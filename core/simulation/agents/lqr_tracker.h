@@ -19,7 +19,7 @@ struct LqrConfig {
   double q_steering = 0.0;
   double r_lateral = 1.0;
   double dt = 0.1;
-  int horizon = 10;                    // steps (1 s look-ahead)
+  int horizon = 10;  // steps (1 s look-ahead)
   double jerk_penalty = 1e-4;
   double curvature_rate_penalty = 1e-2;
   double stopping_gain = 0.5;
@@ -37,7 +37,8 @@ FittedProfiles fit_velocity_and_curvature(const std::vector<Pose>& poses, double
 // The command towards `reference` (the plan's pose now), the speed `reference_velocity` 1 s ahead
 // and the curvature profile over the next horizon steps (shorter profiles repeat their last value).
 ControlCommand lqr_command(const EgoState& state, const Pose& reference, double reference_velocity,
-                           const std::vector<double>& curvature, const VehicleParameters& vehicle, const LqrConfig& config);
+                           const std::vector<double>& curvature, const VehicleParameters& vehicle,
+                           const LqrConfig& config);
 
 // The command that tracks `plan` (poses[0] = now) from `state`.
 ControlCommand lqr_track(const EgoState& state, const PlannedTrajectory& plan, const VehicleParameters& vehicle,

@@ -15,7 +15,8 @@ double closed_loop_scenario_score(const ScenarioMetrics& m) {
   return multiplier * weighted;
 }
 
-ScenarioMetrics evaluate_closed_loop(const SimulationLog& log, const Scenario& scenario, const VehicleParameters& vehicle) {
+ScenarioMetrics evaluate_closed_loop(const SimulationLog& log, const Scenario& scenario,
+                                     const VehicleParameters& vehicle) {
   ScenarioMetrics m;
   m.scenario = scenario.name;
   m.type = scenario.type;

@@ -25,7 +25,7 @@ struct ScenarioMetrics {
   double speed_limit_compliance = 1.0;
   double comfortable = 1.0;
   double score = 0.0;
-  std::string error;   // non-empty when the run failed (score 0)
+  std::string error;  // non-empty when the run failed (score 0)
   // Reported by the planner (Planner::fallbacks()), not scored: its planning steps and those that
   // fell back (0 and 0 for planners without a fallback).
   int planning_steps = 0;
@@ -35,7 +35,8 @@ struct ScenarioMetrics {
 double closed_loop_scenario_score(const ScenarioMetrics& m);
 
 // Every metric of one finished run.
-ScenarioMetrics evaluate_closed_loop(const SimulationLog& log, const Scenario& scenario, const VehicleParameters& vehicle);
+ScenarioMetrics evaluate_closed_loop(const SimulationLog& log, const Scenario& scenario,
+                                     const VehicleParameters& vehicle);
 
 struct ScoreTable {
   std::map<std::string, double> type_score;  // type -> mean score

@@ -33,8 +33,10 @@ double bearing(Vec2 from, double heading, Vec2 to) {
 CollisionType classify(const SimulationFrame& frame, const ObservedAgent& track, const OrientedBox& ego,
                        const CollisionConfig& config) {
   if (std::abs(frame.ego.velocity) <= config.stopped_speed) return CollisionType::kStoppedEgo;
-  if (track.type == AgentType::kStaticObject || track.speed() <= config.stopped_speed) return CollisionType::kStoppedTrack;
-  if (bearing(frame.ego.rear_axle.position(), frame.ego.rear_axle.heading, track.box.center.position()) > config.behind_angle)
+  if (track.type == AgentType::kStaticObject || track.speed() <= config.stopped_speed)
+    return CollisionType::kStoppedTrack;
+  if (bearing(frame.ego.rear_axle.position(), frame.ego.rear_axle.heading, track.box.center.position()) >
+      config.behind_angle)
     return CollisionType::kActiveRear;
   const auto corners = ego.corners();  // front-left, front-right, ...
   if (segment_intersects_box(corners[0], corners[1], track.box)) return CollisionType::kActiveFront;

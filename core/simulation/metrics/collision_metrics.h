@@ -15,7 +15,7 @@ enum class CollisionType { kStoppedEgo, kStoppedTrack, kActiveFront, kActiveRear
 const char* collision_type_name(CollisionType type);
 
 struct Collision {
-  int frame = 0;         // index into SimulationLog::frames
+  int frame = 0;  // index into SimulationLog::frames
   int track = 0;
   AgentType agent_type = AgentType::kVehicle;
   CollisionType type = CollisionType::kActiveFront;
@@ -23,7 +23,7 @@ struct Collision {
 };
 
 struct CollisionConfig {
-  double stopped_speed = 0.05;     // m/s: ego or track at or below this counts as stopped
+  double stopped_speed = 0.05;               // m/s: ego or track at or below this counts as stopped
   double behind_angle = 2.6179938779914944;  // 150 deg: a track further round than this is behind
 };
 
@@ -35,9 +35,9 @@ std::vector<Collision> find_collisions(const SimulationLog& log, const RoadMap& 
 double at_fault_collision_score(const std::vector<Collision>& collisions);
 
 struct TtcConfig {
-  double least_min_ttc = 0.95;   // s
-  double time_step = 0.1;        // s
-  double horizon = 3.0;          // s
+  double least_min_ttc = 0.95;              // s
+  double time_step = 0.1;                   // s
+  double horizon = 3.0;                     // s
   double ahead_angle = 0.5235987755982988;  // 30 deg
   double stopped_ego_speed = 5e-3;
 };

@@ -22,7 +22,8 @@ EgoArea classify_ego_area(const OrientedBox& ego, const RoadMap& map) {
     one_lane_holds_all = one_lane_holds_all || all;
   }
   area.in_multiple_lanes = lanes_with_corner.size() >= 2 && !one_lane_holds_all;
-  for (int id : map.lanes_containing(ego.center.position())) area.in_intersection = area.in_intersection || map.lane(id).is_connector;
+  for (int id : map.lanes_containing(ego.center.position()))
+    area.in_intersection = area.in_intersection || map.lane(id).is_connector;
   return area;
 }
 

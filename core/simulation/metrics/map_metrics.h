@@ -8,13 +8,13 @@
 namespace up::sim {
 
 struct MapMetricConfig {
-  double drivable_area_violation = 0.3;       // m a corner may stray from the drivable area
-  double direction_window = 1.0;              // s of progress summed per frame
-  double direction_compliant = 2.0;           // m of backward progress: below gives 1
-  double direction_violation = 6.0;           // m: below gives 0.5, above 0
-  double progress_threshold = 2.0;            // m (score_progress_threshold)
-  double min_progress_ratio = 0.2;            // ego_is_making_progress
-  double max_overspeed = 2.23;                // m/s (max_overspeed_value_threshold)
+  double drivable_area_violation = 0.3;  // m a corner may stray from the drivable area
+  double direction_window = 1.0;         // s of progress summed per frame
+  double direction_compliant = 2.0;      // m of backward progress: below gives 1
+  double direction_violation = 6.0;      // m: below gives 0.5, above 0
+  double progress_threshold = 2.0;       // m (score_progress_threshold)
+  double min_progress_ratio = 0.2;       // ego_is_making_progress
+  double max_overspeed = 2.23;           // m/s (max_overspeed_value_threshold)
 };
 
 // Largest distance of any ego corner from the drivable area over the run.

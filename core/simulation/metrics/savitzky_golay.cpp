@@ -15,8 +15,8 @@ std::vector<double> savitzky_golay(const std::vector<double>& signal, int window
   window = std::min(window, n);
   if (n == 0) return {};
   if (poly_order >= window)
-    throw std::invalid_argument("savitzky_golay: poly_order " + std::to_string(poly_order) + " needs a window > it, got " +
-                                std::to_string(window) + " samples");
+    throw std::invalid_argument("savitzky_golay: poly_order " + std::to_string(poly_order) +
+                                " needs a window > it, got " + std::to_string(window) + " samples");
   std::vector<double> out(static_cast<size_t>(n));
   const int before = window / 2;
   // The filter weights depend only on where sample i sits in its window: at most `window` sets.

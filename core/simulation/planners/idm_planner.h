@@ -4,8 +4,8 @@
 #pragma once
 
 #include "core/simulation/agents/idm_policy.h"
-#include "core/simulation/scenario/lane_path.h"
 #include "core/simulation/planners/planner.h"
+#include "core/simulation/scenario/lane_path.h"
 
 #include <optional>
 

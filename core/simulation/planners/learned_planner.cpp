@@ -20,8 +20,8 @@ PlannedTrajectory plan_in_world_frame(const Tensor& plan, const Pose& now) {
   const float* row = plan.data();
   for (int64_t k = 0; k < steps; ++k, row += 3) {
     const double x = row[0], y = row[1];
-    trajectory.poses.push_back({now.x + cos_h * x - sin_h * y, now.y + sin_h * x + cos_h * y,
-                                wrap_angle(now.heading + row[2])});
+    trajectory.poses.push_back(
+        {now.x + cos_h * x - sin_h * y, now.y + sin_h * x + cos_h * y, wrap_angle(now.heading + row[2])});
   }
   return trajectory;
 }

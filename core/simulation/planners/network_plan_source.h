@@ -15,9 +15,9 @@
 namespace up::sim {
 
 struct LearnedPlannerNetwork {
-  const model::UniPlannerModel* model = nullptr;     // in inference mode
-  const DictionaryRetriever* retriever = nullptr;    // required when model->config().use_hftdn
-  RetrievalConfig retrieval;                          // top-K and α of the run
+  const model::UniPlannerModel* model = nullptr;   // in inference mode
+  const DictionaryRetriever* retriever = nullptr;  // required when model->config().use_hftdn
+  RetrievalConfig retrieval;                       // top-K and α of the run
 };
 
 class NetworkPlanSource final : public PlanSource {

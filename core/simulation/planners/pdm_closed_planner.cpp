@@ -92,7 +92,9 @@ void PdmClosedPlanner::score(const Scenario& scenario) {
                     drivable_area_score(max_drivable_area_violation(p.simulated, scenario.map, vehicle_)) *
                     driving_direction_score(max_backward_progress(p.simulated, scenario.map, vehicle_, kDt));
     const Polyline& centre = paths_.front();
-    const auto s_of = [&](const SimulationFrame& f) { return centre.project(center_pose(f.ego.rear_axle, vehicle_).position()).s; };
+    const auto s_of = [&](const SimulationFrame& f) {
+      return centre.project(center_pose(f.ego.rear_axle, vehicle_).position()).s;
+    };
     progress[k] = std::max(0.0, s_of(p.simulated.frames.back()) - s_of(p.simulated.frames.front())) * multiplier[k];
     ttc[k] = ttc_score(time_to_collision(p.simulated, scenario.map, vehicle_, collisions, ttc_config), ttc_config);
     comfort[k] = comfort_score(comfort_signals(p.simulated, vehicle_, kDt));
@@ -127,9 +129,11 @@ PlannedTrajectory PdmClosedPlanner::plan(const PlannerInput& input) {
   const auto forecast = constant_velocity_forecast(obstacles, config_.output_steps);
 
   const double route_s = centerline_->path().project(ego.rear_axle.position()).s;
-  const double lane_limit = input.scenario.map.lane(centerline_->lanes()[centerline_->lane_index_at(route_s)]).speed_limit;
+  const double lane_limit =
+      input.scenario.map.lane(centerline_->lanes()[centerline_->lane_index_at(route_s)]).speed_limit;
   const double speed_limit = lane_limit > 0.0 ? lane_limit : config_.fallback_speed_limit;
-  const double max_target = speed_limit * *std::max_element(config_.speed_fractions.begin(), config_.speed_fractions.end());
+  const double max_target =
+      speed_limit * *std::max_element(config_.speed_fractions.begin(), config_.speed_fractions.end());
 
   proposals_.clear();
   for (size_t p = 0; p < paths_.size(); ++p) {
@@ -146,7 +150,8 @@ PlannedTrajectory PdmClosedPlanner::plan(const PlannerInput& input) {
       proposal.target_velocity = fraction * speed_limit;
       proposal.x = roll_out(x0, ego.velocity, proposal.target_velocity, hits);
       std::vector<Pose> poses;
-      for (int t = 0; t <= config_.proposal_steps; ++t) poses.push_back(path.pose_at(proposal.x[static_cast<size_t>(t)]));
+      for (int t = 0; t <= config_.proposal_steps; ++t)
+        poses.push_back(path.pose_at(proposal.x[static_cast<size_t>(t)]));
       proposal.simulated = simulate(poses, ego, forecast);
       proposals_.push_back(std::move(proposal));
     }
@@ -156,7 +161,8 @@ PlannedTrajectory PdmClosedPlanner::plan(const PlannerInput& input) {
   for (size_t k = 1; k < proposals_.size(); ++k)
     if (proposals_[k].score > proposals_[best].score) best = k;
   const Proposal& chosen = proposals_[best];
-  if (chosen.collision_time >= 0.0 && chosen.collision_time <= config_.emergency_time && ego.velocity <= config_.emergency_speed)
+  if (chosen.collision_time >= 0.0 && chosen.collision_time <= config_.emergency_time &&
+      ego.velocity <= config_.emergency_speed)
     return emergency_brake(ego);
   PlannedTrajectory plan;
   plan.interval = kDt;

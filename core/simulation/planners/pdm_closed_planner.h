@@ -8,10 +8,10 @@
 #pragma once
 
 #include "core/simulation/agents/idm_policy.h"
+#include "core/simulation/agents/two_stage_controller.h"
+#include "core/simulation/planners/planner.h"
 #include "core/simulation/scenario/lane_path.h"
 #include "core/simulation/scenario/path_lead.h"
-#include "core/simulation/planners/planner.h"
-#include "core/simulation/agents/two_stage_controller.h"
 
 #include <optional>
 #include <vector>
@@ -23,8 +23,8 @@ struct PdmConfig {
   std::vector<double> lateral_offsets{0.0, -1.0, 1.0};
   double fallback_speed_limit = 15.0;
   IdmParameters idm{15.0, 1.0, 1.5, 1.5, 3.0, 10.0};
-  int proposal_steps = 40;   // 4 s scored
-  int output_steps = 80;     // 8 s returned
+  int proposal_steps = 40;  // 4 s scored
+  int output_steps = 80;    // 8 s returned
   double map_radius = 50.0;
   double emergency_time = 2.0;   // s to an at-fault collision
   double emergency_speed = 5.0;  // m/s
@@ -40,8 +40,8 @@ class PdmClosedPlanner final : public Planner {
   struct Proposal {
     size_t path = 0;
     double target_velocity = 0.0;
-    std::vector<double> x;       // (output_steps + 1,) rear-axle arc length along the path
-    SimulationLog simulated;     // (proposal_steps + 1,) frames against the forecast
+    std::vector<double> x;    // (output_steps + 1,) rear-axle arc length along the path
+    SimulationLog simulated;  // (proposal_steps + 1,) frames against the forecast
     double score = 0.0;
     double collision_time = -1.0;  // s to the first at-fault collision, -1 if none
   };

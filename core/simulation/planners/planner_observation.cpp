@@ -13,7 +13,8 @@ world::AgentType world_type(AgentType type) {
   switch (type) {
     case AgentType::kPedestrian: return world::AgentType::kPedestrian;
     case AgentType::kBicycle: return world::AgentType::kBicycle;
-    default: return world::AgentType::kVehicle;  // the builder has no static class; nuPlan encodes vehicle/ped/bicycle only
+    default:
+      return world::AgentType::kVehicle;  // the builder has no static class; nuPlan encodes vehicle/ped/bicycle only
   }
 }
 
@@ -46,8 +47,15 @@ Scene ObservationBuilder::build(const PlannerInput& input, std::span<const Simul
         k < past ? input.history[static_cast<size_t>(first + k)] : future[static_cast<size_t>(k - past)];
     const Pose c = center_pose(frame.ego.rear_axle, vehicle_);
     const double cos_h = std::cos(c.heading), sin_h = std::sin(c.heading);
-    world::AgentState ego{c.x, c.y, c.heading, frame.ego.velocity * cos_h, frame.ego.velocity * sin_h,
-                          frame.ego.acceleration * cos_h, frame.ego.acceleration * sin_h, frame.ego.yaw_rate, true};
+    world::AgentState ego{c.x,
+                          c.y,
+                          c.heading,
+                          frame.ego.velocity * cos_h,
+                          frame.ego.velocity * sin_h,
+                          frame.ego.acceleration * cos_h,
+                          frame.ego.acceleration * sin_h,
+                          frame.ego.yaw_rate,
+                          true};
     tracks[0].states.push_back(ego);
     for (const ObservedAgent& a : frame.agents) {
       if (k >= past && !slot.contains(a.id)) continue;  // appears after now: not in the scene
@@ -61,8 +69,8 @@ Scene ObservationBuilder::build(const PlannerInput& input, std::span<const Simul
         t.states.resize(static_cast<size_t>(frames));
         tracks.push_back(std::move(t));
       }
-      tracks[it->second].states[static_cast<size_t>(k)] = {a.box.center.x, a.box.center.y, a.box.center.heading,
-                                                            a.velocity.x, a.velocity.y, 0.0, 0.0, 0.0, true};
+      tracks[it->second].states[static_cast<size_t>(k)] = {
+          a.box.center.x, a.box.center.y, a.box.center.heading, a.velocity.x, a.velocity.y, 0.0, 0.0, 0.0, true};
     }
     if (tracks[0].states.size() != static_cast<size_t>(k + 1)) throw std::logic_error("ObservationBuilder: ego track");
   }

@@ -5,8 +5,8 @@
 // simulator's frames into the feature builder's tracks; it computes no feature.
 #pragma once
 
-#include "core/world/feature_builder.h"
 #include "core/simulation/scenario/simulation_log.h"
+#include "core/world/feature_builder.h"
 #include "core/world/road_map.h"
 
 #include <span>

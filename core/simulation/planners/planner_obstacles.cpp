@@ -15,7 +15,10 @@ void add_red_light_stop_lines(const RoadMap& map, const LanePath& route, const s
     const Lane& lane = map.lane(route.lanes()[k]);
     if (lane.traffic_light >= 0 && static_cast<size_t>(lane.traffic_light) < lights.size() &&
         lights[static_cast<size_t>(lane.traffic_light)] == TrafficLight::kRed)
-      obstacles.push_back({stop_line_box(route.path(), route.lane_start(k), lane.width), {}, -1000 - lane.id, AgentType::kStaticObject});
+      obstacles.push_back({stop_line_box(route.path(), route.lane_start(k), lane.width),
+                           {},
+                           -1000 - lane.id,
+                           AgentType::kStaticObject});
   }
 }
 

@@ -23,7 +23,7 @@ class BufferedPath {
   double distance(const OrientedBox& box) const;              // 0 when they intersect
 
  private:
-  struct Chunk {  // a run of consecutive segments and its bounding box grown by the half-width
+  struct Chunk {                 // a run of consecutive segments and its bounding box grown by the half-width
     size_t first = 0, last = 0;  // segments [first, last)
     Vec2 low, high;
   };

@@ -11,14 +11,14 @@
 
 namespace up::sim {
 
-inline constexpr double kMaxStartDistance = 5.0;   // m from the rear axle to the nearest route lane
-inline constexpr double kSeedDistance = 4.0;       // m: lanes this close to the rear axle seed the search
-inline constexpr double kSearchDepth = 120.0;      // m (MAX_LEN)
+inline constexpr double kMaxStartDistance = 5.0;     // m from the rear axle to the nearest route lane
+inline constexpr double kSeedDistance = 4.0;         // m: lanes this close to the rear axle seed the search
+inline constexpr double kSearchDepth = 120.0;        // m (MAX_LEN)
 inline constexpr double kMinCandidateLength = 24.0;  // m: 0.2 · MAX_LEN
 
 struct StartingBlock {
-  int block = 0;           // index into RouteLanes::blocks()
-  double distance = 0.0;   // m from the rear axle to its nearest lane strip
+  int block = 0;          // index into RouteLanes::blocks()
+  double distance = 0.0;  // m from the rear axle to its nearest lane strip
 };
 
 // The route block holding the lane nearest the rear axle; blocks are visited in route order and
@@ -33,11 +33,11 @@ std::vector<int> seed_lanes(const RouteLanes& route, int block, Vec2 rear_axle);
 std::vector<std::vector<int>> lane_sequences(const RouteLanes& route, int seed, double depth = kSearchDepth);
 
 struct CandidatePolyline {
-  std::vector<int> lanes;       // the lane sequence
-  std::vector<Vec2> points;     // (M,) from the point nearest the ego onwards
-  std::vector<double> headings; // (M,) direction to the next point, the last repeats the previous
-  double distance = 0.0;        // m from the rear axle to its nearest point (the "lane" cost)
-  double length = 0.0;          // 0.25 m · M (a point count, as GameFormer-Planner measures it)
+  std::vector<int> lanes;        // the lane sequence
+  std::vector<Vec2> points;      // (M,) from the point nearest the ego onwards
+  std::vector<double> headings;  // (M,) direction to the next point, the last repeats the previous
+  double distance = 0.0;         // m from the rear axle to its nearest point (the "lane" cost)
+  double length = 0.0;           // 0.25 m · M (a point count, as GameFormer-Planner measures it)
 };
 
 // The sequences as polylines (§2.4): joined, near-duplicate points dropped, trimmed, at least 3

@@ -36,8 +36,7 @@ std::vector<LatticePath> lattice_paths(const CandidatePolyline& candidate, int c
   std::vector<Vec2> previous = candidate.points;  // overwritten by each new path (Q)
   for (int target : lattice_target_indices(candidate.points.size())) {
     const size_t t = static_cast<size_t>(target);
-    LatticePath path{candidate_index,
-                     bezier_connector(rear_axle, candidate.points[t], candidate.headings[t], target)};
+    LatticePath path{candidate_index, bezier_connector(rear_axle, candidate.points[t], candidate.headings[t], target)};
     if (t + 1 < previous.size())
       path.points.insert(path.points.end(), previous.begin() + static_cast<std::ptrdiff_t>(t + 1), previous.end());
     previous = path.points;

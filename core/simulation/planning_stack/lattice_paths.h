@@ -10,8 +10,8 @@
 namespace up::sim {
 
 struct LatticePath {
-  int candidate = 0;        // index of the candidate polyline it joins
-  std::vector<Vec2> points; // the Bézier points, then the polyline's tail
+  int candidate = 0;         // index of the candidate polyline it joins
+  std::vector<Vec2> points;  // the Bézier points, then the polyline's tail
 };
 
 // {20, 40, 60, 80} cut to the candidate's point count M (M > 81 all four ... M > 21 {20}, else {1}).

@@ -23,10 +23,10 @@
 
 namespace up::sim {
 
-inline constexpr int kOccupancyCells = 120;      // 1 m cells, 0 .. 120 m (GF MAX_LEN)
-inline constexpr int kCellSubcells = 10;         // 0.1 m sub-cells per cell, one per path sample
-inline constexpr int kStackNeighbors = 10;       // neighbours the occupancy reads (GF's predicted ones)
-inline constexpr int kRefinementRows = 30;       // rows the refinement sees, 0.1 .. 3.0 s
+inline constexpr int kOccupancyCells = 120;             // 1 m cells, 0 .. 120 m (GF MAX_LEN)
+inline constexpr int kCellSubcells = 10;                // 0.1 m sub-cells per cell, one per path sample
+inline constexpr int kStackNeighbors = 10;              // neighbours the occupancy reads (GF's predicted ones)
+inline constexpr int kRefinementRows = 30;              // rows the refinement sees, 0.1 .. 3.0 s
 inline constexpr double kOccupancyLateralMargin = 0.3;  // m added to the half widths
 inline constexpr double kOccupancyRearMargin = 3.0;     // m added behind a neighbour's rear
 

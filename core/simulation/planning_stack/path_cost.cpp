@@ -10,10 +10,10 @@
 namespace up::sim {
 namespace {
 
-constexpr size_t kNearPoints = 100;        // Q100: about 25 m
-constexpr size_t kTargetPoints = 50;       // Q50
-constexpr double kLengthTolerance = 5.0;   // m between the path's and the longest candidate's length
-constexpr double kClearance = 5.0;         // m from the first 50 points to every moving vehicle
+constexpr size_t kNearPoints = 100;       // Q100: about 25 m
+constexpr size_t kTargetPoints = 50;      // Q50
+constexpr double kLengthTolerance = 5.0;  // m between the path's and the longest candidate's length
+constexpr double kClearance = 5.0;        // m from the first 50 points to every moving vehicle
 constexpr double kStayInLaneFactor = 5.0;
 
 std::vector<Vec2> first(const std::vector<Vec2>& points, size_t n) {

@@ -20,7 +20,7 @@ struct PathCostWeights {
 
 // What the path planner avoids (§2.6), boxes in the global frame.
 struct PathObstacles {
-  std::vector<OrientedBox> static_boxes;     // parked vehicles (< 0.01 m/s) and static objects
+  std::vector<OrientedBox> static_boxes;  // parked vehicles (< 0.01 m/s) and static objects
   std::vector<OrientedBox> moving_vehicles;
 };
 
@@ -28,16 +28,16 @@ struct PathObstacles {
 struct PathCostContext {
   const RouteLanes* route = nullptr;
   const PathObstacles* obstacles = nullptr;
-  bool stay_in_lane = false;      // §2.7 just_stay_current
-  double longest_length = 0.0;    // m, the longest candidate polyline (self.path_len)
+  bool stay_in_lane = false;    // §2.7 just_stay_current
+  double longest_length = 0.0;  // m, the longest candidate polyline (self.path_len)
 };
 
 struct PathCost {
-  double curvature = 0.0;     // 1/m, max |κ| over the first 100 points (NaN on repeated points)
-  double lane = 0.0;          // m, the candidate's distance from the ego (×5 when staying in lane)
-  double target = 0.0;        // 1 or 0
-  double obstacle = 0.0;      // 1 or 0
-  double out_of_bounds = 0.0; // 1 or 0
+  double curvature = 0.0;      // 1/m, max |κ| over the first 100 points (NaN on repeated points)
+  double lane = 0.0;           // m, the candidate's distance from the ego (×5 when staying in lane)
+  double target = 0.0;         // 1 or 0
+  double obstacle = 0.0;       // 1 or 0
+  double out_of_bounds = 0.0;  // 1 or 0
   double total() const;
 };
 

@@ -17,9 +17,9 @@
 namespace up::sim {
 
 struct FrenetPoint {
-  int index = 0;    // nearest path sample
-  double s = 0.0;   // m, 0.1 · index
-  double l = 0.0;   // m, signed distance to the sample, left positive; 0 when the side test is 0
+  int index = 0;   // nearest path sample
+  double s = 0.0;  // m, 0.1 · index
+  double l = 0.0;  // m, signed distance to the sample, left positive; 0 when the side test is 0
 };
 
 class PathProjector {

@@ -116,7 +116,7 @@ PlanRefinement refine_plan(const ReferencePath& path, const model::ModelOutputs&
   problem.speed0 = ego[ego_col::kVx];
   problem.accel0 = ego[ego_col::kAx];
   problem.network_arc_lengths = refined.network.arc_lengths;  // ≥ 0 already (indices ≥ 0)
-  for (int k = 0; k < kStackSteps; ++k)  // floor(10·s_net_k) is idx_k exactly
+  for (int k = 0; k < kStackSteps; ++k)                       // floor(10·s_net_k) is idx_k exactly
     problem.target_speeds(k) =
         path.samples(refined.network.indices[static_cast<size_t>(k)], static_cast<int>(PathColumn::kSpeedLimit));
   problem.occupancy = refined.occupancy;

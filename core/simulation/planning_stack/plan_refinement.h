@@ -49,10 +49,10 @@ std::vector<NeighborForecast> select_neighbor_forecasts(const model::DecodedLeve
                                                         const Tensor& neighbor_agents_past);
 
 struct PlanRefinement {
-  Tensor plan;                  // (1, 80, 3) refined x, y, θ in the ego frame: ModelOutputs::plan's shape
-  NetworkPlanOnPath network;    // step 4
-  OccupancyGrid occupancy;      // Ô (30, 120) the refinement saw
-  SpeedRefinementResult speeds; // step 6
+  Tensor plan;                   // (1, 80, 3) refined x, y, θ in the ego frame: ModelOutputs::plan's shape
+  NetworkPlanOnPath network;     // step 4
+  OccupancyGrid occupancy;       // Ô (30, 120) the refinement saw
+  SpeedRefinementResult speeds;  // step 6
 };
 
 // Steps 4-7 for one planning step: outputs of the network on a batch of one (plan (1, 80, 3),

@@ -9,12 +9,12 @@
 namespace up::sim {
 
 // The stack's constants (GameFormer-Planner common_utils.py, Chrysler Pacifica dimensions).
-inline constexpr int kStackSteps = 80;                 // plan steps, 0.1 .. 8.0 s
-inline constexpr double kStackDt = 0.1;                // s
-inline constexpr int kPathSamples = 1200;              // 120 m at 0.1 m
-inline constexpr double kPathSpacing = 0.1;            // m between samples: s = 0.1 · index
-inline constexpr double kEgoFrontLength = 4.049;       // m, rear axle to front bumper
-inline constexpr double kEgoWidth = 2.297;             // m
+inline constexpr int kStackSteps = 80;            // plan steps, 0.1 .. 8.0 s
+inline constexpr double kStackDt = 0.1;           // s
+inline constexpr int kPathSamples = 1200;         // 120 m at 0.1 m
+inline constexpr double kPathSpacing = 0.1;       // m between samples: s = 0.1 · index
+inline constexpr double kEgoFrontLength = 4.049;  // m, rear axle to front bumper
+inline constexpr double kEgoWidth = 2.297;        // m
 
 // Columns of ReferencePath::samples.
 enum class PathColumn : int { kX = 0, kY = 1, kHeading = 2, kCurvature = 3, kSpeedLimit = 4, kRedLight = 5 };

@@ -141,8 +141,8 @@ TermLinearization linearize_term(RefinementTerm term, const SpeedRefinementProbl
   return out;
 }
 
-void linearize_refinement(const SpeedRefinementProblem& problem, const StepVector& speeds,
-                          Eigen::VectorXd& residual, Eigen::MatrixXd& jacobian) {
+void linearize_refinement(const SpeedRefinementProblem& problem, const StepVector& speeds, Eigen::VectorXd& residual,
+                          Eigen::MatrixXd& jacobian) {
   const Kinematics k = kinematics(problem, speeds);
   residual.resize(kRefinementResiduals);
   jacobian.resize(kRefinementResiduals, N);

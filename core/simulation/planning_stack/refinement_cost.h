@@ -62,8 +62,8 @@ struct TermLinearization {
 TermLinearization linearize_term(RefinementTerm term, const SpeedRefinementProblem& problem, const StepVector& speeds);
 
 // Every term stacked in refinement_terms() order and weighted: w·r (409,) and w·J (409, 80).
-void linearize_refinement(const SpeedRefinementProblem& problem, const StepVector& speeds,
-                          Eigen::VectorXd& residual, Eigen::MatrixXd& jacobian);
+void linearize_refinement(const SpeedRefinementProblem& problem, const StepVector& speeds, Eigen::VectorXd& residual,
+                          Eigen::MatrixXd& jacobian);
 
 // E = ½ ‖w·r‖² (Theseus' objective_value() / 2).
 double refinement_cost(const SpeedRefinementProblem& problem, const StepVector& speeds);

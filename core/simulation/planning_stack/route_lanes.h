@@ -16,14 +16,14 @@ inline constexpr double kBaselineSpacing = 0.25;  // m between baseline points (
 
 struct RouteLane {
   int id = 0;
-  std::vector<Vec2> baseline;        // (n,) direction of travel, kBaselineSpacing apart, both ends kept
-  std::vector<Vec2> left_boundary;   // the strip's left edge (half the lane width left of the baseline)
+  std::vector<Vec2> baseline;       // (n,) direction of travel, kBaselineSpacing apart, both ends kept
+  std::vector<Vec2> left_boundary;  // the strip's left edge (half the lane width left of the baseline)
   std::vector<Vec2> right_boundary;
-  bool has_left_neighbor = false;    // a same-direction lane on that side (nuPlan's adjacent_edges)
+  bool has_left_neighbor = false;  // a same-direction lane on that side (nuPlan's adjacent_edges)
   bool has_right_neighbor = false;
-  std::vector<int> successors;       // every successor on the map, on the route or not
-  double speed_limit = 0.0;          // m/s
-  int traffic_light = -1;            // index into a frame's lights, -1 without a signal
+  std::vector<int> successors;  // every successor on the map, on the route or not
+  double speed_limit = 0.0;     // m/s
+  int traffic_light = -1;       // index into a frame's lights, -1 without a signal
 };
 
 class RouteLanes {

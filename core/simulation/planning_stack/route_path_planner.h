@@ -24,24 +24,24 @@ enum class PathFailure {
 };
 const char* path_failure_name(PathFailure failure);
 
-inline constexpr double kObstacleRadius = 30.0;      // m from the ego's footprint
-inline constexpr double kStaticSpeed = 0.01;         // m/s: slower vehicles are static obstacles
-inline constexpr double kDefaultSpeedLimit = 13.0;   // m/s when the lane has none
+inline constexpr double kObstacleRadius = 30.0;                       // m from the ego's footprint
+inline constexpr double kStaticSpeed = 0.01;                          // m/s: slower vehicles are static obstacles
+inline constexpr double kDefaultSpeedLimit = 13.0;                    // m/s when the lane has none
 inline constexpr double kMinSpeedLimit = 3.0, kMaxSpeedLimit = 15.0;  // m/s
-inline constexpr double kCurveCurvature = 0.1;       // 1/m: from the first sharper sample on, v_max = 3 m/s
-inline constexpr double kCurveSpeed = 3.0;           // m/s
-inline constexpr size_t kMinRedLightPoints = 80;     // (Q) shorter red connectors are ignored
-inline constexpr double kRedLightReach = 0.5;        // m from a red connector's points
+inline constexpr double kCurveCurvature = 0.1;    // 1/m: from the first sharper sample on, v_max = 3 m/s
+inline constexpr double kCurveSpeed = 3.0;        // m/s
+inline constexpr size_t kMinRedLightPoints = 80;  // (Q) shorter red connectors are ignored
+inline constexpr double kRedLightReach = 0.5;     // m from a red connector's points
 
 struct RoutePath {
   std::unique_ptr<ReferencePath> reference;  // null when planning failed
   PathFailure failure = PathFailure::kNone;
   // What was chosen (global frame), for tests and pictures.
-  std::vector<int> lanes;          // the winning lattice path's lane sequence
-  std::vector<Vec2> points;        // the winning lattice path before smoothing
+  std::vector<int> lanes;    // the winning lattice path's lane sequence
+  std::vector<Vec2> points;  // the winning lattice path before smoothing
   PathCost cost;
   bool stay_in_lane = false;
-  size_t smoothed_samples = 0;     // samples before padding to 1200
+  size_t smoothed_samples = 0;  // samples before padding to 1200
 };
 
 class RoutePathPlanner {

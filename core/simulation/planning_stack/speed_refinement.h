@@ -29,10 +29,10 @@ struct GaussNewtonSettings {
 };
 
 struct SpeedRefinementResult {
-  StepVector speeds;        // ds* = max(0, x_best), m/s over each 0.1 s step
-  StepVector arc_lengths;   // S_k, m along the path at (k+1)·0.1 s
-  int iterations = 0;       // Gauss–Newton steps taken (0 .. max_iterations)
-  int best_iteration = 0;   // the step that gave x_best; 0 = the initial guess
+  StepVector speeds;          // ds* = max(0, x_best), m/s over each 0.1 s step
+  StepVector arc_lengths;     // S_k, m along the path at (k+1)·0.1 s
+  int iterations = 0;         // Gauss–Newton steps taken (0 .. max_iterations)
+  int best_iteration = 0;     // the step that gave x_best; 0 = the initial guess
   double initial_cost = 0.0;  // E(x⁰)
   double best_cost = 0.0;     // E(x_best)
   std::vector<double> costs;  // E after each step, costs[0] = E(x⁰): iterations + 1 values

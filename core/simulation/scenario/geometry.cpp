@@ -41,8 +41,8 @@ bool segments_intersect(Vec2 p, Vec2 q, Vec2 a, Vec2 b) {
     return std::min(s.x, e.x) <= r.x && r.x <= std::max(s.x, e.x) && std::min(s.y, e.y) <= r.y &&
            r.y <= std::max(s.y, e.y);
   };
-  return (d1 == 0 && on_segment(p, q, a)) || (d2 == 0 && on_segment(p, q, b)) ||
-         (d3 == 0 && on_segment(a, b, p)) || (d4 == 0 && on_segment(a, b, q));
+  return (d1 == 0 && on_segment(p, q, a)) || (d2 == 0 && on_segment(p, q, b)) || (d3 == 0 && on_segment(a, b, p)) ||
+         (d4 == 0 && on_segment(a, b, q));
 }
 
 bool point_in_box(Vec2 p, const OrientedBox& box) {

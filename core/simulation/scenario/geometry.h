@@ -41,8 +41,8 @@ using Polygon = std::vector<Vec2>;  // a simple polygon, vertices in order, not 
 bool boxes_intersect(const OrientedBox& a, const OrientedBox& b);  // separating-axis test
 bool segment_intersects_box(Vec2 p, Vec2 q, const OrientedBox& box);
 double box_distance(const OrientedBox& a, const OrientedBox& b);  // 0 when they intersect
-bool point_in_polygon(Vec2 p, const Polygon& polygon);             // even-odd rule
-Polygon convex_hull(std::vector<Vec2> points);                     // counter-clockwise (Andrew's monotone chain)
+bool point_in_polygon(Vec2 p, const Polygon& polygon);            // even-odd rule
+Polygon convex_hull(std::vector<Vec2> points);                    // counter-clockwise (Andrew's monotone chain)
 double point_segment_distance(Vec2 p, Vec2 a, Vec2 b);
 
 // A piecewise-linear path with cumulative arc length. Headings come from the segments.
@@ -55,9 +55,9 @@ class Polyline {
   double length() const { return arc_.empty() ? 0.0 : arc_.back(); }
 
   struct Projection {
-    double s = 0.0;        // arc length of the closest point, clamped to [0, length]
-    double lateral = 0.0;  // signed distance, positive = left of the direction of travel
-    double distance = 0.0; // unsigned distance to the closest point
+    double s = 0.0;         // arc length of the closest point, clamped to [0, length]
+    double lateral = 0.0;   // signed distance, positive = left of the direction of travel
+    double distance = 0.0;  // unsigned distance to the closest point
   };
   Projection project(Vec2 p) const;
   // The same, searching only the segments that overlap arc lengths [s_low, s_high].

@@ -26,7 +26,8 @@ std::vector<CorridorHit> corridor_hits(const Polyline& path, double s_low, doubl
     const bool in_corridor = min_lateral <= half_width || (left > 0 && right > 0);
     if (!in_corridor || min_s > s_high) continue;
     const Pose at = path.pose_at(centre.s);
-    hits.push_back({min_s, centre.s, obstacle.velocity.x * std::cos(at.heading) + obstacle.velocity.y * std::sin(at.heading),
+    hits.push_back({min_s, centre.s,
+                    obstacle.velocity.x * std::cos(at.heading) + obstacle.velocity.y * std::sin(at.heading),
                     obstacle.id});
   }
   return hits;

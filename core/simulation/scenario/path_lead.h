@@ -11,8 +11,8 @@ namespace up::sim {
 
 struct PathObstacle {
   OrientedBox box;
-  Vec2 velocity;   // zero for static obstacles and red lights
-  int id = 0;      // the track id; negative for red-light stop lines
+  Vec2 velocity;  // zero for static obstacles and red lights
+  int id = 0;     // the track id; negative for red-light stop lines
   AgentType type = AgentType::kVehicle;
 };
 

@@ -41,7 +41,8 @@ std::vector<Polygon> junction_polygons(const std::vector<Lane>& lanes) {
 }  // namespace
 
 RoadMap::RoadMap(world::RoadMap map, double lane_width) : world_(std::move(map)) {
-  if (!(lane_width > 0.0)) throw std::invalid_argument("RoadMap: lane width must be > 0, got " + std::to_string(lane_width));
+  if (!(lane_width > 0.0))
+    throw std::invalid_argument("RoadMap: lane width must be > 0, got " + std::to_string(lane_width));
   for (size_t i = 0; i < world_.lanes.size(); ++i) {
     const world::Lane& w = world_.lanes[i];
     if (w.id != static_cast<int>(i))
@@ -49,10 +50,13 @@ RoadMap::RoadMap(world::RoadMap map, double lane_width) : world_(std::move(map))
                                   " (ids must equal their index)");
     for (int next : w.successors)
       if (next < 0 || next >= static_cast<int>(world_.lanes.size()))
-        throw std::invalid_argument("RoadMap: lane " + std::to_string(w.id) + " has unknown successor " + std::to_string(next));
+        throw std::invalid_argument("RoadMap: lane " + std::to_string(w.id) + " has unknown successor " +
+                                    std::to_string(next));
     if (w.signal >= static_cast<int>(world_.signals.size()))
-      throw std::invalid_argument("RoadMap: lane " + std::to_string(w.id) + " has unknown signal " + std::to_string(w.signal));
-    lanes_.push_back({w.id, w.roadblock, w.is_connector, baseline_of(w), lane_width, w.speed_limit, w.successors, w.signal});
+      throw std::invalid_argument("RoadMap: lane " + std::to_string(w.id) + " has unknown signal " +
+                                  std::to_string(w.signal));
+    lanes_.push_back(
+        {w.id, w.roadblock, w.is_connector, baseline_of(w), lane_width, w.speed_limit, w.successors, w.signal});
   }
   for (const world::Crosswalk& c : world_.crosswalks) {
     Polygon outline;

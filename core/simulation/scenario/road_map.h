@@ -18,13 +18,13 @@ namespace up::sim {
 // A view of world::Lane `id` for the metrics.
 struct Lane {
   int id = 0;
-  int roadblock = 0;           // lanes of one roadblock are parallel alternatives of a route
-  bool is_connector = false;   // a lane connector inside an intersection
-  Polyline baseline;           // centreline in the direction of travel
+  int roadblock = 0;          // lanes of one roadblock are parallel alternatives of a route
+  bool is_connector = false;  // a lane connector inside an intersection
+  Polyline baseline;          // centreline in the direction of travel
   double width = 3.5;
-  double speed_limit = 13.4;   // m/s
+  double speed_limit = 13.4;  // m/s
   std::vector<int> successors;
-  int traffic_light = -1;      // the world's signal = index into a frame of Scenario::traffic_lights, -1 if none
+  int traffic_light = -1;  // the world's signal = index into a frame of Scenario::traffic_lights, -1 if none
 };
 
 struct Crosswalk {

@@ -21,7 +21,8 @@ void validate_scenario(const Scenario& scenario) {
   if (scenario.history_frames < 0 || scenario.simulation_steps <= 0)
     fail("history_frames and simulation_steps must be >= 0 and > 0");
   if (frames < scenario.end_frame() + 1)
-    fail("expert has " + std::to_string(frames) + " frames, needs at least " + std::to_string(scenario.end_frame() + 1));
+    fail("expert has " + std::to_string(frames) + " frames, needs at least " +
+         std::to_string(scenario.end_frame() + 1));
   for (const AgentTrack& agent : scenario.agents) {
     if (static_cast<int>(agent.states.size()) != frames)
       fail("agent " + std::to_string(agent.id) + " has " + std::to_string(agent.states.size()) + " states, expected " +
@@ -34,8 +35,9 @@ void validate_scenario(const Scenario& scenario) {
     if (i + 1 < scenario.route_lanes.size()) {
       bool linked = false;
       for (int next : lane.successors) linked = linked || next == scenario.route_lanes[i + 1];
-      if (!linked) fail("route lane " + std::to_string(lane.id) + " is not followed by its successor " +
-                        std::to_string(scenario.route_lanes[i + 1]));
+      if (!linked)
+        fail("route lane " + std::to_string(lane.id) + " is not followed by its successor " +
+             std::to_string(scenario.route_lanes[i + 1]));
     }
   }
   if (!scenario.traffic_lights.empty() && static_cast<int>(scenario.traffic_lights.size()) != frames)

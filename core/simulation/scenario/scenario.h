@@ -31,17 +31,17 @@ struct AgentTrack {
 enum class TrafficLight { kGreen, kYellow, kRed };  // agents and planners stop at red (nuPlan's IDM)
 
 struct Scenario {
-  std::string name;                 // unique, e.g. "stopping_with_lead_0007"
-  std::string type;                 // nuPlan-style scenario type
+  std::string name;  // unique, e.g. "stopping_with_lead_0007"
+  std::string type;  // nuPlan-style scenario type
   uint64_t seed = 0;
   double dt = 0.1;
-  double start_time_s = 0.0;        // world time of frame 0: the map's signals are functions of it
-  int history_frames = 20;          // frames before t0 (2 s)
-  int simulation_steps = 150;       // 15 s
+  double start_time_s = 0.0;   // world time of frame 0: the map's signals are functions of it
+  int history_frames = 20;     // frames before t0 (2 s)
+  int simulation_steps = 150;  // 15 s
   RoadMap map;
-  std::vector<EgoState> expert;     // (num_frames,) the logged ego drive
+  std::vector<EgoState> expert;  // (num_frames,) the logged ego drive
   std::vector<AgentTrack> agents;
-  std::vector<int> route_lanes;     // connected lane chain along the expert's route (progress baseline)
+  std::vector<int> route_lanes;  // connected lane chain along the expert's route (progress baseline)
   std::vector<std::vector<TrafficLight>> traffic_lights;  // (num_frames, map signals), empty without signals
 
   int num_frames() const { return static_cast<int>(expert.size()); }

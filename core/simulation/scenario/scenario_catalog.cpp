@@ -1,7 +1,7 @@
 #include "core/simulation/scenario/scenario_catalog.h"
 
-#include "core/tensor/random.h"
 #include "core/simulation/scenario/world_scenario.h"
+#include "core/tensor/random.h"
 #include "core/world/scenario_search.h"
 
 #include <cstdio>

@@ -36,8 +36,8 @@ struct SimulationLog {
 // taken from the log.
 struct PlannerInput {
   const Scenario& scenario;
-  int frame;                                   // log frame index of "now"
-  const std::vector<SimulationFrame>& history; // (history_frames + step + 1,)
+  int frame;                                    // log frame index of "now"
+  const std::vector<SimulationFrame>& history;  // (history_frames + step + 1,)
   const SimulationFrame& now() const { return history.back(); }
 };
 

@@ -25,8 +25,8 @@ void validate_plan(const PlannedTrajectory& plan, double min_duration) {
   const size_t needed = static_cast<size_t>(std::ceil(min_duration / plan.interval - 1e-9)) + 1;
   if (plan.poses.size() < needed)
     throw std::invalid_argument("plan: " + std::to_string(plan.poses.size()) + " poses cover " +
-                                std::to_string(plan.duration()) + " s, need " + std::to_string(needed) +
-                                " poses (" + std::to_string(min_duration) + " s)");
+                                std::to_string(plan.duration()) + " s, need " + std::to_string(needed) + " poses (" +
+                                std::to_string(min_duration) + " s)");
   for (size_t k = 0; k < plan.poses.size(); ++k) {
     const Pose& p = plan.poses[k];
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.heading))

@@ -11,8 +11,8 @@
 namespace up::sim {
 
 struct PlannedTrajectory {
-  double interval = 0.1;     // s between poses
-  std::vector<Pose> poses;   // (T + 1,) poses[k] at now + k * interval
+  double interval = 0.1;    // s between poses
+  std::vector<Pose> poses;  // (T + 1,) poses[k] at now + k * interval
 
   double duration() const { return poses.empty() ? 0.0 : interval * static_cast<double>(poses.size() - 1); }
   // Linear interpolation in time (heading along the shorter arc), clamped to [0, duration].

@@ -7,8 +7,8 @@ namespace up::sim {
 
 struct VehicleParameters {
   double width = 2.297;
-  double front_length = 4.049;   // rear axle to front bumper
-  double rear_length = 1.127;    // rear axle to rear bumper
+  double front_length = 4.049;  // rear axle to front bumper
+  double rear_length = 1.127;   // rear axle to rear bumper
   double wheel_base = 3.089;
   double length() const { return front_length + rear_length; }
   double rear_axle_to_center() const { return 0.5 * length() - rear_length; }  // 1.461
@@ -16,9 +16,9 @@ struct VehicleParameters {
 
 struct EgoState {
   Pose rear_axle;
-  double velocity = 0.0;          // longitudinal, rear axle (lateral is 0 in the bicycle model)
-  double acceleration = 0.0;      // longitudinal
-  double steering_angle = 0.0;    // tire steering angle
+  double velocity = 0.0;        // longitudinal, rear axle (lateral is 0 in the bicycle model)
+  double acceleration = 0.0;    // longitudinal
+  double steering_angle = 0.0;  // tire steering angle
   double steering_rate = 0.0;
   double yaw_rate = 0.0;
 };

@@ -70,7 +70,8 @@ Scenario scenario_from_world(const world::FoundScenario& found, const std::strin
   if (!log.map.signals.empty())
     for (int f = 0; f < scenario.num_frames(); ++f) {
       std::vector<TrafficLight>& lights = scenario.traffic_lights.emplace_back();
-      for (const world::TrafficSignal& signal : log.map.signals) lights.push_back(traffic_light(signal.state_at(log.start_time_s + f * log.dt)));
+      for (const world::TrafficSignal& signal : log.map.signals)
+        lights.push_back(traffic_light(signal.state_at(log.start_time_s + f * log.dt)));
     }
   validate_scenario(scenario);
   return scenario;

@@ -1,6 +1,7 @@
 // dist/agreed_step.h under 2 ranks: a step that throws on one rank throws on every rank, the
 // failing rank with its own message, the others naming it; nobody is left in a collective.
 #include "dist/agreed_step.h"
+
 #include "tests/common/test_world.h"
 
 #include <gtest/gtest.h>

@@ -72,8 +72,7 @@ TEST(Communicator, AllgatherPutsRankBlocksInRankOrder) {
   for (int r = 0; r < world.size(); ++r)
     for (int k = 0; k < 3; ++k) EXPECT_EQ(received[static_cast<size_t>(3 * r + k)], 10 * k + r);
   std::vector<int64_t> wrong(2);
-  EXPECT_THROW(world.allgather(std::span<const int64_t>(send), std::span<int64_t>(wrong)),
-               std::invalid_argument);
+  EXPECT_THROW(world.allgather(std::span<const int64_t>(send), std::span<int64_t>(wrong)), std::invalid_argument);
 }
 
 TEST(Communicator, AlltoallTransposesBlocks) {

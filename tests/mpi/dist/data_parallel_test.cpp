@@ -1,6 +1,7 @@
 // DataParallel (dist/data_parallel.h) end to end on a small Linear model, under 2 ranks:
 // equivalence with one process on the global batch, agreed skips, divergence detection.
 #include "dist/data_parallel.h"
+
 #include "tests/common/small_model.h"
 #include "tests/common/test_world.h"
 
@@ -64,8 +65,8 @@ void expect_two_ranks_equal_one_process(ReductionEngine engine) {
 
   ParameterStore reference_store;  // one process, the whole global batch, no communication
   SmallModel reference(reference_store, kInitSeed);
-  ASSERT_TRUE(std::equal(reference_store.values().begin(), reference_store.values().end(),
-                         replica.store.values().begin()));
+  ASSERT_TRUE(
+      std::equal(reference_store.values().begin(), reference_store.values().end(), replica.store.values().begin()));
 
   for (int64_t step = 0; step < 20; ++step) {
     const StepOutcome outcome = data_parallel_step(replica, world, step);
@@ -76,11 +77,10 @@ void expect_two_ranks_equal_one_process(ReductionEngine engine) {
   }
   double max_diff = 0.0;
   for (size_t i = 0; i < reference_store.values().size(); ++i)
-    max_diff = std::max(max_diff, static_cast<double>(std::fabs(reference_store.values()[i] -
-                                                                replica.store.values()[i])));
+    max_diff =
+        std::max(max_diff, static_cast<double>(std::fabs(reference_store.values()[i] - replica.store.values()[i])));
   const double relative = max_diff / max_abs(reference_store.values());
-  std::printf("rank %d: 20 steps, max relative parameter difference vs 1 process %.3g\n",
-              world.rank(), relative);
+  std::printf("rank %d: 20 steps, max relative parameter difference vs 1 process %.3g\n", world.rank(), relative);
   EXPECT_LE(relative, 1e-5);
   // The parameters moved (the comparison is not between two untouched initialisations).
   ParameterStore initial;
@@ -167,8 +167,7 @@ TEST(DataParallel, NanGradientOnOneRankStopsBothUnderStopPolicy) {
     replica.dp.finish_gradients(world.rank() == 0 ? 1.0f : loss);  // rank 0 hides its bad loss
     ADD_FAILURE() << "rank " << world.rank() << ": the non-finite gradient was not agreed";
   } catch (const NonFiniteStepError& e) {
-    EXPECT_NE(std::string(e.what()).find("non-finite gradient on rank(s) 0;"), std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("non-finite gradient on rank(s) 0;"), std::string::npos) << e.what();
   }
   replica.dp.end_step();
 }

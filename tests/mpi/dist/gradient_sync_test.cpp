@@ -1,5 +1,6 @@
 // Bucketed overlapped all-reduce (dist/gradient_sync.h) against closed forms, under 2 ranks.
 #include "dist/gradient_sync.h"
+
 #include "tests/common/test_world.h"
 
 #include <gtest/gtest.h>
@@ -19,9 +20,13 @@ using up::testing::test_world;
 // Parameters of odd sizes; "frozen.w" is frozen. Declaration order = forward order.
 ParameterStore odd_store() {
   ParameterStore store;
-  for (auto [name, shape] : std::vector<std::pair<const char*, Shape>>{
-           {"a.w", {1}}, {"a.b", {3}}, {"frozen.w", {5, 3}}, {"b.w", {17, 59}}, {"b.b", {17}},
-           {"c.w", {1001}}, {"c.b", {7}}})
+  for (auto [name, shape] : std::vector<std::pair<const char*, Shape>>{{"a.w", {1}},
+                                                                       {"a.b", {3}},
+                                                                       {"frozen.w", {5, 3}},
+                                                                       {"b.w", {17, 59}},
+                                                                       {"b.b", {17}},
+                                                                       {"c.w", {1001}},
+                                                                       {"c.b", {7}}})
     store.declare(name, shape);
   store.set_frozen("frozen", true);
   return store;
@@ -49,10 +54,9 @@ void expect_sum_over_ranks(const ParameterStore& store, int world, float scale) 
   for (int id = 0; id < store.count(); ++id) {
     const float* g = store.grads().data() + store.info(id).offset;
     for (int64_t i = 0; i < store.info(id).numel; ++i) {
-      const float expected = store.is_frozen(id)
-                                 ? -1.0f
-                                 : scale * (ranks_sum * static_cast<float>(id + 1) +
-                                            static_cast<float>(world * (i % 11)));
+      const float expected =
+          store.is_frozen(id) ? -1.0f
+                              : scale * (ranks_sum * static_cast<float>(id + 1) + static_cast<float>(world * (i % 11)));
       ASSERT_FLOAT_EQ(g[i], expected) << store.info(id).name << "[" << i << "]";
     }
   }
@@ -61,29 +65,29 @@ void expect_sum_over_ranks(const ParameterStore& store, int world, float scale) 
 TEST(GradientSync, SumOfOddSizesInManyBucketsLeavesFrozenAlone) {
   const Communicator& world = test_world();
   for (int64_t bucket_bytes : {int64_t{4}, int64_t{100}, int64_t{5000}, int64_t{1} << 20}) {
-   for (ReductionEngine engine : {ReductionEngine::kReductionThread, ReductionEngine::kNonblocking}) {
-    ParameterStore store = odd_store();
-    GradientSync sync(world, store, {.bucket_bytes = bucket_bytes, .engine = engine, .scale = 1.0f});
-    for (int step = 0; step < 3; ++step) {
-      sync.begin_backward();
-      fill_grads(store, world.rank());
-      report_all_ready(store, std::chrono::microseconds(0));
-      const SyncAgreement agreement = sync.finish(1.0f);
-      EXPECT_TRUE(agreement.all_finite());
-      expect_sum_over_ranks(store, world.size(), 1.0f);
+    for (ReductionEngine engine : {ReductionEngine::kReductionThread, ReductionEngine::kNonblocking}) {
+      ParameterStore store = odd_store();
+      GradientSync sync(world, store, {.bucket_bytes = bucket_bytes, .engine = engine, .scale = 1.0f});
+      for (int step = 0; step < 3; ++step) {
+        sync.begin_backward();
+        fill_grads(store, world.rank());
+        report_all_ready(store, std::chrono::microseconds(0));
+        const SyncAgreement agreement = sync.finish(1.0f);
+        EXPECT_TRUE(agreement.all_finite());
+        expect_sum_over_ranks(store, world.size(), 1.0f);
+      }
+      // The plan: frozen excluded, reverse order, every trainable parameter in exactly one bucket.
+      const BucketPlan& plan = sync.plan();
+      EXPECT_EQ(plan.numel, store.trainable_numel());
+      EXPECT_EQ(plan.bucket_of[2], -1);
+      EXPECT_EQ(plan.buckets.front().parameter_ids.front(), store.count() - 1);
+      if (bucket_bytes == 4) {
+        EXPECT_EQ(plan.buckets.size(), 6u);
+      }
+      if (bucket_bytes == int64_t{1} << 20) {
+        EXPECT_EQ(plan.buckets.size(), 2u);  // split only by the frozen parameter
+      }
     }
-    // The plan: frozen excluded, reverse order, every trainable parameter in exactly one bucket.
-    const BucketPlan& plan = sync.plan();
-    EXPECT_EQ(plan.numel, store.trainable_numel());
-    EXPECT_EQ(plan.bucket_of[2], -1);
-    EXPECT_EQ(plan.buckets.front().parameter_ids.front(), store.count() - 1);
-    if (bucket_bytes == 4) {
-      EXPECT_EQ(plan.buckets.size(), 6u);
-    }
-    if (bucket_bytes == int64_t{1} << 20) {
-      EXPECT_EQ(plan.buckets.size(), 2u);  // split only by the frozen parameter
-    }
-   }
   }
 }
 
@@ -104,7 +108,7 @@ void expect_reductions_complete_during_backward(ReductionEngine engine, const ch
   GradientSync overlapped(world, store, {.bucket_bytes = 100, .engine = engine, .scale = 1.0f});
   int best_completed = 0;
   for (int step = 0; step < 6; ++step) {  // step 0 learns how often each parameter reports
-    world.barrier();  // start backward together, as the previous step's reduction does in training
+    world.barrier();                      // start backward together, as the previous step's reduction does in training
     overlapped.begin_backward();
     fill_grads(store, world.rank());
     report_all_ready(store, std::chrono::microseconds(1000));
@@ -125,8 +129,10 @@ void expect_reductions_complete_during_backward(ReductionEngine engine, const ch
     EXPECT_EQ(stats.started_during_backward, stats.buckets - 1);
     best_completed = std::max(best_completed, stats.completed_before_finish);
   }
-  std::printf("%s, rank %d: %d buckets, all but the last started during backward, best step had %d "
-              "reduced before finish\n", name, world.rank(), overlapped.stats().buckets, best_completed);
+  std::printf(
+      "%s, rank %d: %d buckets, all but the last started during backward, best step had %d "
+      "reduced before finish\n",
+      name, world.rank(), overlapped.stats().buckets, best_completed);
   // A scheduling hiccup may spoil a step, but not all five.
   EXPECT_EQ(best_completed, overlapped.stats().buckets - 1) << name;
 }
@@ -162,8 +168,8 @@ TEST(GradientSync, ReductionThreadWaitsForALateRankWithoutSpinning) {
   EXPECT_EQ(sync.stats().started_during_backward, sync.stats().buckets - 1);  // the last: in finish()
   const double stall_seconds = std::chrono::duration<double>(stall).count();
   EXPECT_LT(sync.stats().helper_cpu_seconds, 0.1 * stall_seconds)
-      << "the reduction thread used " << sync.stats().helper_cpu_seconds << " s of CPU waiting "
-      << stall_seconds << " s for rank 1";
+      << "the reduction thread used " << sync.stats().helper_cpu_seconds << " s of CPU waiting " << stall_seconds
+      << " s for rank 1";
 }
 
 TEST(GradientSync, WithoutOverlapEveryBucketStartsInFinish) {
@@ -204,7 +210,7 @@ TEST(GradientSync, GradientWrittenAfterItsBucketStartedIsRefusedOnEveryRankThenR
       }
       continue;
     }
-    sync.finish(0.0f);  // steps 2, 3: rank 1 waits for a second report that never comes
+    sync.finish(0.0f);                                 // steps 2, 3: rank 1 waits for a second report that never comes
     expect_sum_over_ranks(store, world.size(), 1.0f);  // and so starts c.b in finish(): correct
   }
 }
@@ -248,7 +254,7 @@ TEST(GradientSync, ScalingPassFindsNonFiniteGradientsInEveryBucket) {
   ParameterStore store = odd_store();
   GradientSync sync(world, store, {.bucket_bytes = 100});
   const int64_t last = store.info(5).numel - 1;  // c.w, the first bucket reduced
-  for (int id : {5, 3, 0}) {  // a NaN in the first, a middle and the last bucket
+  for (int id : {5, 3, 0}) {                     // a NaN in the first, a middle and the last bucket
     sync.begin_backward();
     fill_grads(store, world.rank());
     store.grad(5)[last] = std::numeric_limits<float>::max() * 0.75f;

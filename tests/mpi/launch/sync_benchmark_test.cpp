@@ -1,6 +1,7 @@
 // launch/sync_benchmark.h under 2 ranks: it times the trainer's gradient sync on the store's own
 // bucket plan and a raw all-reduce of the same bytes.
 #include "launch/sync_benchmark.h"
+
 #include "tests/common/test_world.h"
 
 #include <gtest/gtest.h>

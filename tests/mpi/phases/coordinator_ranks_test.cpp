@@ -2,11 +2,10 @@
 // agree on the run, a stop requested on ONE rank (as a signal to one process would) makes both
 // checkpoint and exit, and the resumed run is bit-identical to the uninterrupted 2-rank run.
 #include "phases/coordinator.h"
-
 #include "phases/stop_signal.h"
 #include "storage/checkpoint.h"
-#include "tests/common/toy_pipeline.h"
 #include "tests/common/test_world.h"
+#include "tests/common/toy_pipeline.h"
 
 #include <gtest/gtest.h>
 

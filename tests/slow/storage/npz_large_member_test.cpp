@@ -6,7 +6,6 @@
 #include "storage/npz.h"
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <cstdlib>
@@ -33,7 +32,9 @@ TEST(NpzLargeMember, ReadsADeflatedMemberOfMoreThan4GiBThatNumpyWrote) {
   const fs::path path = dir / "large.npz";
   const std::string script =
       "import numpy as np, sys\n"
-      "a = np.zeros(" + std::to_string(kElements) + ", dtype=np.float32)\n"
+      "a = np.zeros(" +
+      std::to_string(kElements) +
+      ", dtype=np.float32)\n"
       "a[(1 << 30) - 1] = 3.0; a[1 << 30] = 5.0; a[-1] = 7.0\n"
       "np.savez_compressed(sys.argv[1], large=a)\n";
   const fs::path script_path = dir / "make.py";

@@ -1,13 +1,14 @@
 // The golden-comparison helper itself must be able to fail: tolerance, NaN handling, and clear
 // errors for missing files, tensors, metadata and mismatched parameters.
-#include "core/nn/linear.h"
-#include "storage/safetensors.h"
 #include "tests/common/golden.h"
 
+#include "core/nn/linear.h"
+#include "storage/safetensors.h"
+
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
-#include <unistd.h>
 
 namespace up::testing {
 namespace {

@@ -11,8 +11,7 @@
 namespace up::dist {
 namespace {
 
-std::vector<std::vector<int64_t>> all_ranks(int64_t n, int world, bool drop_last, int64_t epoch,
-                                            bool shuffle = true) {
+std::vector<std::vector<int64_t>> all_ranks(int64_t n, int world, bool drop_last, int64_t epoch, bool shuffle = true) {
   std::vector<std::vector<int64_t>> out;
   for (int r = 0; r < world; ++r)
     out.push_back(DistributedSampler({n, world, r, 42, shuffle, drop_last}).indices(epoch));

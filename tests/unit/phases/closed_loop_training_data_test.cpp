@@ -1,11 +1,12 @@
 // Training scenes from the closed-loop world: the same observation path as the simulator, the
 // expert's logged future as the label, readable by the trainer, deterministic by seed, and with
 // scenario seeds disjoint from the evaluation splits.
+#include "phases/closed_loop_training_data.h"
+
 #include "core/simulation/expert_scenes.h"
 #include "core/simulation/planners/planner_observation.h"
 #include "core/simulation/scenario/scenario_catalog.h"
 #include "core/simulation/simulator.h"
-#include "phases/closed_loop_training_data.h"
 #include "phases/synthetic_data.h"
 
 #include <gtest/gtest.h>
@@ -29,7 +30,8 @@ std::string file_bytes(const fs::path& path) {
 // A small data directory under the test's temp dir, removed first.
 ClosedLoopDataOptions small_options(const std::string& name, uint64_t seed) {
   ClosedLoopDataOptions o;
-  o.dir = (fs::temp_directory_path() / ("closed_loop_training_data_test_" + std::to_string(::getpid())) / name).string();
+  o.dir =
+      (fs::temp_directory_path() / ("closed_loop_training_data_test_" + std::to_string(::getpid())) / name).string();
   fs::remove_all(o.dir);
   o.seed = seed;
   o.train_per_type = 1;
@@ -136,7 +138,8 @@ TEST(ClosedLoopTrainingData, TheTrainerReadsTheDirectoryWithTheRightShapesAndItI
   phases::write_closed_loop_training_data(same);
   const ClosedLoopDataOptions other = small_options("c", 8);
   phases::write_closed_loop_training_data(other);
-  for (const char* file : {"scenes/train/scene_000000.npz", "scenes/heldout/scene_000003.npz", "pairs/train/pairs_00000.npz"}) {
+  for (const char* file :
+       {"scenes/train/scene_000000.npz", "scenes/heldout/scene_000003.npz", "pairs/train/pairs_00000.npz"}) {
     EXPECT_EQ(file_bytes(fs::path(options.dir) / file), file_bytes(fs::path(same.dir) / file)) << file;
   }
   EXPECT_NE(file_bytes(fs::path(options.dir) / "scenes/train/scene_000000.npz"),

@@ -65,8 +65,8 @@ TEST(Config, GameFormerConfigIsGameFormerPlannerAsPublished) {
 
 TEST(Config, OverridesApplyAfterTheFileInOrder) {
   const std::string path = write_yaml("overrides", "gftm:\n  epochs: 3\n  lr_milestones: [1, 2]\n");
-  const RunConfig config = load_run_config(path, {"gftm.epochs=5", "ablation.s2d=false", "gftm.epochs=6",
-                                                  "main.lr_milestones=[4,9]", "run_dir=runs/x"});
+  const RunConfig config = load_run_config(
+      path, {"gftm.epochs=5", "ablation.s2d=false", "gftm.epochs=6", "main.lr_milestones=[4,9]", "run_dir=runs/x"});
   EXPECT_EQ(config.gftm.epochs, 6);
   EXPECT_EQ(config.gftm.lr_milestones, (std::vector<int64_t>{1, 2}));
   EXPECT_EQ(config.main.lr_milestones, (std::vector<int64_t>{4, 9}));
@@ -84,8 +84,10 @@ TEST(Config, UnknownKeysNameTheFileLineAndTheClosestKey) {
 }
 
 TEST(Config, BadValuesSayWhatWasExpected) {
-  EXPECT_NE(load_error("", {"main.lr=fast"}).find("key 'main.lr': expected a finite number, got 'fast'"), std::string::npos);
-  EXPECT_NE(load_error("", {"gftm.batch_size=0"}).find("key 'gftm.batch_size': expected an integer in [1,"), std::string::npos);
+  EXPECT_NE(load_error("", {"main.lr=fast"}).find("key 'main.lr': expected a finite number, got 'fast'"),
+            std::string::npos);
+  EXPECT_NE(load_error("", {"gftm.batch_size=0"}).find("key 'gftm.batch_size': expected an integer in [1,"),
+            std::string::npos);
   EXPECT_NE(load_error("", {"gftm.epochs=2.5"}).find("expected an integer, got '2.5'"), std::string::npos);
   EXPECT_NE(load_error("", {"ablation.gftm=maybe"}).find("expected true or false"), std::string::npos);
   EXPECT_NE(load_error("", {"main.lr=nan"}).find("expected a finite number"), std::string::npos);
@@ -93,14 +95,18 @@ TEST(Config, BadValuesSayWhatWasExpected) {
   EXPECT_NE(load_error("", {"model.heads=3"}).find("'model.heads': must divide model.d_model"), std::string::npos);
   EXPECT_NE(load_error("", {"main.lr_milestones=[5,2]"}).find("strictly increasing"), std::string::npos);
   EXPECT_NE(load_error("", {"dictionary.bin_resolution=[1,2]"}).find("exactly 5 values"), std::string::npos);
-  EXPECT_NE(load_error(write_yaml("list", "gftm:\n  lr: [1, 2]\n")).find("expected a single value, got a list"), std::string::npos);
+  EXPECT_NE(load_error(write_yaml("list", "gftm:\n  lr: [1, 2]\n")).find("expected a single value, got a list"),
+            std::string::npos);
   EXPECT_NE(load_error(write_yaml("null", "seed:\n")).find(":1: key 'seed' has no value"), std::string::npos);
   EXPECT_NE(load_error(write_yaml("syntax", "seed: [1\n")).find("not valid YAML"), std::string::npos);
   EXPECT_NE(load_error("/nonexistent/x.yaml").find("no such configuration file"), std::string::npos);
-  EXPECT_NE(load_error("", {"dist.non_finite=ignore"}).find("key 'dist.non_finite': expected skip or stop, got 'ignore'"),
+  EXPECT_NE(
+      load_error("", {"dist.non_finite=ignore"}).find("key 'dist.non_finite': expected skip or stop, got 'ignore'"),
+      std::string::npos);
+  EXPECT_NE(load_error("", {"dist.bucket_bytes=2"}).find("key 'dist.bucket_bytes': expected an integer in [4,"),
             std::string::npos);
-  EXPECT_NE(load_error("", {"dist.bucket_bytes=2"}).find("key 'dist.bucket_bytes': expected an integer in [4,"), std::string::npos);
-  EXPECT_NE(load_error("", {"dist.step_timeout_seconds=-1"}).find("key 'dist.step_timeout_seconds': expected a number in [0,"),
+  EXPECT_NE(load_error("", {"dist.step_timeout_seconds=-1"})
+                .find("key 'dist.step_timeout_seconds': expected a number in [0,"),
             std::string::npos);
   EXPECT_NE(load_error("", {"dist.checksum_every_steps=x"}).find("expected an integer, got 'x'"), std::string::npos);
 }

@@ -68,7 +68,8 @@ TEST(Coordinator, RunsThePhasesInOrderAndWritesTheResults) {
   EXPECT_EQ(report.phases[3].phase, "hftdn");
   for (const PhaseReport& phase : report.phases) EXPECT_NE(phase.outcome.find_first_of("tb"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(config.run_dir + "/final.ckpt"));
-  EXPECT_EQ(params_sha256(config.run_dir + "/final.ckpt"), params_sha256(config.run_dir + "/checkpoints/hftdn-final.ckpt"));
+  EXPECT_EQ(params_sha256(config.run_dir + "/final.ckpt"),
+            params_sha256(config.run_dir + "/checkpoints/hftdn-final.ckpt"));
   const double loss = metric_value(report.phases[1].metrics, "final_loss");
   EXPECT_TRUE(std::isfinite(loss));
   EXPECT_TRUE(std::isfinite(metric_value(report.phases[3].metrics, "heldout_ade")));
@@ -174,7 +175,8 @@ TEST(Coordinator, ATamperedFrozenParameterIsRefused) {
     run(config);
     FAIL() << "the tampered GFTM was accepted";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("frozen parameter 'gftm.w' is not bit-identical"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("frozen parameter 'gftm.w' is not bit-identical"), std::string::npos)
+        << e.what();
   }
 }
 
@@ -185,7 +187,8 @@ TEST(Coordinator, AblationsSkipTheirPhases) {
   ASSERT_TRUE(report.finished);
   EXPECT_EQ(report.phases[2].outcome, "off (ablation)");
   EXPECT_EQ(report.phases[3].outcome, "off (ablation)");
-  EXPECT_EQ(params_sha256(config.run_dir + "/final.ckpt"), params_sha256(config.run_dir + "/checkpoints/main-final.ckpt"));
+  EXPECT_EQ(params_sha256(config.run_dir + "/final.ckpt"),
+            params_sha256(config.run_dir + "/checkpoints/main-final.ckpt"));
 }
 
 TEST(Coordinator, ABatchThatDoesNotFitIsAClearError) {

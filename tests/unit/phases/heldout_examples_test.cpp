@@ -1,8 +1,9 @@
 // Held-out examples read chunk by chunk: a shard and the .npz files it was packed from give the
 // same records for the same indices, in the order asked; a damaged shard record is a clear error
 // naming the file and the record, found when its chunk is read.
-#include "core/world/synthetic_dataset.h"
 #include "phases/heldout_examples.h"
+
+#include "core/world/synthetic_dataset.h"
 #include "storage/atomic_file.h"
 #include "storage/file_bytes.h"
 #include "storage/scene_npz.h"
@@ -55,14 +56,16 @@ TEST(HeldoutExamples, ShardAndNpzFilesGiveTheSameRecordsInTheOrderAsked) {
   // Row 0 is scene 2, row 1 scene 0: the records differ, and each is its own scene's.
   const storage::RecordBatch only_zero = from_shard.records(std::vector<int64_t>{0});
   const int64_t floats = a.records.dim(1);
-  EXPECT_EQ(std::memcmp(a.records.data() + floats, only_zero.records.data(), static_cast<size_t>(floats) * sizeof(float)), 0);
+  EXPECT_EQ(
+      std::memcmp(a.records.data() + floats, only_zero.records.data(), static_cast<size_t>(floats) * sizeof(float)), 0);
   EXPECT_NE(std::memcmp(a.records.data(), only_zero.records.data(), static_cast<size_t>(floats) * sizeof(float)), 0);
 }
 
 TEST(HeldoutExamples, ADamagedShardRecordNamesTheFileAndTheRecordWhenItsChunkIsRead) {
   const HeldoutFixture fixture = write_heldout(testing::scratch_dir());
   std::vector<uint8_t> bytes = storage::read_file_bytes(fixture.shard);
-  const size_t record_bytes = static_cast<size_t>(storage::shard_record_floats(storage::ShardKind::kScene)) * sizeof(float);
+  const size_t record_bytes =
+      static_cast<size_t>(storage::shard_record_floats(storage::ShardKind::kScene)) * sizeof(float);
   // Where the records start: the intact record 1, found in the file (the header gives it too).
   const storage::RecordBatch intact = HeldoutExamples::from_shard(fixture.shard).records(std::vector<int64_t>{1});
   const auto* first = reinterpret_cast<const uint8_t*>(intact.records.data());

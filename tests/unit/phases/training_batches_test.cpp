@@ -62,8 +62,8 @@ class RecordingModel : public PhaseModel {
 };
 
 // Draws epoch `epoch` from `position` on: the batches' record indices.
-std::vector<std::vector<int64_t>> stream(RecordingModel& model, int64_t batch_size, int rank, int world,
-                                         int64_t epoch, int64_t position = 0) {
+std::vector<std::vector<int64_t>> stream(RecordingModel& model, int64_t batch_size, int rank, int world, int64_t epoch,
+                                         int64_t position = 0) {
   TrainingBatches batches(model, batch_size, 11, rank, world);
   model.batches.clear();
   model.records.clear();

@@ -3,12 +3,12 @@
 // 1 MiB tmpfs), temporaries are unique so two writers of one path never collide, and every error
 // names the path and errno's text.
 #include "storage/atomic_file.h"
+
 #include "storage/checkpoint.h"
 #include "storage/file_bytes.h"
 #include "storage/record_log.h"
 
 #include <gtest/gtest.h>
-
 #include <sys/mount.h>
 #include <unistd.h>
 
@@ -59,10 +59,10 @@ class SmallDisk {
   std::string error_;
 };
 
-#define REQUIRE_SMALL_DISK(disk)                                                                              \
-  if (!(disk).mounted())                                                                                      \
-    GTEST_SKIP() << "cannot mount a 1 MiB tmpfs here (" << (disk).error() << "); the full-disk case needs root " \
-                 << "and CAP_SYS_ADMIN"
+#define REQUIRE_SMALL_DISK(disk)                                                                               \
+  if (!(disk).mounted())                                                                                       \
+  GTEST_SKIP() << "cannot mount a 1 MiB tmpfs here (" << (disk).error() << "); the full-disk case needs root " \
+               << "and CAP_SYS_ADMIN"
 
 TEST(AtomicFile, WritesAndReplacesAndLeavesNoTemporary) {
   const fs::path dir = fresh_directory("replace");
@@ -126,7 +126,9 @@ TEST(AtomicFile, TwoWritersOfOnePathUseTwoTemporaries) {
 TEST(AtomicFile, ConcurrentWritersNeverFailAndTheFileIsAlwaysOneWholeVersion) {
   const fs::path dir = fresh_directory("concurrent");
   const fs::path path = dir / "c.txt";
-  auto content = [](int writer, int round) { return std::string(4096 + writer, static_cast<char>('a' + (round + writer) % 26)); };
+  auto content = [](int writer, int round) {
+    return std::string(4096 + writer, static_cast<char>('a' + (round + writer) % 26));
+  };
   std::vector<std::thread> writers;
   std::atomic<int> failures{0};
   for (int w = 0; w < 2; ++w)

@@ -52,9 +52,7 @@ std::string read_bytes(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-void write_bytes(const std::string& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary) << bytes;
-}
+void write_bytes(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
 
 // The bytes of sample_state() written as a checkpoint file `name`.
 std::string saved_sample_bytes(const std::string& name) {
@@ -154,8 +152,7 @@ TEST(Checkpoint, LyingLengthsInsideAValidHashAreBounded) {
   std::string payload = bytes.substr(kCheckpointHeaderBytes);
   for (int i = 0; i < 8; ++i) payload[static_cast<size_t>(i)] = static_cast<char>(0xff);  // config_text length
   const std::string digest = sha256_hex(payload);
-  for (size_t i = 0; i < 32; ++i)
-    bytes[24 + i] = static_cast<char>(std::stoi(digest.substr(2 * i, 2), nullptr, 16));
+  for (size_t i = 0; i < 32; ++i) bytes[24 + i] = static_cast<char>(std::stoi(digest.substr(2 * i, 2), nullptr, 16));
   write_bytes(path, bytes.substr(0, kCheckpointHeaderBytes) + payload);
   try {
     read_checkpoint(path);

@@ -1,15 +1,15 @@
 // The dictionary file (storage/dictionary_file): exact round trip, deterministic bytes, and clear
 // errors for truncated, corrupted, foreign and other-version files.
-#include "core/world/unicycle_pairs.h"
 #include "storage/dictionary_file.h"
+
+#include "core/world/unicycle_pairs.h"
 #include "tests/common/dictionary_expectations.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
-
-#include <unistd.h>
 
 namespace up::storage {
 namespace {
@@ -43,7 +43,8 @@ TEST(DictionaryFile, RoundTripIsExactAndBytesAreDeterministic) {
 }
 
 TEST(DictionaryFile, WritesAtomicallyAndReadsBack) {
-  const std::filesystem::path path = std::filesystem::temp_directory_path() / ("dict_" + std::to_string(::getpid()) + ".bin");
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() / ("dict_" + std::to_string(::getpid()) + ".bin");
   const TrajectoryDictionary d = small_dictionary();
   write_dictionary_file(path.string(), d);
   EXPECT_FALSE(std::filesystem::exists(path.string() + ".tmp"));

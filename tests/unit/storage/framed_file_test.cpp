@@ -2,15 +2,15 @@
 // files written before it existed (fixtures/old_format.*, written by main 9c30786's own code)
 // still read, and re-writing what they hold gives the same bytes, so the on-disk formats did not
 // change; every format error is a FileFormatError naming the file.
+#include "storage/framed_file.h"
+
 #include "storage/atomic_file.h"
 #include "storage/checkpoint.h"
 #include "storage/dictionary_file.h"
 #include "storage/file_bytes.h"
-#include "storage/framed_file.h"
 #include "storage/sha256.h"
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
@@ -87,7 +87,7 @@ TEST(FramedFile, HeadersKeepTheirSizesAndFieldOrder) {
   const std::string bytes = encode_framed(with_reserved, "payload");
   ASSERT_EQ(bytes.size(), 56u + 7);
   EXPECT_EQ(bytes.substr(0, 8), "ABCDEFGH");
-  EXPECT_EQ(bytes.substr(8, 8), std::string("\x03\0\0\0\0\0\0\0", 8));  // version, reserved word
+  EXPECT_EQ(bytes.substr(8, 8), std::string("\x03\0\0\0\0\0\0\0", 8));   // version, reserved word
   EXPECT_EQ(bytes.substr(16, 8), std::string("\x07\0\0\0\0\0\0\0", 8));  // payload size
   const auto digest = sha256_digest("payload");
   EXPECT_EQ(bytes.substr(24, 32), std::string(reinterpret_cast<const char*>(digest.data()), 32));
@@ -106,8 +106,8 @@ void expect_format_error(const std::string& bytes, const FrameFormat& format, co
 }
 
 TEST(FramedFile, EveryDamageIsAFileFormatErrorNamingTheFile) {
-  const FrameFormat format{.magic = "ABCDEFGH", .version = 1, .reserved_word = true, .kind = "test file",
-                           .max_payload_bytes = 100};
+  const FrameFormat format{
+      .magic = "ABCDEFGH", .version = 1, .reserved_word = true, .kind = "test file", .max_payload_bytes = 100};
   const std::string good = encode_framed(format, "payload bytes");
   expect_format_error(good.substr(0, 20), format, "shorter than the 56-byte header");
   expect_format_error("X" + good.substr(1), format, "not a uniplanner test file (bad magic)");

@@ -58,7 +58,8 @@ TEST(NpzBadInput, MissingKeyWrongShapeWrongDtypeNonFinite) {
                {"s.npz: crosswalks", "expected shape (5, 30, 3), got (5, 30)"});
 
   NpzArchive dtype = scene_archive();
-  NpyArray text{{NpyKind::kUnicode, 4}, {10, 50, 3}, std::vector<uint8_t>(10 * 50 * 3 * 4, 0)};  // right shape, dtype <U1
+  NpyArray text{
+      {NpyKind::kUnicode, 4}, {10, 50, 3}, std::vector<uint8_t>(10 * 50 * 3 * 4, 0)};  // right shape, dtype <U1
   dtype.add("route_lanes", text);
   expect_error([&] { scene_from_npz(dtype); }, {"route_lanes", "expected a numeric array, got dtype <U1"});
 

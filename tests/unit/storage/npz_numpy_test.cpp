@@ -38,8 +38,10 @@ TEST(NpzNumpy, NumpyReadsWhatWeWrite) {
   std::vector<TrajectoryPair> pairs(4);
   const PairSource sources[] = {PairSource::kNuplan, PairSource::kWaymo, PairSource::kLyft, PairSource::kUnknown};
   for (size_t i = 0; i < pairs.size(); ++i) {
-    for (size_t k = 0; k < pairs[i].history.size(); ++k) pairs[i].history[k] = pattern_value(static_cast<int64_t>(i * 100 + k));
-    for (size_t k = 0; k < pairs[i].future.size(); ++k) pairs[i].future[k] = pattern_value(static_cast<int64_t>(i * 240 + k));
+    for (size_t k = 0; k < pairs[i].history.size(); ++k)
+      pairs[i].history[k] = pattern_value(static_cast<int64_t>(i * 100 + k));
+    for (size_t k = 0; k < pairs[i].future.size(); ++k)
+      pairs[i].future[k] = pattern_value(static_cast<int64_t>(i * 240 + k));
     pairs[i].source = sources[i];
   }
   write_pairs_npz(dir / "cpp_pairs.npz", pairs, ZipCompression::kDeflated);
@@ -93,7 +95,8 @@ TEST(NpzNumpy, ReadBackIsBitIdenticalAndDeterministic) {
   EXPECT_EQ(serialize_npz(scene_to_npz(scene), ZipCompression::kDeflated), deflated);
   for (const auto* bytes : {&stored, &deflated}) {
     const Scene back = scene_from_npz(parse_npz(*bytes, "memory"));
-    for (const SceneTensorField& f : scene_tensor_fields()) EXPECT_EQ((back.*f.in_scene).values(), (scene.*f.in_scene).values());
+    for (const SceneTensorField& f : scene_tensor_fields())
+      EXPECT_EQ((back.*f.in_scene).values(), (scene.*f.in_scene).values());
   }
 }
 

@@ -12,7 +12,6 @@
 #include "storage/shard.h"
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>

@@ -1,8 +1,8 @@
 #include "storage/safetensors.h"
+
 #include "tests/common/gradcheck.h"
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <cstdlib>
@@ -16,7 +16,8 @@ std::filesystem::path temp_path(const std::string& name) {
 }
 
 TEST(Safetensors, RoundTripsTensorsAndMetadata) {
-  TensorMap tensors{{"a.weight", testing::random_tensor({3, 4}, 1)}, {"a.bias", testing::random_tensor({4}, 2)},
+  TensorMap tensors{{"a.weight", testing::random_tensor({3, 4}, 1)},
+                    {"a.bias", testing::random_tensor({4}, 2)},
                     {"empty", Tensor({0, 5})}};
   const auto path = temp_path("roundtrip.safetensors");
   write_safetensors(path, tensors, {{"format", "pt"}});
@@ -79,11 +80,14 @@ TEST(Safetensors, InteroperatesWithThePythonReferenceWriter) {
   const auto from_cpp = temp_path("from_cpp.safetensors");
   const auto from_python = temp_path("from_python.safetensors");
   write_safetensors(from_cpp, {{"x", Tensor({2, 2}, std::vector<float>{1, 2, 3, 4})}});
-  const std::string script =
-      "import sys; sys.path.insert(0, '" UNIPLANNER_SOURCE_DIR "/tests/reference'); "
-      "import numpy as np, safetensors_io as io; t, _ = io.load('" + from_cpp.string() + "'); "
-      "assert t['x'].tolist() == [[1, 2], [3, 4]], t; "
-      "io.save('" + from_python.string() + "', {'y': t['x'] * 2, 'z': np.arange(3)}, {'k': 'v'})";
+  const std::string script = "import sys; sys.path.insert(0, '" UNIPLANNER_SOURCE_DIR
+                             "/tests/reference'); "
+                             "import numpy as np, safetensors_io as io; t, _ = io.load('" +
+                             from_cpp.string() +
+                             "'); "
+                             "assert t['x'].tolist() == [[1, 2], [3, 4]], t; "
+                             "io.save('" +
+                             from_python.string() + "', {'y': t['x'] * 2, 'z': np.arange(3)}, {'k': 'v'})";
   ASSERT_EQ(std::system(("/usr/bin/python3 -c \"" + script + "\"").c_str()), 0);
   const SafetensorsFile file = read_safetensors(from_python);
   EXPECT_EQ(file.tensors.at("y").values(), (std::vector<float>{2, 4, 6, 8}));

@@ -40,7 +40,8 @@ TEST(ShardChecksum, FlippedByteIsCaughtInItsBlockOnly) {
     reader.record(5);
     FAIL() << "corrupt block accepted";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("pairs.shard: record 4..7 (block 1): checksum mismatch"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("pairs.shard: record 4..7 (block 1): checksum mismatch"), std::string::npos)
+        << e.what();
   }
   EXPECT_EQ(reader.record(9)[0], 9.0f);  // block 2 is intact
 }
@@ -79,9 +80,12 @@ TEST(ShardChecksum, ValidateRecordNamesTheBadValue) {
     }
     return std::string("accepted");
   };
-  EXPECT_NE(message(1).find("bad_values.shard: record 1: future non-finite at element 117"), std::string::npos) << message(1);
-  EXPECT_NE(message(2).find("bad_values.shard: record 2: source 7.000000 is not a source code"), std::string::npos) << message(2);
-  EXPECT_NE(message(3).find("bad_values.shard: record 3: history non-finite at element 3"), std::string::npos) << message(3);
+  EXPECT_NE(message(1).find("bad_values.shard: record 1: future non-finite at element 117"), std::string::npos)
+      << message(1);
+  EXPECT_NE(message(2).find("bad_values.shard: record 2: source 7.000000 is not a source code"), std::string::npos)
+      << message(2);
+  EXPECT_NE(message(3).find("bad_values.shard: record 3: history non-finite at element 3"), std::string::npos)
+      << message(3);
 }
 
 }  // namespace

@@ -1,9 +1,10 @@
 // Shards and the loader: exact round trip, rank subsets that partition the data, seed+epoch
 // shuffling, prefetching to the end, and bad records skipped and counted (or reported).
+#include "storage/shard_loader.h"
+
 #include "core/world/synthetic_dataset.h"
 #include "storage/atomic_file.h"
 #include "storage/file_bytes.h"
-#include "storage/shard_loader.h"
 #include "tests/common/scratch_dir.h"
 
 #include <gtest/gtest.h>
@@ -25,7 +26,8 @@ std::vector<TrajectoryPair> numbered_pairs(int n) {
   return pairs;
 }
 
-std::filesystem::path write_pair_shard(const std::filesystem::path& path, const std::vector<TrajectoryPair>& pairs, uint32_t block = 8) {
+std::filesystem::path write_pair_shard(const std::filesystem::path& path, const std::vector<TrajectoryPair>& pairs,
+                                       uint32_t block = 8) {
   ShardWriter writer(path, ShardKind::kPair, block);
   for (const TrajectoryPair& p : pairs) writer.append(p);
   writer.finish();
@@ -60,7 +62,8 @@ TEST(Shard, SceneAndPairRecordsRoundTripExactly) {
   SceneBatch batch = SceneBatch::zeros(1);
   record_to_scene_batch(reader.record(1), 0, batch);
   const Scene back = scene_from_batch(batch, 0);
-  for (const SceneTensorField& f : scene_tensor_fields()) EXPECT_EQ((back.*f.in_scene).values(), (scene.*f.in_scene).values()) << f.key;
+  for (const SceneTensorField& f : scene_tensor_fields())
+    EXPECT_EQ((back.*f.in_scene).values(), (scene.*f.in_scene).values()) << f.key;
 
   const auto pairs = numbered_pairs(21);
   const ShardReader pair_reader(write_pair_shard(dir / "p.shard", pairs));
@@ -146,10 +149,12 @@ TEST(ShardLoader, BadRecordsAreReportedOrSkippedAndCounted) {
     strict.start_epoch(0);
     RecordBatch batch;
     try {
-      while (strict.next(batch)) {}
+      while (strict.next(batch)) {
+      }
       FAIL() << "corruption not reported";
     } catch (const std::runtime_error& e) {
-      EXPECT_NE(std::string(e.what()).find("a.shard: record 8..15 (block 1): checksum mismatch"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("a.shard: record 8..15 (block 1): checksum mismatch"), std::string::npos)
+          << e.what();
     }
   }
   c.skip_bad_records = true;

@@ -1,10 +1,9 @@
 // Gradient checks of SmoothL1, L_Plan, max over steps and the whole GFTM pre-training model
 // (GFTM + head + L_Plan), plus the frozen-GFTM contract: no backward work at all.
 #include "core/model/gftm_pretraining.h"
+#include "tests/common/gradcheck.h"
 
 #include <gtest/gtest.h>
-
-#include "tests/common/gradcheck.h"
 
 namespace up {
 namespace {
@@ -83,8 +82,7 @@ TEST(GftmFrozen, DoesNoBackwardWork) {
   PretrainingModel m;
   EXPECT_EQ(m.store.set_frozen("gftm", true), 4 + 4 + 2);  // LSTM, GRU, fusion
   int gftm_ready = 0;
-  m.store.set_gradient_ready_callback(
-      [&](int id) { gftm_ready += name_is_under(m.store.info(id).name, "gftm"); });
+  m.store.set_gradient_ready_callback([&](int id) { gftm_ready += name_is_under(m.store.info(id).name, "gftm"); });
   const Tensor history = testing::random_tensor({3, 7, 5}, 7);
   const Tensor future = testing::random_tensor({3, 6, 3}, 8);
   m.model.forward_backward(history, future);
@@ -93,10 +91,8 @@ TEST(GftmFrozen, DoesNoBackwardWork) {
   EXPECT_EQ(gftm_ready, 0);
   for (const ParameterInfo& info : m.store.infos()) {
     const float magnitude = m.store.find(info.name).grad_vector().cwiseAbs().sum();
-    if (info.frozen)
-      EXPECT_EQ(magnitude, 0.0f) << info.name;
-    else
-      EXPECT_GT(magnitude, 0.0f) << info.name << " (the head still trains)";
+    if (info.frozen) EXPECT_EQ(magnitude, 0.0f) << info.name;
+    else EXPECT_GT(magnitude, 0.0f) << info.name << " (the head still trains)";
   }
   // Unfrozen, the same step back-propagates all 7 steps through both branches.
   m.store.set_frozen("gftm", false);

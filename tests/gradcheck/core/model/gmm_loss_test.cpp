@@ -1,6 +1,7 @@
 // Finite-difference gradient check of GameFormer's imitation loss (GMM NLL of the best mode plus
 // the label-smoothed score cross-entropy), including clamped log-sigmas and a masked score row.
 #include "core/model/gmm_loss.h"
+
 #include "tests/common/gradcheck.h"
 
 #include <gtest/gtest.h>
@@ -8,8 +9,8 @@
 namespace up {
 namespace {
 
-using testing::GradcheckCase;
 using testing::check_gradients;
+using testing::GradcheckCase;
 using testing::random_tensor;
 
 TEST(GmmLossGradcheck, MeansLogSigmasAndScores) {
@@ -22,14 +23,16 @@ TEST(GmmLossGradcheck, MeansLogSigmasAndScores) {
   GmmLossCache cache;
   GradcheckCase c{.name = "gmm_loss",
                   .inputs = {&gmm, &scores},
-                  .forward = [&] {
-                    const GmmLossResult r = gmm_loss_forward(gmm, scores, gt, {}, &cache);
-                    return Tensor({1}, {r.loss});
-                  },
-                  .backward = [&](const Tensor& dy) {
-                    GmmLossGrads g = gmm_loss_backward(dy[0], cache);
-                    return std::vector<Tensor>{g.gmm, g.scores};
-                  }};
+                  .forward =
+                      [&] {
+                        const GmmLossResult r = gmm_loss_forward(gmm, scores, gt, {}, &cache);
+                        return Tensor({1}, {r.loss});
+                      },
+                  .backward =
+                      [&](const Tensor& dy) {
+                        GmmLossGrads g = gmm_loss_backward(dy[0], cache);
+                        return std::vector<Tensor>{g.gmm, g.scores};
+                      }};
   testing::GradcheckOptions options;
   options.max_elements = 512;  // every gmm element (480)
   EXPECT_TRUE(check_gradients(c, options));

@@ -1,4 +1,5 @@
 #include "core/model/kinematic_rollout.h"
+
 #include "tests/common/gradcheck.h"
 
 #include <gtest/gtest.h>
@@ -36,7 +37,7 @@ TEST(KinematicRolloutGradcheck, ClampedControlsAndStoppedSpeed) {
   // that stops the car (v clamped at 0): the finite differences see the same flat regions.
   Tensor controls = testing::random_tensor({2, 10, 2}, 5, -0.3f, 0.3f);
   for (int64_t t = 0; t < 10; ++t) {
-    controls[t * 2] = t < 4 ? -9.0f : -3.0f;  // sample 0 brakes to a stop
+    controls[t * 2] = t < 4 ? -9.0f : -3.0f;            // sample 0 brakes to a stop
     if (t % 3 == 0) controls[(10 + t) * 2 + 1] = 0.9f;  // sample 1 curvature clamped
   }
   const Tensor state = initial_states(2);

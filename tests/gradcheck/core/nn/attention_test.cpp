@@ -9,8 +9,8 @@
 namespace up {
 namespace {
 
-using testing::GradcheckCase;
 using testing::check_gradients;
+using testing::GradcheckCase;
 using testing::random_tensor;
 
 // Gives every bias a non-zero value so that the bias gradients are exercised meaningfully.
@@ -33,8 +33,7 @@ TEST(MultiheadAttentionGradcheck, CrossAttentionWithPaddingMask) {
   Rng rng(31);
   MultiheadAttention attention(store, "attn", {.embed_dim = 8, .num_heads = 2}, rng);
   randomise_biases(store, 40);
-  Tensor query = random_tensor({2, 3, 8}, 32), key = random_tensor({2, 5, 8}, 33),
-         value = random_tensor({2, 5, 8}, 34);
+  Tensor query = random_tensor({2, 3, 8}, 32), key = random_tensor({2, 5, 8}, 33), value = random_tensor({2, 5, 8}, 34);
   Mask mask({2, 5});
   mask.set(1, true);  // batch 0 ignores key 1
   mask.set(9, true);  // batch 1 ignores keys 3, 4
@@ -44,18 +43,18 @@ TEST(MultiheadAttentionGradcheck, CrossAttentionWithPaddingMask) {
                   .inputs = {&query, &key, &value},
                   .store = &store,
                   .forward = [&] { return attention.forward(query, key, value, mask, {}, &cache); },
-                  .backward = [&](const Tensor& dy) {
-                    MultiheadAttentionGrads g = attention.backward(dy, cache, true);
-                    return std::vector<Tensor>{g.query, g.key, g.value};
-                  }};
+                  .backward =
+                      [&](const Tensor& dy) {
+                        MultiheadAttentionGrads g = attention.backward(dy, cache, true);
+                        return std::vector<Tensor>{g.query, g.key, g.value};
+                      }};
   EXPECT_TRUE(check_gradients(c));
 }
 
 TEST(MultiheadAttentionGradcheck, SelfAttentionFullyMaskedElementAndDropout) {
   ParameterStore store;
   Rng rng(35);
-  MultiheadAttention attention(store, "attn", {.embed_dim = 6, .num_heads = 3, .dropout = 0.3f},
-                               rng);
+  MultiheadAttention attention(store, "attn", {.embed_dim = 6, .num_heads = 3, .dropout = 0.3f}, rng);
   randomise_biases(store, 50);
   Tensor x = random_tensor({3, 4, 6}, 36);
   Mask mask({3, 4});
@@ -63,13 +62,12 @@ TEST(MultiheadAttentionGradcheck, SelfAttentionFullyMaskedElementAndDropout) {
   mask.set(11, true);
   const DropoutStep step{.seed = 9, .step = 2, .training = true};
   MultiheadAttentionCache cache;
-  GradcheckCase c{.name = "MultiheadAttention self, dropout",
-                  .inputs = {&x},
-                  .store = &store,
-                  .forward = [&] { return attention.forward(x, x, x, mask, step, &cache); },
-                  .backward = [&](const Tensor& dy) {
-                    return std::vector<Tensor>{sum3(attention.backward(dy, cache, true))};
-                  }};
+  GradcheckCase c{
+      .name = "MultiheadAttention self, dropout",
+      .inputs = {&x},
+      .store = &store,
+      .forward = [&] { return attention.forward(x, x, x, mask, step, &cache); },
+      .backward = [&](const Tensor& dy) { return std::vector<Tensor>{sum3(attention.backward(dy, cache, true))}; }};
   EXPECT_TRUE(check_gradients(c));
 }
 
@@ -84,20 +82,20 @@ TEST(MultiheadAttentionGradcheck, CrossAttentionToOneMemory) {
                   .inputs = {&query, &memory},
                   .store = &store,
                   .forward = [&] { return attention.forward(query, memory, memory, Mask(), {}, &cache); },
-                  .backward = [&](const Tensor& dy) {
-                    MultiheadAttentionGrads g = attention.backward(dy, cache, true);
-                    g.key.vector() += g.value.vector();
-                    return std::vector<Tensor>{g.query, g.key};
-                  }};
+                  .backward =
+                      [&](const Tensor& dy) {
+                        MultiheadAttentionGrads g = attention.backward(dy, cache, true);
+                        g.key.vector() += g.value.vector();
+                        return std::vector<Tensor>{g.query, g.key};
+                      }};
   EXPECT_TRUE(check_gradients(c));
 }
 
 TEST(TransformerEncoderLayerGradcheck, PostNormWithMaskAndDropout) {
   ParameterStore store;
   Rng rng(37);
-  TransformerEncoderLayer layer(
-      store, "encoder.layers.0",
-      {.d_model = 8, .num_heads = 2, .dim_feedforward = 12, .dropout = 0.2f}, rng);
+  TransformerEncoderLayer layer(store, "encoder.layers.0",
+                                {.d_model = 8, .num_heads = 2, .dim_feedforward = 12, .dropout = 0.2f}, rng);
   randomise_biases(store, 60);
   Tensor x = random_tensor({2, 4, 8}, 38);
   Mask mask({2, 4});
@@ -109,9 +107,7 @@ TEST(TransformerEncoderLayerGradcheck, PostNormWithMaskAndDropout) {
                   .inputs = {&x},
                   .store = &store,
                   .forward = [&] { return layer.forward(x, mask, step, &cache); },
-                  .backward = [&](const Tensor& dy) {
-                    return std::vector<Tensor>{layer.backward(dy, cache, true)};
-                  }};
+                  .backward = [&](const Tensor& dy) { return std::vector<Tensor>{layer.backward(dy, cache, true)}; }};
   EXPECT_TRUE(check_gradients(c));
 }
 

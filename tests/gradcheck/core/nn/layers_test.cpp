@@ -14,8 +14,8 @@
 namespace up {
 namespace {
 
-using testing::GradcheckCase;
 using testing::check_gradients;
+using testing::GradcheckCase;
 using testing::random_tensor;
 
 // Keeps values at least `gap` away from zero, so a finite difference never straddles a kink.
@@ -30,33 +30,31 @@ TEST_P(ActivationGradcheck, Input) {
   const Activation kind = GetParam();
   Tensor x = away_from_zero(random_tensor({3, 7}, 21, -3.0f, 3.0f), 0.01f);
   ActivationCache cache;
-  GradcheckCase c{.name = std::string(activation_name(kind)),
-                  .inputs = {&x},
-                  .forward = [&] { return activation_forward(kind, x, &cache); },
-                  .backward = [&](const Tensor& dy) {
-                    return std::vector<Tensor>{activation_backward(kind, dy, cache)};
-                  }};
+  GradcheckCase c{
+      .name = std::string(activation_name(kind)),
+      .inputs = {&x},
+      .forward = [&] { return activation_forward(kind, x, &cache); },
+      .backward = [&](const Tensor& dy) { return std::vector<Tensor>{activation_backward(kind, dy, cache)}; }};
   EXPECT_TRUE(check_gradients(c));
 }
 
 INSTANTIATE_TEST_SUITE_P(All, ActivationGradcheck,
-                         ::testing::Values(Activation::kRelu, Activation::kGelu, Activation::kElu,
-                                           Activation::kSigmoid, Activation::kTanh),
+                         ::testing::Values(Activation::kRelu, Activation::kGelu, Activation::kElu, Activation::kSigmoid,
+                                           Activation::kTanh),
                          [](const auto& info) { return std::string(activation_name(info.param)); });
 
 TEST(SoftmaxGradcheck, SoftmaxAndLogSoftmax) {
   for (const bool log : {false, true}) {
     Tensor x = random_tensor({2, 3, 5}, 4, -2.0f, 2.0f);
     SoftmaxCache cache;
-    GradcheckCase c{.name = log ? "log_softmax" : "softmax",
-                    .inputs = {&x},
-                    .forward = [&] {
-                      return log ? log_softmax_forward(x, &cache) : softmax_forward(x, &cache);
-                    },
-                    .backward = [&](const Tensor& dy) {
-                      return std::vector<Tensor>{log ? log_softmax_backward(dy, cache)
-                                                     : softmax_backward(dy, cache)};
-                    }};
+    GradcheckCase c{
+        .name = log ? "log_softmax" : "softmax",
+        .inputs = {&x},
+        .forward = [&] { return log ? log_softmax_forward(x, &cache) : softmax_forward(x, &cache); },
+        .backward =
+            [&](const Tensor& dy) {
+              return std::vector<Tensor>{log ? log_softmax_backward(dy, cache) : softmax_backward(dy, cache)};
+            }};
     EXPECT_TRUE(check_gradients(c));
   }
 }
@@ -74,9 +72,7 @@ TEST(LayerNormGradcheck, InputWeightAndBias) {
                   .inputs = {&x},
                   .store = &store,
                   .forward = [&] { return norm.forward(x, &cache); },
-                  .backward = [&](const Tensor& dy) {
-                    return std::vector<Tensor>{norm.backward(dy, cache, true)};
-                  }};
+                  .backward = [&](const Tensor& dy) { return std::vector<Tensor>{norm.backward(dy, cache, true)}; }};
   EXPECT_TRUE(check_gradients(c));
 }
 
@@ -88,9 +84,7 @@ TEST(DropoutGradcheck, TrainingMaskIsTheSameInBackward) {
   GradcheckCase c{.name = "Dropout",
                   .inputs = {&x},
                   .forward = [&] { return dropout.forward(x, step, &cache); },
-                  .backward = [&](const Tensor& dy) {
-                    return std::vector<Tensor>{dropout.backward(dy, cache)};
-                  }};
+                  .backward = [&](const Tensor& dy) { return std::vector<Tensor>{dropout.backward(dy, cache)}; }};
   EXPECT_TRUE(check_gradients(c));
 }
 
@@ -103,11 +97,15 @@ TEST(EmbeddingGradcheck, WeightWithRepeatedIndices) {
   GradcheckCase c{.name = "Embedding",
                   .inputs = {},
                   .store = &store,
-                  .forward = [&] { return embedding.forward(indices, {2, 3}, &cache); },
-                  .backward = [&](const Tensor& dy) {
-                    embedding.backward(dy, cache);
-                    return std::vector<Tensor>{};
-                  }};
+                  .forward =
+                      [&] {
+                        return embedding.forward(indices, {2, 3}, &cache);
+                      },
+                  .backward =
+                      [&](const Tensor& dy) {
+                        embedding.backward(dy, cache);
+                        return std::vector<Tensor>{};
+                      }};
   EXPECT_TRUE(check_gradients(c));
 }
 
@@ -125,9 +123,7 @@ TEST(PoolingGradcheck, MaxOverMiddleAxisWithMask) {
   GradcheckCase c{.name = "max_pool",
                   .inputs = {&x},
                   .forward = [&] { return max_pool_forward(x, 1, mask, &cache); },
-                  .backward = [&](const Tensor& dy) {
-                    return std::vector<Tensor>{max_pool_backward(dy, cache)};
-                  }};
+                  .backward = [&](const Tensor& dy) { return std::vector<Tensor>{max_pool_backward(dy, cache)}; }};
   EXPECT_TRUE(check_gradients(c));
 }
 
@@ -137,9 +133,7 @@ TEST(PoolingGradcheck, MaxOverLastAxisUnmasked) {
   GradcheckCase c{.name = "max_pool last axis",
                   .inputs = {&x},
                   .forward = [&] { return max_pool_forward(x, -1, Mask(), &cache); },
-                  .backward = [&](const Tensor& dy) {
-                    return std::vector<Tensor>{max_pool_backward(dy, cache)};
-                  }};
+                  .backward = [&](const Tensor& dy) { return std::vector<Tensor>{max_pool_backward(dy, cache)}; }};
   EXPECT_TRUE(check_gradients(c));
 }
 
@@ -150,9 +144,7 @@ TEST(PoolingGradcheck, MeanWithMask) {
   GradcheckCase c{.name = "mean_pool",
                   .inputs = {&x},
                   .forward = [&] { return mean_pool_forward(x, 1, mask, &cache); },
-                  .backward = [&](const Tensor& dy) {
-                    return std::vector<Tensor>{mean_pool_backward(dy, cache)};
-                  }};
+                  .backward = [&](const Tensor& dy) { return std::vector<Tensor>{mean_pool_backward(dy, cache)}; }};
   EXPECT_TRUE(check_gradients(c));
 }
 
@@ -161,22 +153,25 @@ TEST(TensorOpsGradcheck, ConcatThenSlice) {
   // y = slice(concat(a, b), axis 1, [1, 4)): both backwards in one chain.
   GradcheckCase c{.name = "concat+slice",
                   .inputs = {&a, &b},
-                  .forward = [&] { return slice(concat({&a, &b}, 1), 1, 1, 4); },
-                  .backward = [&](const Tensor& dy) {
-                    return concat_backward(slice_backward(dy, {2, 4, 4}, 1, 1), {3, 1}, 1);
-                  }};
+                  .forward =
+                      [&] {
+                        return slice(concat({&a, &b}, 1), 1, 1, 4);
+                      },
+                  .backward =
+                      [&](const Tensor& dy) {
+                        return concat_backward(slice_backward(dy, {2, 4, 4}, 1, 1), {3, 1}, 1);
+                      }};
   EXPECT_TRUE(check_gradients(c));
 }
 
 TEST(TensorOpsGradcheck, GatherWithRepeatedIndices) {
   Tensor x = random_tensor({2, 4, 3}, 19);
   const std::vector<int64_t> indices = {3, 0, 3, 1, 1, 2};  // (2, 3); repeats accumulate
-  GradcheckCase c{.name = "gather",
-                  .inputs = {&x},
-                  .forward = [&] { return gather(x, 1, indices); },
-                  .backward = [&](const Tensor& dy) {
-                    return std::vector<Tensor>{gather_backward(dy, x.shape(), 1, indices)};
-                  }};
+  GradcheckCase c{
+      .name = "gather",
+      .inputs = {&x},
+      .forward = [&] { return gather(x, 1, indices); },
+      .backward = [&](const Tensor& dy) { return std::vector<Tensor>{gather_backward(dy, x.shape(), 1, indices)}; }};
   EXPECT_TRUE(check_gradients(c));
 }
 

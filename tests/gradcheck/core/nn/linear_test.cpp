@@ -1,4 +1,5 @@
 #include "core/nn/linear.h"
+
 #include "tests/common/gradcheck.h"
 
 #include <gtest/gtest.h>
@@ -29,16 +30,16 @@ TEST(LinearGradcheck, CatchesAWrongGradient) {
   store.set_frozen("fc", true);
   Tensor x = testing::random_tensor({3, 4}, 5);
   LinearCache cache;
-  testing::GradcheckCase c{
-      .name = "Linear (sign flipped)",
-      .inputs = {&x},
-      .store = &store,
-      .forward = [&] { return linear.forward(x, &cache); },
-      .backward = [&](const Tensor& dy) {
-        Tensor dx = linear.backward(dy, cache, true);
-        for (int64_t i = 0; i < dx.numel(); ++i) dx[i] = -dx[i];
-        return std::vector<Tensor>{dx};
-      }};
+  testing::GradcheckCase c{.name = "Linear (sign flipped)",
+                           .inputs = {&x},
+                           .store = &store,
+                           .forward = [&] { return linear.forward(x, &cache); },
+                           .backward =
+                               [&](const Tensor& dy) {
+                                 Tensor dx = linear.backward(dy, cache, true);
+                                 for (int64_t i = 0; i < dx.numel(); ++i) dx[i] = -dx[i];
+                                 return std::vector<Tensor>{dx};
+                               }};
   EXPECT_FALSE(testing::check_gradients(c));
 }
 

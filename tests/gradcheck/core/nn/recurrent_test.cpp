@@ -1,10 +1,10 @@
 // Finite-difference gradient checks of the LSTM and the GRU: inputs and every parameter, one and
 // two layers, with the frozen and input-gradient-free variants.
-#include <gtest/gtest.h>
-
 #include "core/nn/gru.h"
 #include "core/nn/lstm.h"
 #include "tests/common/gradcheck.h"
+
+#include <gtest/gtest.h>
 
 namespace up {
 namespace {
@@ -26,13 +26,12 @@ template <typename Layer, typename Cache, typename Config>
 }
 
 TEST(LstmGradcheck, OneLayer) {
-  EXPECT_TRUE(
-      (check_recurrent<Lstm, LstmCache>("LSTM", LstmConfig{.input_size = 3, .hidden_size = 4}, 2, 5)));
+  EXPECT_TRUE((check_recurrent<Lstm, LstmCache>("LSTM", LstmConfig{.input_size = 3, .hidden_size = 4}, 2, 5)));
 }
 
 TEST(LstmGradcheck, TwoLayers) {
-  EXPECT_TRUE((check_recurrent<Lstm, LstmCache>(
-      "LSTM x2", LstmConfig{.input_size = 3, .hidden_size = 4, .num_layers = 2}, 3, 4)));
+  EXPECT_TRUE((check_recurrent<Lstm, LstmCache>("LSTM x2",
+                                                LstmConfig{.input_size = 3, .hidden_size = 4, .num_layers = 2}, 3, 4)));
 }
 
 TEST(GruGradcheck, OneLayer) {
@@ -40,8 +39,8 @@ TEST(GruGradcheck, OneLayer) {
 }
 
 TEST(GruGradcheck, TwoLayers) {
-  EXPECT_TRUE((check_recurrent<Gru, GruCache>(
-      "GRU x2", GruConfig{.input_size = 3, .hidden_size = 4, .num_layers = 2}, 3, 4)));
+  EXPECT_TRUE(
+      (check_recurrent<Gru, GruCache>("GRU x2", GruConfig{.input_size = 3, .hidden_size = 4, .num_layers = 2}, 3, 4)));
 }
 
 TEST(LstmGradcheck, FrozenLowerLayerStillPassesGradientThrough) {

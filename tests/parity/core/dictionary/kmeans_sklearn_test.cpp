@@ -4,14 +4,13 @@
 #include "core/dictionary/kmeans.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
-
-#include <unistd.h>
 
 namespace up {
 namespace {
@@ -75,7 +74,8 @@ void expect_same_as_sklearn(const std::vector<float>& points, const std::vector<
   EXPECT_EQ(ours.labels, theirs.labels);
   ASSERT_EQ(ours.centroids.size(), theirs.centroids.size());
   double worst = 0;
-  for (size_t i = 0; i < ours.centroids.size(); ++i) worst = std::max(worst, std::abs(ours.centroids[i] - theirs.centroids[i]));
+  for (size_t i = 0; i < ours.centroids.size(); ++i)
+    worst = std::max(worst, std::abs(ours.centroids[i] - theirs.centroids[i]));
   EXPECT_LT(worst, 1e-5) << "largest centroid difference";
 }
 
@@ -98,7 +98,9 @@ TEST(KMeansVsSklearn, IterationCapStopsEarly) {
   const std::vector<float> points = blobs(c.n, c.d, 4, 0.1f, 13);
   Rng rng(5);
   expect_same_as_sklearn(points, kmeans_plus_plus(points.data(), c.n, c.d, c.k, rng), c);
-  EXPECT_EQ(lloyd_kmeans(points.data(), c.n, c.d, kmeans_plus_plus(points.data(), c.n, c.d, c.k, rng), c.config).iterations, 2);
+  EXPECT_EQ(
+      lloyd_kmeans(points.data(), c.n, c.d, kmeans_plus_plus(points.data(), c.n, c.d, c.k, rng), c.config).iterations,
+      2);
 }
 
 TEST(KMeansVsSklearn, EmptyClusterTakesTheFarthestPoint) {

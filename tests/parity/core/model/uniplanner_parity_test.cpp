@@ -33,8 +33,8 @@ namespace {
 constexpr double kTolerance = 1e-4;
 
 storage::TensorMap load_golden(const std::string& phase) {
-  const std::filesystem::path path =
-      std::filesystem::path(UNIPLANNER_SOURCE_DIR) / "tests/reference/golden" / ("uniplanner_" + phase + ".safetensors");
+  const std::filesystem::path path = std::filesystem::path(UNIPLANNER_SOURCE_DIR) / "tests/reference/golden" /
+                                     ("uniplanner_" + phase + ".safetensors");
   return storage::read_safetensors(path).tensors;
 }
 
@@ -106,9 +106,8 @@ void expect_gradients(const ParameterStore& store, const storage::TensorMap& gol
     }
   }
   EXPECT_GT(trained, 0);
-  const auto golden_gradients = std::count_if(golden.begin(), golden.end(), [](const auto& entry) {
-    return entry.first.starts_with("grad.");
-  });
+  const auto golden_gradients =
+      std::count_if(golden.begin(), golden.end(), [](const auto& entry) { return entry.first.starts_with("grad."); });
   EXPECT_EQ(trained, golden_gradients) << "torch computed gradients of parameters the store does not have";
 }
 

@@ -2,18 +2,18 @@
 // pre-training step (GFTM + head + L_Plan) against tests/reference/recurrent_reference.py: every
 // case on the committed goldens (tests/reference/golden/recurrent/) and once more on a live re-run
 // of the script when torch is importable. Machinery and tolerances: tests/common/golden.h.
+#include "core/model/gftm_pretraining.h"
+#include "core/nn/gru.h"
+#include "core/nn/lstm.h"
+#include "core/nn/smooth_l1_loss.h"
+#include "core/optim/adamw.h"
+#include "core/optim/gradient_clipping.h"
+#include "core/optim/lr_schedule.h"
+#include "tests/common/golden.h"
+
 #include <gtest/gtest.h>
 
 #include <sstream>
-
-#include "core/optim/adamw.h"
-#include "core/model/gftm_pretraining.h"
-#include "core/optim/gradient_clipping.h"
-#include "core/nn/gru.h"
-#include "core/optim/lr_schedule.h"
-#include "core/nn/lstm.h"
-#include "core/nn/smooth_l1_loss.h"
-#include "tests/common/golden.h"
 
 namespace up {
 namespace {
@@ -26,9 +26,7 @@ using testing::kGradientTolerance;
 using testing::kOutputTolerance;
 using testing::ParityCase;
 
-Golden load_case(const fs::path& dir, const std::string& name) {
-  return Golden::load(dir / (name + ".safetensors"));
-}
+Golden load_case(const fs::path& dir, const std::string& name) { return Golden::load(dir / (name + ".safetensors")); }
 
 Tensor scalar(float value) { return Tensor({1}, {value}); }
 
@@ -69,8 +67,8 @@ void check_smooth_l1(const fs::path& dir) {
   SmoothL1Cache cache;
   const float loss = smooth_l1_forward(golden.input("prediction"), golden.input("target"), &cache);
   EXPECT_TRUE(compare("loss", scalar(loss), golden.output("loss"), kOutputTolerance));
-  EXPECT_TRUE(compare("dprediction", smooth_l1_backward(1.0f, cache), golden.grad_input("prediction"),
-                      kGradientTolerance));
+  EXPECT_TRUE(
+      compare("dprediction", smooth_l1_backward(1.0f, cache), golden.grad_input("prediction"), kGradientTolerance));
 }
 
 std::vector<int64_t> integer_list(const std::string& text) {
@@ -101,8 +99,8 @@ void check_adamw(const fs::path& dir) {
       set_gradient(store, "fc." + name, golden.tensor(tag + "grad_param." + name));
     adamw.step(schedule.lr_at(step - 1));
     for (const std::string name : {"weight", "bias"})
-      EXPECT_TRUE(compare(tag + name, value_of(store, "fc." + name), golden.tensor(tag + "param." + name),
-                          kOutputTolerance));
+      EXPECT_TRUE(
+          compare(tag + name, value_of(store, "fc." + name), golden.tensor(tag + "param." + name), kOutputTolerance));
   }
 }
 
@@ -111,14 +109,12 @@ void check_clip(const fs::path& dir) {
   ParameterStore store;
   store.declare("fc.weight", {3, 5});
   store.declare("fc.bias", {3});
-  for (const std::string name : {"weight", "bias"})
-    set_gradient(store, "fc." + name, golden.input("grad." + name));
+  for (const std::string name : {"weight", "bias"}) set_gradient(store, "fc." + name, golden.input("grad." + name));
   const double total = clip_grad_norm(store, golden.metadata_double("max_norm"));
-  EXPECT_TRUE(compare("total_norm", scalar(static_cast<float>(total)), golden.output("total_norm"),
-                      kOutputTolerance));
+  EXPECT_TRUE(compare("total_norm", scalar(static_cast<float>(total)), golden.output("total_norm"), kOutputTolerance));
   for (const std::string name : {"weight", "bias"})
-    EXPECT_TRUE(compare("clipped " + name, gradient_of(store, "fc." + name), golden.output("grad." + name),
-                        kOutputTolerance));
+    EXPECT_TRUE(
+        compare("clipped " + name, gradient_of(store, "fc." + name), golden.output("grad." + name), kOutputTolerance));
 }
 
 // The phase-I trainer's step (core/model/gftm_pretraining.h) on the golden's weights and batch.
@@ -130,8 +126,8 @@ void check_gftm(const fs::path& dir) {
   golden.load_parameters(store, "");
   EXPECT_TRUE(compare("prior", model.gftm().forward(golden.input("history"), nullptr), golden.output("prior"),
                       kOutputTolerance));
-  EXPECT_TRUE(compare("predicted", model.predict(golden.input("history")), golden.output("predicted"),
-                      kOutputTolerance));
+  EXPECT_TRUE(
+      compare("predicted", model.predict(golden.input("history")), golden.output("predicted"), kOutputTolerance));
   const float loss = model.forward_backward(golden.input("history"), golden.input("future"));
   EXPECT_TRUE(compare("loss", scalar(loss), golden.output("loss"), kOutputTolerance));
   EXPECT_TRUE(compare_parameter_grads(store, "", golden));
@@ -155,9 +151,7 @@ TEST_P(RecurrentParity, CommittedGolden) { GetParam().check(testing::committed_g
 INSTANTIATE_TEST_SUITE_P(Cases, RecurrentParity, ::testing::ValuesIn(all_cases()),
                          [](const auto& info) { return info.param.name; });
 
-TEST(RecurrentParityLive, RerunsTheReferenceScript) {
-  testing::run_live_parity("recurrent_reference.py", all_cases());
-}
+TEST(RecurrentParityLive, RerunsTheReferenceScript) { testing::run_live_parity("recurrent_reference.py", all_cases()); }
 
 }  // namespace
 }  // namespace up

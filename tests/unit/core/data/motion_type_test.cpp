@@ -3,6 +3,7 @@
 // to the next double above it, so a result differing by one ulp in either direction changes the
 // type and fails the test.
 #include "core/data/motion_type.h"
+
 #include "core/tensor/random.h"
 
 #include <gtest/gtest.h>
@@ -71,20 +72,26 @@ TEST(MotionType, MeansMatchThePlainFormulaToTheBit) {
     const MotionThresholds only_heading{.stationary_speed = -1, .turn_heading = h, .turn_yaw_rate = 1e300};
     const MotionType turn = r.heading_change > 0 ? MotionType::kLeftTurn : MotionType::kRightTurn;
     if (h > 0) {
-      EXPECT_EQ(classify(poses, stride, {.stationary_speed = -1, .turn_heading = std::nextafter(h, 0.0), .turn_yaw_rate = 1e300}), turn)
+      EXPECT_EQ(classify(poses, stride,
+                         {.stationary_speed = -1, .turn_heading = std::nextafter(h, 0.0), .turn_yaw_rate = 1e300}),
+                turn)
           << trial;
     }
     EXPECT_EQ(classify(poses, stride, only_heading), MotionType::kForward) << trial;
     // The yaw-rate and curvature rule, with the heading rule off.
     const double w = std::abs(r.yaw_rate), c = std::abs(r.curvature);
-    const MotionType by_rate = r.yaw_rate > 0 && r.curvature > 0 ? MotionType::kLeftTurn
+    const MotionType by_rate = r.yaw_rate > 0 && r.curvature > 0   ? MotionType::kLeftTurn
                                : r.yaw_rate < 0 && r.curvature < 0 ? MotionType::kRightTurn
-                                                                    : MotionType::kForward;
-    EXPECT_EQ(classify(poses, stride, {.stationary_speed = -1, .turn_heading = 1e300, .turn_yaw_rate = std::nextafter(w, 0.0),
-                                       .turn_curvature = std::nextafter(c, 0.0)}),
+                                                                   : MotionType::kForward;
+    EXPECT_EQ(classify(poses, stride,
+                       {.stationary_speed = -1,
+                        .turn_heading = 1e300,
+                        .turn_yaw_rate = std::nextafter(w, 0.0),
+                        .turn_curvature = std::nextafter(c, 0.0)}),
               w > 0 && c > 0 ? by_rate : MotionType::kForward)
         << trial;
-    EXPECT_EQ(classify(poses, stride, {.stationary_speed = -1, .turn_heading = 1e300, .turn_yaw_rate = w, .turn_curvature = 0}),
+    EXPECT_EQ(classify(poses, stride,
+                       {.stationary_speed = -1, .turn_heading = 1e300, .turn_yaw_rate = w, .turn_curvature = 0}),
               MotionType::kForward)
         << trial;
   }
@@ -97,7 +104,8 @@ TEST(MotionType, NonFiniteStepsTakeTheLibraryPath) {
   // make the curvature NaN and the pair Forward.
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const std::vector<float> poses = {0, -3e38f, 0, nan, 3e38f, 0.01f};
-  const MotionThresholds thresholds{.stationary_speed = -1, .turn_heading = 1e300, .turn_yaw_rate = 0.05, .turn_curvature = -1};
+  const MotionThresholds thresholds{
+      .stationary_speed = -1, .turn_heading = 1e300, .turn_yaw_rate = 0.05, .turn_curvature = -1};
   EXPECT_EQ(classify(poses, 3, thresholds), MotionType::kLeftTurn);
 }
 

@@ -2,8 +2,9 @@
 // score, one query and one entry at a time (small, world-sized and one-group dictionaries, K
 // below and above a group of 32); tie-breaking; the (B, K, 80, 3) candidate tensor.
 #include "core/dictionary/dictionary_retrieval.h"
-#include "core/world/unicycle_pairs.h"
+
 #include "core/world/synthetic_dataset.h"
+#include "core/world/unicycle_pairs.h"
 
 #include <gtest/gtest.h>
 
@@ -21,7 +22,8 @@ TrajectoryDictionary small_dictionary() {
 Tensor query_histories(int64_t n, uint64_t seed) {
   const std::vector<TrajectoryPair> pairs = generate_synthetic_pairs({n, seed});
   Tensor histories({n, 20, 5});
-  for (int64_t i = 0; i < n; ++i) std::copy(pairs[i].history.begin(), pairs[i].history.end(), histories.data() + i * 100);
+  for (int64_t i = 0; i < n; ++i)
+    std::copy(pairs[i].history.begin(), pairs[i].history.end(), histories.data() + i * 100);
   return histories;
 }
 
@@ -60,7 +62,8 @@ std::vector<TrajectoryPair> world_pairs(int64_t n, uint64_t seed) {
 
 // Every query's top K equals the brute-force one (up to float ties), for each setting (K < M).
 void expect_brute_force_results(const TrajectoryDictionary& d, const Tensor& queries,
-                                const std::vector<RetrievalConfig>& configs = {{9, 0.3f}, {4, 0.9f}, {1, 0.0f}, {3, 1.0f}}) {
+                                const std::vector<RetrievalConfig>& configs = {
+                                    {9, 0.3f}, {4, 0.9f}, {1, 0.0f}, {3, 1.0f}}) {
   const DictionaryRetriever retriever(d);
   for (const RetrievalConfig& config : configs) {
     const RetrievalResult r = retriever.retrieve(queries, config);
@@ -95,7 +98,8 @@ TEST(DictionaryRetrieval, MatchesBruteForceOnWorldPairs) {
   ASSERT_GT(d.size(), 100 * 32);
   const std::vector<TrajectoryPair> pairs = world_pairs(400, 6);
   Tensor queries({400, 20, 5});
-  for (int64_t i = 0; i < 400; ++i) std::copy(pairs[i].history.begin(), pairs[i].history.end(), queries.data() + i * 100);
+  for (int64_t i = 0; i < 400; ++i)
+    std::copy(pairs[i].history.begin(), pairs[i].history.end(), queries.data() + i * 100);
   expect_brute_force_results(d, queries);
 }
 

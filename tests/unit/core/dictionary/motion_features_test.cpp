@@ -1,6 +1,7 @@
 // Motion features, clipping and binning on a hand-worked history (ref/uniplanner.md §6).
-#include "core/dictionary/binning.h"
 #include "core/dictionary/motion_features.h"
+
+#include "core/dictionary/binning.h"
 
 #include <gtest/gtest.h>
 
@@ -41,8 +42,8 @@ TEST(MotionFeatures, ClipLimitsAreConfigurable) {
   loose.max_acceleration = 1000;
   loose.max_curvature = 1000;
   const MotionFeatures f = compute_motion_features(hand_worked_history().data(), loose);
-  EXPECT_NEAR(f[0], -100.0 / 19.0, 1e-5);                 // the raw -100 m/s² step
-  EXPECT_NEAR(f[2], (19 * 0.025 - 0.5) / 20.0, 1e-7);     // -0.05/0.1 = -0.5 is not clipped either way
+  EXPECT_NEAR(f[0], -100.0 / 19.0, 1e-5);              // the raw -100 m/s² step
+  EXPECT_NEAR(f[2], (19 * 0.025 - 0.5) / 20.0, 1e-7);  // -0.05/0.1 = -0.5 is not clipped either way
 }
 
 TEST(MotionFeatures, BatchedMatchesSingle) {
@@ -61,7 +62,8 @@ TEST(MotionFeatures, BatchedMatchesSingle) {
 
 TEST(Binning, BoundariesFloorTowardsMinusInfinity) {
   EXPECT_EQ(compute_bin_key({2.0f, 3.0f, 0.0f, -0.0f, 0.05f}, kPaperBinResolution), (BinKey{1, 3, 0, 0, 0}));
-  EXPECT_EQ(compute_bin_key({-1e-6f, -3.0f, -0.01f, -0.05f, -0.15f}, kPaperBinResolution), (BinKey{-1, -3, -1, -1, -2}));
+  EXPECT_EQ(compute_bin_key({-1e-6f, -3.0f, -0.01f, -0.05f, -0.15f}, kPaperBinResolution),
+            (BinKey{-1, -3, -1, -1, -2}));
 }
 
 TEST(Binning, RejectsNonFiniteFeaturesAndBadResolution) {

@@ -26,7 +26,8 @@ TEST(OrderedSums, SameBitsAsEigenForEveryBlockRemainder) {
       const std::vector<float> rows = mixed_values(n * d, static_cast<uint32_t>(n * d));
       std::vector<double> centre(d);
       for (int64_t j = 0; j < d; ++j) centre[j] = 0.37 * static_cast<double>(rows[j]) + 1e-3 * static_cast<double>(j);
-      const Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> x(rows.data(), n, d);
+      const Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> x(rows.data(), n,
+                                                                                                      d);
       const Eigen::Map<const Eigen::RowVectorXd> c(centre.data(), d);
       std::vector<double> distances(n), norms(n), sums(d);
       ordered_squared_distances(rows.data(), n, d, centre.data(), distances.data());
@@ -47,12 +48,14 @@ TEST(OrderedSums, DistancesToEachCentreAreThoseOfOneCentreAtATime) {
       for (int64_t t : {1, 2, 3, 5}) {  // groups of up to 4 centres, and a remainder
         const std::vector<float> rows = mixed_values(n * d, static_cast<uint32_t>(n * d + t));
         std::vector<double> centres(t * d);
-        for (int64_t k = 0; k < t * d; ++k) centres[k] = 0.5 * static_cast<double>(rows[k % (n * d)]) - 1e-2 * static_cast<double>(k);
+        for (int64_t k = 0; k < t * d; ++k)
+          centres[k] = 0.5 * static_cast<double>(rows[k % (n * d)]) - 1e-2 * static_cast<double>(k);
         std::vector<double> each(t * n), one(n);
         ordered_squared_distances_to_each(rows.data(), n, d, centres.data(), t, each.data());
         for (int64_t c = 0; c < t; ++c) {
           ordered_squared_distances(rows.data(), n, d, centres.data() + c * d, one.data());
-          for (int64_t i = 0; i < n; ++i) ASSERT_EQ(each[c * n + i], one[i]) << "d " << d << " n " << n << " centre " << c << " row " << i;
+          for (int64_t i = 0; i < n; ++i)
+            ASSERT_EQ(each[c * n + i], one[i]) << "d " << d << " n " << n << " centre " << c << " row " << i;
         }
       }
 }

@@ -1,7 +1,8 @@
 // The in-memory dictionary build (paper Algorithm 1): representative selection, determinism,
 // independence from how the pairs are split into bins-owning shares, and bad inputs.
-#include "core/world/unicycle_pairs.h"
 #include "core/dictionary/trajectory_dictionary.h"
+
+#include "core/world/unicycle_pairs.h"
 #include "tests/common/dictionary_expectations.h"
 
 #include <gtest/gtest.h>
@@ -60,8 +61,7 @@ TEST(TrajectoryDictionary, EntriesAreOrderedAndAtMostFourPerBin) {
                          (d.bin_keys[i - 1] == d.bin_keys[i] && d.pair_indices[i - 1] < d.pair_indices[i]);
     EXPECT_TRUE(ordered) << "entry " << i;
   }
-  for (int64_t i = 0; i < d.size(); ++i)
-    EXPECT_LE(std::count(d.bin_keys.begin(), d.bin_keys.end(), d.bin_keys[i]), 4);
+  for (int64_t i = 0; i < d.size(); ++i) EXPECT_LE(std::count(d.bin_keys.begin(), d.bin_keys.end(), d.bin_keys[i]), 4);
   EXPECT_LE(d.bins, d.size());
   // The statistics are those of the entries' features.
   double mean_speed = 0;

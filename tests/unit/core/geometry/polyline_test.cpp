@@ -1,8 +1,9 @@
 // The two polylines of today's geometry stacks on paths with known answers: world::Polyline (lane
 // centrelines of the synthetic world) and sim::Polyline (baselines of the closed-loop simulator).
 // The L-shaped path runs (0,0) -> (10,0) -> (10,5): 15 m, heading 0 then π/2.
-#include "core/simulation/scenario/geometry.h"
 #include "core/world/polyline.h"
+
+#include "core/simulation/scenario/geometry.h"
 
 #include <gtest/gtest.h>
 

@@ -4,15 +4,15 @@
 // loss, and a non-finite loss is returned for the data-parallel step to skip.
 #include "core/model/gftm_pretraining.h"
 
+#include "core/model/uniplanner_model.h"
+#include "core/optim/adamw.h"
+#include "tests/common/gradcheck.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#include "core/model/uniplanner_model.h"
-#include "core/optim/adamw.h"
-#include "tests/common/gradcheck.h"
 
 namespace up {
 namespace {
@@ -44,8 +44,8 @@ TEST(GftmPretraining, ReusedCachesGiveTheFreshModelsStepBitForBit) {
   ParameterStore reused_store;
   Rng reused_rng(5);
   GftmPretrainingModel reused(reused_store, config, reused_rng);
-  const std::pair<const Tensor*, const Tensor*> batches[] = {{&history_a, &future_a}, {&history_b, &future_b},
-                                                             {&history_a, &future_a}};
+  const std::pair<const Tensor*, const Tensor*> batches[] = {
+      {&history_a, &future_a}, {&history_b, &future_b}, {&history_a, &future_a}};
   for (const auto& [history, future] : batches) {
     ParameterStore fresh_store;
     Rng fresh_rng(5);
@@ -70,7 +70,8 @@ TEST(GftmPretraining, StartsFromTheNetworksInitialGftm) {
     ASSERT_EQ(same.name, info.name);
     ASSERT_EQ(same.shape, info.shape);
     const auto values = store.values().subspan(static_cast<size_t>(info.offset), static_cast<size_t>(info.numel));
-    EXPECT_TRUE(std::equal(values.begin(), values.end(), whole.parameters().values().begin() + same.offset)) << info.name;
+    EXPECT_TRUE(std::equal(values.begin(), values.end(), whole.parameters().values().begin() + same.offset))
+        << info.name;
   }
 }
 

@@ -2,8 +2,9 @@
 // S2D masks only in phase II and reports its share, HFTDN's zero-initialised injection leaves the
 // phase-II network bit-identical, parameters round-trip through safetensors, and the paper sizes
 // give GameFormer-Planner's parameter count. Inputs are the committed parity golden's tiny batch.
-#include "core/geometry/angle.h"
 #include "core/model/uniplanner_model.h"
+
+#include "core/geometry/angle.h"
 #include "storage/safetensors.h"
 #include "tests/common/scratch_dir.h"
 
@@ -33,7 +34,8 @@ GoldenBatch golden_batch() {
 double max_difference(const Tensor& a, const Tensor& b) {
   EXPECT_EQ(a.shape(), b.shape());
   double m = 0.0;
-  for (int64_t i = 0; i < std::min(a.numel(), b.numel()); ++i) m = std::max(m, static_cast<double>(std::abs(a[i] - b[i])));
+  for (int64_t i = 0; i < std::min(a.numel(), b.numel()); ++i)
+    m = std::max(m, static_cast<double>(std::abs(a[i] - b[i])));
   return m;
 }
 
@@ -81,12 +83,14 @@ TEST(UniPlannerModel, S2dMasksOnlyInPhaseTwoAndReportsItsShare) {
   const DropoutStep no_dropout;
   EXPECT_EQ(masked_share(unmasked.forward(inputs, Mode::kMain, no_dropout, nullptr).s2d_mask), 0.0f);
   EXPECT_GT(max_difference(model.forward(inputs, Mode::kMain, no_dropout, nullptr).plan,
-                           unmasked.forward(inputs, Mode::kMain, no_dropout, nullptr).plan), 1e-3);
+                           unmasked.forward(inputs, Mode::kMain, no_dropout, nullptr).plan),
+            1e-3);
   const ModelOutputs phase3 = model.forward(inputs, Mode::kHftdn, no_dropout, nullptr);
   EXPECT_TRUE(phase3.s2d_mask.empty());
   EXPECT_LT(max_difference(phase3.plan, unmasked.forward(inputs, Mode::kHftdn, no_dropout, nullptr).plan), 1e-5);
   EXPECT_LT(max_difference(model.forward(inputs, Mode::kInference, no_dropout, nullptr).plan,
-                           unmasked.forward(inputs, Mode::kInference, no_dropout, nullptr).plan), 1e-5);
+                           unmasked.forward(inputs, Mode::kInference, no_dropout, nullptr).plan),
+            1e-5);
   EXPECT_TRUE(model.evaluate(inputs).outputs.s2d_mask.empty());
   EXPECT_EQ(model.evaluate(inputs).s2d_masked_share, 0.0f);
 }

@@ -1,16 +1,16 @@
 // Behaviour of the layers that gradchecks and parity do not pin down: dropout reproducibility and
 // statistics, the defined fully-masked attention row, frozen modules, closed forms of the GMM
 // loss, and bad input (shape errors naming the layer and both shapes, bad indices).
+#include "core/model/gmm_loss.h"
 #include "core/nn/activations.h"
-#include "core/tensor/allocation_policy.h"
 #include "core/nn/dropout.h"
 #include "core/nn/embedding.h"
-#include "core/model/gmm_loss.h"
 #include "core/nn/layer_norm.h"
 #include "core/nn/multihead_attention.h"
 #include "core/nn/pooling.h"
-#include "core/tensor/tensor_ops.h"
 #include "core/nn/transformer_encoder_layer.h"
+#include "core/tensor/allocation_policy.h"
+#include "core/tensor/tensor_ops.h"
 #include "tests/common/gradcheck.h"
 
 #include <gtest/gtest.h>
@@ -36,9 +36,7 @@ std::string message_of(F&& f) {
   return "";
 }
 
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 // ---------------------------------------------------------------------------------------------
 // Dropout
@@ -72,8 +70,7 @@ TEST(Dropout, KeepsOneMinusPAndScalesTheSurvivors) {
   const float p = 0.3f;
   Dropout dropout("d", {.p = p});
   const int64_t n = 200000;
-  const Tensor y = dropout.forward(Tensor({n}, 1.0f), {.seed = 1, .step = 0, .training = true},
-                                   nullptr);
+  const Tensor y = dropout.forward(Tensor({n}, 1.0f), {.seed = 1, .step = 0, .training = true}, nullptr);
   int64_t kept = 0;
   for (int64_t i = 0; i < n; ++i) {
     if (y[i] != 0.0f) {
@@ -94,7 +91,7 @@ TEST(Dropout, AnElementsDrawDoesNotDependOnTheTensorSize) {
   int64_t kept_in_tail = 0;
   for (int64_t i = 0; i < 1000; ++i) ASSERT_EQ(short_y[i], long_y[i]) << "element " << i;
   for (int64_t i = 992; i < 1003; ++i) kept_in_tail += long_y[i] != 0.0f;
-  EXPECT_GT(kept_in_tail, 0);   // the partial block draws real bits (P(all 11 equal) = 2^-10)
+  EXPECT_GT(kept_in_tail, 0);  // the partial block draws real bits (P(all 11 equal) = 2^-10)
   EXPECT_LT(kept_in_tail, 11);
 }
 
@@ -102,14 +99,12 @@ TEST(Dropout, EvaluationIsTheIdentity) {
   Dropout dropout("d", {.p = 0.9f});
   const Tensor x = random_tensor({4, 5}, 3);
   DropoutCache cache;
-  EXPECT_EQ(dropout.forward(x, {.seed = 1, .step = 5, .training = false}, &cache).values(),
-            x.values());
+  EXPECT_EQ(dropout.forward(x, {.seed = 1, .step = 5, .training = false}, &cache).values(), x.values());
   EXPECT_EQ(dropout.backward(x, cache).values(), x.values());
 }
 
 TEST(Dropout, RejectsAProbabilityOutsideZeroOne) {
-  EXPECT_TRUE(contains(message_of<std::invalid_argument>([] { Dropout("enc.drop", {.p = 1.5f}); }),
-                       "enc.drop"));
+  EXPECT_TRUE(contains(message_of<std::invalid_argument>([] { Dropout("enc.drop", {.p = 1.5f}); }), "enc.drop"));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -156,8 +151,7 @@ TEST(MultiheadAttention, FrozenWithoutInputGradsDoesNoWork) {
 TEST(TransformerEncoderLayer, FrozenWithoutInputGradsReturnsAtOnce) {
   ParameterStore store;
   Rng rng(1);
-  TransformerEncoderLayer layer(store, "gftm.enc",
-                                {.d_model = 4, .num_heads = 2, .dim_feedforward = 8}, rng);
+  TransformerEncoderLayer layer(store, "gftm.enc", {.d_model = 4, .num_heads = 2, .dim_feedforward = 8}, rng);
   store.set_frozen("gftm", true);
   const Tensor x = random_tensor({1, 3, 4}, 3);
   TransformerEncoderLayerCache cache;
@@ -171,8 +165,7 @@ TEST(TransformerEncoderLayer, FrozenWithoutInputGradsReturnsAtOnce) {
 TEST(MultiheadAttention, ReportsEveryTrainableParameterReady) {
   ParameterStore store;
   Rng rng(1);
-  TransformerEncoderLayer layer(store, "enc", {.d_model = 4, .num_heads = 2, .dim_feedforward = 8},
-                                rng);
+  TransformerEncoderLayer layer(store, "enc", {.d_model = 4, .num_heads = 2, .dim_feedforward = 8}, rng);
   std::vector<int> ready;
   store.set_gradient_ready_callback([&](int id) { ready.push_back(id); });
   const Tensor x = random_tensor({1, 3, 4}, 3);
@@ -188,17 +181,15 @@ TEST(MultiheadAttention, ReportsEveryTrainableParameterReady) {
 TEST(MultiheadAttention, ParameterNamesAreTorchStateDictNames) {
   ParameterStore store;
   Rng rng(1);
-  TransformerEncoderLayer layer(store, "encoder.layers.0",
-                                {.d_model = 8, .num_heads = 2, .dim_feedforward = 16}, rng);
+  TransformerEncoderLayer layer(store, "encoder.layers.0", {.d_model = 8, .num_heads = 2, .dim_feedforward = 16}, rng);
   std::vector<std::string> names;
   for (const ParameterInfo& info : store.infos()) names.push_back(info.name);
   const std::string p = "encoder.layers.0.";
-  EXPECT_EQ(names, (std::vector<std::string>{
-                       p + "self_attn.in_proj_weight", p + "self_attn.in_proj_bias",
-                       p + "self_attn.out_proj.weight", p + "self_attn.out_proj.bias",
-                       p + "linear1.weight", p + "linear1.bias", p + "linear2.weight",
-                       p + "linear2.bias", p + "norm1.weight", p + "norm1.bias",
-                       p + "norm2.weight", p + "norm2.bias"}));
+  EXPECT_EQ(names,
+            (std::vector<std::string>{
+                p + "self_attn.in_proj_weight", p + "self_attn.in_proj_bias", p + "self_attn.out_proj.weight",
+                p + "self_attn.out_proj.bias", p + "linear1.weight", p + "linear1.bias", p + "linear2.weight",
+                p + "linear2.bias", p + "norm1.weight", p + "norm1.bias", p + "norm2.weight", p + "norm2.bias"}));
 }
 
 TEST(MultiheadAttention, ShapeErrorsNameTheLayerAndBothShapes) {
@@ -206,18 +197,14 @@ TEST(MultiheadAttention, ShapeErrorsNameTheLayerAndBothShapes) {
   Rng rng(1);
   MultiheadAttention attention(store, "decoder.cross_attn", {.embed_dim = 4, .num_heads = 2}, rng);
   const Tensor query({2, 3, 4}), key({2, 5, 4}), wrong_key({2, 5, 6});
-  std::string what = message_of<std::invalid_argument>(
-      [&] { attention.forward(query, wrong_key, wrong_key, Mask(), {}, nullptr); });
+  std::string what =
+      message_of<std::invalid_argument>([&] { attention.forward(query, wrong_key, wrong_key, Mask(), {}, nullptr); });
   EXPECT_TRUE(contains(what, "decoder.cross_attn")) << what;
   EXPECT_TRUE(contains(what, "(2, 5, 6)")) << what;
   EXPECT_TRUE(contains(what, "(2, -1, 4)")) << what;
-  what = message_of<std::invalid_argument>(
-      [&] { attention.forward(query, key, key, Mask({2, 4}), {}, nullptr); });
-  EXPECT_TRUE(contains(what, "key_padding_mask") && contains(what, "(2, 5)") &&
-              contains(what, "(2, 4)"))
-      << what;
-  EXPECT_THROW(MultiheadAttention(store, "bad", {.embed_dim = 5, .num_heads = 2}, rng),
-               std::invalid_argument);
+  what = message_of<std::invalid_argument>([&] { attention.forward(query, key, key, Mask({2, 4}), {}, nullptr); });
+  EXPECT_TRUE(contains(what, "key_padding_mask") && contains(what, "(2, 5)") && contains(what, "(2, 4)")) << what;
+  EXPECT_THROW(MultiheadAttention(store, "bad", {.embed_dim = 5, .num_heads = 2}, rng), std::invalid_argument);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -227,8 +214,7 @@ TEST(MultiheadAttention, ShapeErrorsNameTheLayerAndBothShapes) {
 TEST(LayerNorm, ShapeErrorNamesTheLayer) {
   ParameterStore store;
   LayerNorm norm(store, "encoder.norm1", {.features = 8});
-  const std::string what =
-      message_of<std::invalid_argument>([&] { norm.forward(Tensor({2, 7}), nullptr); });
+  const std::string what = message_of<std::invalid_argument>([&] { norm.forward(Tensor({2, 7}), nullptr); });
   EXPECT_TRUE(contains(what, "encoder.norm1") && contains(what, "(2, 7)")) << what;
 }
 
@@ -236,11 +222,8 @@ TEST(Embedding, OutOfRangeIndexNamesTheLayerAndPosition) {
   ParameterStore store;
   Rng rng(1);
   Embedding embedding(store, "agent_emb", {.num_embeddings = 11, .dim = 4}, rng);
-  const std::string what = message_of<std::out_of_range>(
-      [&] { embedding.forward({0, 11}, {2}, nullptr); });
-  EXPECT_TRUE(contains(what, "agent_emb") && contains(what, "index 11") &&
-              contains(what, "position 1"))
-      << what;
+  const std::string what = message_of<std::out_of_range>([&] { embedding.forward({0, 11}, {2}, nullptr); });
+  EXPECT_TRUE(contains(what, "agent_emb") && contains(what, "index 11") && contains(what, "position 1")) << what;
 }
 
 TEST(Pooling, FullyMaskedRowIsZeroAndGetsNoGradient) {
@@ -278,7 +261,7 @@ TEST(Activations, ClosedFormValues) {
   const Tensor gelu = activation_forward(Activation::kGelu, x, nullptr);
   EXPECT_NEAR(gelu[0], -0.158655254f, 1e-6f);  // -Φ(-1)
   EXPECT_EQ(gelu[1], 0.0f);
-  EXPECT_NEAR(gelu[2], 1.954499736f, 1e-6f);   // 2Φ(2)
+  EXPECT_NEAR(gelu[2], 1.954499736f, 1e-6f);  // 2Φ(2)
   const Tensor elu = activation_forward(Activation::kElu, x, nullptr);
   EXPECT_NEAR(elu[0], std::exp(-1.0f) - 1.0f, 1e-7f);
   EXPECT_EQ(elu[2], 2.0f);
@@ -300,8 +283,8 @@ TEST(GmmLoss, ClosedFormForAPerfectModeAndUniformScores) {
     }
   const GmmLossResult r = gmm_loss_forward(gmm, Tensor({1, 1, modes}), gt, {}, nullptr);
   EXPECT_EQ(r.best_mode, std::vector<int64_t>{1});
-  EXPECT_FLOAT_EQ(r.gmm_nll, 0.0f);                          // d = 0, log sigma = 0
-  EXPECT_NEAR(r.score_ce, std::log(3.0f), 1e-6f);            // uniform logits: CE = log M
+  EXPECT_FLOAT_EQ(r.gmm_nll, 0.0f);                // d = 0, log sigma = 0
+  EXPECT_NEAR(r.score_ce, std::log(3.0f), 1e-6f);  // uniform logits: CE = log M
   EXPECT_FLOAT_EQ(r.loss, r.gmm_nll + r.score_ce);
 }
 
@@ -321,11 +304,9 @@ TEST(GmmLoss, ClampsLogSigmaAndMasksScoresWhenFirstGroundTruthXIsZero) {
 
 TEST(GmmLoss, ShapeErrorsNameTheArgument) {
   const std::string what = message_of<std::invalid_argument>([] {
-    gmm_loss_forward(Tensor({2, 3, 6, 80, 4}), Tensor({2, 3, 5}), Tensor({2, 3, 80, 3}), {},
-                     nullptr);
+    gmm_loss_forward(Tensor({2, 3, 6, 80, 4}), Tensor({2, 3, 5}), Tensor({2, 3, 80, 3}), {}, nullptr);
   });
-  EXPECT_TRUE(contains(what, "gmm_loss") && contains(what, "scores") && contains(what, "(2, 3, 5)"))
-      << what;
+  EXPECT_TRUE(contains(what, "gmm_loss") && contains(what, "scores") && contains(what, "(2, 3, 5)")) << what;
 }
 
 TEST(AllocationPolicy, GlibcAcceptsTheSettings) {

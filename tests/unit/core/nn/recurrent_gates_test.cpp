@@ -1,13 +1,13 @@
 // Gate-isolation tests: with chosen weights one gate at a time is switched fully on or off, and
 // the LSTM / GRU output must match the closed form derived in each test's comment. They pin
 // PyTorch's gate order (i, f, g, o and r, z, n) and GRU's b_hn inside the reset product.
-#include <gtest/gtest.h>
-
-#include <cmath>
-
 #include "core/nn/gru.h"
 #include "core/nn/lstm.h"
 #include "tests/common/gradcheck.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
 
 namespace up {
 namespace {

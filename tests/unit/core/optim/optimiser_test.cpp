@@ -1,13 +1,13 @@
 // AdamW, MultiStepLR and gradient clipping: closed forms and the store contract (frozen ranges
 // untouched, non-finite gradients reported by name). PyTorch parity is in tests/parity.
+#include "core/optim/adamw.h"
+#include "core/optim/gradient_clipping.h"
+#include "core/optim/lr_schedule.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
-
-#include "core/optim/adamw.h"
-#include "core/optim/gradient_clipping.h"
-#include "core/optim/lr_schedule.h"
 
 namespace up {
 namespace {

@@ -8,7 +8,6 @@
 #include "phases/closed_loop_evaluation.h"
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <cmath>
@@ -119,7 +118,8 @@ FollowResult follow_ego(double x0, double speed) {
   for (const ObservedAgent& a : agents.observe()) {
     if (a.id != 1) continue;
     r.agent_speed = a.speed();
-    r.gap = (x0 + speed * 0.1 * scenario.simulation_steps - 0.5 * kVehicle.length()) - (a.box.center.x + 0.5 * a.box.length);
+    r.gap = (x0 + speed * 0.1 * scenario.simulation_steps - 0.5 * kVehicle.length()) -
+            (a.box.center.x + 0.5 * a.box.length);
   }
   r.logged_final_speed = norm(scenario.agents[0].states[static_cast<size_t>(scenario.end_frame())].velocity);
   return r;
@@ -144,8 +144,8 @@ TEST(IdmAgents, KeepTheIdmGapBehindASlowerEgo) {
 TEST(ClosedLoop, LogReplayScoresCloseToOneHundredNonReactive) {
   const phases::SplitOptions split{"synth-random", 1, 1, 11, {}, {}};
   const dist::Communicator comm(dist::Communicator::Mode::kSingleProcess);
-  const auto result = phases::run_closed_loop(phases::build_split(split, comm),
-                                              [] { return make_rule_based_planner("log_replay"); }, {}, comm);
+  const auto result = phases::run_closed_loop(
+      phases::build_split(split, comm), [] { return make_rule_based_planner("log_replay"); }, {}, comm);
   const ScoreTable table = aggregate_scores(result.metrics);
   EXPECT_EQ(table.failed, 0);
   EXPECT_GT(table.overall, 0.85) << "log replay should be near 100 non-reactive";
@@ -243,7 +243,8 @@ TEST(Observation, TheFeatureBuilderSeesTheLeadAheadAndTheRoute) {
   bool lead_seen = false;
   for (int64_t n = 0; n < kSceneNeighbors; ++n) {
     const float x = scene.neighbor_agents_past.at({n, 20, 0}), y = scene.neighbor_agents_past.at({n, 20, 1});
-    lead_seen = lead_seen || (scene.neighbor_agents_past.at({n, 20, 8}) == 1.0f && x > 0.0f && x < 45.0f && std::abs(y) < 1.75f);
+    lead_seen = lead_seen ||
+                (scene.neighbor_agents_past.at({n, 20, 8}) == 1.0f && x > 0.0f && x < 45.0f && std::abs(y) < 1.75f);
   }
   EXPECT_TRUE(lead_seen);
   // Lanes and route lanes are filled; the future is zero in closed loop.
@@ -260,7 +261,8 @@ namespace {
 
 TEST(HardSplitCache, TheChosenScenariosAreWrittenOnceAndReadBackAndABadFileIsAClearError) {
   SplitOptions options{"synth-hard", 1, 1, 2026, {"stopping_with_lead"}, ""};
-  options.cache_dir = (std::filesystem::temp_directory_path() / ("hard_split_cache_" + std::to_string(::getpid()))).string();
+  options.cache_dir =
+      (std::filesystem::temp_directory_path() / ("hard_split_cache_" + std::to_string(::getpid()))).string();
   std::filesystem::remove_all(options.cache_dir);
   const dist::Communicator comm(dist::Communicator::Mode::kSingleProcess);
   const std::vector<ScenarioSpec> chosen = build_split(options, comm);
@@ -275,7 +277,8 @@ TEST(HardSplitCache, TheChosenScenariosAreWrittenOnceAndReadBackAndABadFileIsACl
     build_split(options, comm);
     FAIL() << "expected an error";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find(hard_split_file(options) + ": line 1 is not 'type seed'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(hard_split_file(options) + ": line 1 is not 'type seed'"), std::string::npos)
+        << e.what();
   }
   std::filesystem::remove_all(options.cache_dir);
 }

@@ -1,8 +1,8 @@
 // The synthetic world and the feature builder: determinism by seed, GameFormer conventions of the
 // built scene, pair extraction geometry, and each dataset style's character.
-#include "core/world/feature_builder.h"
 #include "core/data/motion_statistics.h"
 #include "core/data/scene_ego_pair.h"
+#include "core/world/feature_builder.h"
 #include "core/world/synthetic_dataset.h"
 #include "storage/pair_npz.h"
 #include "storage/scene_npz.h"
@@ -19,15 +19,20 @@ using world::DatasetStyle;
 
 TEST(SyntheticWorld, SameSeedSameBytesOtherSeedOtherBytes) {
   for (int i = 0; i < 3; ++i) {
-    const auto a = storage::serialize_npz(storage::scene_to_npz(world::generate_scene(DatasetStyle::kNuplan, 7, i)), storage::ZipCompression::kDeflated);
-    const auto b = storage::serialize_npz(storage::scene_to_npz(world::generate_scene(DatasetStyle::kNuplan, 7, i)), storage::ZipCompression::kDeflated);
-    const auto c = storage::serialize_npz(storage::scene_to_npz(world::generate_scene(DatasetStyle::kNuplan, 8, i)), storage::ZipCompression::kDeflated);
+    const auto a = storage::serialize_npz(storage::scene_to_npz(world::generate_scene(DatasetStyle::kNuplan, 7, i)),
+                                          storage::ZipCompression::kDeflated);
+    const auto b = storage::serialize_npz(storage::scene_to_npz(world::generate_scene(DatasetStyle::kNuplan, 7, i)),
+                                          storage::ZipCompression::kDeflated);
+    const auto c = storage::serialize_npz(storage::scene_to_npz(world::generate_scene(DatasetStyle::kNuplan, 8, i)),
+                                          storage::ZipCompression::kDeflated);
     EXPECT_EQ(a, b) << "scene " << i;
     EXPECT_NE(a, c) << "scene " << i;
   }
-  const auto p1 = world::generate_pairs(DatasetStyle::kLyft, 3, 5), p2 = world::generate_pairs(DatasetStyle::kLyft, 3, 5);
+  const auto p1 = world::generate_pairs(DatasetStyle::kLyft, 3, 5),
+             p2 = world::generate_pairs(DatasetStyle::kLyft, 3, 5);
   ASSERT_FALSE(p1.empty());
-  EXPECT_EQ(storage::serialize_npz(storage::pairs_to_npz(p1), storage::ZipCompression::kStored), storage::serialize_npz(storage::pairs_to_npz(p2), storage::ZipCompression::kStored));
+  EXPECT_EQ(storage::serialize_npz(storage::pairs_to_npz(p1), storage::ZipCompression::kStored),
+            storage::serialize_npz(storage::pairs_to_npz(p2), storage::ZipCompression::kStored));
 }
 
 TEST(FeatureBuilder, SceneFollowsGameFormerConventions) {
@@ -64,7 +69,8 @@ TEST(FeatureBuilder, SceneFollowsGameFormerConventions) {
     if (one_hot == 0) continue;
     ++lanes;
     EXPECT_EQ(one_hot, 1.0f);
-    const float dx = scene.lanes.at({l, 1, 0}) - scene.lanes.at({l, 0, 0}), dy = scene.lanes.at({l, 1, 1}) - scene.lanes.at({l, 0, 1});
+    const float dx = scene.lanes.at({l, 1, 0}) - scene.lanes.at({l, 0, 0}),
+                dy = scene.lanes.at({l, 1, 1}) - scene.lanes.at({l, 0, 1});
     EXPECT_NEAR(std::atan2(dy, dx), scene.lanes.at({l, 0, 2}), 1e-3) << "heading from consecutive points";
     EXPECT_EQ(scene.lanes.at({l, 49, 2}), scene.lanes.at({l, 48, 2})) << "last heading repeated";
   }
@@ -106,7 +112,8 @@ TEST(PairExtraction, PairsAreInTheAgentFrameAtT0) {
   world::AgentTrack track;
   for (int t = 0; t < 120; ++t) {  // a circle of radius 20 m at 5 m/s, counter-clockwise
     const double a = 0.25 * t * 0.1;
-    track.states.push_back({20 * std::sin(a) + 1000, -20 * std::cos(a) - 500, a, 5 * std::cos(a), 5 * std::sin(a), 0, 0, 0.25, true});
+    track.states.push_back(
+        {20 * std::sin(a) + 1000, -20 * std::cos(a) - 500, a, 5 * std::cos(a), 5 * std::sin(a), 0, 0, 0.25, true});
   }
   const auto pairs = world::extract_pairs(track, PairSource::kWaymo, 10);
   ASSERT_EQ(pairs.size(), 3u);  // t0 = 19, 29, 39 (t0 + 80 < 120)
@@ -153,7 +160,6 @@ TEST(SyntheticWorld, AllFourMotionTypesAndTurnsRarerThanForward) {
   }
 }
 
-
 // The junction rules of the traffic simulation act: over a few worlds of each kind, vehicles stop
 // at red lights, at all-way stops, give way, stop for pedestrians, change lanes and turn both ways.
 world::TrafficEvents events_of(world::Layout layout, bool signalized, int worlds) {
@@ -177,10 +183,11 @@ world::TrafficEvents events_of(world::Layout layout, bool signalized, int worlds
     sum.right_turns += e.right_turns;
     sum.straight_crossings += e.straight_crossings;
   }
-  std::printf("layout %d signalized %d: red %d, stop sign %d, give way %d, crosswalk %d, queue %d, lane changes %d, "
-              "left %d, right %d, straight %d\n", static_cast<int>(layout), signalized, sum.red_light_stops, sum.stop_sign_stops,
-              sum.give_way_waits, sum.crosswalk_stops, sum.queue_stops, sum.lane_changes, sum.left_turns, sum.right_turns,
-              sum.straight_crossings);
+  std::printf(
+      "layout %d signalized %d: red %d, stop sign %d, give way %d, crosswalk %d, queue %d, lane changes %d, "
+      "left %d, right %d, straight %d\n",
+      static_cast<int>(layout), signalized, sum.red_light_stops, sum.stop_sign_stops, sum.give_way_waits,
+      sum.crosswalk_stops, sum.queue_stops, sum.lane_changes, sum.left_turns, sum.right_turns, sum.straight_crossings);
   return sum;
 }
 

@@ -22,8 +22,9 @@ RecordedLog circle_log(int steps, double step_s = 0.1) {
   for (int k = 0; k < steps; ++k) {
     const double t = k * step_s, h = kHeading0 + kYawRate * t;
     log.timestamps_s.push_back(t);
-    track.states.push_back({kX0 + r * (std::sin(h) - std::sin(kHeading0)), kY0 - r * (std::cos(h) - std::cos(kHeading0)),
-                            std::remainder(h, 2 * M_PI), kSpeed * std::cos(h), kSpeed * std::sin(h), true});
+    track.states.push_back({kX0 + r * (std::sin(h) - std::sin(kHeading0)),
+                            kY0 - r * (std::cos(h) - std::cos(kHeading0)), std::remainder(h, 2 * M_PI),
+                            kSpeed * std::cos(h), kSpeed * std::sin(h), true});
   }
   log.tracks.push_back(track);
   return log;

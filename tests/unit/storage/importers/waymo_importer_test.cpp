@@ -22,7 +22,9 @@ namespace {
 using testing::expect_error_naming;
 namespace wod = waymo::open_dataset;
 
-std::span<const uint8_t> bytes_of(const std::string& s) { return {reinterpret_cast<const uint8_t*>(s.data()), s.size()}; }
+std::span<const uint8_t> bytes_of(const std::string& s) {
+  return {reinterpret_cast<const uint8_t*>(s.data()), s.size()};
+}
 
 // A scenario of `steps` steps at 0.1 s with one vehicle (the SDC) driving straight along +x.
 wod::Scenario small_scenario(int steps) {
@@ -125,13 +127,15 @@ TEST(WaymoScenario, BadProtobufAndInconsistentFieldsAreClearErrors) {
                       {"s: record 2", "tracks[0]", "11 states for 12 timestamps"});
   wod::Scenario bad_sdc = small_scenario(12);
   bad_sdc.set_sdc_track_index(5);
-  expect_error_naming([&] { decode_waymo_scenario(bytes_of(serialized(bad_sdc)), "x"); }, {"sdc_track_index", "out of range"});
+  expect_error_naming([&] { decode_waymo_scenario(bytes_of(serialized(bad_sdc)), "x"); },
+                      {"sdc_track_index", "out of range"});
   wod::Scenario bad_predict = small_scenario(12);
   bad_predict.add_tracks_to_predict()->set_track_index(-1);
   expect_error_naming([&] { decode_waymo_scenario(bytes_of(serialized(bad_predict)), "x"); }, {"tracks_to_predict[0]"});
   wod::Scenario nan_state = small_scenario(12);
   nan_state.mutable_tracks(0)->mutable_states(3)->set_heading(std::nanf(""));
-  expect_error_naming([&] { decode_waymo_scenario(bytes_of(serialized(nan_state)), "x"); }, {"tracks[0]: states[3]", "non-finite"});
+  expect_error_naming([&] { decode_waymo_scenario(bytes_of(serialized(nan_state)), "x"); },
+                      {"tracks[0]: states[3]", "non-finite"});
 }
 
 TEST(WaymoScenario, InvalidStatesKeepOnlyTheirFlag) {
@@ -150,19 +154,19 @@ TEST(WaymoScenario, WrittenFileImportsToTheExpectedPairs) {
   const std::filesystem::path file = testing::scratch_dir() / "two.tfrecord";
   {
     std::ofstream out(file, std::ios::binary);
-    out << frame_tfrecord(bytes_of(serialized(small_scenario(100)))) << frame_tfrecord(bytes_of(serialized(small_scenario(91))));
+    out << frame_tfrecord(bytes_of(serialized(small_scenario(100))))
+        << frame_tfrecord(bytes_of(serialized(small_scenario(91))));
   }
   std::vector<TrajectoryPair> pairs;
   PairCounts counts;
-  const int64_t records = read_waymo_file(file, [&](const WaymoScenario& s) {
-    extract_recorded_pairs(s.log, PairSource::kWaymo, {}, pairs, counts);
-  });
+  const int64_t records = read_waymo_file(
+      file, [&](const WaymoScenario& s) { extract_recorded_pairs(s.log, PairSource::kWaymo, {}, pairs, counts); });
   EXPECT_EQ(records, 2);
   ASSERT_EQ(pairs.size(), 1u);  // 100 steps give one window; 91 steps (the WOMD training split) none
   EXPECT_EQ(counts.short_tracks, 1);
   EXPECT_EQ(pairs[0].source, PairSource::kWaymo);
   EXPECT_NEAR(pairs[0].history_at(0, 0), -19.0f, 1e-4);  // 1 m per step, 19 steps before t0
-  EXPECT_NEAR(pairs[0].history_at(19, 3), 10.0f, 1e-6);   // speed from velocity_x
+  EXPECT_NEAR(pairs[0].history_at(19, 3), 10.0f, 1e-6);  // speed from velocity_x
   EXPECT_NEAR(pairs[0].future_at(79, 0), 80.0f, 1e-4);
 }
 

@@ -38,7 +38,7 @@ StepVector make_speeds() {
   std::uniform_real_distribution<double> wobble(-0.15, 0.15);
   StepVector speeds;
   for (int k = 0; k < kStackSteps; ++k) speeds(k) = 8.0 + 0.02 * k + wobble(rng);
-  speeds(10) += 1.3;   // +13 m/s² into step 10, −13 out of it
+  speeds(10) += 1.3;  // +13 m/s² into step 10, −13 out of it
   speeds(30) -= 0.9;
   speeds(50) = -0.4;
   speeds(51) = -0.2;
@@ -52,8 +52,8 @@ double kink_distance(const SpeedRefinementProblem& problem, const StepVector& sp
   double previous_speed = problem.speed0, s = 0.0;
   for (int k = 0; k < kStackSteps; ++k) {
     const double a = (speeds(k) - previous_speed) / kStackDt;
-    distance = std::min({distance, std::abs(speeds(k)), std::abs(a - kAccelerationLow),
-                         std::abs(a - kAccelerationHigh)});
+    distance =
+        std::min({distance, std::abs(speeds(k)), std::abs(a - kAccelerationLow), std::abs(a - kAccelerationHigh)});
     previous_speed = speeds(k);
     s += speeds(k) * kStackDt;
     for (int t : kSafetySteps)
@@ -80,8 +80,8 @@ double kink_distance(const SpeedRefinementProblem& problem, const StepVector& sp
       const double error = std::abs(analytic - numeric(r));
       worst = std::max(worst, error);
       if (error > 1e-5 * std::max(1.0, std::abs(analytic)))
-        return ::testing::AssertionFailure() << "row " << r << ", column " << i << ": analytic " << analytic
-                                             << ", numeric " << numeric(r);
+        return ::testing::AssertionFailure()
+               << "row " << r << ", column " << i << ": analytic " << analytic << ", numeric " << numeric(r);
     }
   }
   std::printf("  max |analytic - numeric| %.3g\n", worst);

@@ -31,10 +31,10 @@ using testing::ParityCase;
 constexpr int kCases = 20;
 // The goldens are float32: speeds (≤ 15 m/s) are stored to 1e-6 m/s, arc lengths (≤ 120 m) to
 // 1e-5 m, costs to 1e-7 relative. Both sides compute in double on the same float32 inputs.
-constexpr double kSpeedStorage = 1e-5;       // m/s
-constexpr double kArcLengthStorage = 1e-4;   // m
-constexpr double kCostStorage = 1e-6;        // relative
-constexpr double kOptimumTolerance = 1e-3;   // m/s per speed (issue 16)
+constexpr double kSpeedStorage = 1e-5;      // m/s
+constexpr double kArcLengthStorage = 1e-4;  // m
+constexpr double kCostStorage = 1e-6;       // relative
+constexpr double kOptimumTolerance = 1e-3;  // m/s per speed (issue 16)
 
 std::string case_name(int i) {
   char name[16];

@@ -107,7 +107,8 @@ TEST(AtFaultCollisions, LateralContactIsAtFaultOnlyWhileStraddlingLanes) {
   EXPECT_EQ(in_lane[0].type, CollisionType::kActiveLateral);
   EXPECT_FALSE(in_lane[0].at_fault);
   // The ego straddling the lane line (centre y = 1.75) with the car in lane 1: at fault.
-  auto straddling = find_collisions(single_frame(ego_at(0.0, 1.75, 5.0), {car(5, 0.0, 3.5 + 0.3, 5.0)}), kRoad, kVehicle);
+  auto straddling =
+      find_collisions(single_frame(ego_at(0.0, 1.75, 5.0), {car(5, 0.0, 3.5 + 0.3, 5.0)}), kRoad, kVehicle);
   ASSERT_EQ(straddling.size(), 1u);
   EXPECT_EQ(straddling[0].type, CollisionType::kActiveLateral);
   EXPECT_TRUE(straddling[0].at_fault);
@@ -141,9 +142,9 @@ TEST(TimeToCollision, JustUnderAndJustOverTheBound) {
     const auto ttc = time_to_collision(log, kRoad, kVehicle, find_collisions(log, kRoad, kVehicle));
     return ttc.front();
   };
-  EXPECT_NEAR(ttc_for_gap(8.7), 0.9, 1e-9);   // contact within 0.9 s: under 0.95
+  EXPECT_NEAR(ttc_for_gap(8.7), 0.9, 1e-9);  // contact within 0.9 s: under 0.95
   EXPECT_EQ(ttc_score({ttc_for_gap(8.7)}), 0.0);
-  EXPECT_NEAR(ttc_for_gap(9.7), 1.0, 1e-9);   // first contact at 1.0 s: over 0.95
+  EXPECT_NEAR(ttc_for_gap(9.7), 1.0, 1e-9);  // first contact at 1.0 s: over 0.95
   EXPECT_EQ(ttc_score({ttc_for_gap(9.7)}), 1.0);
   EXPECT_TRUE(std::isinf(ttc_for_gap(40.0)));  // beyond the 3 s horizon
 }
@@ -248,9 +249,13 @@ TEST(ClosedLoopScore, MultipliersAndWeights) {
 
 TEST(ClosedLoopScore, AggregateIsTheMeanPerTypeAndOverall) {
   std::vector<ScenarioMetrics> all(3);
-  all[0].type = "a"; all[0].score = 1.0;
-  all[1].type = "a"; all[1].score = 0.5;
-  all[2].type = "b"; all[2].score = 0.0; all[2].error = "planner failed";
+  all[0].type = "a";
+  all[0].score = 1.0;
+  all[1].type = "a";
+  all[1].score = 0.5;
+  all[2].type = "b";
+  all[2].score = 0.0;
+  all[2].error = "planner failed";
   const ScoreTable t = aggregate_scores(all);
   EXPECT_DOUBLE_EQ(t.type_score.at("a"), 0.75);
   EXPECT_DOUBLE_EQ(t.type_score.at("b"), 0.0);

@@ -1,9 +1,10 @@
 // The learned planner in the closed loop: its plan goes from the ego frame of now to the world
 // frame, and a (random-weight, narrow) UniPlanner network drives a scenario to a finite score,
 // the same on every run.
+#include "core/simulation/planners/learned_planner.h"
+
 #include "core/model/uniplanner_model.h"
 #include "core/simulation/metrics/closed_loop_score.h"
-#include "core/simulation/planners/learned_planner.h"
 #include "core/simulation/planners/planner.h"
 #include "core/simulation/scenario/scenario_catalog.h"
 #include "core/simulation/simulator.h"
@@ -94,7 +95,8 @@ TEST(LearnedPlanner, ReactiveAgentsReachItsObservationAndChangeItsPlans) {
                                     std::abs(log_agents[step].poses[80].y - idm_agents[step].poses[80].y));
   EXPECT_GT(largest, 1e-3);
   auto replay = make_rule_based_planner("log_replay");
-  const std::vector<PlannedTrajectory> a = plans(*replay, AgentMode::kNonReactive), b = plans(*replay, AgentMode::kReactive);
+  const std::vector<PlannedTrajectory> a = plans(*replay, AgentMode::kNonReactive),
+                                       b = plans(*replay, AgentMode::kReactive);
   for (size_t step = 0; step < a.size(); ++step) EXPECT_EQ(a[step].poses[80].x, b[step].poses[80].x);
 }
 

@@ -2,10 +2,11 @@
 // driven by the expert's own future as its "network" (core/simulation/expert_plan_source.h) it
 // scores in closed loop within 3 points of log replay; and every fallback is taken, recorded with
 // its step and reason, and drives the raw plan.
+#include "core/simulation/planners/stack_planner.h"
+
 #include "core/simulation/expert_plan_source.h"
 #include "core/simulation/metrics/closed_loop_score.h"
 #include "core/simulation/planners/learned_planner.h"
-#include "core/simulation/planners/stack_planner.h"
 #include "core/simulation/scenario/scenario_catalog.h"
 #include "core/simulation/simulator.h"
 

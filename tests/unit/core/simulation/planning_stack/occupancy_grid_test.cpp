@@ -83,14 +83,13 @@ TEST(OccupancyGrid, HandComputedCells) {
     EXPECT_EQ(occupied_span(grid.block(t, 0, 1, 12), 0), e);
     EXPECT_EQ(occupied_span(grid.block(t, 12, 1, 20), 0), (Span{15 - 12, 21 - 12}));  // A
     const Span b = t >= 40 ? Span{44 - 32, 52 - 32} : kNone;
-    EXPECT_EQ(occupied_span(grid.block(t, 32, 1, 40), 0), b);  // B
-    EXPECT_EQ(occupied_span(grid.block(t, 72, 1, 20), 0), (Span{80 - 72, 84 - 72}));  // red light
+    EXPECT_EQ(occupied_span(grid.block(t, 32, 1, 40), 0), b);                           // B
+    EXPECT_EQ(occupied_span(grid.block(t, 72, 1, 20), 0), (Span{80 - 72, 84 - 72}));    // red light
     EXPECT_EQ(occupied_span(grid.block(t, 92, 1, 28), 0), (Span{114 - 92, 119 - 92}));  // F
   }
   EXPECT_EQ(grid.sum(), [&] {  // nothing else is occupied: the count of every span above
     double cells = 0;
-    for (int t = 0; t < kStackSteps; ++t)
-      cells += (t < 25 ? (69 - 2 * t) / 10 + 1 : 0) + 7 + (t >= 40 ? 9 : 0) + 5 + 6;
+    for (int t = 0; t < kStackSteps; ++t) cells += (t < 25 ? (69 - 2 * t) / 10 + 1 : 0) + 7 + (t >= 40 ? 9 : 0) + 5 + 6;
     return cells;
   }());
 }

@@ -73,7 +73,7 @@ TEST(PlanRefinement, SnapsThePlanToItsNearestSamples) {
   Tensor plan({1, kStackSteps, 3});
   for (int k = 0; k < kStackSteps; ++k) {
     plan[k * 3] = 0.52f + 0.3f * k;  // 0.52, 0.82, ...
-    plan[k * 3 + 1] = 0.7f;         // off the path: only the along-path sample counts
+    plan[k * 3 + 1] = 0.7f;          // off the path: only the along-path sample counts
   }
   plan[2 * 3] = 0.1f;  // the third point snaps back behind the second: a negative ds_init
   const NetworkPlanOnPath on = snap_plan_to_path(*path, plan);
@@ -81,19 +81,19 @@ TEST(PlanRefinement, SnapsThePlanToItsNearestSamples) {
   EXPECT_EQ(on.indices[1], 8);
   EXPECT_EQ(on.indices[2], 1);
   EXPECT_DOUBLE_EQ(on.arc_lengths(1), 0.1 * 8);
-  EXPECT_NEAR(on.speeds(0), 5.0, 1e-12);   // (0.5 − 0) / 0.1
+  EXPECT_NEAR(on.speeds(0), 5.0, 1e-12);  // (0.5 − 0) / 0.1
   EXPECT_NEAR(on.speeds(1), 3.0, 1e-12);
   EXPECT_NEAR(on.speeds(2), -7.0, 1e-12);
 }
 
 TEST(PlanRefinement, SelectsTheBestModeOfEachNeighbourFromItsOwnSlot) {
   model::ModelOutputs outputs = network_outputs(10.0);
-  place_mode(outputs, 0, 2, 1.0f, 0.0f, 9.0f);   // the ego row: never a neighbour
+  place_mode(outputs, 0, 2, 1.0f, 0.0f, 9.0f);  // the ego row: never a neighbour
   place_mode(outputs, 3, 1, 30.0f, 0.0f, 0.4f);
   place_mode(outputs, 3, 4, 60.0f, 1.0f, 0.9f);  // agent 3's best mode
   place_mode(outputs, 3, 5, 70.0f, 1.0f, 0.9f);  // a tie: the first maximum wins
   Scene scene = scene_with(10.0);
-  place_neighbor(scene, 2, 55.0f, 4.5f, 1.9f);   // agent 3 is scene slot 2
+  place_neighbor(scene, 2, 55.0f, 4.5f, 1.9f);  // agent 3 is scene slot 2
   const std::vector<NeighborForecast> forecasts =
       select_neighbor_forecasts(outputs.levels.back(), scene.neighbor_agents_past);
   ASSERT_EQ(forecasts.size(), static_cast<size_t>(kStackNeighbors));
@@ -102,7 +102,7 @@ TEST(PlanRefinement, SelectsTheBestModeOfEachNeighbourFromItsOwnSlot) {
   EXPECT_EQ(forecasts[2].current_x, 55.0);
   EXPECT_FLOAT_EQ(forecasts[2].length, 4.5f);
   EXPECT_FLOAT_EQ(forecasts[2].width, 1.9f);
-  EXPECT_EQ(forecasts[0].current_x, 0.0);  // slot 0 is empty
+  EXPECT_EQ(forecasts[0].current_x, 0.0);         // slot 0 is empty
   EXPECT_EQ(forecasts[0].positions(0, 1), 50.0);  // and its (all-zero-score) mode 0 is read
 }
 
@@ -134,7 +134,7 @@ TEST(PlanRefinement, APredictedStoppedCarSlowsThePlanButAnEmptySlotDoesNot) {
   EXPECT_EQ(refined.occupancy(0, 19), 1.0);
   EXPECT_EQ(refined.occupancy(0, 27), 1.0);
   EXPECT_EQ(refined.occupancy(0, 28), 0.0);
-  EXPECT_EQ(refined.occupancy(0, 14), 0.0);  // slot 1 would put cells 9..17 here
+  EXPECT_EQ(refined.occupancy(0, 14), 0.0);   // slot 1 would put cells 9..17 here
   EXPECT_EQ(refined.occupancy(25, 19), 0.0);  // the network is at 26 m at 2.6 s
   EXPECT_LT(refined.speeds.arc_lengths(29), refined.network.arc_lengths(29));
 }

@@ -2,10 +2,11 @@
 // whose answer is known: a straight road, a left and a right turn at a junction, a lane change an
 // obstacle forces, a red light, a route that ends, and each fallback; and its pieces (the lattice's
 // target indices and Bézier ends, numpy-style curvature, the natural spline, the square-capped corridor).
+#include "core/simulation/planning_stack/route_path_planner.h"
+
 #include "core/simulation/planning_stack/buffered_path.h"
 #include "core/simulation/planning_stack/lattice_paths.h"
 #include "core/simulation/planning_stack/path_smoothing.h"
-#include "core/simulation/planning_stack/route_path_planner.h"
 
 #include <gtest/gtest.h>
 
@@ -111,7 +112,7 @@ TEST(RoutePathPlanner, EgoFrameAndLatticeJoinTheLaneFromAnOffsetPose) {
   const RoutePath path = planner.plan(frame_at({20.0, 9.0, 0.0}, 5.0));
   ASSERT_TRUE(path.reference);
   EXPECT_NEAR(at(*path.reference, 0, PathColumn::kX), 0.0, 1e-6);
-  EXPECT_NEAR(at(*path.reference, 0, PathColumn::kY), 0.0, 1e-6);  // the lattice starts at the rear axle
+  EXPECT_NEAR(at(*path.reference, 0, PathColumn::kY), 0.0, 1e-6);    // the lattice starts at the rear axle
   EXPECT_NEAR(at(*path.reference, 400, PathColumn::kY), 1.0, 1e-2);  // 40 m on, back on the lane
   EXPECT_NEAR(path.cost.lane, 1.0, 1e-9);
 }
@@ -152,8 +153,8 @@ Junction junction(double radius = 8.0, int signal = -1) {
 // path takes exactly the route's lanes.
 RoutePath plan_turn(bool left) {
   Junction j = junction();
-  const std::vector<int> route = left ? std::vector<int>{j.incoming, j.left, j.left_out}
-                                      : std::vector<int>{j.incoming, j.right, j.right_out};
+  const std::vector<int> route =
+      left ? std::vector<int>{j.incoming, j.left, j.left_out} : std::vector<int>{j.incoming, j.right, j.right_out};
   const Scenario scenario = scenario_on(std::move(j.map), route);
   RoutePath path = RoutePathPlanner(scenario).plan(frame_at({-20.0, 0.0, 0.0}, 8.0));
   EXPECT_EQ(path.lanes, route);
@@ -363,8 +364,8 @@ TEST(LatticePaths, BezierStartsAtThePoseAndEndsOnTheTargetWithItsHeading) {
   EXPECT_NEAR(b.front().x, 0.0, 1e-12);
   EXPECT_NEAR(b.back().x, 10.0, 1e-12);
   EXPECT_NEAR(b.back().y, 3.0, 1e-12);
-  EXPECT_NEAR(b[1].y, 0.0, 0.05);                              // leaves along the start heading (+x)
-  EXPECT_NEAR(b[20].x - b[19].x, 0.0, 0.05);                   // arrives along +y
+  EXPECT_NEAR(b[1].y, 0.0, 0.05);                                           // leaves along the start heading (+x)
+  EXPECT_NEAR(b[20].x - b[19].x, 0.0, 0.05);                                // arrives along +y
   EXPECT_EQ(bezier_connector({1.0, 2.0, 0.3}, {5, 5}, 0.0, 1).size(), 1u);  // n = 1: the start only
 }
 
@@ -419,7 +420,7 @@ TEST(PathSmoothing, OnlyEveryTenthPointIsAKnot) {
 TEST(BufferedPath, SquareCapsReachTheCornersBeyondTheEnds) {
   const BufferedPath corridor({{0.0, 0.0}, {10.0, 0.0}}, 1.0);
   const auto tiny = [](double x, double y) { return OrientedBox{{x, y, 0.0}, 0.02, 0.02}; };
-  EXPECT_TRUE(corridor.intersects(tiny(10.9, 0.9)));   // in the square cap, outside a round one
+  EXPECT_TRUE(corridor.intersects(tiny(10.9, 0.9)));  // in the square cap, outside a round one
   EXPECT_TRUE(corridor.intersects(tiny(-0.9, -0.9)));
   EXPECT_FALSE(corridor.intersects(tiny(11.1, 0.0)));
   EXPECT_FALSE(corridor.intersects(tiny(5.0, 1.1)));

@@ -57,7 +57,8 @@ TEST(ClosedLoopScenarios, EveryTypeIsFoundInTheWorldAndIsWhatItsNameSays) {
         const OrientedBox ego = ego_box(s.expert[static_cast<size_t>(f)].rear_axle, kVehicle);
         for (const AgentTrack& a : s.agents)
           if (a.states[static_cast<size_t>(f)].present) {
-            ASSERT_FALSE(boxes_intersect(ego, a.states[static_cast<size_t>(f)].box)) << "frame " << f << " agent " << a.id;
+            ASSERT_FALSE(boxes_intersect(ego, a.states[static_cast<size_t>(f)].box))
+                << "frame " << f << " agent " << a.id;
           }
       }
     }
@@ -80,7 +81,8 @@ TEST(ClosedLoopScenarios, TheMapIsTheWorldsWithTheJunctionDrivable) {
         EXPECT_EQ(s.map.distance_to_drivable_area(lane.baseline.pose_at(f * lane.baseline.length()).position()), 0.0);
     } else if (source.right < 0 && lane.baseline.length() > 40.0) {
       const Pose mid = lane.baseline.pose_at(0.5 * lane.baseline.length());
-      const Vec2 outside = mid.position() + (0.5 * lane.width + 3.0) * Vec2{std::sin(mid.heading), -std::cos(mid.heading)};
+      const Vec2 outside =
+          mid.position() + (0.5 * lane.width + 3.0) * Vec2{std::sin(mid.heading), -std::cos(mid.heading)};
       EXPECT_NEAR(s.map.distance_to_drivable_area(outside), 3.0, 0.05) << "lane " << lane.id;
     }
   }
@@ -103,7 +105,8 @@ TEST(ClosedLoopScenarios, AnUnknownTypeIsAClearError) {
     make_scenario("traversing_pickup_dropoff", 1);
     FAIL() << "expected an error";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("unknown scenario type 'traversing_pickup_dropoff'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("unknown scenario type 'traversing_pickup_dropoff'"), std::string::npos)
+        << e.what();
   }
 }
 
