@@ -34,11 +34,6 @@ const ParameterInfo* find_info(const ParameterStore& store, std::string_view nam
   return nullptr;
 }
 
-std::string read_text_file(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 // The parameters of `store` that are frozen, as they are now: what must come out unchanged.
 std::vector<storage::CheckpointTensor> frozen_snapshot(const ParameterStore& store) {
   std::vector<storage::CheckpointTensor> frozen;
