@@ -18,7 +18,9 @@ cleanup() {
 trap cleanup EXIT
 # Open MPI's launcher and transports on loopback only.
 export OMPI_MCA_oob_tcp_if_include=lo OMPI_MCA_btl_tcp_if_include=lo
-TINY_OVERRIDES+=(gftm.epochs=6 main.epochs=6 hftdn.epochs=6)
+# Enough epochs that the job is still training when each signal comes (the tiny network trains an
+# epoch in about 20-30 ms; with 6 epochs per phase the whole job ended before the first signal).
+TINY_OVERRIDES+=(gftm.epochs=300 main.epochs=300 hftdn.epochs=6)
 
 tiny_train "$work/reference" "$work/data" > "$work/reference.log" 2>&1 || { cat "$work/reference.log"; fail "reference run failed"; }
 expected=$(params_of "$work/reference/final.ckpt")
