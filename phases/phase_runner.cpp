@@ -96,10 +96,6 @@ void restore_loop(const storage::CheckpointState& s, const std::string& path, Pa
   loop.last_epoch_loss = metric_value(s.metrics, "last_epoch_loss");
 }
 
-void append_metrics_line(const std::string& path, const nlohmann::json& line) {
-  storage::append_record(path, line.dump());
-}
-
 // Everything that varies per step of the loop, kept in one place.
 class PhaseLoop {
  public:
@@ -171,7 +167,7 @@ class PhaseLoop {
                                                 comm_.size(), true, result.metrics));
       nlohmann::json line{{"event", "evaluation"}, {"phase", name_}, {"step", loop_.step}};
       for (const storage::NamedValue& metric : result.metrics) line[metric.name] = metric.value;
-      append_metrics_line(run_dir_.metrics(settings_.phase), line);
+      storage::append_record(run_dir_.metrics(settings_.phase), line.dump());
       run_dir_.prune_step_checkpoints(settings_.phase, 0);  // the final one supersedes them
     });
     return result;
@@ -228,14 +224,15 @@ class PhaseLoop {
     dist::run_on_root_agreed(comm_, "writing the epoch's metrics", [&] {
       spdlog::info("[{}] epoch {}/{} done: train loss {:.5f}, lr {:.3g}", name_, loop_.epoch, settings_.schedule.epochs,
                    loop_.last_epoch_loss, lr);
-      append_metrics_line(run_dir_.metrics(settings_.phase), {{"event", "epoch"},
-                                                              {"phase", name_},
-                                                              {"epoch", loop_.epoch},
-                                                              {"step", loop_.step},
-                                                              {"train_loss", loop_.last_epoch_loss},
-                                                              {"lr", lr},
-                                                              {"world_size", comm_.size()},
-                                                              {"skipped_steps", loop_.skipped}});
+      const nlohmann::json line = {{"event", "epoch"},
+                                   {"phase", name_},
+                                   {"epoch", loop_.epoch},
+                                   {"step", loop_.step},
+                                   {"train_loss", loop_.last_epoch_loss},
+                                   {"lr", lr},
+                                   {"world_size", comm_.size()},
+                                   {"skipped_steps", loop_.skipped}};
+      storage::append_record(run_dir_.metrics(settings_.phase), line.dump());
     });
   }
 
