@@ -6,7 +6,6 @@
 #include "phases/run_directory.h"
 #include "phases/uniplanner_pipeline.h"
 #include "storage/atomic_file.h"
-#include "storage/checkpoint.h"
 
 #include <spdlog/spdlog.h>
 
